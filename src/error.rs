@@ -1,0 +1,88 @@
+//! The crate's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in reachlab, each variant saying what was wrong
+/// and, where there is a choice, what is valid.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{action} '{path}': {source}")]
+    Io {
+        /// What was being done ("cannot read", "cannot create", ...).
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        source: std::io::Error,
+    },
+    /// The URDF text is not well-formed XML or does not follow the URDF schema.
+    #[error("URDF does not parse: {0}")]
+    UrdfParse(String),
+    /// The URDF parses but describes a robot reachlab cannot use.
+    #[error("invalid URDF: {0}")]
+    InvalidUrdf(String),
+    /// A frame (link) name that the model does not have.
+    #[error("frame '{name}' not found; frames: [{valid}]")]
+    UnknownFrame {
+        /// The name asked for.
+        name: String,
+        /// Every valid name, comma-separated.
+        valid: String,
+    },
+    /// A joint name that the model does not have.
+    #[error("joint '{name}' not found; joints: [{valid}]")]
+    UnknownJoint {
+        /// The name asked for.
+        name: String,
+        /// Every valid name, comma-separated.
+        valid: String,
+    },
+    /// A vector or matrix had the wrong length.
+    #[error("{what} has {got} values; expected {expected}")]
+    Dimension {
+        /// What was passed (for example "joint velocity command").
+        what: String,
+        /// How many values were given.
+        got: usize,
+        /// How many the model needs.
+        expected: usize,
+    },
+    /// A value that must be finite (or within a range) was not.
+    #[error("invalid {what}: {why}")]
+    InvalidValue {
+        /// Which value.
+        what: String,
+        /// What is wrong with it and what is valid.
+        why: String,
+    },
+    /// A name (task, controller, parameter) that is not registered.
+    #[error("unknown {kind} '{name}'; valid: [{valid}]")]
+    UnknownName {
+        /// "task", "controller", "parameter", ...
+        kind: &'static str,
+        /// The name asked for.
+        name: String,
+        /// Every valid name.
+        valid: String,
+    },
+    /// The physics simulation cannot be built or continued.
+    #[error("simulation: {0}")]
+    Sim(String),
+    /// An MCAP recording cannot be written or read.
+    #[error("recording '{path}': {why}")]
+    Recording {
+        /// The recording file.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Joins names for an error message: `a, b, c`.
+pub(crate) fn join_names<'a>(names: impl IntoIterator<Item = &'a str>) -> String {
+    names.into_iter().collect::<Vec<_>>().join(", ")
+}

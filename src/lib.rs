@@ -1,0 +1,8 @@
+#![doc = include_str!("../README.md")]
+#![warn(missing_docs)]
+
+pub mod error;
+pub mod model;
+
+pub use error::{Error, Result};
+pub use model::{JointId, LinkId, RobotModel};

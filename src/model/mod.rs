@@ -1,0 +1,250 @@
+//! The robot as data: links, joints, limits and frames read from a URDF, plus its
+//! kinematics (forward kinematics and geometric Jacobians, f64).
+//!
+//! Units: metres, radians, kilograms, kg·m², N·m, rad/s. Frames follow the URDF: each
+//! link's frame is the frame of the joint that carries it.
+
+mod geometry;
+mod kinematics;
+mod urdf;
+
+pub use geometry::{Geometry, Inertial, Visual};
+pub use kinematics::{LinkPoses, manipulability};
+
+use crate::error::{Error, Result, join_names};
+use nalgebra::{Isometry3, Unit, Vector3};
+
+/// Index of a link (equivalently, of its frame) in [`RobotModel::links`]. Resolve it from a
+/// name once with [`RobotModel::link_id`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LinkId(pub usize);
+
+/// Index of a moving joint (one degree of freedom) in model order: `q[id.0]` is its
+/// position. Resolve it from a name once with [`RobotModel::joint_id`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(pub usize);
+
+/// How a joint moves its child link relative to its parent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis (rad), within `[lower, upper]`.
+    Revolute,
+    /// Rotation about the axis (rad), unbounded.
+    Continuous,
+    /// Translation along the axis (m), within `[lower, upper]`.
+    Prismatic,
+    /// No motion: the child is rigidly attached.
+    Fixed,
+}
+
+impl JointKind {
+    /// Whether the joint has one degree of freedom.
+    pub fn is_moving(self) -> bool {
+        self != JointKind::Fixed
+    }
+}
+
+/// Position, velocity and effort limits of one joint (from the URDF `<limit>`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Lowest position (rad or m); `-inf` for a continuous joint.
+    pub lower: f64,
+    /// Highest position (rad or m); `+inf` for a continuous joint.
+    pub upper: f64,
+    /// Largest speed magnitude (rad/s or m/s).
+    pub velocity: f64,
+    /// Largest torque or force magnitude (N·m or N).
+    pub effort: f64,
+}
+
+impl JointLimits {
+    /// `q` moved inside `[lower, upper]`.
+    pub fn clamp_position(&self, q: f64) -> f64 {
+        q.clamp(self.lower, self.upper)
+    }
+
+    /// How far `q` lies outside `[lower, upper]` (0 inside), in rad or m.
+    pub fn violation(&self, q: f64) -> f64 {
+        (self.lower - q).max(q - self.upper).max(0.0)
+    }
+}
+
+/// One URDF joint (moving or fixed).
+#[derive(Debug, Clone)]
+pub struct Joint {
+    /// URDF name.
+    pub name: String,
+    /// Motion type.
+    pub kind: JointKind,
+    /// Parent link.
+    pub parent: LinkId,
+    /// Child link.
+    pub child: LinkId,
+    /// Pose of the joint frame in the parent link frame at q = 0 (URDF `<origin>`).
+    pub origin: Isometry3<f64>,
+    /// Unit axis in the joint frame (URDF `<axis>`).
+    pub axis: Unit<Vector3<f64>>,
+    /// Limits (all zero for a fixed joint).
+    pub limits: JointLimits,
+    /// Viscous damping (N·m·s/rad or N·s/m), from URDF `<dynamics damping>`.
+    pub damping: f64,
+    /// The degree of freedom this joint drives, `None` for a fixed joint.
+    pub dof: Option<JointId>,
+}
+
+/// One URDF link: a rigid body and its frame.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// URDF name.
+    pub name: String,
+    /// The joint whose child this link is; `None` for the root.
+    pub parent_joint: Option<usize>,
+    /// Mass properties (mass 0 means none were given).
+    pub inertial: Inertial,
+    /// Collision shapes, each with its pose in the link frame.
+    pub collisions: Vec<(Isometry3<f64>, Geometry)>,
+    /// Visual shapes with colours.
+    pub visuals: Vec<Visual>,
+}
+
+/// A robot read from a URDF and validated: a tree of links joined by joints, with
+/// ids resolved once. Links are stored parents-before-children (root first); moving
+/// joints are numbered in that same depth-first order, which is the order of `q`.
+#[derive(Debug, Clone)]
+pub struct RobotModel {
+    name: String,
+    urdf: String,
+    links: Vec<Link>,
+    joints: Vec<Joint>,
+    /// `dofs[i]` = index in `joints` of the joint driving degree of freedom i.
+    dofs: Vec<usize>,
+}
+
+impl RobotModel {
+    /// Reads and validates a URDF file. See [`RobotModel::from_urdf_str`].
+    pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            action: "cannot read URDF",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_urdf_str(&text)
+    }
+
+    /// Parses and validates URDF text: unique link and joint names, exactly one root,
+    /// a tree, unit-normalisable axes, `lower ≤ upper`, positive velocity limits and
+    /// efforts, positive masses and positive-definite inertias on every link a joint
+    /// moves, and only revolute, continuous, prismatic or fixed joints.
+    pub fn from_urdf_str(text: &str) -> Result<Self> {
+        urdf::parse(text)
+    }
+
+    /// The built-in humanoid (`assets/humanoid.urdf`, compiled into the crate): torso
+    /// yaw/pitch, a 7-DoF right arm, neck pan/tilt, eyes tilt/version; 13 DoF.
+    pub fn humanoid() -> Result<Self> {
+        Self::from_urdf_str(HUMANOID_URDF)
+    }
+
+    /// Robot name from the URDF.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The URDF text this model was read from (recorded with every episode).
+    pub fn urdf(&self) -> &str {
+        &self.urdf
+    }
+
+    /// Number of degrees of freedom n (length of q).
+    pub fn dof(&self) -> usize {
+        self.dofs.len()
+    }
+
+    /// All links, root first, parents before children.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// One link.
+    pub fn link(&self, id: LinkId) -> &Link {
+        &self.links[id.0]
+    }
+
+    /// All joints, moving and fixed, in the order their child links are stored.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// The joint driving degree of freedom `id`.
+    pub fn joint(&self, id: JointId) -> &Joint {
+        &self.joints[self.dofs[id.0]]
+    }
+
+    /// Names of the moving joints in model order (the order of q).
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.dofs.iter().map(|&j| self.joints[j].name.as_str())
+    }
+
+    /// Limits of every moving joint in model order.
+    pub fn limits(&self) -> impl Iterator<Item = &JointLimits> {
+        self.dofs.iter().map(|&j| &self.joints[j].limits)
+    }
+
+    /// Resolves a link (frame) name, or says which names exist.
+    pub fn link_id(&self, name: &str) -> Result<LinkId> {
+        self.links
+            .iter()
+            .position(|l| l.name == name)
+            .map(LinkId)
+            .ok_or_else(|| Error::UnknownFrame {
+                name: name.to_string(),
+                valid: join_names(self.links.iter().map(|l| l.name.as_str())),
+            })
+    }
+
+    /// Resolves a moving-joint name, or says which names exist.
+    pub fn joint_id(&self, name: &str) -> Result<JointId> {
+        self.joint_names()
+            .position(|n| n == name)
+            .map(JointId)
+            .ok_or_else(|| Error::UnknownJoint {
+                name: name.to_string(),
+                valid: join_names(self.joint_names()),
+            })
+    }
+
+    /// Checks that a joint-space vector has n finite entries.
+    pub fn check_joint_vector(&self, what: &str, v: &[f64]) -> Result<()> {
+        if v.len() != self.dof() {
+            return Err(Error::Dimension {
+                what: what.to_string(),
+                got: v.len(),
+                expected: self.dof(),
+            });
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(Error::InvalidValue {
+                what: format!("{what}[{i}] ({})", self.joint(JointId(i)).name),
+                why: format!("{} is not a finite number", v[i]),
+            });
+        }
+        Ok(())
+    }
+
+    /// The middle of every joint's range, clamped to 0 for unbounded joints (rad or m).
+    pub fn mid_configuration(&self) -> Vec<f64> {
+        self.limits()
+            .map(|l| {
+                if l.lower.is_finite() && l.upper.is_finite() {
+                    0.5 * (l.lower + l.upper)
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+}
+
+/// The humanoid URDF shipped in `assets/`, compiled in so the binary runs from anywhere.
+pub const HUMANOID_URDF: &str = include_str!("../../assets/humanoid.urdf");

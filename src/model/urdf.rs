@@ -1,0 +1,323 @@
+//! URDF → [`RobotModel`]: parsing with urdf-rs, then every check a simulator needs,
+//! each failing with a message that names the element and says what is valid.
+
+use super::{Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, Visual};
+use crate::error::{Error, Result, join_names};
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+
+/// Default colour of a visual without a material (grey).
+const DEFAULT_RGBA: [f32; 4] = [0.7, 0.7, 0.7, 1.0];
+
+fn invalid(msg: String) -> Error {
+    Error::InvalidUrdf(msg)
+}
+
+pub(super) fn parse(text: &str) -> Result<RobotModel> {
+    let robot = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfParse(e.to_string()))?;
+    if robot.links.is_empty() {
+        return Err(invalid("the robot has no <link>".into()));
+    }
+    let link_index = unique_names("link", robot.links.iter().map(|l| l.name.as_str()))?;
+    unique_names("joint", robot.joints.iter().map(|j| j.name.as_str()))?;
+    let valid_links = || join_names(robot.links.iter().map(|l| l.name.as_str()));
+
+    // Parent/child links exist; each link has at most one parent joint.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let find = |name: &str, role: &str| {
+            link_index.get(name).copied().ok_or_else(|| {
+                invalid(format!(
+                    "joint '{}' has {role} link '{name}', which does not exist; links: [{}]",
+                    j.name,
+                    valid_links()
+                ))
+            })
+        };
+        let parent = find(&j.parent.link, "parent")?;
+        let child = find(&j.child.link, "child")?;
+        if parent == child {
+            return Err(invalid(format!("joint '{}' connects link '{}' to itself", j.name, j.parent.link)));
+        }
+        if let Some(other) = parent_joint[child] {
+            return Err(invalid(format!(
+                "link '{}' is the child of two joints ('{}' and '{}'); a URDF must be a tree",
+                j.child.link, robot.joints[other].name, j.name
+            )));
+        }
+        parent_joint[child] = Some(ji);
+        children[parent].push(ji);
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => return Err(invalid("no root link: every link is a child of a joint, so the joints form a cycle".into())),
+        many => {
+            return Err(invalid(format!(
+                "{} root links [{}]; exactly one link may have no parent joint (connect the others with joints)",
+                many.len(),
+                join_names(many.iter().map(|&l| robot.links[l].name.as_str()))
+            )));
+        }
+    };
+
+    // Depth-first order from the root: parents before children.
+    let mut order = Vec::with_capacity(robot.links.len());
+    let mut stack = vec![root];
+    while let Some(l) = stack.pop() {
+        order.push(l);
+        for &ji in children[l].iter().rev() {
+            stack.push(link_index[robot.joints[ji].child.link.as_str()]);
+        }
+    }
+    if order.len() != robot.links.len() {
+        let mut reached = vec![false; robot.links.len()];
+        order.iter().for_each(|&l| reached[l] = true);
+        let cut = (0..robot.links.len()).filter(|&l| !reached[l]).map(|l| robot.links[l].name.as_str());
+        return Err(invalid(format!(
+            "links [{}] are not connected to the root '{}': their joints form a cycle",
+            join_names(cut),
+            robot.links[root].name
+        )));
+    }
+    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(new, &old)| (old, new)).collect();
+
+    let mut links = Vec::with_capacity(order.len());
+    let mut joints = Vec::with_capacity(robot.joints.len());
+    let mut dofs = Vec::new();
+    for &old in &order {
+        let src = &robot.links[old];
+        let parent = match parent_joint[old] {
+            None => None,
+            Some(ji) => {
+                let j = &robot.joints[ji];
+                let kind = joint_kind(j)?;
+                let dof = kind.is_moving().then(|| {
+                    dofs.push(joints.len());
+                    JointId(dofs.len() - 1)
+                });
+                joints.push(Joint {
+                    name: j.name.clone(),
+                    kind,
+                    parent: LinkId(new_index[&link_index[j.parent.link.as_str()]]),
+                    child: LinkId(links.len()),
+                    origin: pose(&j.origin, &format!("joint '{}' <origin>", j.name))?,
+                    axis: axis(j, kind)?,
+                    limits: limits(j, kind)?,
+                    damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
+                    dof,
+                });
+                Some(joints.len() - 1)
+            }
+        };
+        let moving = parent.is_some_and(|j| joints[j].kind.is_moving());
+        links.push(Link {
+            name: src.name.clone(),
+            parent_joint: parent,
+            inertial: inertial(src, moving)?,
+            collisions: src
+                .collision
+                .iter()
+                .map(|c| Ok((pose(&c.origin, &format!("link '{}' <collision>", src.name))?, geometry(&c.geometry, &src.name)?)))
+                .collect::<Result<_>>()?,
+            visuals: src
+                .visual
+                .iter()
+                .map(|v| {
+                    Ok(Visual {
+                        origin: pose(&v.origin, &format!("link '{}' <visual>", src.name))?,
+                        geometry: geometry(&v.geometry, &src.name)?,
+                        rgba: colour(v.material.as_ref(), &robot.materials),
+                    })
+                })
+                .collect::<Result<_>>()?,
+        });
+    }
+    Ok(RobotModel {
+        name: robot.name,
+        urdf: text.to_string(),
+        links,
+        joints,
+        dofs,
+    })
+}
+
+fn unique_names<'a>(what: &str, names: impl Iterator<Item = &'a str>) -> Result<HashMap<&'a str, usize>> {
+    let mut index = HashMap::new();
+    for (i, name) in names.enumerate() {
+        if name.is_empty() {
+            return Err(invalid(format!("{what} #{i} has an empty name")));
+        }
+        if index.insert(name, i).is_some() {
+            return Err(invalid(format!("two {what}s are named '{name}'; {what} names must be unique")));
+        }
+    }
+    Ok(index)
+}
+
+fn joint_kind(j: &urdf_rs::Joint) -> Result<JointKind> {
+    use urdf_rs::JointType as T;
+    Ok(match j.joint_type {
+        T::Revolute => JointKind::Revolute,
+        T::Continuous => JointKind::Continuous,
+        T::Prismatic => JointKind::Prismatic,
+        T::Fixed => JointKind::Fixed,
+        T::Floating => return Err(unsupported(j, "floating")),
+        T::Planar => return Err(unsupported(j, "planar")),
+        T::Spherical => return Err(unsupported(j, "spherical")),
+    })
+}
+
+fn unsupported(j: &urdf_rs::Joint, kind: &str) -> Error {
+    invalid(format!(
+        "joint '{}' has type '{kind}', which is not supported; supported: revolute, continuous, prismatic, fixed",
+        j.name
+    ))
+}
+
+fn finite3(v: &[f64; 3], what: &str) -> Result<Vector3<f64>> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(Vector3::from(*v))
+    } else {
+        Err(invalid(format!("{what} has a non-finite value {v:?}")))
+    }
+}
+
+fn pose(p: &urdf_rs::Pose, what: &str) -> Result<Isometry3<f64>> {
+    let xyz = finite3(&p.xyz.0, &format!("{what} xyz"))?;
+    let rpy = finite3(&p.rpy.0, &format!("{what} rpy"))?;
+    // URDF rpy: fixed-axis roll about x, then pitch about y, then yaw about z,
+    // R = Rz(yaw) Ry(pitch) Rx(roll), which is nalgebra's from_euler_angles.
+    Ok(Isometry3::from_parts(
+        Translation3::from(xyz),
+        UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
+    ))
+}
+
+fn axis(j: &urdf_rs::Joint, kind: JointKind) -> Result<Unit<Vector3<f64>>> {
+    let a = finite3(&j.axis.xyz.0, &format!("joint '{}' <axis>", j.name))?;
+    if !kind.is_moving() {
+        return Ok(Unit::try_new(a, 1e-12).unwrap_or(Vector3::x_axis()));
+    }
+    Unit::try_new(a, 1e-9).ok_or_else(|| {
+        invalid(format!(
+            "joint '{}' has axis {:?}, which has zero length; give a non-zero direction such as \"0 0 1\"",
+            j.name, j.axis.xyz.0
+        ))
+    })
+}
+
+fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
+    let l = &j.limit;
+    let (lower, upper) = match kind {
+        JointKind::Fixed => {
+            return Ok(JointLimits { lower: 0.0, upper: 0.0, velocity: 0.0, effort: 0.0 });
+        }
+        JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+        JointKind::Revolute | JointKind::Prismatic => {
+            if !l.lower.is_finite() || !l.upper.is_finite() {
+                return Err(invalid(format!(
+                    "joint '{}' needs finite <limit lower upper>, got lower={} upper={}; use type=\"continuous\" for an unbounded revolute joint",
+                    j.name, l.lower, l.upper
+                )));
+            }
+            if l.lower > l.upper {
+                return Err(invalid(format!(
+                    "joint '{}' has lower limit {} above upper limit {}; need lower <= upper",
+                    j.name, l.lower, l.upper
+                )));
+            }
+            (l.lower, l.upper)
+        }
+    };
+    for (name, v) in [("velocity", l.velocity), ("effort", l.effort)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(invalid(format!(
+                "joint '{}' has <limit {name}=\"{v}\">; a moving joint needs a positive finite {name} limit",
+                j.name
+            )));
+        }
+    }
+    Ok(JointLimits { lower, upper, velocity: l.velocity, effort: l.effort })
+}
+
+fn inertial(link: &urdf_rs::Link, moving: bool) -> Result<Inertial> {
+    let src = &link.inertial;
+    let mass = src.mass.value;
+    let i = &src.inertia;
+    let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+    if !mass.is_finite() || mass < 0.0 || tensor.iter().any(|x| !x.is_finite()) {
+        return Err(invalid(format!("link '{}' has a negative or non-finite mass or inertia", link.name)));
+    }
+    if mass == 0.0 {
+        if moving {
+            return Err(invalid(format!(
+                "link '{}' is moved by a joint but has no mass; give it <inertial> with a positive <mass> and inertia",
+                link.name
+            )));
+        }
+        return Ok(Inertial::default());
+    }
+    let frame = pose(&src.origin, &format!("link '{}' <inertial><origin>", link.name))?;
+    let eig = tensor.symmetric_eigen().eigenvalues;
+    let (a, b, c) = (eig[0], eig[1], eig[2]);
+    let scale = a.abs().max(b.abs()).max(c.abs()).max(f64::MIN_POSITIVE);
+    if a.min(b).min(c) <= 1e-12 * scale || a.min(b).min(c) <= 0.0 {
+        return Err(invalid(format!(
+            "link '{}' has an inertia that is not positive definite (principal moments {:.3e}, {:.3e}, {:.3e} kg·m²)",
+            link.name, a, b, c
+        )));
+    }
+    let slack = 1e-9 * scale;
+    if a + b < c - slack || a + c < b - slack || b + c < a - slack {
+        return Err(invalid(format!(
+            "link '{}' has principal moments {:.3e}, {:.3e}, {:.3e} kg·m² that violate the triangle inequality (no rigid body has them)",
+            link.name, a, b, c
+        )));
+    }
+    let r = frame.rotation.to_rotation_matrix();
+    Ok(Inertial {
+        mass,
+        com: frame.translation.vector,
+        inertia: r.matrix() * tensor * r.matrix().transpose(),
+    })
+}
+
+fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
+    let positive = |v: f64, what: &str| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(invalid(format!("link '{link}' has a {what} of {v}; sizes must be positive")))
+        }
+    };
+    Ok(match g {
+        urdf_rs::Geometry::Box { size } => Geometry::Box {
+            half_extents: Vector3::new(
+                positive(size.0[0], "box size x")?,
+                positive(size.0[1], "box size y")?,
+                positive(size.0[2], "box size z")?,
+            ) * 0.5,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere { radius: positive(*radius, "sphere radius")? },
+        urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder {
+            radius: positive(*radius, "cylinder radius")?,
+            length: positive(*length, "cylinder length")?,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Geometry::Capsule {
+            radius: positive(*radius, "capsule radius")?,
+            length: positive(*length, "capsule length")?,
+        },
+        urdf_rs::Geometry::Mesh { filename, .. } => Geometry::Mesh { filename: filename.clone() },
+    })
+}
+
+fn colour(material: Option<&urdf_rs::Material>, named: &[urdf_rs::Material]) -> [f32; 4] {
+    let Some(m) = material else { return DEFAULT_RGBA };
+    let c = m
+        .color
+        .as_ref()
+        .or_else(|| named.iter().find(|n| n.name == m.name).and_then(|n| n.color.as_ref()));
+    c.map_or(DEFAULT_RGBA, |c| c.rgba.0.map(|x| x as f32))
+}
