@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod controllers;
 pub mod model;
 
 pub use error::{Error, Result};

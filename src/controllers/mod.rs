@@ -1,0 +1,154 @@
+//! Kinematic controllers: they turn task errors into joint-velocity commands.
+//!
+//! An [`Objective`] is a kinematic task: an error e(q) (k values) and its Jacobian
+//! J(q) (k×n) with ė = −J q̇ for a fixed target, so a step along q̇ = Jᵀe shrinks e.
+//! A [`Controller`] combines objectives into one command q̇ (rad/s, n values) and says
+//! how that went ([`ControlStatus`]). Controllers never read the simulator: they see a
+//! [`ControlInput`] (model, q, q̇, link poses, [`Goal`]).
+
+mod clamp;
+mod goal;
+mod hand_position;
+mod transpose;
+
+pub use clamp::clamp_to_limits;
+pub use goal::Goal;
+pub use hand_position::HandPosition;
+pub use transpose::Transpose;
+
+use crate::error::{Error, Result, join_names};
+use crate::model::{LinkPoses, RobotModel};
+use nalgebra::DMatrix;
+
+/// What a controller sees at one control tick.
+#[derive(Debug, Clone, Copy)]
+pub struct ControlInput<'a> {
+    /// The robot.
+    pub model: &'a RobotModel,
+    /// Joint positions (rad or m), model order.
+    pub q: &'a [f64],
+    /// Joint velocities (rad/s or m/s), model order.
+    pub qd: &'a [f64],
+    /// World poses of every link at `q`.
+    pub poses: &'a LinkPoses,
+    /// What the task wants (targets in world coordinates).
+    pub goal: &'a Goal,
+    /// Control period (s): how long the command will be applied.
+    pub dt: f64,
+}
+
+/// A kinematic objective: error e(q) ∈ ℝᵏ and Jacobian J(q) ∈ ℝᵏˣⁿ, with the sign chosen
+/// so that q̇ = Jᵀe (or J⁺e) drives e toward zero for a fixed target.
+pub trait Objective: Send {
+    /// Short name, for logs.
+    fn name(&self) -> &'static str;
+    /// Number of rows k.
+    fn dim(&self) -> usize;
+    /// Writes e (k values) and J (k×n) at the input's configuration. Must not allocate.
+    /// Returns false if the goal this objective needs is absent (no target set).
+    fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool;
+}
+
+/// How a control tick went. Every controller returns one; none falls back silently.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlStatus {
+    /// The command is the controller's law, within all limits.
+    Ok,
+    /// The law asked for more than the joint velocity or position limits allow; the
+    /// command was scaled down uniformly to fit (its direction is kept).
+    Saturated,
+    /// The task Jacobian is (near) singular: manipulability below the controller's threshold.
+    Singular,
+    /// The objective cannot be evaluated (for example, the task set no target); the
+    /// command is zero.
+    Infeasible,
+}
+
+impl ControlStatus {
+    /// Stable lower-case name ("ok", "saturated", "singular", "infeasible").
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ControlStatus::Ok => "ok",
+            ControlStatus::Saturated => "saturated",
+            ControlStatus::Singular => "singular",
+            ControlStatus::Infeasible => "infeasible",
+        }
+    }
+}
+
+/// What a controller reports besides the command.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlReport {
+    /// Outcome of the tick.
+    pub status: ControlStatus,
+    /// ‖e‖ of the main objective (its units, m for hand position).
+    pub error_norm: f64,
+    /// √det(J Jᵀ) of the main objective's Jacobian.
+    pub manipulability: f64,
+}
+
+/// One tunable controller parameter, listed by `reachlab list` and recorded in metadata.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Param {
+    /// Name as used in `--param name=value`.
+    pub name: &'static str,
+    /// Current value.
+    pub value: f64,
+    /// Units.
+    pub unit: &'static str,
+    /// What it does.
+    pub doc: &'static str,
+}
+
+/// A joint-velocity controller.
+pub trait Controller: Send {
+    /// Registry name (as in `--controller NAME`).
+    fn name(&self) -> &'static str;
+    /// Parameters with their current values.
+    fn params(&self) -> Vec<Param>;
+    /// Sets a parameter by name; unknown names and invalid values are errors.
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()>;
+    /// Clears internal state at the start of an episode.
+    fn reset(&mut self) {}
+    /// Writes the joint-velocity command q̇ (rad/s, n values, within the robot's
+    /// velocity limits and the position limits over the next `dt`) into `qdot`.
+    /// Must not allocate.
+    fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport;
+}
+
+/// Names accepted by [`make_controller`].
+pub const CONTROLLERS: &[&str] = &["transpose"];
+
+/// Builds a controller by registry name for `model`, with default parameters.
+pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
+    match name {
+        "transpose" => Ok(Box::new(Transpose::new(model)?)),
+        _ => Err(Error::UnknownName {
+            kind: "controller",
+            name: name.to_string(),
+            valid: join_names(CONTROLLERS.iter().copied()),
+        }),
+    }
+}
+
+/// The error for an unknown parameter name of a controller.
+pub(crate) fn unknown_param(params: &[Param], name: &str) -> Error {
+    Error::UnknownName {
+        kind: "parameter",
+        name: name.to_string(),
+        valid: join_names(params.iter().map(|p| p.name)),
+    }
+}
+
+/// Checks a parameter value is finite and positive (or zero if allowed).
+pub(crate) fn positive(name: &str, value: f64, allow_zero: bool) -> Result<f64> {
+    if value.is_finite() && (value > 0.0 || (allow_zero && value == 0.0)) {
+        Ok(value)
+    } else {
+        Err(Error::InvalidValue {
+            what: format!("parameter {name}"),
+            why: format!("{value} is not {}", if allow_zero { "≥ 0" } else { "> 0" }),
+        })
+    }
+}

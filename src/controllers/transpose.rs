@@ -1,0 +1,79 @@
+//! Jacobian-transpose push-to-goal: q̇ = k Jᵀ (y* − y).
+
+use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param};
+use super::{clamp_to_limits, positive, unknown_param};
+use crate::error::Result;
+use crate::model::{RobotModel, manipulability};
+use nalgebra::DMatrix;
+
+/// The simplest reaching law (Schaal; Todorov's "push toward the goal"): the hand
+/// position error e = y* − y (m) is pulled back through the Jacobian transpose,
+/// q̇ = k Jᵀ e (rad/s), then clamped to the robot's limits. It needs no inverse, so it
+/// never blows up at singularities, but it slows down where J Jᵀ is small.
+#[derive(Debug, Clone)]
+pub struct Transpose {
+    /// Gain k (rad/(m²·s)): hand speed ≈ k J Jᵀ e.
+    pub gain: f64,
+    objective: HandPosition,
+    error: [f64; 3],
+    jacobian: DMatrix<f64>,
+}
+
+impl Transpose {
+    /// Default gain k (rad/(m²·s)).
+    pub const DEFAULT_GAIN: f64 = 8.0;
+
+    /// A controller for the `hand` frame of `model`.
+    pub fn new(model: &RobotModel) -> Result<Self> {
+        Ok(Self {
+            gain: Self::DEFAULT_GAIN,
+            objective: HandPosition::new(model, "hand")?,
+            error: [0.0; 3],
+            jacobian: DMatrix::zeros(3, model.dof()),
+        })
+    }
+}
+
+impl Controller for Transpose {
+    fn name(&self) -> &'static str {
+        "transpose"
+    }
+
+    fn params(&self) -> Vec<Param> {
+        vec![Param {
+            name: "gain",
+            value: self.gain,
+            unit: "rad/(m²·s)",
+            doc: "k in q̇ = k Jᵀ(y* − y)",
+        }]
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        match name {
+            "gain" => self.gain = positive(name, value, false)?,
+            _ => return Err(unknown_param(&self.params(), name)),
+        }
+        Ok(())
+    }
+
+    fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
+        qdot.fill(0.0);
+        if !self.objective.evaluate(input, &mut self.error, &mut self.jacobian) {
+            return ControlReport {
+                status: ControlStatus::Infeasible,
+                error_norm: f64::NAN,
+                manipulability: 0.0,
+            };
+        }
+        for (i, v) in qdot.iter_mut().enumerate() {
+            let column = self.jacobian.column(i);
+            *v = self.gain * (column[0] * self.error[0] + column[1] * self.error[1] + column[2] * self.error[2]);
+        }
+        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
+        ControlReport {
+            status: if saturated { ControlStatus::Saturated } else { ControlStatus::Ok },
+            error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2)).sqrt(),
+            manipulability: manipulability(&self.jacobian, 0..3),
+        }
+    }
+}
