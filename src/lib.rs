@@ -3,6 +3,7 @@
 
 pub mod error;
 pub mod controllers;
+pub mod env;
 pub mod model;
 
 pub use error::{Error, Result};

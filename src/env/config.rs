@@ -1,0 +1,62 @@
+//! Simulator settings, with every default in one place.
+
+use serde::Serialize;
+
+/// How the physics runs. Defaults come from measurements on the 13-DoF humanoid
+/// (DESIGN.md): cost per physics step hardly depends on dt, so a moderate dt with few
+/// outer solver iterations and more internal sweeps buys tracking cheaply.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SimConfig {
+    /// Physics step (s). Default 0.01.
+    pub dt: f64,
+    /// Physics steps per control step. Default 2, so the control period is 0.02 s (50 Hz).
+    pub substeps: u32,
+    /// Outer solver iterations per physics step. Default 1 (each costs a full multibody
+    /// mass-matrix update and buys no tracking).
+    pub solver_iterations: u32,
+    /// Internal PGS sweeps per solver iteration. Default 16 (cheap; gives ≈0.2 % RMS
+    /// velocity tracking with the force-based motor).
+    pub pgs_iterations: u32,
+    /// Internal stabilisation sweeps. Default 4.
+    pub stabilization_iterations: u32,
+    /// Velocity-motor damping factor (Rapier's `factor`, N·m·s/rad for the force-based
+    /// model). Default 1e5: stiff tracking, bounded by each joint's URDF effort.
+    pub motor_factor: f64,
+    /// Rate (1/s) at which the motors pull the joint back onto the integral of the
+    /// velocity command, so that a velocity command does not drift under gravity or
+    /// load. Default 20 (a position error halves in ≈ 35 ms). 0 gives pure velocity motors.
+    pub drift_correction: f64,
+    /// Time constant (s) of the approach to a joint limit: the speed toward a limit is
+    /// capped at (distance to it) / this, so a joint brakes before its stop. Default
+    /// 0.05 (at 1 rad/s braking starts 5 cm·rad before the stop).
+    pub limit_approach_time: f64,
+    /// Rotor inertia added to every degree of freedom (kg·m²). Default 0.01: keeps the
+    /// light eye links tracking; negligible for the arm and torso.
+    pub armature: f64,
+    /// Gravity along world z (m/s²). Default −9.81.
+    pub gravity_z: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.01,
+            substeps: 2,
+            solver_iterations: 1,
+            pgs_iterations: 16,
+            stabilization_iterations: 4,
+            motor_factor: 1e5,
+            drift_correction: 20.0,
+            limit_approach_time: 0.05,
+            armature: 0.01,
+            gravity_z: -9.81,
+        }
+    }
+}
+
+impl SimConfig {
+    /// Control period: `dt × substeps` (s).
+    pub fn control_dt(&self) -> f64 {
+        self.dt * self.substeps as f64
+    }
+}

@@ -1,0 +1,10 @@
+//! The simulated world: Rapier physics for the robot and the scene.
+
+mod config;
+mod rapier_robot;
+mod scene;
+mod sim;
+
+pub use config::SimConfig;
+pub use scene::SceneObject;
+pub use sim::{ContactSummary, Sim};

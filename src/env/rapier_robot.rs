@@ -1,0 +1,194 @@
+//! Building the Rapier multibody for a [`RobotModel`].
+//!
+//! Links joined by fixed joints become one rigid body (their colliders and mass
+//! properties merged), so the multibody has exactly one link per degree of freedom
+//! plus the fixed root. Each moving joint becomes a multibody joint whose child body
+//! frame is the URDF child link frame, with limits, a velocity motor whose maximum
+//! force is the URDF effort, and contacts between the two bodies it joins disabled.
+
+use super::SimConfig;
+use crate::error::{Error, Result};
+use crate::model::{Geometry, JointKind, RobotModel};
+use nalgebra::Isometry3;
+use rapier3d::prelude::*;
+use rapier3d::glamx::{Mat3, Quat, Vec3};
+
+/// `Collider::user_data` tag of robot colliders: `ROBOT_TAG | link index`.
+pub(crate) const ROBOT_TAG: u128 = 1 << 64;
+/// `Collider::user_data` tag of scene colliders: `SCENE_TAG | object index`.
+pub(crate) const SCENE_TAG: u128 = 2 << 64;
+/// Collision group of scene objects; robot bodies use the groups below it.
+pub(crate) const SCENE_GROUP: Group = Group::GROUP_32;
+
+/// Where the robot's links ended up in the Rapier sets.
+#[derive(Debug, Clone)]
+pub(crate) struct RapierRobot {
+    /// Per model link: the body carrying it and the link frame's pose in that body.
+    pub link_body: Vec<(RigidBodyHandle, Isometry3<f64>)>,
+    /// Per degree of freedom: the multibody joint handle.
+    pub dof_joint: Vec<MultibodyJointHandle>,
+    /// Per degree of freedom: the Rapier joint axis (AngX for revolute, LinX for prismatic).
+    pub dof_axis: Vec<JointAxis>,
+    /// Whether non-adjacent links collide with each other.
+    pub self_collision: bool,
+}
+
+pub(crate) fn pose32(iso: &Isometry3<f64>) -> Pose {
+    let t = iso.translation.vector.cast::<f32>();
+    let q = iso.rotation.coords.cast::<f32>();
+    Pose::from_parts(Vec3::new(t.x, t.y, t.z), Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize())
+}
+
+/// A Rapier collider shape for a primitive geometry (URDF cylinders and capsules lie
+/// along z; Rapier's cylinder along y, hence the extra rotation). Meshes are rejected.
+pub(crate) fn collider_for(geometry: &Geometry, owner: &str) -> Result<(ColliderBuilder, Pose)> {
+    let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
+    Ok(match *geometry {
+        Geometry::Box { half_extents: h } => (ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32), Pose::IDENTITY),
+        Geometry::Sphere { radius } => (ColliderBuilder::ball(radius as f32), Pose::IDENTITY),
+        Geometry::Cylinder { radius, length } => (ColliderBuilder::cylinder(0.5 * length as f32, radius as f32), along_z),
+        Geometry::Capsule { radius, length } => (ColliderBuilder::capsule_z(0.5 * length as f32, radius as f32), Pose::IDENTITY),
+        Geometry::Mesh { ref filename } => {
+            return Err(Error::Sim(format!(
+                "{owner} has mesh collision geometry '{filename}'; the simulator supports box, sphere, cylinder and capsule collisions"
+            )));
+        }
+    })
+}
+
+pub(crate) fn build(
+    model: &RobotModel,
+    config: &SimConfig,
+    bodies: &mut RigidBodySet,
+    colliders: &mut ColliderSet,
+    joints: &mut MultibodyJointSet,
+) -> Result<RapierRobot> {
+    let links = model.links();
+    let mut poses = model.new_link_poses();
+    model.forward_kinematics(&vec![0.0; model.dof()], &mut poses)?;
+
+    // Bodies: the root and one per moving joint; fixed children merge into their parent.
+    let mut body_of = vec![0usize; links.len()]; // index into `owners`
+    let mut offset = vec![Isometry3::identity(); links.len()];
+    let mut owners: Vec<usize> = vec![0]; // link index owning each body
+    for (li, link) in links.iter().enumerate().skip(1) {
+        let Some(ji) = link.parent_joint else { continue };
+        let joint = &model.joints()[ji];
+        if joint.kind.is_moving() {
+            body_of[li] = owners.len();
+            owners.push(li);
+        } else {
+            body_of[li] = body_of[joint.parent.0];
+            offset[li] = offset[joint.parent.0] * joint.origin;
+        }
+    }
+    let mut mass = vec![MassProperties::default(); owners.len()];
+    for (li, link) in links.iter().enumerate() {
+        let i = &link.inertial;
+        if i.mass > 0.0 {
+            let c = i.com.cast::<f32>();
+            let tensor = Mat3::from_cols_slice(i.inertia.cast::<f32>().as_slice());
+            mass[body_of[li]] += MassProperties::with_inertia_matrix(Vec3::new(c.x, c.y, c.z), i.mass as f32, tensor)
+                .transform_by(&pose32(&offset[li]));
+        }
+    }
+    let handles: Vec<RigidBodyHandle> = owners
+        .iter()
+        .enumerate()
+        .map(|(b, &li)| {
+            let builder = if b == 0 { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
+            bodies.insert(
+                builder
+                    .pose(pose32(poses.get(crate::model::LinkId(li))))
+                    .can_sleep(false)
+                    .additional_mass_properties(mass[b]),
+            )
+        })
+        .collect();
+
+    // Collision groups: each collider-carrying body its own group, blind to itself and
+    // to the nearest collider-carrying body above and below it in the tree.
+    let carries: Vec<bool> = (0..owners.len())
+        .map(|b| links.iter().enumerate().any(|(li, l)| body_of[li] == b && !l.collisions.is_empty()))
+        .collect();
+    let colliding: Vec<usize> = (0..owners.len()).filter(|&b| carries[b]).collect();
+    let self_collision = colliding.len() < 32;
+    let parent_body = |b: usize| -> Option<usize> {
+        let mut li = owners[b];
+        while let Some(ji) = links[li].parent_joint {
+            li = model.joints()[ji].parent.0;
+            if carries[body_of[li]] && body_of[li] != b {
+                return Some(body_of[li]);
+            }
+        }
+        None
+    };
+    let bit = |b: usize| Group::from_bits_truncate(1 << colliding.iter().position(|&c| c == b).unwrap_or(0));
+    let groups_of = |b: usize| -> InteractionGroups {
+        if !self_collision {
+            return InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And);
+        }
+        let mut filter = Group::ALL - bit(b);
+        if let Some(p) = parent_body(b) {
+            filter -= bit(p);
+        }
+        for &c in &colliding {
+            if parent_body(c) == Some(b) {
+                filter -= bit(c);
+            }
+        }
+        InteractionGroups::new(bit(b), filter, InteractionTestMode::And)
+    };
+    for (li, link) in links.iter().enumerate() {
+        for (pose, geometry) in &link.collisions {
+            let (builder, shape_frame) = collider_for(geometry, &format!("link '{}'", link.name))?;
+            let b = body_of[li];
+            colliders.insert_with_parent(
+                builder
+                    .position(pose32(&(offset[li] * pose)) * shape_frame)
+                    .density(0.0)
+                    .collision_groups(groups_of(b))
+                    .user_data(ROBOT_TAG | li as u128),
+                handles[b],
+                bodies,
+            );
+        }
+    }
+
+    // Joints, parents first (links are stored parents-before-children).
+    let mut dof_joint = Vec::with_capacity(model.dof());
+    let mut dof_axis = Vec::with_capacity(model.dof());
+    for joint in model.joints().iter().filter(|j| j.kind.is_moving()) {
+        let parent = body_of[joint.parent.0];
+        let frame = offset[joint.parent.0] * joint.origin;
+        let a = joint.axis.cast::<f32>();
+        let align = Quat::from_rotation_arc(Vec3::X, Vec3::new(a.x, a.y, a.z).normalize());
+        let frame32 = pose32(&frame);
+        let (mask, axis) = match joint.kind {
+            JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, JointAxis::LinX),
+            _ => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
+        };
+        let mut builder = GenericJointBuilder::new(mask)
+            .local_frame1(Pose::from_parts(frame32.translation, frame32.rotation * align))
+            .local_frame2(Pose::from_rotation(align))
+            .motor_model(axis, MotorModel::ForceBased)
+            .motor_velocity(axis, 0.0, config.motor_factor as f32)
+            .motor_max_force(axis, joint.limits.effort as f32)
+            .contacts_enabled(false);
+        if joint.kind != JointKind::Continuous {
+            builder = builder.limits(axis, [joint.limits.lower as f32, joint.limits.upper as f32]);
+        }
+        let handle = joints
+            .insert(handles[parent], handles[body_of[joint.child.0]], builder.build(), true)
+            .ok_or_else(|| Error::Sim(format!("Rapier refused joint '{}' (loop or second parent)", joint.name)))?;
+        dof_joint.push(handle);
+        dof_axis.push(axis);
+    }
+
+    Ok(RapierRobot {
+        link_body: (0..links.len()).map(|li| (handles[body_of[li]], offset[li])).collect(),
+        dof_joint,
+        dof_axis,
+        self_collision,
+    })
+}

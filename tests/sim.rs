@@ -1,0 +1,138 @@
+//! The Rapier world agrees with the model, tracks commands and respects limits.
+
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use reachlab::env::{Sim, SimConfig};
+use reachlab::{LinkId, RobotModel};
+
+fn humanoid() -> RobotModel {
+    RobotModel::humanoid().unwrap()
+}
+
+fn random_q(model: &RobotModel, rng: &mut StdRng) -> Vec<f64> {
+    model.limits().map(|l| rng.random_range(l.lower..=l.upper)).collect()
+}
+
+#[test]
+fn rapier_link_poses_equal_model_fk_after_reset() {
+    let mut rng = StdRng::seed_from_u64(11);
+    for robot in ["humanoid", "ur5", "panda"] {
+        let model = RobotModel::from_urdf_file(format!("{}/assets/{robot}.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let mut poses = model.new_link_poses();
+        let mut worst: f64 = 0.0;
+        for _ in 0..10 {
+            let q = random_q(&model, &mut rng);
+            sim.reset(&q).unwrap();
+            model.forward_kinematics(&q, &mut poses).unwrap();
+            for li in 0..model.links().len() {
+                let rapier = sim.link_pose(LinkId(li)).unwrap();
+                let ours = poses.get(LinkId(li));
+                worst = worst.max((rapier.translation.vector - ours.translation.vector).norm());
+                worst = worst.max(rapier.rotation.angle_to(&ours.rotation) * 0.1);
+            }
+            let (mut qo, mut qd) = (vec![0.0; model.dof()], vec![0.0; model.dof()]);
+            sim.observe(&mut qo, &mut qd).unwrap();
+            for (a, b) in qo.iter().zip(&q) {
+                assert!((a - b).abs() < 1e-6, "{robot}: observed q {a} vs set {b}");
+            }
+        }
+        eprintln!("{robot}: max pose difference {worst:.2e} m");
+        assert!(worst <= 1e-5, "{robot}: Rapier and model FK differ by {worst:e} m");
+    }
+}
+
+/// RMS of (achieved − commanded) over RMS of the command, under sinusoidal velocity
+/// commands on every joint, and the worst joint-limit overshoot.
+fn tracking(model: &RobotModel, config: SimConfig, seconds: f64) -> (f64, f64) {
+    let mut sim = Sim::new(model, config).unwrap();
+    let mid = model.mid_configuration();
+    sim.reset(&mid).unwrap();
+    let n = model.dof();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let (mut err2, mut cmd2, mut overshoot) = (0.0, 0.0, 0.0f64);
+    let steps = (seconds / config.control_dt()) as usize;
+    let mut command = vec![0.0; n];
+    for k in 0..steps {
+        let t = k as f64 * config.control_dt();
+        for (i, (c, lim)) in command.iter_mut().zip(model.limits()).enumerate() {
+            // A different frequency per joint; the swing stays within the middle half of
+            // the range, the speed within half the velocity limit.
+            let w = 2.0 * std::f64::consts::PI * (0.3 + 0.1 * i as f64);
+            let amplitude = (0.25 * (lim.upper - lim.lower) * w).min(0.5 * lim.velocity);
+            *c = amplitude * (w * t).cos();
+        }
+        sim.apply(&command).unwrap();
+        sim.step().unwrap();
+        sim.observe(&mut q, &mut qd).unwrap();
+        for i in 0..n {
+            let lim = model.joint(reachlab::JointId(i)).limits;
+            overshoot = overshoot.max(lim.violation(q[i]));
+            err2 += (qd[i] - command[i]).powi(2);
+            cmd2 += command[i].powi(2);
+        }
+    }
+    ((err2 / cmd2).sqrt(), overshoot)
+}
+
+#[test]
+fn motors_track_sinusoidal_velocity_commands() {
+    let model = humanoid();
+    let (rms, _) = tracking(&model, SimConfig::default(), 6.0);
+    eprintln!("humanoid RMS velocity tracking error: {:.3} %", rms * 100.0);
+    assert!(rms < 0.005, "tracking error {:.2} % ≥ 0.5 %", rms * 100.0);
+}
+
+#[test]
+fn joint_limits_hold_under_commands_that_push_past_them() {
+    let model = humanoid();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    sim.reset(&model.mid_configuration()).unwrap();
+    let n = model.dof();
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let mut worst = 0.0f64;
+    for phase in [1.0, -1.0] {
+        // Full speed toward one end of every joint for 3 s.
+        let command: Vec<f64> = model.limits().map(|l| phase * l.velocity).collect();
+        for _ in 0..150 {
+            sim.apply(&command).unwrap();
+            sim.step().unwrap();
+            sim.observe(&mut q, &mut qd).unwrap();
+            for (i, lim) in model.limits().enumerate() {
+                worst = worst.max(lim.violation(q[i]));
+            }
+        }
+    }
+    eprintln!("worst limit overshoot: {worst:.2e} rad");
+    assert!(worst <= 2e-3, "limit exceeded by {worst} rad");
+}
+
+#[test]
+fn bad_commands_are_errors_not_panics() {
+    let model = humanoid();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let err = sim.apply(&[0.0; 3]).unwrap_err().to_string();
+    assert_eq!(err, "joint velocity command has 3 values; expected 13");
+    let mut cmd = vec![0.0; 13];
+    cmd[6] = f64::NAN;
+    let err = sim.apply(&cmd).unwrap_err().to_string();
+    assert!(err.contains("joint velocity command[6]") && err.contains("not a finite number"), "{err}");
+    let err = Sim::new(&model, SimConfig { dt: 0.0, ..SimConfig::default() }).err().unwrap().to_string();
+    assert!(err.contains("dt"), "{err}");
+}
+
+#[test]
+fn the_arm_holds_still_under_gravity_with_a_zero_command() {
+    let model = humanoid();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let q0 = model.mid_configuration();
+    sim.reset(&q0).unwrap();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    let (mut q, mut qd) = (vec![0.0; 13], vec![0.0; 13]);
+    sim.observe(&mut q, &mut qd).unwrap();
+    let drift = q.iter().zip(&q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    eprintln!("drift after 2 s: {drift:.2e} rad");
+    assert!(drift < 0.01, "the arm sagged {drift} rad");
+}
