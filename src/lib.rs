@@ -1,10 +1,13 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
-pub mod error;
 pub mod controllers;
 pub mod env;
+pub mod episode;
+pub mod error;
 pub mod model;
+pub mod record;
+pub mod tasks;
 
 pub use error::{Error, Result};
 pub use model::{JointId, LinkId, RobotModel};

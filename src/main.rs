@@ -1,1 +1,46 @@
-fn main(){}
+//! `reachlab`: run episodes, inspect recordings, query kinematics.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "reachlab",
+    version,
+    about = "IK-driven reaching with a humanoid arm in Rapier"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run seeded episodes of a task under a controller and record each to MCAP.
+    Run(cli::run::RunArgs),
+    /// Show channels, message counts, metadata and the episode summary of a recording.
+    Inspect(cli::inspect::InspectArgs),
+    /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
+    Kin(cli::kin::KinArgs),
+    /// List the tasks and controllers with their parameters, defaults and units.
+    List,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => cli::run::run(args),
+        Command::Inspect(args) => cli::inspect::run(args),
+        Command::Kin(args) => cli::kin::run(args),
+        Command::List => cli::list::run(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

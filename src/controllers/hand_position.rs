@@ -40,14 +40,23 @@ impl Objective for HandPosition {
         3
     }
 
-    fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool {
+    fn evaluate(
+        &mut self,
+        input: &ControlInput,
+        error: &mut [f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> bool {
         let Some(target) = input.goal.hand_position else {
             return false;
         };
         let p = input.poses.point(self.link, &self.point);
         let e = target - p;
         error[..3].copy_from_slice(e.as_slice());
-        if input.model.jacobian_into(input.poses, self.link, &self.point, &mut self.full).is_err() {
+        if input
+            .model
+            .jacobian_into(input.poses, self.link, &self.point, &mut self.full)
+            .is_err()
+        {
             return false;
         }
         jacobian.copy_from(&self.full.rows(0, 3));

@@ -46,7 +46,12 @@ pub trait Objective: Send {
     fn dim(&self) -> usize;
     /// Writes e (k values) and J (k×n) at the input's configuration. Must not allocate.
     /// Returns false if the goal this objective needs is absent (no target set).
-    fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool;
+    fn evaluate(
+        &mut self,
+        input: &ControlInput,
+        error: &mut [f64],
+        jacobian: &mut DMatrix<f64>,
+    ) -> bool;
 }
 
 /// How a control tick went. Every controller returns one; none falls back silently.

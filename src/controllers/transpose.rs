@@ -1,6 +1,8 @@
 //! Jacobian-transpose push-to-goal: q̇ = k Jᵀ (y* − y).
 
-use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param};
+use super::{
+    ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param,
+};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
 use crate::model::{RobotModel, manipulability};
@@ -21,7 +23,7 @@ pub struct Transpose {
 
 impl Transpose {
     /// Default gain k (rad/(m²·s)).
-    pub const DEFAULT_GAIN: f64 = 8.0;
+    pub const DEFAULT_GAIN: f64 = 20.0;
 
     /// A controller for the `hand` frame of `model`.
     pub fn new(model: &RobotModel) -> Result<Self> {
@@ -58,7 +60,10 @@ impl Controller for Transpose {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
-        if !self.objective.evaluate(input, &mut self.error, &mut self.jacobian) {
+        if !self
+            .objective
+            .evaluate(input, &mut self.error, &mut self.jacobian)
+        {
             return ControlReport {
                 status: ControlStatus::Infeasible,
                 error_norm: f64::NAN,
@@ -67,12 +72,20 @@ impl Controller for Transpose {
         }
         for (i, v) in qdot.iter_mut().enumerate() {
             let column = self.jacobian.column(i);
-            *v = self.gain * (column[0] * self.error[0] + column[1] * self.error[1] + column[2] * self.error[2]);
+            *v = self.gain
+                * (column[0] * self.error[0]
+                    + column[1] * self.error[1]
+                    + column[2] * self.error[2]);
         }
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
         ControlReport {
-            status: if saturated { ControlStatus::Saturated } else { ControlStatus::Ok },
-            error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2)).sqrt(),
+            status: if saturated {
+                ControlStatus::Saturated
+            } else {
+                ControlStatus::Ok
+            },
+            error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2))
+                .sqrt(),
             manipulability: manipulability(&self.jacobian, 0..3),
         }
     }

@@ -1,7 +1,7 @@
 //! The physics: a Rapier world holding the robot as one fixed-root multibody and a
 //! scene of static objects.
 
-use super::rapier_robot::{self, RapierRobot, ROBOT_TAG, SCENE_GROUP, SCENE_TAG};
+use super::rapier_robot::{self, ROBOT_TAG, RapierRobot, SCENE_GROUP, SCENE_TAG};
 use super::{SceneObject, SimConfig};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
@@ -57,13 +57,22 @@ impl Sim {
     /// Fails on mesh collision shapes, a robot without moving joints, or an invalid config.
     pub fn new(model: &RobotModel, config: SimConfig) -> Result<Self> {
         if model.dof() == 0 {
-            return Err(Error::Sim(format!("robot '{}' has no moving joints", model.name())));
+            return Err(Error::Sim(format!(
+                "robot '{}' has no moving joints",
+                model.name()
+            )));
         }
         check_config(&config)?;
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         let mut multibody_joints = MultibodyJointSet::new();
-        let robot = rapier_robot::build(model, &config, &mut bodies, &mut colliders, &mut multibody_joints)?;
+        let robot = rapier_robot::build(
+            model,
+            &config,
+            &mut bodies,
+            &mut colliders,
+            &mut multibody_joints,
+        )?;
         let params = IntegrationParameters {
             dt: config.dt as f32,
             num_solver_iterations: config.solver_iterations as usize,
@@ -98,13 +107,21 @@ impl Sim {
         sim.settle();
         sim.dof_index = (0..model.dof())
             .map(|d| {
-                let (mb, link) = sim.multibody_joints.get(sim.robot.dof_joint[d]).ok_or_else(lost)?;
+                let (mb, link) = sim
+                    .multibody_joints
+                    .get(sim.robot.dof_joint[d])
+                    .ok_or_else(lost)?;
                 Ok((link, mb.link(link).ok_or_else(lost)?.assembly_id()))
             })
             .collect::<Result<_>>()?;
         let mb = sim.multibody_mut()?;
         mb.armature_mut().fill(config.armature as f32);
-        let damping: Vec<f32> = model.joints().iter().filter(|j| j.kind.is_moving()).map(|j| j.damping as f32).collect();
+        let damping: Vec<f32> = model
+            .joints()
+            .iter()
+            .filter(|j| j.kind.is_moving())
+            .map(|j| j.damping as f32)
+            .collect();
         for (d, &(_, idx)) in sim.dof_index.clone().iter().enumerate() {
             sim.multibody_mut()?.damping_mut()[idx] = damping[d];
         }
@@ -147,12 +164,19 @@ impl Sim {
             mb.generalized_velocity_mut()[idx] = 0.0;
         }
         self.command.fill(0.0);
-        for (r, (&qi, lim)) in self.reference.iter_mut().zip(q.iter().zip(self.model.limits())) {
+        for (r, (&qi, lim)) in self
+            .reference
+            .iter_mut()
+            .zip(q.iter().zip(self.model.limits()))
+        {
             *r = lim.clamp_position(qi);
         }
         self.q_scratch.copy_from_slice(&self.reference);
         self.write_motors();
-        let (mb, _) = self.multibody_joints.get_mut(self.robot.dof_joint[0]).ok_or_else(lost)?;
+        let (mb, _) = self
+            .multibody_joints
+            .get_mut(self.robot.dof_joint[0])
+            .ok_or_else(lost)?;
         mb.forward_kinematics(&self.bodies, false);
         mb.update_rigid_bodies(&mut self.bodies, true);
         self.time = 0.0;
@@ -164,7 +188,8 @@ impl Sim {
     /// next call. Each entry is clamped to the joint's velocity limit. Fails on a wrong
     /// length or a non-finite value, leaving the previous command in place.
     pub fn apply(&mut self, qdot: &[f64]) -> Result<()> {
-        self.model.check_joint_vector("joint velocity command", qdot)?;
+        self.model
+            .check_joint_vector("joint velocity command", qdot)?;
         for ((c, &v), lim) in self.command.iter_mut().zip(qdot).zip(self.model.limits()) {
             *c = v.clamp(-lim.velocity, lim.velocity);
         }
@@ -199,9 +224,16 @@ impl Sim {
     pub fn observe(&self, q: &mut [f64], qd: &mut [f64]) -> Result<()> {
         let n = self.model.dof();
         if q.len() != n || qd.len() != n {
-            return Err(Error::Dimension { what: "observation buffer".into(), got: q.len().min(qd.len()), expected: n });
+            return Err(Error::Dimension {
+                what: "observation buffer".into(),
+                got: q.len().min(qd.len()),
+                expected: n,
+            });
         }
-        let (mb, _) = self.multibody_joints.get(self.robot.dof_joint[0]).ok_or_else(lost)?;
+        let (mb, _) = self
+            .multibody_joints
+            .get(self.robot.dof_joint[0])
+            .ok_or_else(lost)?;
         let v = mb.generalized_velocity();
         for (d, &(_, idx)) in self.dof_index.iter().enumerate() {
             qd[d] = v[idx] as f64;
@@ -212,10 +244,18 @@ impl Sim {
 
     /// World pose of a link frame as Rapier has it (f32 precision).
     pub fn link_pose(&self, link: LinkId) -> Result<Isometry3<f64>> {
-        let (body, offset) = self.robot.link_body.get(link.0).ok_or_else(|| Error::InvalidValue {
-            what: "link id".into(),
-            why: format!("{} is out of range; the robot has {} links", link.0, self.model.links().len()),
-        })?;
+        let (body, offset) =
+            self.robot
+                .link_body
+                .get(link.0)
+                .ok_or_else(|| Error::InvalidValue {
+                    what: "link id".into(),
+                    why: format!(
+                        "{} is out of range; the robot has {} links",
+                        link.0,
+                        self.model.links().len()
+                    ),
+                })?;
         let pose = self.bodies.get(*body).ok_or_else(lost)?.position();
         let iso: Isometry3<f32> = (*pose).into();
         Ok(iso.cast::<f64>() * offset)
@@ -232,12 +272,19 @@ impl Sim {
             });
         }
         let handle = if object.collides {
-            let (builder, frame) = rapier_robot::collider_for(&object.geometry, &format!("scene object '{}'", object.id))?;
+            let (builder, frame) = rapier_robot::collider_for(
+                &object.geometry,
+                &format!("scene object '{}'", object.id),
+            )?;
             Some(
                 self.colliders.insert(
                     builder
                         .position(rapier_robot::pose32(&object.pose) * frame)
-                        .collision_groups(InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And))
+                        .collision_groups(InteractionGroups::new(
+                            SCENE_GROUP,
+                            Group::ALL,
+                            InteractionTestMode::And,
+                        ))
                         .user_data(SCENE_TAG | self.scene.len() as u128),
                 ),
             )
@@ -248,14 +295,27 @@ impl Sim {
         Ok(())
     }
 
+    /// Adds `object`, or, if an object with its id exists, moves that one to its pose.
+    pub fn place(&mut self, object: SceneObject) -> Result<()> {
+        if self.scene.iter().any(|(o, _)| o.id == object.id) {
+            self.set_object_pose(&object.id, object.pose)
+        } else {
+            self.add_object(object)
+        }
+    }
+
     /// Moves a scene object (and its collider) to a new world pose.
     pub fn set_object_pose(&mut self, id: &str, pose: Isometry3<f64>) -> Result<()> {
         let valid = join_names(self.scene.iter().map(|(o, _)| o.id.as_str()));
-        let (object, handle) = self.scene.iter_mut().find(|(o, _)| o.id == id).ok_or_else(|| Error::UnknownName {
-            kind: "scene object",
-            name: id.to_string(),
-            valid,
-        })?;
+        let (object, handle) =
+            self.scene
+                .iter_mut()
+                .find(|(o, _)| o.id == id)
+                .ok_or_else(|| Error::UnknownName {
+                    kind: "scene object",
+                    name: id.to_string(),
+                    valid,
+                })?;
         object.pose = pose;
         if let Some(c) = handle.and_then(|h| self.colliders.get_mut(h)) {
             c.set_position(rapier_robot::pose32(&pose));
@@ -278,7 +338,8 @@ impl Sim {
             }
             let tag = |h| self.colliders.get(h).map_or(0, |c| c.user_data >> 64 << 64);
             let (a, b) = (tag(pair.collider1), tag(pair.collider2));
-            let robot_scene = (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG);
+            let robot_scene =
+                (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG);
             if robot_scene {
                 summary.robot_scene_pairs += 1;
                 summary.robot_scene_force += pair.total_impulse().length() as f64 * inv_dt;
@@ -302,15 +363,26 @@ impl Sim {
         let mut q = std::mem::take(&mut self.q_scratch);
         self.read_positions(&mut q);
         let dt = self.config.dt;
-        for (((r, &c), &qi), lim) in self.reference.iter_mut().zip(&self.command).zip(&q).zip(self.model.limits()) {
-            *r = lim.clamp_position((*r + c * dt).clamp(qi - MAX_REFERENCE_LEAD, qi + MAX_REFERENCE_LEAD));
+        for (((r, &c), &qi), lim) in self
+            .reference
+            .iter_mut()
+            .zip(&self.command)
+            .zip(&q)
+            .zip(self.model.limits())
+        {
+            *r = lim.clamp_position(
+                (*r + c * dt).clamp(qi - MAX_REFERENCE_LEAD, qi + MAX_REFERENCE_LEAD),
+            );
         }
         self.q_scratch = q;
     }
 
     fn read_positions(&self, q: &mut [f64]) {
-        let Some((mb, _)) = self.multibody_joints.get(self.robot.dof_joint[0]) else { return };
-        for ((qi, &(link, _)), axis) in q.iter_mut().zip(&self.dof_index).zip(&self.robot.dof_axis) {
+        let Some((mb, _)) = self.multibody_joints.get(self.robot.dof_joint[0]) else {
+            return;
+        };
+        for ((qi, &(link, _)), axis) in q.iter_mut().zip(&self.dof_index).zip(&self.robot.dof_axis)
+        {
             if let Some(l) = mb.link(link) {
                 *qi = l.joint.coords()[*axis as usize] as f64;
             }
@@ -326,18 +398,32 @@ impl Sim {
         let rate = self.config.drift_correction.min(0.5 / dt);
         let stiffness = (rate * damping / (1.0 - rate * dt)) as f32;
         let approach = self.config.limit_approach_time;
-        let Some((mb, _)) = self.multibody_joints.get_mut(self.robot.dof_joint[0]) else { return };
+        let Some((mb, _)) = self.multibody_joints.get_mut(self.robot.dof_joint[0]) else {
+            return;
+        };
         for (d, lim) in self.model.limits().enumerate() {
             let q = self.q_scratch[d];
-            let v = self.command[d].clamp(((lim.lower - q) / approach).min(0.0), ((lim.upper - q) / approach).max(0.0));
+            let v = self.command[d].clamp(
+                ((lim.lower - q) / approach).min(0.0),
+                ((lim.upper - q) / approach).max(0.0),
+            );
             if let Some(l) = mb.link_mut(self.dof_index[d].0) {
-                l.joint.data.set_motor(self.robot.dof_axis[d], self.reference[d] as f32, v as f32, stiffness, damping as f32);
+                l.joint.data.set_motor(
+                    self.robot.dof_axis[d],
+                    self.reference[d] as f32,
+                    v as f32,
+                    stiffness,
+                    damping as f32,
+                );
             }
         }
     }
 
     fn settle(&mut self) {
-        let params = IntegrationParameters { dt: 0.0, ..self.params };
+        let params = IntegrationParameters {
+            dt: 0.0,
+            ..self.params
+        };
         self.physics_step(&params);
     }
 
@@ -360,7 +446,10 @@ impl Sim {
     }
 
     fn multibody_mut(&mut self) -> Result<&mut Multibody> {
-        self.multibody_joints.get_mut(self.robot.dof_joint[0]).map(|(mb, _)| mb).ok_or_else(lost)
+        self.multibody_joints
+            .get_mut(self.robot.dof_joint[0])
+            .map(|(mb, _)| mb)
+            .ok_or_else(lost)
     }
 }
 
@@ -372,21 +461,52 @@ fn lost() -> Error {
 }
 
 fn check_config(c: &SimConfig) -> Result<()> {
-    let bad = |what: &str, why: &str| Err(Error::InvalidValue { what: format!("sim config {what}"), why: why.into() });
-    if !(c.dt.is_finite() && c.dt > 0.0 && c.dt <= 0.1) {
-        return bad("dt", "must be in (0, 0.1] s");
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+    let checks = [
+        ("dt", positive(c.dt) && c.dt <= 0.1, "must be in (0, 0.1] s"),
+        ("substeps", c.substeps >= 1, "must be at least 1"),
+        (
+            "solver_iterations",
+            c.solver_iterations >= 1,
+            "must be at least 1",
+        ),
+        (
+            "pgs_iterations",
+            c.pgs_iterations >= 1,
+            "must be at least 1",
+        ),
+        (
+            "motor_factor",
+            positive(c.motor_factor),
+            "must be finite and > 0",
+        ),
+        (
+            "drift_correction",
+            non_negative(c.drift_correction),
+            "must be finite and ≥ 0 (1/s)",
+        ),
+        (
+            "limit_approach_time",
+            c.limit_approach_time.is_finite() && c.limit_approach_time >= c.dt,
+            "must be finite and ≥ dt (s)",
+        ),
+        (
+            "armature",
+            non_negative(c.armature),
+            "must be finite and ≥ 0 (kg·m²)",
+        ),
+        (
+            "gravity_z",
+            c.gravity_z.is_finite(),
+            "must be finite (m/s²)",
+        ),
+    ];
+    match checks.iter().find(|(_, ok, _)| !ok) {
+        Some((what, _, why)) => Err(Error::InvalidValue {
+            what: format!("sim config {what}"),
+            why: (*why).into(),
+        }),
+        None => Ok(()),
     }
-    if c.substeps == 0 || c.solver_iterations == 0 || c.pgs_iterations == 0 {
-        return bad("substeps / iterations", "must be at least 1");
-    }
-    if !(c.motor_factor.is_finite() && c.motor_factor > 0.0) || !(c.armature.is_finite() && c.armature >= 0.0) {
-        return bad("motor_factor / armature", "must be finite, motor_factor > 0 and armature ≥ 0");
-    }
-    if !(c.limit_approach_time.is_finite() && c.limit_approach_time >= c.dt) || !(c.drift_correction.is_finite() && c.drift_correction >= 0.0) {
-        return bad("limit_approach_time / drift_correction", "need limit_approach_time ≥ dt and drift_correction ≥ 0, both finite");
-    }
-    if !c.gravity_z.is_finite() {
-        return bad("gravity_z", "must be finite");
-    }
-    Ok(())
 }

@@ -4,7 +4,7 @@
 //! `T_child = T_parent · origin · motion(q)` where `motion` is a rotation of q rad about
 //! the joint axis (revolute, continuous) or a translation of q m along it (prismatic).
 
-use super::{JointKind, LinkId, RobotModel};
+use super::{Joint, JointKind, LinkId, RobotModel};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
@@ -22,12 +22,33 @@ impl LinkPoses {
 
     /// World position of a point given in a link's frame (m).
     pub fn point(&self, link: LinkId, local: &Vector3<f64>) -> Vector3<f64> {
-        self.poses[link.0].transform_point(&Point3::from(*local)).coords
+        self.poses[link.0]
+            .transform_point(&Point3::from(*local))
+            .coords
     }
 
     /// All poses, in link order.
     pub fn as_slice(&self) -> &[Isometry3<f64>] {
         &self.poses
+    }
+}
+
+impl Joint {
+    /// Pose of the child link frame in the parent link frame at configuration `q` (the
+    /// full n-vector, checked by the caller): `origin · motion(q[dof])`.
+    pub(crate) fn transform(&self, q: &[f64]) -> Isometry3<f64> {
+        let motion = match (self.kind, self.dof) {
+            (JointKind::Revolute | JointKind::Continuous, Some(d)) => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&self.axis, q[d.0]),
+            ),
+            (JointKind::Prismatic, Some(d)) => Isometry3::from_parts(
+                Translation3::from(self.axis.into_inner() * q[d.0]),
+                UnitQuaternion::identity(),
+            ),
+            _ => return self.origin,
+        };
+        self.origin * motion
     }
 }
 
@@ -57,16 +78,7 @@ impl RobotModel {
         out.poses.resize(self.links.len(), Isometry3::identity());
         out.poses[0] = Isometry3::identity();
         for joint in &self.joints {
-            let motion = match (joint.kind, joint.dof) {
-                (JointKind::Revolute | JointKind::Continuous, Some(d)) => {
-                    Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&joint.axis, q[d.0]))
-                }
-                (JointKind::Prismatic, Some(d)) => {
-                    Isometry3::from_parts(Translation3::from(joint.axis.into_inner() * q[d.0]), UnitQuaternion::identity())
-                }
-                _ => Isometry3::identity(),
-            };
-            out.poses[joint.child.0] = out.poses[joint.parent.0] * joint.origin * motion;
+            out.poses[joint.child.0] = out.poses[joint.parent.0] * joint.transform(q);
         }
         Ok(())
     }
@@ -85,7 +97,13 @@ impl RobotModel {
     /// the link's angular velocity (rad/s), both in world axes. Column i is
     /// `[aᵢ × (p − oᵢ); aᵢ]` for a revolute joint with world axis aᵢ through oᵢ,
     /// `[aᵢ; 0]` for a prismatic one, and zero for joints that do not move the link.
-    pub fn jacobian_into(&self, poses: &LinkPoses, link: LinkId, local: &Vector3<f64>, j: &mut DMatrix<f64>) -> Result<()> {
+    pub fn jacobian_into(
+        &self,
+        poses: &LinkPoses,
+        link: LinkId,
+        local: &Vector3<f64>,
+        j: &mut DMatrix<f64>,
+    ) -> Result<()> {
         if j.nrows() != 6 || j.ncols() != self.dof() {
             return Err(Error::Dimension {
                 what: format!("Jacobian buffer ({}×{})", j.nrows(), j.ncols()),
@@ -96,7 +114,11 @@ impl RobotModel {
         if link.0 >= self.links.len() {
             return Err(Error::InvalidValue {
                 what: "link id".into(),
-                why: format!("{} is out of range; the model has {} links", link.0, self.links.len()),
+                why: format!(
+                    "{} is out of range; the model has {} links",
+                    link.0,
+                    self.links.len()
+                ),
             });
         }
         j.fill(0.0);

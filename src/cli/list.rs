@@ -1,0 +1,33 @@
+//! `reachlab list`: every task and controller with parameters, defaults and units.
+
+use reachlab::controllers::{CONTROLLERS, make_controller};
+use reachlab::tasks::{TASKS, make_task};
+use reachlab::{Result, RobotModel};
+
+pub fn run() -> Result<()> {
+    let model = RobotModel::humanoid()?;
+    println!("controllers:");
+    for name in CONTROLLERS {
+        let c = make_controller(name, &model)?;
+        println!("  {name}");
+        for p in c.params() {
+            println!(
+                "    --param {}={}   [{}] {}",
+                p.name, p.value, p.unit, p.doc
+            );
+        }
+    }
+    println!("tasks:");
+    for name in TASKS {
+        let t = make_task(name, &model)?;
+        println!(
+            "  {name}  (time limit {} s; rewards: {})",
+            t.time_limit(),
+            t.reward_terms().join(", ")
+        );
+        for (k, v) in t.params() {
+            println!("    {k} = {v}");
+        }
+    }
+    Ok(())
+}

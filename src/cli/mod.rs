@@ -1,0 +1,6 @@
+//! The subcommands of the `reachlab` binary.
+
+pub mod inspect;
+pub mod kin;
+pub mod list;
+pub mod run;

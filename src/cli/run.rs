@@ -1,0 +1,169 @@
+//! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
+
+use clap::Args;
+use reachlab::controllers::make_controller;
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::{EpisodeMetrics, run_episode};
+use reachlab::tasks::make_task;
+use reachlab::{Error, Result, RobotModel};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct RunArgs {
+    /// Task name (see `reachlab list`).
+    #[arg(long, default_value = "reach")]
+    task: String,
+    /// Controller name (see `reachlab list`).
+    #[arg(long, default_value = "transpose")]
+    controller: String,
+    /// Controller parameter, repeatable: `--param gain=10`.
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    params: Vec<String>,
+    /// Number of episodes; episode i uses seed S + i.
+    #[arg(long, default_value_t = 5)]
+    episodes: u64,
+    /// Seed of the first episode.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Folder for the recordings.
+    #[arg(long, default_value = "logs")]
+    out: PathBuf,
+    /// Do not write recordings.
+    #[arg(long)]
+    no_record: bool,
+    /// Print JSON on stdout instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(args: RunArgs) -> Result<()> {
+    let model = RobotModel::humanoid()?;
+    let mut task = make_task(&args.task, &model)?;
+    let mut controller = make_controller(&args.controller, &model)?;
+    for p in &args.params {
+        let (name, value) = p.split_once('=').ok_or_else(|| Error::InvalidValue {
+            what: format!("--param '{p}'"),
+            why: "expected NAME=VALUE, for example gain=10".into(),
+        })?;
+        let value: f64 = value.trim().parse().map_err(|_| Error::InvalidValue {
+            what: format!("--param {name}"),
+            why: format!("'{value}' is not a number"),
+        })?;
+        controller.set_param(name.trim(), value)?;
+    }
+    let mut sim = Sim::new(&model, SimConfig::default())?;
+    let bar = (std::io::stderr().is_terminal() && args.episodes > 1).then(|| {
+        let bar = indicatif::ProgressBar::new(args.episodes);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    });
+    let mut all = Vec::new();
+    for i in 0..args.episodes {
+        let seed = args.seed.wrapping_add(i);
+        let file = (!args.no_record).then(|| {
+            args.out
+                .join(format!("{}_{}_seed{seed}.mcap", args.task, args.controller))
+        });
+        all.push(run_episode(
+            &mut sim,
+            task.as_mut(),
+            controller.as_mut(),
+            seed,
+            file.as_deref(),
+        )?);
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    }
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if args.json {
+        print_json(&all);
+    } else {
+        print_table(&args, &all);
+    }
+    Ok(())
+}
+
+fn success_rate(all: &[EpisodeMetrics]) -> f64 {
+    all.iter().filter(|m| m.success).count() as f64 / all.len().max(1) as f64
+}
+
+fn print_json(all: &[EpisodeMetrics]) {
+    let episodes: Vec<_> = all
+        .iter()
+        .map(|m| {
+            serde_json::json!({
+                "seed": m.seed,
+                "success": m.success,
+                "final_error_m": m.final_error,
+                "steps": m.steps,
+                "file": m.file,
+                "time_to_success_s": m.time_to_success_s,
+                "min_error_m": m.min_error,
+                "path_length_m": m.path_length_m,
+                "max_limit_violation_rad": m.max_limit_violation_rad,
+                "rms_velocity_error": m.rms_velocity_error,
+                "wall_time_s": m.wall_time_s,
+            })
+        })
+        .collect();
+    let out = serde_json::json!({ "episodes": episodes, "success_rate": success_rate(all) });
+    println!("{out}");
+}
+
+fn print_table(args: &RunArgs, all: &[EpisodeMetrics]) {
+    println!(
+        "task {} · controller {} · {} episodes from seed {}",
+        args.task,
+        args.controller,
+        all.len(),
+        args.seed
+    );
+    println!(
+        "{:>6} {:>8} {:>6} {:>8} {:>9} {:>9} {:>7} {:>9} {:>8}  file",
+        "seed", "success", "steps", "t_s", "final_mm", "min_mm", "path_m", "limit_mr", "qd_err"
+    );
+    for m in all {
+        println!(
+            "{:>6} {:>8} {:>6} {:>8.2} {:>9.1} {:>9.1} {:>7.3} {:>9.2} {:>8.4}  {}",
+            m.seed,
+            if m.success { "yes" } else { "no" },
+            m.steps,
+            m.sim_time_s,
+            m.final_error * 1e3,
+            m.min_error * 1e3,
+            m.path_length_m,
+            m.max_limit_violation_rad * 1e3,
+            m.rms_velocity_error,
+            m.file
+                .as_ref()
+                .map_or("-".into(), |f| f.display().to_string())
+        );
+    }
+    let mut times: Vec<f64> = all.iter().filter_map(|m| m.time_to_success_s).collect();
+    times.sort_by(f64::total_cmp);
+    let median = if times.is_empty() {
+        "-".into()
+    } else {
+        format!("{:.2} s", times[times.len() / 2])
+    };
+    let wall: f64 = all.iter().map(|m| m.wall_time_s).sum();
+    let sim: f64 = all.iter().map(|m| m.sim_time_s).sum();
+    println!(
+        "success {}/{} ({:.0} %) · median time to success {median} · mean final error {:.1} mm · {:.2} s simulated in {:.2} s wall",
+        all.iter().filter(|m| m.success).count(),
+        all.len(),
+        100.0 * success_rate(all),
+        1e3 * all.iter().map(|m| m.final_error).sum::<f64>() / all.len().max(1) as f64,
+        sim,
+        wall
+    );
+}

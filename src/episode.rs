@@ -1,0 +1,264 @@
+//! Running one episode: task reset → control ticks (controller → sim → task) → metrics,
+//! optionally recorded to MCAP.
+
+use crate::controllers::{ControlInput, ControlStatus, Controller};
+use crate::env::Sim;
+use crate::error::Result;
+use crate::record::{Recorder, StepFrame};
+use crate::tasks::{Outcome, Task, TaskView};
+use rand::SeedableRng;
+use rand::rngs::StdRng;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// What one episode did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EpisodeMetrics {
+    /// Seed of the episode's random draws.
+    pub seed: u64,
+    /// Whether the task ended in success.
+    pub success: bool,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Control steps taken.
+    pub steps: usize,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Task error at the end (m for reaching).
+    pub final_error: f64,
+    /// Smallest task error during the episode.
+    pub min_error: f64,
+    /// Simulated time at which the task succeeded (s).
+    pub time_to_success_s: Option<f64>,
+    /// Distance travelled by the hand frame (m).
+    pub path_length_m: f64,
+    /// Largest joint-limit violation seen (rad).
+    pub max_limit_violation_rad: f64,
+    /// RMS over joints and steps of achieved − commanded joint velocity (rad/s).
+    pub rms_velocity_error: f64,
+    /// Fraction of control ticks whose command was scaled to fit the limits.
+    pub saturated_fraction: f64,
+    /// Sum of all reward terms over the episode.
+    pub total_reward: f64,
+    /// Wall-clock time of the episode (s).
+    pub wall_time_s: f64,
+    /// The recording, if one was written.
+    pub file: Option<PathBuf>,
+}
+
+impl EpisodeMetrics {
+    /// The metrics as strings, for the `episode_summary` metadata record.
+    pub fn to_map(&self) -> BTreeMap<String, String> {
+        let mut map = BTreeMap::new();
+        if let Ok(serde_json::Value::Object(o)) = serde_json::to_value(self) {
+            for (k, v) in o {
+                let text = match v {
+                    serde_json::Value::String(s) => s,
+                    other => other.to_string(),
+                };
+                map.insert(k, text);
+            }
+        }
+        map
+    }
+}
+
+/// The header recorded with every episode: everything needed to rebuild it.
+pub fn episode_header(
+    sim: &Sim,
+    task: &dyn Task,
+    controller: &dyn Controller,
+    seed: u64,
+) -> BTreeMap<String, String> {
+    let mut h = BTreeMap::new();
+    h.insert("reachlab_version".into(), env!("CARGO_PKG_VERSION").into());
+    h.insert("robot".into(), sim.model().name().into());
+    h.insert("task".into(), task.name().into());
+    for (k, v) in task.params() {
+        h.insert(format!("task.{k}"), v);
+    }
+    h.insert("controller".into(), controller.name().into());
+    for p in controller.params() {
+        h.insert(format!("controller.{}", p.name), p.value.to_string());
+    }
+    h.insert("seed".into(), seed.to_string());
+    if let Ok(serde_json::Value::Object(o)) = serde_json::to_value(sim.config()) {
+        for (k, v) in o {
+            h.insert(format!("sim.{k}"), v.to_string());
+        }
+    }
+    h.insert("control_dt".into(), sim.config().control_dt().to_string());
+    h
+}
+
+/// Runs one episode of `task` under `controller` in `sim`, seeded with `seed`,
+/// recording to `record` if given. On an error mid-episode the recording is closed
+/// with everything up to the error and a `/log` line saying what went wrong.
+pub fn run_episode(
+    sim: &mut Sim,
+    task: &mut dyn Task,
+    controller: &mut dyn Controller,
+    seed: u64,
+    record: Option<&Path>,
+) -> Result<EpisodeMetrics> {
+    let started = Instant::now();
+    let model = sim.model().clone();
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut q = vec![0.0; model.dof()];
+    task.reset(&mut rng, sim, &mut q)?;
+    sim.reset(&q)?;
+    controller.reset();
+    let mut recorder = match record {
+        Some(path) => Some(Recorder::create(
+            path,
+            &model,
+            controller.name(),
+            &episode_header(sim, task, controller, seed),
+        )?),
+        None => None,
+    };
+    if let Some(r) = &recorder {
+        r.scene(0.0, sim.objects());
+        r.log(
+            0.0,
+            false,
+            &format!(
+                "episode start: task {} controller {} seed {seed}",
+                task.name(),
+                controller.name()
+            ),
+        );
+    }
+    let result = episode_loop(sim, task, controller, recorder.as_mut(), &mut q, seed);
+    let mut metrics = match result {
+        Ok(m) => m,
+        Err(e) => {
+            if let Some(r) = &recorder {
+                r.log(sim.time(), true, &format!("episode aborted: {e}"));
+            }
+            return Err(e);
+        }
+    };
+    metrics.wall_time_s = started.elapsed().as_secs_f64();
+    if let Some(r) = recorder.take() {
+        let line = if metrics.success {
+            "success"
+        } else {
+            "no success"
+        };
+        r.log(
+            sim.time(),
+            !metrics.success,
+            &format!("episode end: {line} after {:.2} s", metrics.sim_time_s),
+        );
+        metrics.file = Some(r.path().to_path_buf());
+        r.finish(&metrics.to_map())?;
+    }
+    Ok(metrics)
+}
+
+fn episode_loop(
+    sim: &mut Sim,
+    task: &mut dyn Task,
+    controller: &mut dyn Controller,
+    mut recorder: Option<&mut Recorder>,
+    q: &mut [f64],
+    seed: u64,
+) -> Result<EpisodeMetrics> {
+    let model = sim.model().clone();
+    let n = model.dof();
+    let dt = sim.config().control_dt();
+    let hand = model
+        .link_id("hand")
+        .unwrap_or(crate::LinkId(model.links().len() - 1));
+    let mut qd = vec![0.0; n];
+    let mut command = vec![0.0; n];
+    let mut rewards = vec![0.0; task.reward_terms().len()];
+    let mut poses = model.new_link_poses();
+    sim.observe(q, &mut qd)?;
+    model.forward_kinematics(q, &mut poses)?;
+    let mut m = EpisodeMetrics {
+        seed,
+        success: false,
+        outcome: Outcome::Running,
+        steps: 0,
+        sim_time_s: 0.0,
+        final_error: task.error(),
+        min_error: task.error(),
+        time_to_success_s: None,
+        path_length_m: 0.0,
+        max_limit_violation_rad: 0.0,
+        rms_velocity_error: 0.0,
+        saturated_fraction: 0.0,
+        total_reward: 0.0,
+        wall_time_s: 0.0,
+        file: None,
+    };
+    let (mut velocity_err2, mut saturated) = (0.0, 0usize);
+    let mut hand_before = poses.get(hand).translation.vector;
+    while !m.outcome.is_done() {
+        let input = ControlInput {
+            model: &model,
+            q,
+            qd: &qd,
+            poses: &poses,
+            goal: task.goal(),
+            dt,
+        };
+        let report = controller.command(&input, &mut command);
+        if report.status == ControlStatus::Saturated {
+            saturated += 1;
+        }
+        sim.apply(&command)?;
+        sim.step()?;
+        sim.observe(q, &mut qd)?;
+        model.forward_kinematics(q, &mut poses)?;
+        let view = TaskView {
+            model: &model,
+            time: sim.time(),
+            q,
+            qd: &qd,
+            command: sim.command(),
+            poses: &poses,
+            contacts: sim.contacts(),
+            dt,
+        };
+        m.outcome = task.evaluate(&view, &mut rewards);
+        m.steps += 1;
+        m.total_reward += rewards.iter().sum::<f64>();
+        m.final_error = task.error();
+        m.min_error = m.min_error.min(m.final_error);
+        let hand_now = poses.get(hand).translation.vector;
+        m.path_length_m += (hand_now - hand_before).norm();
+        hand_before = hand_now;
+        for ((&qi, &vi), (&ci, lim)) in q
+            .iter()
+            .zip(&qd)
+            .zip(sim.command().iter().zip(model.limits()))
+        {
+            m.max_limit_violation_rad = m.max_limit_violation_rad.max(lim.violation(qi));
+            velocity_err2 += (vi - ci).powi(2);
+        }
+        if let Some(r) = recorder.as_deref_mut() {
+            r.step(&StepFrame {
+                time: sim.time(),
+                q,
+                qd: &qd,
+                command: sim.command(),
+                report: &report,
+                reward_names: task.reward_terms(),
+                rewards: &rewards,
+            })?;
+        }
+    }
+    m.success = matches!(m.outcome, Outcome::Terminated { success: true });
+    m.sim_time_s = sim.time();
+    if m.success {
+        m.time_to_success_s = Some(sim.time());
+    }
+    m.rms_velocity_error = (velocity_err2 / (m.steps.max(1) * n) as f64).sqrt();
+    m.saturated_fraction = saturated as f64 / m.steps.max(1) as f64;
+    Ok(m)
+}

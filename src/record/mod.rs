@@ -1,0 +1,18 @@
+//! Episode recordings: MCAP files with foxglove schemas that Foxglove and Rerun open,
+//! and the reader behind `reachlab inspect`.
+//!
+//! Topics: `/robot_description` (URDF, ROS 2 `std_msgs/msg/String`, once at t = 0),
+//! `/tf` (`foxglove.FrameTransforms`: world→root and one parent→child transform per
+//! URDF joint, every control step), `/scene` (`foxglove.SceneUpdate`: ground, table,
+//! target, obstacles; complete at every publication), `/joint_states`, `/controller`,
+//! `/reward` (reachlab protobuf messages, see [`messages`]) and `/log`
+//! (`foxglove.Log`). Log time is simulated time from 0. Metadata records `reachlab`
+//! (header) and `episode_summary`; attachment `robot.urdf`.
+
+mod convert;
+pub mod messages;
+mod reader;
+mod writer;
+
+pub use reader::{ChannelInfo, RecordingInfo, inspect};
+pub use writer::{HEADER_METADATA, Recorder, SUMMARY_METADATA, StepFrame, TOPICS, URDF_ATTACHMENT};

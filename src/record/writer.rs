@@ -1,0 +1,300 @@
+//! Writing one episode to one MCAP file.
+
+use super::convert::{self, nanos, timestamp};
+use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
+use crate::controllers::ControlReport;
+use crate::env::SceneObject;
+use crate::error::Error;
+use crate::model::RobotModel;
+use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate, log};
+use foxglove::{
+    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
+    RawChannel, Schema,
+};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Topics every recording has, with their schemas.
+pub const TOPICS: &[(&str, &str)] = &[
+    ("/robot_description", "std_msgs/msg/String"),
+    ("/tf", "foxglove.FrameTransforms"),
+    ("/scene", "foxglove.SceneUpdate"),
+    ("/joint_states", "jointstates.JointStates"),
+    ("/controller", "controllerstate.ControllerState"),
+    ("/reward", "rewardterms.RewardTerms"),
+    ("/log", "foxglove.Log"),
+];
+
+/// Name of the metadata record holding the episode header (version, task, controller,
+/// parameters, seed, dt, substeps).
+pub const HEADER_METADATA: &str = "reachlab";
+/// Name of the metadata record holding the episode summary, written at the end.
+pub const SUMMARY_METADATA: &str = "episode_summary";
+/// Name of the URDF attachment.
+pub const URDF_ATTACHMENT: &str = "robot.urdf";
+
+/// How far apart flushes are in simulated time (s): a killed process loses at most this.
+const FLUSH_PERIOD: f64 = 1.0;
+
+/// One control step, as recorded.
+#[derive(Debug, Clone, Copy)]
+pub struct StepFrame<'a> {
+    /// Simulated time after the step (s).
+    pub time: f64,
+    /// Joint positions read from the simulator (rad).
+    pub q: &'a [f64],
+    /// Joint velocities read from the simulator (rad/s).
+    pub qd: &'a [f64],
+    /// The command applied during the step (rad/s).
+    pub command: &'a [f64],
+    /// The controller's report for the tick.
+    pub report: &'a ControlReport,
+    /// Reward term names and values (same order).
+    pub reward_names: &'a [&'static str],
+    /// Reward values.
+    pub rewards: &'a [f64],
+}
+
+/// Writes an episode to MCAP (zstd chunks, foxglove protobuf schemas). Log time is sim
+/// time from 0. Dropping it without [`Recorder::finish`] still finalises the file.
+pub struct Recorder {
+    path: PathBuf,
+    // Channels hold only a weak reference to their context: keep it alive.
+    _context: Arc<Context>,
+    handle: Option<McapWriterHandle<BufWriter<File>>>,
+    tf: Channel<FrameTransforms>,
+    scene: Channel<SceneUpdate>,
+    joints: Channel<JointStates>,
+    controller: Channel<ControllerState>,
+    reward: Channel<RewardTerms>,
+    log: Channel<Log>,
+    model: RobotModel,
+    tf_msg: FrameTransforms,
+    joint_msg: JointStates,
+    controller_msg: ControllerState,
+    reward_msg: RewardTerms,
+    last_flush: f64,
+}
+
+fn recording_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Recording {
+        path: path.to_path_buf(),
+        why: e.to_string(),
+    }
+}
+
+impl Recorder {
+    /// Creates (or overwrites) `path`, making parent folders, and writes the header:
+    /// the `reachlab` metadata record, the URDF as attachment and on
+    /// `/robot_description` (ROS 2 `std_msgs/msg/String`, CDR) at t = 0.
+    pub fn create(
+        path: &Path,
+        model: &RobotModel,
+        controller: &str,
+        header: &BTreeMap<String, String>,
+    ) -> Result<Self, Error> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+                action: "cannot create folder",
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        let file = File::create(path).map_err(|source| Error::Io {
+            action: "cannot create recording",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let context = Context::new();
+        let options = McapWriteOptions::new()
+            .compression(Some(McapCompression::Zstd))
+            .chunk_size(Some(512 * 1024))
+            .compression_threads(0);
+        let handle = context
+            .mcap_writer_with_options(options)
+            .create(BufWriter::new(file))
+            .map_err(|e| recording_error(path, e))?;
+        handle
+            .write_metadata(HEADER_METADATA, header.clone())
+            .map_err(|e| recording_error(path, e))?;
+        handle
+            .attach(&foxglove::McapAttachment {
+                log_time: 0,
+                create_time: 0,
+                name: URDF_ATTACHMENT.into(),
+                media_type: "application/xml".into(),
+                data: std::borrow::Cow::Borrowed(model.urdf().as_bytes()),
+            })
+            .map_err(|e| recording_error(path, e))?;
+        let description: Arc<RawChannel> = context
+            .channel_builder("/robot_description")
+            .message_encoding("cdr")
+            .schema(Schema::new(
+                "std_msgs/msg/String",
+                "ros2msg",
+                b"string data".to_vec(),
+            ))
+            .build_raw()
+            .map_err(|e| recording_error(path, e))?;
+        description.log_with_meta(
+            &convert::cdr_string(model.urdf()),
+            PartialMetadata::with_log_time(0u64),
+        );
+
+        let names: Vec<String> = model.joint_names().map(String::from).collect();
+        let mut transforms = vec![FrameTransform {
+            timestamp: Some(timestamp(0.0)),
+            parent_frame_id: "world".into(),
+            child_frame_id: model.links()[0].name.clone(),
+            translation: Some(convert::vector(&nalgebra::Vector3::zeros())),
+            rotation: Some(convert::quaternion(&nalgebra::UnitQuaternion::identity())),
+        }];
+        transforms.extend(model.joints().iter().map(|j| FrameTransform {
+            timestamp: Some(timestamp(0.0)),
+            parent_frame_id: model.link(j.parent).name.clone(),
+            child_frame_id: model.link(j.child).name.clone(),
+            translation: None,
+            rotation: None,
+        }));
+        Ok(Self {
+            path: path.to_path_buf(),
+            tf: context.channel_builder("/tf").build(),
+            scene: context.channel_builder("/scene").build(),
+            joints: context.channel_builder("/joint_states").build(),
+            controller: context.channel_builder("/controller").build(),
+            reward: context.channel_builder("/reward").build(),
+            log: context.channel_builder("/log").build(),
+            _context: context,
+            handle: Some(handle),
+            model: model.clone(),
+            tf_msg: FrameTransforms { transforms },
+            joint_msg: JointStates {
+                name: names,
+                ..Default::default()
+            },
+            controller_msg: ControllerState {
+                controller: controller.to_string(),
+                ..Default::default()
+            },
+            reward_msg: RewardTerms::default(),
+            last_flush: 0.0,
+        })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Publishes the complete scene on `/scene` (every object, stable ids) at time `t` (s).
+    /// Call it at the start and whenever an object moves.
+    pub fn scene<'a>(&self, t: f64, objects: impl Iterator<Item = &'a SceneObject>) {
+        let update = SceneUpdate {
+            deletions: vec![],
+            entities: objects.map(|o| convert::entity(o, t)).collect(),
+        };
+        self.scene.log_with_time(&update, nanos(t));
+    }
+
+    /// Records one control step on `/tf`, `/joint_states`, `/controller` and `/reward`,
+    /// and flushes the file about once per simulated second.
+    pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
+        let t = nanos(frame.time);
+        let stamp = timestamp(frame.time);
+        for (tf, joint) in self
+            .tf_msg
+            .transforms
+            .iter_mut()
+            .skip(1)
+            .zip(self.model.joints())
+        {
+            let x = joint.transform(frame.q);
+            tf.timestamp = Some(stamp);
+            tf.translation = Some(convert::vector(&x.translation.vector));
+            tf.rotation = Some(convert::quaternion(&x.rotation));
+        }
+        self.tf_msg.transforms[0].timestamp = Some(stamp);
+        self.tf.log_with_time(&self.tf_msg, t);
+
+        let j = &mut self.joint_msg;
+        j.timestamp = stamp;
+        copy(&mut j.position, frame.q);
+        copy(&mut j.velocity, frame.qd);
+        copy(&mut j.command, frame.command);
+        self.joints.log_with_time(j, t);
+
+        let c = &mut self.controller_msg;
+        c.timestamp = stamp;
+        c.status = frame.report.status.as_str().to_string();
+        c.error_norm = frame.report.error_norm;
+        c.manipulability = frame.report.manipulability;
+        copy(&mut c.command, frame.command);
+        self.controller.log_with_time(c, t);
+
+        let r = &mut self.reward_msg;
+        r.timestamp = stamp;
+        r.terms
+            .resize_with(frame.rewards.len(), RewardTerm::default);
+        for ((term, &name), &value) in r
+            .terms
+            .iter_mut()
+            .zip(frame.reward_names)
+            .zip(frame.rewards)
+        {
+            if term.name != name {
+                term.name = name.to_string();
+            }
+            term.value = value;
+        }
+        r.total = frame.rewards.iter().sum();
+        self.reward.log_with_time(r, t);
+
+        if frame.time - self.last_flush >= FLUSH_PERIOD - 1e-9 {
+            self.last_flush = frame.time;
+            if let Some(h) = &self.handle {
+                h.flush().map_err(|e| recording_error(&self.path, e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A line on `/log` (foxglove.Log) at time `t` (s).
+    pub fn log(&self, t: f64, warning: bool, message: &str) {
+        let level = if warning {
+            log::Level::Warning
+        } else {
+            log::Level::Info
+        };
+        let msg = Log {
+            timestamp: Some(timestamp(t)),
+            level: level as i32,
+            message: message.to_string(),
+            name: "reachlab".into(),
+            file: String::new(),
+            line: 0,
+        };
+        self.log.log_with_time(&msg, nanos(t));
+    }
+
+    /// Writes the `episode_summary` metadata record and closes the file (summary and
+    /// index), reporting any write error.
+    pub fn finish(mut self, summary: &BTreeMap<String, String>) -> Result<PathBuf, Error> {
+        let handle = self
+            .handle
+            .take()
+            .ok_or_else(|| recording_error(&self.path, "already closed"))?;
+        handle
+            .write_metadata(SUMMARY_METADATA, summary.clone())
+            .map_err(|e| recording_error(&self.path, e))?;
+        handle.close().map_err(|e| recording_error(&self.path, e))?;
+        Ok(self.path.clone())
+    }
+}
+
+fn copy(dst: &mut Vec<f64>, src: &[f64]) {
+    dst.clear();
+    dst.extend_from_slice(src);
+}

@@ -1,0 +1,94 @@
+//! Tasks define episodes: the scene and goal at reset (seeded), reward terms after each
+//! physics step, and when the episode ends. A task sees the world only through a
+//! [`TaskView`] (robot state, link poses, contacts) and speaks to controllers through a
+//! [`Goal`].
+
+mod reach;
+
+pub use reach::{Reach, ReachConfig};
+
+use crate::controllers::Goal;
+use crate::env::{ContactSummary, Sim};
+use crate::error::{Error, Result, join_names};
+use crate::model::{LinkPoses, RobotModel};
+use rand::rngs::StdRng;
+
+/// What a task sees after a physics step.
+#[derive(Debug, Clone, Copy)]
+pub struct TaskView<'a> {
+    /// The robot.
+    pub model: &'a RobotModel,
+    /// Simulated time since reset (s).
+    pub time: f64,
+    /// Joint positions read from the simulator (rad).
+    pub q: &'a [f64],
+    /// Joint velocities read from the simulator (rad/s).
+    pub qd: &'a [f64],
+    /// The command applied during the step (rad/s).
+    pub command: &'a [f64],
+    /// World poses of every link at `q`.
+    pub poses: &'a LinkPoses,
+    /// Robot contacts at the end of the step.
+    pub contacts: ContactSummary,
+    /// Control period (s).
+    pub dt: f64,
+}
+
+/// Whether an episode goes on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Keep stepping.
+    Running,
+    /// The task reached a terminal state (Gymnasium `terminated`).
+    Terminated {
+        /// Whether the terminal state is a success.
+        success: bool,
+    },
+    /// The time limit ran out (Gymnasium `truncated`).
+    Truncated,
+}
+
+impl Outcome {
+    /// True unless [`Outcome::Running`].
+    pub fn is_done(self) -> bool {
+        self != Outcome::Running
+    }
+}
+
+/// An episode definition.
+pub trait Task: Send {
+    /// Registry name (as in `--task NAME`).
+    fn name(&self) -> &'static str;
+    /// Parameters with their values (recorded in metadata, listed by `reachlab list`).
+    fn params(&self) -> Vec<(&'static str, String)>;
+    /// Episode time limit (s).
+    fn time_limit(&self) -> f64;
+    /// Names of the reward terms, in the order [`Task::evaluate`] writes them.
+    fn reward_terms(&self) -> &'static [&'static str];
+    /// Starts an episode: sets up the scene in `sim` (objects, target marker), draws the
+    /// goal from `rng`, and writes the initial configuration into `q0` (rad).
+    fn reset(&mut self, rng: &mut StdRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()>;
+    /// The targets controllers should pursue now.
+    fn goal(&self) -> &Goal;
+    /// Called after every control step (after the physics): writes the reward terms
+    /// into `rewards` (one per [`Task::reward_terms`]) and says whether the episode ends.
+    fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome;
+    /// The task's main error after the last evaluation (m for reaching).
+    fn error(&self) -> f64;
+}
+
+/// Names accepted by [`make_task`].
+pub const TASKS: &[&str] = &["reach"];
+
+/// Builds a task by registry name for `model` with its default settings.
+pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
+    match name {
+        "reach" => Ok(Box::new(Reach::new(model, ReachConfig::default())?)),
+        _ => Err(Error::UnknownName {
+            kind: "task",
+            name: name.to_string(),
+            valid: join_names(TASKS.iter().copied()),
+        }),
+    }
+}
