@@ -66,12 +66,7 @@ impl EpisodeMetrics {
 }
 
 /// The header recorded with every episode: everything needed to rebuild it.
-pub fn episode_header(
-    sim: &Sim,
-    task: &dyn Task,
-    controller: &dyn Controller,
-    seed: u64,
-) -> BTreeMap<String, String> {
+pub fn episode_header(sim: &Sim, task: &dyn Task, controller: &dyn Controller, seed: u64) -> BTreeMap<String, String> {
     let mut h = BTreeMap::new();
     h.insert("reachlab_version".into(), env!("CARGO_PKG_VERSION").into());
     h.insert("robot".into(), sim.model().name().into());
@@ -111,25 +106,16 @@ pub fn run_episode(
     sim.reset(&q)?;
     controller.reset();
     let mut recorder = match record {
-        Some(path) => Some(Recorder::create(
-            path,
-            &model,
-            controller.name(),
-            &episode_header(sim, task, controller, seed),
-        )?),
+        Some(path) => {
+            Some(Recorder::create(path, &model, controller.name(), &episode_header(sim, task, controller, seed))?)
+        }
         None => None,
     };
-    if let Some(r) = &recorder {
+    if let Some(r) = &mut recorder {
         r.scene(0.0, sim.objects());
-        r.log(
-            0.0,
-            false,
-            &format!(
-                "episode start: task {} controller {} seed {seed}",
-                task.name(),
-                controller.name()
-            ),
-        );
+        r.log(0.0, false, &format!("episode start: task {} controller {} seed {seed}", task.name(), controller.name()));
+        // The header and the scene reach the disk before the first step: a crash keeps them.
+        r.flush()?;
     }
     let result = episode_loop(sim, task, controller, recorder.as_mut(), &mut q, seed);
     let mut metrics = match result {
@@ -143,16 +129,8 @@ pub fn run_episode(
     };
     metrics.wall_time_s = started.elapsed().as_secs_f64();
     if let Some(r) = recorder.take() {
-        let line = if metrics.success {
-            "success"
-        } else {
-            "no success"
-        };
-        r.log(
-            sim.time(),
-            !metrics.success,
-            &format!("episode end: {line} after {:.2} s", metrics.sim_time_s),
-        );
+        let line = if metrics.success { "success" } else { "no success" };
+        r.log(sim.time(), !metrics.success, &format!("episode end: {line} after {:.2} s", metrics.sim_time_s));
         metrics.file = Some(r.path().to_path_buf());
         r.finish(&metrics.to_map())?;
     }
@@ -170,9 +148,7 @@ fn episode_loop(
     let model = sim.model().clone();
     let n = model.dof();
     let dt = sim.config().control_dt();
-    let hand = model
-        .link_id("hand")
-        .unwrap_or(crate::LinkId(model.links().len() - 1));
+    let hand = model.link_id("hand").unwrap_or(crate::LinkId(model.links().len() - 1));
     let mut qd = vec![0.0; n];
     let mut command = vec![0.0; n];
     let mut rewards = vec![0.0; task.reward_terms().len()];
@@ -199,14 +175,7 @@ fn episode_loop(
     let (mut velocity_err2, mut saturated) = (0.0, 0usize);
     let mut hand_before = poses.get(hand).translation.vector;
     while !m.outcome.is_done() {
-        let input = ControlInput {
-            model: &model,
-            q,
-            qd: &qd,
-            poses: &poses,
-            goal: task.goal(),
-            dt,
-        };
+        let input = ControlInput { model: &model, q, qd: &qd, poses: &poses, goal: task.goal(), dt };
         let report = controller.command(&input, &mut command);
         if report.status == ControlStatus::Saturated {
             saturated += 1;
@@ -233,11 +202,7 @@ fn episode_loop(
         let hand_now = poses.get(hand).translation.vector;
         m.path_length_m += (hand_now - hand_before).norm();
         hand_before = hand_now;
-        for ((&qi, &vi), (&ci, lim)) in q
-            .iter()
-            .zip(&qd)
-            .zip(sim.command().iter().zip(model.limits()))
-        {
+        for ((&qi, &vi), (&ci, lim)) in q.iter().zip(&qd).zip(sim.command().iter().zip(model.limits())) {
             m.max_limit_violation_rad = m.max_limit_violation_rad.max(lim.violation(qi));
             velocity_err2 += (vi - ci).powi(2);
         }

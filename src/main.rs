@@ -6,11 +6,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(
-    name = "reachlab",
-    version,
-    about = "IK-driven reaching with a humanoid arm in Rapier"
-)]
+#[command(name = "reachlab", version, about = "IK-driven reaching with a humanoid arm in Rapier")]
 struct Cli {
     #[command(subcommand)]
     command: Command,

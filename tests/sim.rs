@@ -10,21 +10,14 @@ fn humanoid() -> RobotModel {
 }
 
 fn random_q(model: &RobotModel, rng: &mut StdRng) -> Vec<f64> {
-    model
-        .limits()
-        .map(|l| rng.random_range(l.lower..=l.upper))
-        .collect()
+    model.limits().map(|l| rng.random_range(l.lower..=l.upper)).collect()
 }
 
 #[test]
 fn rapier_link_poses_equal_model_fk_after_reset() {
     let mut rng = StdRng::seed_from_u64(11);
     for robot in ["humanoid", "ur5", "panda"] {
-        let model = RobotModel::from_urdf_file(format!(
-            "{}/assets/{robot}.urdf",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .unwrap();
+        let model = RobotModel::from_urdf_file(format!("{}/assets/{robot}.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
         let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
         let mut poses = model.new_link_poses();
         let mut worst: f64 = 0.0;
@@ -45,10 +38,7 @@ fn rapier_link_poses_equal_model_fk_after_reset() {
             }
         }
         eprintln!("{robot}: max pose difference {worst:.2e} m");
-        assert!(
-            worst <= 1e-5,
-            "{robot}: Rapier and model FK differ by {worst:e} m"
-        );
+        assert!(worst <= 1e-5, "{robot}: Rapier and model FK differ by {worst:e} m");
     }
 }
 
@@ -126,20 +116,8 @@ fn bad_commands_are_errors_not_panics() {
     let mut cmd = vec![0.0; 13];
     cmd[6] = f64::NAN;
     let err = sim.apply(&cmd).unwrap_err().to_string();
-    assert!(
-        err.contains("joint velocity command[6]") && err.contains("not a finite number"),
-        "{err}"
-    );
-    let err = Sim::new(
-        &model,
-        SimConfig {
-            dt: 0.0,
-            ..SimConfig::default()
-        },
-    )
-    .err()
-    .unwrap()
-    .to_string();
+    assert!(err.contains("joint velocity command[6]") && err.contains("not a finite number"), "{err}");
+    let err = Sim::new(&model, SimConfig { dt: 0.0, ..SimConfig::default() }).err().unwrap().to_string();
     assert!(err.contains("dt"), "{err}");
 }
 
@@ -154,11 +132,7 @@ fn the_arm_holds_still_under_gravity_with_a_zero_command() {
     }
     let (mut q, mut qd) = (vec![0.0; 13], vec![0.0; 13]);
     sim.observe(&mut q, &mut qd).unwrap();
-    let drift = q
-        .iter()
-        .zip(&q0)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let drift = q.iter().zip(&q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     eprintln!("drift after 2 s: {drift:.2e} rad");
     assert!(drift < 0.01, "the arm sagged {drift} rad");
 }

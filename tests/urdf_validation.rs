@@ -34,12 +34,7 @@ fn rejects(urdf: &str, expected: &[&str]) {
 
 #[test]
 fn a_valid_two_link_robot_loads() {
-    let urdf = robot(&format!(
-        "{}{}{}",
-        link("a"),
-        link("b"),
-        joint("j", "revolute", "a", "b", LIMIT)
-    ));
+    let urdf = robot(&format!("{}{}{}", link("a"), link("b"), joint("j", "revolute", "a", "b", LIMIT)));
     let m = RobotModel::from_urdf_str(&urdf).unwrap();
     assert_eq!(m.dof(), 1);
     assert_eq!(m.joint_names().collect::<Vec<_>>(), ["j"]);
@@ -53,18 +48,10 @@ fn broken_urdfs_are_rejected_with_specific_messages() {
     let cases: Vec<(&str, String, Vec<&str>)> = vec![
         ("not xml", "<robot><link".into(), vec!["does not parse"]),
         ("no links", robot(""), vec!["no <link>"]),
-        (
-            "duplicate link",
-            robot(&format!("{a}{a}")),
-            vec!["two links are named 'a'"],
-        ),
+        ("duplicate link", robot(&format!("{a}{a}")), vec!["two links are named 'a'"]),
         (
             "duplicate joint",
-            robot(&format!(
-                "{a}{b}{c}{}{}",
-                joint("j", "fixed", "a", "b", ""),
-                joint("j", "fixed", "b", "c", "")
-            )),
+            robot(&format!("{a}{b}{c}{}{}", joint("j", "fixed", "a", "b", ""), joint("j", "fixed", "b", "c", ""))),
             vec!["two joints are named 'j'"],
         ),
         (
@@ -72,78 +59,43 @@ fn broken_urdfs_are_rejected_with_specific_messages() {
             robot(&format!("{a}{}", joint("j", "fixed", "a", "zz", ""))),
             vec!["child link 'zz'", "links: [a]"],
         ),
-        (
-            "unknown parent link",
-            robot(&format!("{a}{}", joint("j", "fixed", "zz", "a", ""))),
-            vec!["parent link 'zz'"],
-        ),
-        (
-            "two roots",
-            robot(&format!("{a}{b}")),
-            vec!["2 root links [a, b]"],
-        ),
+        ("unknown parent link", robot(&format!("{a}{}", joint("j", "fixed", "zz", "a", ""))), vec!["parent link 'zz'"]),
+        ("two roots", robot(&format!("{a}{b}")), vec!["2 root links [a, b]"]),
         (
             "cycle",
-            robot(&format!(
-                "{a}{b}{}{}",
-                joint("j1", "fixed", "a", "b", ""),
-                joint("j2", "fixed", "b", "a", "")
-            )),
+            robot(&format!("{a}{b}{}{}", joint("j1", "fixed", "a", "b", ""), joint("j2", "fixed", "b", "a", ""))),
             vec!["no root link"],
         ),
         (
             "two parents",
-            robot(&format!(
-                "{a}{b}{c}{}{}",
-                joint("j1", "fixed", "a", "c", ""),
-                joint("j2", "fixed", "b", "c", "")
-            )),
+            robot(&format!("{a}{b}{c}{}{}", joint("j1", "fixed", "a", "c", ""), joint("j2", "fixed", "b", "c", ""))),
             vec!["child of two joints", "'j1'", "'j2'"],
         ),
         (
             "cycle beside a root",
-            robot(&format!(
-                "{a}{b}{c}{}{}",
-                joint("j1", "fixed", "b", "c", ""),
-                joint("j2", "fixed", "c", "b", "")
-            )),
+            robot(&format!("{a}{b}{c}{}{}", joint("j1", "fixed", "b", "c", ""), joint("j2", "fixed", "c", "b", ""))),
             vec!["not connected to the root 'a'"],
         ),
         (
             "unsupported type",
             robot(&format!("{a}{b}{}", joint("j", "floating", "a", "b", ""))),
-            vec![
-                "joint 'j' has type 'floating'",
-                "supported: revolute, continuous, prismatic, fixed",
-            ],
+            vec!["joint 'j' has type 'floating'", "supported: revolute, continuous, prismatic, fixed"],
         ),
         (
             "zero axis",
-            robot(&format!(
-                "{a}{b}{}",
-                joint("j", "revolute", "a", "b", LIMIT).replace("0 0 1", "0 0 0")
-            )),
+            robot(&format!("{a}{b}{}", joint("j", "revolute", "a", "b", LIMIT).replace("0 0 1", "0 0 0"))),
             vec!["joint 'j' has axis", "zero length"],
         ),
         (
             "lower above upper",
-            robot(&format!(
-                "{a}{b}{}",
-                joint("j", "revolute", "a", "b", &LIMIT.replace("-1", "2"))
-            )),
+            robot(&format!("{a}{b}{}", joint("j", "revolute", "a", "b", &LIMIT.replace("-1", "2")))),
             vec!["lower limit 2 above upper limit 1"],
         ),
         (
             "zero velocity limit",
             robot(&format!(
                 "{a}{b}{}",
-                joint(
-                    "j",
-                    "revolute",
-                    "a",
-                    "b",
-                    &LIMIT.replace("velocity=\"2\"", "velocity=\"0\"")
-                )
+                joint("j", "revolute", "a", "b", &LIMIT.replace("velocity=\"2\"", "velocity=\"0\""))
             )),
             vec!["velocity", "positive"],
         ),
@@ -151,22 +103,13 @@ fn broken_urdfs_are_rejected_with_specific_messages() {
             "zero effort",
             robot(&format!(
                 "{a}{b}{}",
-                joint(
-                    "j",
-                    "prismatic",
-                    "a",
-                    "b",
-                    &LIMIT.replace("effort=\"10\"", "effort=\"0\"")
-                )
+                joint("j", "prismatic", "a", "b", &LIMIT.replace("effort=\"10\"", "effort=\"0\""))
             )),
             vec!["effort", "positive"],
         ),
         (
             "massless moving link",
-            robot(&format!(
-                r#"{a}<link name="b"/>{}"#,
-                joint("j", "revolute", "a", "b", LIMIT)
-            )),
+            robot(&format!(r#"{a}<link name="b"/>{}"#, joint("j", "revolute", "a", "b", LIMIT))),
             vec!["link 'b' is moved by a joint but has no mass"],
         ),
         (
@@ -189,9 +132,7 @@ fn broken_urdfs_are_rejected_with_specific_messages() {
         ),
         (
             "negative box size",
-            robot(
-                r#"<link name="a"><collision><geometry><box size="1 -1 1"/></geometry></collision></link>"#,
-            ),
+            robot(r#"<link name="a"><collision><geometry><box size="1 -1 1"/></geometry></collision></link>"#),
             vec!["link 'a'", "box size y", "positive"],
         ),
     ];
@@ -212,15 +153,9 @@ fn a_missing_file_says_which_path() {
 fn unknown_names_list_the_valid_ones() {
     let m = RobotModel::humanoid().unwrap();
     let err = m.link_id("palm").unwrap_err().to_string();
-    assert!(
-        err.contains("frame 'palm' not found") && err.contains("hand") && err.contains("gaze"),
-        "{err}"
-    );
+    assert!(err.contains("frame 'palm' not found") && err.contains("hand") && err.contains("gaze"), "{err}");
     let err = m.joint_id("elbow").unwrap_err().to_string();
-    assert!(
-        err.contains("joint 'elbow' not found") && err.contains("r_elbow"),
-        "{err}"
-    );
+    assert!(err.contains("joint 'elbow' not found") && err.contains("r_elbow"), "{err}");
 }
 
 #[test]

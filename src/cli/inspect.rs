@@ -17,21 +17,14 @@ pub struct InspectArgs {
 pub fn run(args: InspectArgs) -> Result<()> {
     let info = inspect(&args.file)?;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&info).unwrap_or_default()
-        );
+        println!("{}", serde_json::to_string_pretty(&info).unwrap_or_default());
         return Ok(());
     }
     println!(
         "{}  ({} bytes, {})",
         info.path.display(),
         info.bytes,
-        if info.complete {
-            "complete"
-        } else {
-            "INCOMPLETE"
-        }
+        if info.complete { "complete" } else { "INCOMPLETE" }
     );
     if let Some(d) = &info.damage {
         println!("damage: {d}");
@@ -41,10 +34,7 @@ pub fn run(args: InspectArgs) -> Result<()> {
     }
     println!("channels:");
     for c in &info.channels {
-        println!(
-            "  {:<20} {:>7} msgs  {} ({})",
-            c.topic, c.messages, c.schema, c.encoding
-        );
+        println!("  {:<20} {:>7} msgs  {} ({})", c.topic, c.messages, c.schema, c.encoding);
     }
     for (name, record) in &info.metadata {
         println!("metadata '{name}':");

@@ -28,14 +28,9 @@ pub fn run(args: KinArgs) -> Result<()> {
         path: args.q_file.clone(),
         source,
     })?;
-    let bad = |why: String| Error::InvalidValue {
-        what: format!("configurations in '{}'", args.q_file.display()),
-        why,
-    };
+    let bad = |why: String| Error::InvalidValue { what: format!("configurations in '{}'", args.q_file.display()), why };
     let value: Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let list = value
-        .as_array()
-        .ok_or_else(|| bad("expected a JSON list of configurations".into()))?;
+    let list = value.as_array().ok_or_else(|| bad("expected a JSON list of configurations".into()))?;
     let mut poses = model.new_link_poses();
     let mut jac = model.new_jacobian();
     let mut results = Vec::with_capacity(list.len());
@@ -46,9 +41,7 @@ pub fn run(args: KinArgs) -> Result<()> {
         model.jacobian_into(&poses, link, &Vector3::zeros(), &mut jac)?;
         let pose = poses.get(link);
         let r = pose.rotation;
-        let rows: Vec<Vec<f64>> = (0..6)
-            .map(|row| jac.row(row).iter().copied().collect())
-            .collect();
+        let rows: Vec<Vec<f64>> = (0..6).map(|row| jac.row(row).iter().copied().collect()).collect();
         results.push(json!({
             "position": pose.translation.vector.as_slice(),
             "quat_xyzw": [r.i, r.j, r.k, r.w],
@@ -56,31 +49,23 @@ pub fn run(args: KinArgs) -> Result<()> {
         }));
     }
     let joints: Vec<&str> = model.joint_names().collect();
-    println!(
-        "{}",
-        json!({ "joints": joints, "frame": args.frame, "results": results })
-    );
+    println!("{}", json!({ "joints": joints, "frame": args.frame, "results": results }));
     Ok(())
 }
 
 fn configuration(model: &RobotModel, entry: &Value) -> std::result::Result<Vec<f64>, String> {
     match entry {
-        Value::Array(values) => values
-            .iter()
-            .map(|v| v.as_f64().ok_or_else(|| format!("{v} is not a number")))
-            .collect(),
+        Value::Array(values) => {
+            values.iter().map(|v| v.as_f64().ok_or_else(|| format!("{v} is not a number"))).collect()
+        }
         Value::Object(map) => {
             let mut q = vec![0.0; model.dof()];
             for (name, v) in map {
                 let id = model.joint_id(name).map_err(|e| e.to_string())?;
-                q[id.0] = v
-                    .as_f64()
-                    .ok_or_else(|| format!("{name}: {v} is not a number"))?;
+                q[id.0] = v.as_f64().ok_or_else(|| format!("{name}: {v} is not a number"))?;
             }
             Ok(q)
         }
-        other => Err(format!(
-            "expected a list of numbers or an object of joint values, got {other}"
-        )),
+        other => Err(format!("expected a list of numbers or an object of joint values, got {other}")),
     }
 }

@@ -11,20 +11,13 @@ pub fn run() -> Result<()> {
         let c = make_controller(name, &model)?;
         println!("  {name}");
         for p in c.params() {
-            println!(
-                "    --param {}={}   [{}] {}",
-                p.name, p.value, p.unit, p.doc
-            );
+            println!("    --param {}={}   [{}] {}", p.name, p.value, p.unit, p.doc);
         }
     }
     println!("tasks:");
     for name in TASKS {
         let t = make_task(name, &model)?;
-        println!(
-            "  {name}  (time limit {} s; rewards: {})",
-            t.time_limit(),
-            t.reward_terms().join(", ")
-        );
+        println!("  {name}  (time limit {} s; rewards: {})", t.time_limit(), t.reward_terms().join(", "));
         for (k, v) in t.params() {
             println!("    {k} = {v}");
         }

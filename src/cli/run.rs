@@ -56,27 +56,17 @@ pub fn run(args: RunArgs) -> Result<()> {
     let bar = (std::io::stderr().is_terminal() && args.episodes > 1).then(|| {
         let bar = indicatif::ProgressBar::new(args.episodes);
         bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         bar
     });
     let mut all = Vec::new();
     for i in 0..args.episodes {
         let seed = args.seed.wrapping_add(i);
-        let file = (!args.no_record).then(|| {
-            args.out
-                .join(format!("{}_{}_seed{seed}.mcap", args.task, args.controller))
-        });
-        all.push(run_episode(
-            &mut sim,
-            task.as_mut(),
-            controller.as_mut(),
-            seed,
-            file.as_deref(),
-        )?);
+        let file =
+            (!args.no_record).then(|| args.out.join(format!("{}_{}_seed{seed}.mcap", args.task, args.controller)));
+        all.push(run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file.as_deref())?);
         if let Some(b) = &bar {
             b.inc(1);
         }
@@ -120,13 +110,7 @@ fn print_json(all: &[EpisodeMetrics]) {
 }
 
 fn print_table(args: &RunArgs, all: &[EpisodeMetrics]) {
-    println!(
-        "task {} · controller {} · {} episodes from seed {}",
-        args.task,
-        args.controller,
-        all.len(),
-        args.seed
-    );
+    println!("task {} · controller {} · {} episodes from seed {}", args.task, args.controller, all.len(), args.seed);
     println!(
         "{:>6} {:>8} {:>6} {:>8} {:>9} {:>9} {:>7} {:>9} {:>8}  file",
         "seed", "success", "steps", "t_s", "final_mm", "min_mm", "path_m", "limit_mr", "qd_err"
@@ -143,18 +127,12 @@ fn print_table(args: &RunArgs, all: &[EpisodeMetrics]) {
             m.path_length_m,
             m.max_limit_violation_rad * 1e3,
             m.rms_velocity_error,
-            m.file
-                .as_ref()
-                .map_or("-".into(), |f| f.display().to_string())
+            m.file.as_ref().map_or("-".into(), |f| f.display().to_string())
         );
     }
     let mut times: Vec<f64> = all.iter().filter_map(|m| m.time_to_success_s).collect();
     times.sort_by(f64::total_cmp);
-    let median = if times.is_empty() {
-        "-".into()
-    } else {
-        format!("{:.2} s", times[times.len() / 2])
-    };
+    let median = if times.is_empty() { "-".into() } else { format!("{:.2} s", times[times.len() / 2]) };
     let wall: f64 = all.iter().map(|m| m.wall_time_s).sum();
     let sim: f64 = all.iter().map(|m| m.sim_time_s).sum();
     println!(

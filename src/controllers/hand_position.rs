@@ -18,11 +18,7 @@ pub struct HandPosition {
 impl HandPosition {
     /// Objective for the origin of frame `frame` (default use: `"hand"`).
     pub fn new(model: &RobotModel, frame: &str) -> Result<Self> {
-        Ok(Self {
-            link: model.link_id(frame)?,
-            point: Vector3::zeros(),
-            full: model.new_jacobian(),
-        })
+        Ok(Self { link: model.link_id(frame)?, point: Vector3::zeros(), full: model.new_jacobian() })
     }
 
     /// The link whose point is controlled.
@@ -40,23 +36,14 @@ impl Objective for HandPosition {
         3
     }
 
-    fn evaluate(
-        &mut self,
-        input: &ControlInput,
-        error: &mut [f64],
-        jacobian: &mut DMatrix<f64>,
-    ) -> bool {
+    fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool {
         let Some(target) = input.goal.hand_position else {
             return false;
         };
         let p = input.poses.point(self.link, &self.point);
         let e = target - p;
         error[..3].copy_from_slice(e.as_slice());
-        if input
-            .model
-            .jacobian_into(input.poses, self.link, &self.point, &mut self.full)
-            .is_err()
-        {
+        if input.model.jacobian_into(input.poses, self.link, &self.point, &mut self.full).is_err() {
             return false;
         }
         jacobian.copy_from(&self.full.rows(0, 3));

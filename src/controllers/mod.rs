@@ -46,12 +46,7 @@ pub trait Objective: Send {
     fn dim(&self) -> usize;
     /// Writes e (k values) and J (k×n) at the input's configuration. Must not allocate.
     /// Returns false if the goal this objective needs is absent (no target set).
-    fn evaluate(
-        &mut self,
-        input: &ControlInput,
-        error: &mut [f64],
-        jacobian: &mut DMatrix<f64>,
-    ) -> bool;
+    fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool;
 }
 
 /// How a control tick went. Every controller returns one; none falls back silently.
@@ -139,11 +134,7 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
 
 /// The error for an unknown parameter name of a controller.
 pub(crate) fn unknown_param(params: &[Param], name: &str) -> Error {
-    Error::UnknownName {
-        kind: "parameter",
-        name: name.to_string(),
-        valid: join_names(params.iter().map(|p| p.name)),
-    }
+    Error::UnknownName { kind: "parameter", name: name.to_string(), valid: join_names(params.iter().map(|p| p.name)) }
 }
 
 /// Checks a parameter value is finite and positive (or zero if allowed).

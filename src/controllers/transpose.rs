@@ -1,8 +1,6 @@
 //! Jacobian-transpose push-to-goal: q̇ = k Jᵀ (y* − y).
 
-use super::{
-    ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param,
-};
+use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
 use crate::model::{RobotModel, manipulability};
@@ -42,12 +40,7 @@ impl Controller for Transpose {
     }
 
     fn params(&self) -> Vec<Param> {
-        vec![Param {
-            name: "gain",
-            value: self.gain,
-            unit: "rad/(m²·s)",
-            doc: "k in q̇ = k Jᵀ(y* − y)",
-        }]
+        vec![Param { name: "gain", value: self.gain, unit: "rad/(m²·s)", doc: "k in q̇ = k Jᵀ(y* − y)" }]
     }
 
     fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
@@ -60,32 +53,17 @@ impl Controller for Transpose {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
-        if !self
-            .objective
-            .evaluate(input, &mut self.error, &mut self.jacobian)
-        {
-            return ControlReport {
-                status: ControlStatus::Infeasible,
-                error_norm: f64::NAN,
-                manipulability: 0.0,
-            };
+        if !self.objective.evaluate(input, &mut self.error, &mut self.jacobian) {
+            return ControlReport { status: ControlStatus::Infeasible, error_norm: f64::NAN, manipulability: 0.0 };
         }
         for (i, v) in qdot.iter_mut().enumerate() {
             let column = self.jacobian.column(i);
-            *v = self.gain
-                * (column[0] * self.error[0]
-                    + column[1] * self.error[1]
-                    + column[2] * self.error[2]);
+            *v = self.gain * (column[0] * self.error[0] + column[1] * self.error[1] + column[2] * self.error[2]);
         }
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
         ControlReport {
-            status: if saturated {
-                ControlStatus::Saturated
-            } else {
-                ControlStatus::Ok
-            },
-            error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2))
-                .sqrt(),
+            status: if saturated { ControlStatus::Saturated } else { ControlStatus::Ok },
+            error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2)).sqrt(),
             manipulability: manipulability(&self.jacobian, 0..3),
         }
     }

@@ -4,6 +4,7 @@ mod config;
 mod rapier_robot;
 mod scene;
 mod sim;
+mod world;
 
 pub use config::SimConfig;
 pub use scene::SceneObject;

@@ -36,10 +36,7 @@ pub(crate) struct RapierRobot {
 pub(crate) fn pose32(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector.cast::<f32>();
     let q = iso.rotation.coords.cast::<f32>();
-    Pose::from_parts(
-        Vec3::new(t.x, t.y, t.z),
-        Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize(),
-    )
+    Pose::from_parts(Vec3::new(t.x, t.y, t.z), Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize())
 }
 
 /// A Rapier collider shape for a primitive geometry (URDF cylinders and capsules lie
@@ -47,19 +44,16 @@ pub(crate) fn pose32(iso: &Isometry3<f64>) -> Pose {
 pub(crate) fn collider_for(geometry: &Geometry, owner: &str) -> Result<(ColliderBuilder, Pose)> {
     let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
     Ok(match *geometry {
-        Geometry::Box { half_extents: h } => (
-            ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32),
-            Pose::IDENTITY,
-        ),
+        Geometry::Box { half_extents: h } => {
+            (ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32), Pose::IDENTITY)
+        }
         Geometry::Sphere { radius } => (ColliderBuilder::ball(radius as f32), Pose::IDENTITY),
-        Geometry::Cylinder { radius, length } => (
-            ColliderBuilder::cylinder(0.5 * length as f32, radius as f32),
-            along_z,
-        ),
-        Geometry::Capsule { radius, length } => (
-            ColliderBuilder::capsule_z(0.5 * length as f32, radius as f32),
-            Pose::IDENTITY,
-        ),
+        Geometry::Cylinder { radius, length } => {
+            (ColliderBuilder::cylinder(0.5 * length as f32, radius as f32), along_z)
+        }
+        Geometry::Capsule { radius, length } => {
+            (ColliderBuilder::capsule_z(0.5 * length as f32, radius as f32), Pose::IDENTITY)
+        }
         Geometry::Mesh { ref filename } => {
             return Err(Error::Sim(format!(
                 "{owner} has mesh collision geometry '{filename}'; the simulator supports box, sphere, cylinder and capsule collisions"
@@ -102,23 +96,15 @@ pub(crate) fn build(
         if i.mass > 0.0 {
             let c = i.com.cast::<f32>();
             let tensor = Mat3::from_cols_slice(i.inertia.cast::<f32>().as_slice());
-            mass[body_of[li]] += MassProperties::with_inertia_matrix(
-                Vec3::new(c.x, c.y, c.z),
-                i.mass as f32,
-                tensor,
-            )
-            .transform_by(&pose32(&offset[li]));
+            mass[body_of[li]] += MassProperties::with_inertia_matrix(Vec3::new(c.x, c.y, c.z), i.mass as f32, tensor)
+                .transform_by(&pose32(&offset[li]));
         }
     }
     let handles: Vec<RigidBodyHandle> = owners
         .iter()
         .enumerate()
         .map(|(b, &li)| {
-            let builder = if b == 0 {
-                RigidBodyBuilder::fixed()
-            } else {
-                RigidBodyBuilder::dynamic()
-            };
+            let builder = if b == 0 { RigidBodyBuilder::fixed() } else { RigidBodyBuilder::dynamic() };
             bodies.insert(
                 builder
                     .pose(pose32(poses.get(crate::model::LinkId(li))))
@@ -131,12 +117,7 @@ pub(crate) fn build(
     // Collision groups: each collider-carrying body its own group, blind to itself and
     // to the nearest collider-carrying body above and below it in the tree.
     let carries: Vec<bool> = (0..owners.len())
-        .map(|b| {
-            links
-                .iter()
-                .enumerate()
-                .any(|(li, l)| body_of[li] == b && !l.collisions.is_empty())
-        })
+        .map(|b| links.iter().enumerate().any(|(li, l)| body_of[li] == b && !l.collisions.is_empty()))
         .collect();
     let colliding: Vec<usize> = (0..owners.len()).filter(|&b| carries[b]).collect();
     let self_collision = colliding.len() < 32;
@@ -150,9 +131,7 @@ pub(crate) fn build(
         }
         None
     };
-    let bit = |b: usize| {
-        Group::from_bits_truncate(1 << colliding.iter().position(|&c| c == b).unwrap_or(0))
-    };
+    let bit = |b: usize| Group::from_bits_truncate(1 << colliding.iter().position(|&c| c == b).unwrap_or(0));
     let groups_of = |b: usize| -> InteractionGroups {
         if !self_collision {
             return InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And);
@@ -198,10 +177,7 @@ pub(crate) fn build(
             _ => (JointAxesMask::LOCKED_REVOLUTE_AXES, JointAxis::AngX),
         };
         let mut builder = GenericJointBuilder::new(mask)
-            .local_frame1(Pose::from_parts(
-                frame32.translation,
-                frame32.rotation * align,
-            ))
+            .local_frame1(Pose::from_parts(frame32.translation, frame32.rotation * align))
             .local_frame2(Pose::from_rotation(align))
             .motor_model(axis, MotorModel::ForceBased)
             .motor_velocity(axis, 0.0, config.motor_factor as f32)
@@ -211,26 +187,14 @@ pub(crate) fn build(
             builder = builder.limits(axis, [joint.limits.lower as f32, joint.limits.upper as f32]);
         }
         let handle = joints
-            .insert(
-                handles[parent],
-                handles[body_of[joint.child.0]],
-                builder.build(),
-                true,
-            )
-            .ok_or_else(|| {
-                Error::Sim(format!(
-                    "Rapier refused joint '{}' (loop or second parent)",
-                    joint.name
-                ))
-            })?;
+            .insert(handles[parent], handles[body_of[joint.child.0]], builder.build(), true)
+            .ok_or_else(|| Error::Sim(format!("Rapier refused joint '{}' (loop or second parent)", joint.name)))?;
         dof_joint.push(handle);
         dof_axis.push(axis);
     }
 
     Ok(RapierRobot {
-        link_body: (0..links.len())
-            .map(|li| (handles[body_of[li]], offset[li]))
-            .collect(),
+        link_body: (0..links.len()).map(|li| (handles[body_of[li]], offset[li])).collect(),
         dof_joint,
         dof_axis,
         self_collision,

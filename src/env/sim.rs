@@ -1,7 +1,8 @@
 //! The physics: a Rapier world holding the robot as one fixed-root multibody and a
 //! scene of static objects.
 
-use super::rapier_robot::{self, ROBOT_TAG, RapierRobot, SCENE_GROUP, SCENE_TAG};
+use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
+use super::world::World;
 use super::{SceneObject, SimConfig};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
@@ -28,27 +29,14 @@ pub struct ContactSummary {
 pub struct Sim {
     model: RobotModel,
     config: SimConfig,
-    params: IntegrationParameters,
-    pipeline: PhysicsPipeline,
-    islands: IslandManager,
-    broad_phase: BroadPhaseBvh,
-    narrow_phase: NarrowPhase,
-    bodies: RigidBodySet,
-    colliders: ColliderSet,
-    impulse_joints: ImpulseJointSet,
-    multibody_joints: MultibodyJointSet,
-    soft_bodies: SoftBodySet,
-    ccd: CCDSolver,
-    robot: RapierRobot,
-    /// Per degree of freedom: (multibody link id, index into the generalized coordinates).
-    dof_index: Vec<(usize, usize)>,
+    world: World,
     scene: Vec<(SceneObject, Option<ColliderHandle>)>,
     command: Vec<f64>,
     /// Joint position reference q_ref (rad): the integral of the command, which the
     /// motors hold so that a velocity command does not drift under load.
     reference: Vec<f64>,
-    /// Scratch for reading q (rad) without allocating.
-    q_scratch: Vec<f64>,
+    /// The joint positions last read (rad).
+    q_now: Vec<f64>,
     time: f64,
 }
 
@@ -57,75 +45,20 @@ impl Sim {
     /// Fails on mesh collision shapes, a robot without moving joints, or an invalid config.
     pub fn new(model: &RobotModel, config: SimConfig) -> Result<Self> {
         if model.dof() == 0 {
-            return Err(Error::Sim(format!(
-                "robot '{}' has no moving joints",
-                model.name()
-            )));
+            return Err(Error::Sim(format!("robot '{}' has no moving joints", model.name())));
         }
         check_config(&config)?;
-        let mut bodies = RigidBodySet::new();
-        let mut colliders = ColliderSet::new();
-        let mut multibody_joints = MultibodyJointSet::new();
-        let robot = rapier_robot::build(
-            model,
-            &config,
-            &mut bodies,
-            &mut colliders,
-            &mut multibody_joints,
-        )?;
-        let params = IntegrationParameters {
-            dt: config.dt as f32,
-            num_solver_iterations: config.solver_iterations as usize,
-            num_internal_pgs_iterations: config.pgs_iterations as usize,
-            num_internal_stabilization_iterations: config.stabilization_iterations as usize,
-            ..IntegrationParameters::default()
-        };
-        let mut sim = Self {
+        let n = model.dof();
+        Ok(Self {
             model: model.clone(),
+            world: World::build(model, &config)?,
             config,
-            params,
-            pipeline: PhysicsPipeline::new(),
-            islands: IslandManager::new(),
-            broad_phase: BroadPhaseBvh::new(),
-            narrow_phase: NarrowPhase::new(),
-            bodies,
-            colliders,
-            impulse_joints: ImpulseJointSet::new(),
-            multibody_joints,
-            soft_bodies: SoftBodySet::new(),
-            ccd: CCDSolver::new(),
-            robot,
-            dof_index: Vec::new(),
             scene: Vec::new(),
-            command: vec![0.0; model.dof()],
-            reference: vec![0.0; model.dof()],
-            q_scratch: vec![0.0; model.dof()],
+            command: vec![0.0; n],
+            reference: vec![0.0; n],
+            q_now: vec![0.0; n],
             time: 0.0,
-        };
-        // A zero-length step applies mass properties and collapses the fixed root's six
-        // free coordinates, after which the generalized-coordinate indices are final.
-        sim.settle();
-        sim.dof_index = (0..model.dof())
-            .map(|d| {
-                let (mb, link) = sim
-                    .multibody_joints
-                    .get(sim.robot.dof_joint[d])
-                    .ok_or_else(lost)?;
-                Ok((link, mb.link(link).ok_or_else(lost)?.assembly_id()))
-            })
-            .collect::<Result<_>>()?;
-        let mb = sim.multibody_mut()?;
-        mb.armature_mut().fill(config.armature as f32);
-        let damping: Vec<f32> = model
-            .joints()
-            .iter()
-            .filter(|j| j.kind.is_moving())
-            .map(|j| j.damping as f32)
-            .collect();
-        for (d, &(_, idx)) in sim.dof_index.clone().iter().enumerate() {
-            sim.multibody_mut()?.damping_mut()[idx] = damping[d];
-        }
-        Ok(sim)
+        })
     }
 
     /// The robot being simulated.
@@ -146,41 +79,27 @@ impl Sim {
     /// Whether non-adjacent robot links collide with each other (false only for robots
     /// with more than 31 collider-carrying bodies).
     pub fn self_collision(&self) -> bool {
-        self.robot.self_collision
+        self.world.robot.self_collision
     }
 
-    /// Puts the robot at `q` (clamped into the joint limits) with zero velocity and zero
-    /// command, and restarts the clock. Fails if `q` has the wrong length or is not finite.
+    /// Starts an episode: rebuilds the Rapier world from scratch (so nothing carries over
+    /// from earlier episodes), re-inserts the scene, and puts the robot at `q` (clamped
+    /// into the joint limits) at rest with a zero command; the clock restarts at 0.
+    /// Fails if `q` has the wrong length or is not finite.
     pub fn reset(&mut self, q: &[f64]) -> Result<()> {
         self.model.check_joint_vector("initial configuration", q)?;
-        let limits: Vec<_> = self.model.limits().copied().collect();
-        let (dof_index, axes) = (self.dof_index.clone(), self.robot.dof_axis.clone());
-        let mb = self.multibody_mut()?;
-        for (d, &(link, idx)) in dof_index.iter().enumerate() {
-            let target = limits[d].clamp_position(q[d]) as f32;
-            let l = mb.link_mut(link).ok_or_else(lost)?;
-            let current = l.joint.coords()[axes[d] as usize];
-            l.joint.apply_displacement(&[target - current]);
-            mb.generalized_velocity_mut()[idx] = 0.0;
+        let mut world = World::build(&self.model, &self.config)?;
+        for (i, (object, handle)) in self.scene.iter_mut().enumerate() {
+            *handle = world.add_scene_collider(object, i)?;
         }
-        self.command.fill(0.0);
-        for (r, (&qi, lim)) in self
-            .reference
-            .iter_mut()
-            .zip(q.iter().zip(self.model.limits()))
-        {
+        for ((r, &qi), lim) in self.reference.iter_mut().zip(q).zip(self.model.limits()) {
             *r = lim.clamp_position(qi);
         }
-        self.q_scratch.copy_from_slice(&self.reference);
-        self.write_motors();
-        let (mb, _) = self
-            .multibody_joints
-            .get_mut(self.robot.dof_joint[0])
-            .ok_or_else(lost)?;
-        mb.forward_kinematics(&self.bodies, false);
-        mb.update_rigid_bodies(&mut self.bodies, true);
+        world.set_positions(&self.reference)?;
+        self.world = world;
+        self.q_now.copy_from_slice(&self.reference);
+        self.command.fill(0.0);
         self.time = 0.0;
-        self.settle();
         Ok(())
     }
 
@@ -188,8 +107,7 @@ impl Sim {
     /// next call. Each entry is clamped to the joint's velocity limit. Fails on a wrong
     /// length or a non-finite value, leaving the previous command in place.
     pub fn apply(&mut self, qdot: &[f64]) -> Result<()> {
-        self.model
-            .check_joint_vector("joint velocity command", qdot)?;
+        self.model.check_joint_vector("joint velocity command", qdot)?;
         for ((c, &v), lim) in self.command.iter_mut().zip(qdot).zip(self.model.limits()) {
             *c = v.clamp(-lim.velocity, lim.velocity);
         }
@@ -206,17 +124,10 @@ impl Sim {
     pub fn step(&mut self) -> Result<()> {
         for _ in 0..self.config.substeps {
             self.write_motors();
-            self.physics_step(&self.params.clone());
+            self.world.step().map_err(|e| Error::Sim(format!("at t = {:.3} s: {e}", self.time)))?;
             self.advance_reference();
         }
         self.time += self.config.control_dt();
-        if !self.pipeline.quarantine().is_empty() {
-            return Err(Error::Sim(format!(
-                "the physics state became non-finite at t = {:.3} s (Rapier quarantined {} bodies); check masses, inertias and commands",
-                self.time,
-                self.pipeline.quarantine().bodies().len()
-            )));
-        }
         Ok(())
     }
 
@@ -230,33 +141,18 @@ impl Sim {
                 expected: n,
             });
         }
-        let (mb, _) = self
-            .multibody_joints
-            .get(self.robot.dof_joint[0])
-            .ok_or_else(lost)?;
-        let v = mb.generalized_velocity();
-        for (d, &(_, idx)) in self.dof_index.iter().enumerate() {
-            qd[d] = v[idx] as f64;
-        }
-        self.read_positions(q);
+        self.world.read_positions(q);
+        self.world.read_velocities(qd);
         Ok(())
     }
 
     /// World pose of a link frame as Rapier has it (f32 precision).
     pub fn link_pose(&self, link: LinkId) -> Result<Isometry3<f64>> {
-        let (body, offset) =
-            self.robot
-                .link_body
-                .get(link.0)
-                .ok_or_else(|| Error::InvalidValue {
-                    what: "link id".into(),
-                    why: format!(
-                        "{} is out of range; the robot has {} links",
-                        link.0,
-                        self.model.links().len()
-                    ),
-                })?;
-        let pose = self.bodies.get(*body).ok_or_else(lost)?.position();
+        let (body, offset) = self.world.robot.link_body.get(link.0).ok_or_else(|| Error::InvalidValue {
+            what: "link id".into(),
+            why: format!("{} is out of range; the robot has {} links", link.0, self.model.links().len()),
+        })?;
+        let pose = self.world.bodies.get(*body).ok_or_else(lost)?.position();
         let iso: Isometry3<f32> = (*pose).into();
         Ok(iso.cast::<f64>() * offset)
     }
@@ -271,26 +167,7 @@ impl Sim {
                 why: format!("'{}' is already used", object.id),
             });
         }
-        let handle = if object.collides {
-            let (builder, frame) = rapier_robot::collider_for(
-                &object.geometry,
-                &format!("scene object '{}'", object.id),
-            )?;
-            Some(
-                self.colliders.insert(
-                    builder
-                        .position(rapier_robot::pose32(&object.pose) * frame)
-                        .collision_groups(InteractionGroups::new(
-                            SCENE_GROUP,
-                            Group::ALL,
-                            InteractionTestMode::And,
-                        ))
-                        .user_data(SCENE_TAG | self.scene.len() as u128),
-                ),
-            )
-        } else {
-            None
-        };
+        let handle = self.world.add_scene_collider(&object, self.scene.len())?;
         self.scene.push((object, handle));
         Ok(())
     }
@@ -307,17 +184,13 @@ impl Sim {
     /// Moves a scene object (and its collider) to a new world pose.
     pub fn set_object_pose(&mut self, id: &str, pose: Isometry3<f64>) -> Result<()> {
         let valid = join_names(self.scene.iter().map(|(o, _)| o.id.as_str()));
-        let (object, handle) =
-            self.scene
-                .iter_mut()
-                .find(|(o, _)| o.id == id)
-                .ok_or_else(|| Error::UnknownName {
-                    kind: "scene object",
-                    name: id.to_string(),
-                    valid,
-                })?;
+        let (object, handle) = self.scene.iter_mut().find(|(o, _)| o.id == id).ok_or_else(|| Error::UnknownName {
+            kind: "scene object",
+            name: id.to_string(),
+            valid,
+        })?;
         object.pose = pose;
-        if let Some(c) = handle.and_then(|h| self.colliders.get_mut(h)) {
+        if let Some(c) = handle.and_then(|h| self.world.colliders.get_mut(h)) {
             c.set_position(rapier_robot::pose32(&pose));
         }
         Ok(())
@@ -332,14 +205,13 @@ impl Sim {
     pub fn contacts(&self) -> ContactSummary {
         let mut summary = ContactSummary::default();
         let inv_dt = 1.0 / self.config.dt;
-        for pair in self.narrow_phase.contact_pairs() {
+        for pair in self.world.narrow_phase.contact_pairs() {
             if !pair.has_any_active_contact() {
                 continue;
             }
-            let tag = |h| self.colliders.get(h).map_or(0, |c| c.user_data >> 64 << 64);
+            let tag = |h| self.world.colliders.get(h).map_or(0, |c| c.user_data >> 64 << 64);
             let (a, b) = (tag(pair.collider1), tag(pair.collider2));
-            let robot_scene =
-                (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG);
+            let robot_scene = (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG);
             if robot_scene {
                 summary.robot_scene_pairs += 1;
                 summary.robot_scene_force += pair.total_impulse().length() as f64 * inv_dt;
@@ -360,32 +232,12 @@ impl Sim {
     /// q_ref ← clamp(q_ref + q̇_cmd dt) into the joint limits and within
     /// [`MAX_REFERENCE_LEAD`] of the measured q (anti-windup when blocked by contact).
     fn advance_reference(&mut self) {
-        let mut q = std::mem::take(&mut self.q_scratch);
-        self.read_positions(&mut q);
+        self.world.read_positions(&mut self.q_now);
         let dt = self.config.dt;
-        for (((r, &c), &qi), lim) in self
-            .reference
-            .iter_mut()
-            .zip(&self.command)
-            .zip(&q)
-            .zip(self.model.limits())
+        for (((r, &c), &qi), lim) in
+            self.reference.iter_mut().zip(&self.command).zip(&self.q_now).zip(self.model.limits())
         {
-            *r = lim.clamp_position(
-                (*r + c * dt).clamp(qi - MAX_REFERENCE_LEAD, qi + MAX_REFERENCE_LEAD),
-            );
-        }
-        self.q_scratch = q;
-    }
-
-    fn read_positions(&self, q: &mut [f64]) {
-        let Some((mb, _)) = self.multibody_joints.get(self.robot.dof_joint[0]) else {
-            return;
-        };
-        for ((qi, &(link, _)), axis) in q.iter_mut().zip(&self.dof_index).zip(&self.robot.dof_axis)
-        {
-            if let Some(l) = mb.link(link) {
-                *qi = l.joint.coords()[*axis as usize] as f64;
-            }
+            *r = lim.clamp_position((*r + c * dt).clamp(qi - MAX_REFERENCE_LEAD, qi + MAX_REFERENCE_LEAD));
         }
     }
 
@@ -398,58 +250,11 @@ impl Sim {
         let rate = self.config.drift_correction.min(0.5 / dt);
         let stiffness = (rate * damping / (1.0 - rate * dt)) as f32;
         let approach = self.config.limit_approach_time;
-        let Some((mb, _)) = self.multibody_joints.get_mut(self.robot.dof_joint[0]) else {
-            return;
-        };
         for (d, lim) in self.model.limits().enumerate() {
-            let q = self.q_scratch[d];
-            let v = self.command[d].clamp(
-                ((lim.lower - q) / approach).min(0.0),
-                ((lim.upper - q) / approach).max(0.0),
-            );
-            if let Some(l) = mb.link_mut(self.dof_index[d].0) {
-                l.joint.data.set_motor(
-                    self.robot.dof_axis[d],
-                    self.reference[d] as f32,
-                    v as f32,
-                    stiffness,
-                    damping as f32,
-                );
-            }
+            let q = self.q_now[d];
+            let v = self.command[d].clamp(((lim.lower - q) / approach).min(0.0), ((lim.upper - q) / approach).max(0.0));
+            self.world.set_motor(d, self.reference[d], v, stiffness, damping as f32);
         }
-    }
-
-    fn settle(&mut self) {
-        let params = IntegrationParameters {
-            dt: 0.0,
-            ..self.params
-        };
-        self.physics_step(&params);
-    }
-
-    fn physics_step(&mut self, params: &IntegrationParameters) {
-        self.pipeline.step(
-            Vector::new(0.0, 0.0, self.config.gravity_z as f32),
-            params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        );
-    }
-
-    fn multibody_mut(&mut self) -> Result<&mut Multibody> {
-        self.multibody_joints
-            .get_mut(self.robot.dof_joint[0])
-            .map(|(mb, _)| mb)
-            .ok_or_else(lost)
     }
 }
 
@@ -466,47 +271,20 @@ fn check_config(c: &SimConfig) -> Result<()> {
     let checks = [
         ("dt", positive(c.dt) && c.dt <= 0.1, "must be in (0, 0.1] s"),
         ("substeps", c.substeps >= 1, "must be at least 1"),
-        (
-            "solver_iterations",
-            c.solver_iterations >= 1,
-            "must be at least 1",
-        ),
-        (
-            "pgs_iterations",
-            c.pgs_iterations >= 1,
-            "must be at least 1",
-        ),
-        (
-            "motor_factor",
-            positive(c.motor_factor),
-            "must be finite and > 0",
-        ),
-        (
-            "drift_correction",
-            non_negative(c.drift_correction),
-            "must be finite and ≥ 0 (1/s)",
-        ),
+        ("solver_iterations", c.solver_iterations >= 1, "must be at least 1"),
+        ("pgs_iterations", c.pgs_iterations >= 1, "must be at least 1"),
+        ("motor_factor", positive(c.motor_factor), "must be finite and > 0"),
+        ("drift_correction", non_negative(c.drift_correction), "must be finite and ≥ 0 (1/s)"),
         (
             "limit_approach_time",
             c.limit_approach_time.is_finite() && c.limit_approach_time >= c.dt,
             "must be finite and ≥ dt (s)",
         ),
-        (
-            "armature",
-            non_negative(c.armature),
-            "must be finite and ≥ 0 (kg·m²)",
-        ),
-        (
-            "gravity_z",
-            c.gravity_z.is_finite(),
-            "must be finite (m/s²)",
-        ),
+        ("armature", non_negative(c.armature), "must be finite and ≥ 0 (kg·m²)"),
+        ("gravity_z", c.gravity_z.is_finite(), "must be finite (m/s²)"),
     ];
     match checks.iter().find(|(_, ok, _)| !ok) {
-        Some((what, _, why)) => Err(Error::InvalidValue {
-            what: format!("sim config {what}"),
-            why: (*why).into(),
-        }),
+        Some((what, _, why)) => Err(Error::InvalidValue { what: format!("sim config {what}"), why: (*why).into() }),
         None => Ok(()),
     }
 }

@@ -62,10 +62,6 @@ pub struct Inertial {
 
 impl Default for Inertial {
     fn default() -> Self {
-        Self {
-            mass: 0.0,
-            com: Vector3::zeros(),
-            inertia: Matrix3::zeros(),
-        }
+        Self { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
     }
 }

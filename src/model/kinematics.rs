@@ -22,9 +22,7 @@ impl LinkPoses {
 
     /// World position of a point given in a link's frame (m).
     pub fn point(&self, link: LinkId, local: &Vector3<f64>) -> Vector3<f64> {
-        self.poses[link.0]
-            .transform_point(&Point3::from(*local))
-            .coords
+        self.poses[link.0].transform_point(&Point3::from(*local)).coords
     }
 
     /// All poses, in link order.
@@ -38,14 +36,12 @@ impl Joint {
     /// full n-vector, checked by the caller): `origin · motion(q[dof])`.
     pub(crate) fn transform(&self, q: &[f64]) -> Isometry3<f64> {
         let motion = match (self.kind, self.dof) {
-            (JointKind::Revolute | JointKind::Continuous, Some(d)) => Isometry3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&self.axis, q[d.0]),
-            ),
-            (JointKind::Prismatic, Some(d)) => Isometry3::from_parts(
-                Translation3::from(self.axis.into_inner() * q[d.0]),
-                UnitQuaternion::identity(),
-            ),
+            (JointKind::Revolute | JointKind::Continuous, Some(d)) => {
+                Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&self.axis, q[d.0]))
+            }
+            (JointKind::Prismatic, Some(d)) => {
+                Isometry3::from_parts(Translation3::from(self.axis.into_inner() * q[d.0]), UnitQuaternion::identity())
+            }
             _ => return self.origin,
         };
         self.origin * motion
@@ -55,9 +51,7 @@ impl Joint {
 impl RobotModel {
     /// A pose buffer for [`RobotModel::forward_kinematics`] (all identity).
     pub fn new_link_poses(&self) -> LinkPoses {
-        LinkPoses {
-            poses: vec![Isometry3::identity(); self.links.len()],
-        }
+        LinkPoses { poses: vec![Isometry3::identity(); self.links.len()] }
     }
 
     /// A 6×n zero matrix for [`RobotModel::jacobian_into`].
@@ -69,11 +63,7 @@ impl RobotModel {
     /// `out`. Fails only if `q` has the wrong length.
     pub fn forward_kinematics(&self, q: &[f64], out: &mut LinkPoses) -> Result<()> {
         if q.len() != self.dof() {
-            return Err(Error::Dimension {
-                what: "configuration q".into(),
-                got: q.len(),
-                expected: self.dof(),
-            });
+            return Err(Error::Dimension { what: "configuration q".into(), got: q.len(), expected: self.dof() });
         }
         out.poses.resize(self.links.len(), Isometry3::identity());
         out.poses[0] = Isometry3::identity();
@@ -114,11 +104,7 @@ impl RobotModel {
         if link.0 >= self.links.len() {
             return Err(Error::InvalidValue {
                 what: "link id".into(),
-                why: format!(
-                    "{} is out of range; the model has {} links",
-                    link.0,
-                    self.links.len()
-                ),
+                why: format!("{} is out of range; the model has {} links", link.0, self.links.len()),
             });
         }
         j.fill(0.0);

@@ -193,14 +193,10 @@ impl RobotModel {
 
     /// Resolves a link (frame) name, or says which names exist.
     pub fn link_id(&self, name: &str) -> Result<LinkId> {
-        self.links
-            .iter()
-            .position(|l| l.name == name)
-            .map(LinkId)
-            .ok_or_else(|| Error::UnknownFrame {
-                name: name.to_string(),
-                valid: join_names(self.links.iter().map(|l| l.name.as_str())),
-            })
+        self.links.iter().position(|l| l.name == name).map(LinkId).ok_or_else(|| Error::UnknownFrame {
+            name: name.to_string(),
+            valid: join_names(self.links.iter().map(|l| l.name.as_str())),
+        })
     }
 
     /// Resolves a moving-joint name, or says which names exist.
@@ -208,20 +204,13 @@ impl RobotModel {
         self.joint_names()
             .position(|n| n == name)
             .map(JointId)
-            .ok_or_else(|| Error::UnknownJoint {
-                name: name.to_string(),
-                valid: join_names(self.joint_names()),
-            })
+            .ok_or_else(|| Error::UnknownJoint { name: name.to_string(), valid: join_names(self.joint_names()) })
     }
 
     /// Checks that a joint-space vector has n finite entries.
     pub fn check_joint_vector(&self, what: &str, v: &[f64]) -> Result<()> {
         if v.len() != self.dof() {
-            return Err(Error::Dimension {
-                what: what.to_string(),
-                got: v.len(),
-                expected: self.dof(),
-            });
+            return Err(Error::Dimension { what: what.to_string(), got: v.len(), expected: self.dof() });
         }
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
             return Err(Error::InvalidValue {
@@ -235,13 +224,7 @@ impl RobotModel {
     /// The middle of every joint's range, clamped to 0 for unbounded joints (rad or m).
     pub fn mid_configuration(&self) -> Vec<f64> {
         self.limits()
-            .map(|l| {
-                if l.lower.is_finite() && l.upper.is_finite() {
-                    0.5 * (l.lower + l.upper)
-                } else {
-                    0.0
-                }
-            })
+            .map(|l| if l.lower.is_finite() && l.upper.is_finite() { 0.5 * (l.lower + l.upper) } else { 0.0 })
             .collect()
     }
 }

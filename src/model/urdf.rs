@@ -1,9 +1,7 @@
 //! URDF → [`RobotModel`]: parsing with urdf-rs, then every check a simulator needs,
 //! each failing with a message that names the element and says what is valid.
 
-use super::{
-    Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, Visual,
-};
+use super::{Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, Visual};
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
@@ -40,10 +38,7 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
         let parent = find(&j.parent.link, "parent")?;
         let child = find(&j.child.link, "child")?;
         if parent == child {
-            return Err(invalid(format!(
-                "joint '{}' connects link '{}' to itself",
-                j.name, j.parent.link
-            )));
+            return Err(invalid(format!("joint '{}' connects link '{}' to itself", j.name, j.parent.link)));
         }
         if let Some(other) = parent_joint[child] {
             return Err(invalid(format!(
@@ -54,15 +49,11 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
         parent_joint[child] = Some(ji);
         children[parent].push(ji);
     }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&l| parent_joint[l].is_none())
-        .collect();
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
     let root = match roots.as_slice() {
         [r] => *r,
         [] => {
-            return Err(invalid(
-                "no root link: every link is a child of a joint, so the joints form a cycle".into(),
-            ));
+            return Err(invalid("no root link: every link is a child of a joint, so the joints form a cycle".into()));
         }
         many => {
             return Err(invalid(format!(
@@ -85,20 +76,14 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
     if order.len() != robot.links.len() {
         let mut reached = vec![false; robot.links.len()];
         order.iter().for_each(|&l| reached[l] = true);
-        let cut = (0..robot.links.len())
-            .filter(|&l| !reached[l])
-            .map(|l| robot.links[l].name.as_str());
+        let cut = (0..robot.links.len()).filter(|&l| !reached[l]).map(|l| robot.links[l].name.as_str());
         return Err(invalid(format!(
             "links [{}] are not connected to the root '{}': their joints form a cycle",
             join_names(cut),
             robot.links[root].name
         )));
     }
-    let new_index: HashMap<usize, usize> = order
-        .iter()
-        .enumerate()
-        .map(|(new, &old)| (old, new))
-        .collect();
+    let new_index: HashMap<usize, usize> = order.iter().enumerate().map(|(new, &old)| (old, new)).collect();
 
     let mut links = Vec::with_capacity(order.len());
     let mut joints = Vec::with_capacity(robot.joints.len());
@@ -156,28 +141,17 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
                 .collect::<Result<_>>()?,
         });
     }
-    Ok(RobotModel {
-        name: robot.name,
-        urdf: text.to_string(),
-        links,
-        joints,
-        dofs,
-    })
+    Ok(RobotModel { name: robot.name, urdf: text.to_string(), links, joints, dofs })
 }
 
-fn unique_names<'a>(
-    what: &str,
-    names: impl Iterator<Item = &'a str>,
-) -> Result<HashMap<&'a str, usize>> {
+fn unique_names<'a>(what: &str, names: impl Iterator<Item = &'a str>) -> Result<HashMap<&'a str, usize>> {
     let mut index = HashMap::new();
     for (i, name) in names.enumerate() {
         if name.is_empty() {
             return Err(invalid(format!("{what} #{i} has an empty name")));
         }
         if index.insert(name, i).is_some() {
-            return Err(invalid(format!(
-                "two {what}s are named '{name}'; {what} names must be unique"
-            )));
+            return Err(invalid(format!("two {what}s are named '{name}'; {what} names must be unique")));
         }
     }
     Ok(index)
@@ -216,10 +190,7 @@ fn pose(p: &urdf_rs::Pose, what: &str) -> Result<Isometry3<f64>> {
     let rpy = finite3(&p.rpy.0, &format!("{what} rpy"))?;
     // URDF rpy: fixed-axis roll about x, then pitch about y, then yaw about z,
     // R = Rz(yaw) Ry(pitch) Rx(roll), which is nalgebra's from_euler_angles.
-    Ok(Isometry3::from_parts(
-        Translation3::from(xyz),
-        UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
-    ))
+    Ok(Isometry3::from_parts(Translation3::from(xyz), UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z)))
 }
 
 fn axis(j: &urdf_rs::Joint, kind: JointKind) -> Result<Unit<Vector3<f64>>> {
@@ -239,12 +210,7 @@ fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
     let l = &j.limit;
     let (lower, upper) = match kind {
         JointKind::Fixed => {
-            return Ok(JointLimits {
-                lower: 0.0,
-                upper: 0.0,
-                velocity: 0.0,
-                effort: 0.0,
-            });
+            return Ok(JointLimits { lower: 0.0, upper: 0.0, velocity: 0.0, effort: 0.0 });
         }
         JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
         JointKind::Revolute | JointKind::Prismatic => {
@@ -271,26 +237,16 @@ fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
             )));
         }
     }
-    Ok(JointLimits {
-        lower,
-        upper,
-        velocity: l.velocity,
-        effort: l.effort,
-    })
+    Ok(JointLimits { lower, upper, velocity: l.velocity, effort: l.effort })
 }
 
 fn inertial(link: &urdf_rs::Link, moving: bool) -> Result<Inertial> {
     let src = &link.inertial;
     let mass = src.mass.value;
     let i = &src.inertia;
-    let tensor = Matrix3::new(
-        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-    );
+    let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
     if !mass.is_finite() || mass < 0.0 || tensor.iter().any(|x| !x.is_finite()) {
-        return Err(invalid(format!(
-            "link '{}' has a negative or non-finite mass or inertia",
-            link.name
-        )));
+        return Err(invalid(format!("link '{}' has a negative or non-finite mass or inertia", link.name)));
     }
     if mass == 0.0 {
         if moving {
@@ -301,10 +257,7 @@ fn inertial(link: &urdf_rs::Link, moving: bool) -> Result<Inertial> {
         }
         return Ok(Inertial::default());
     }
-    let frame = pose(
-        &src.origin,
-        &format!("link '{}' <inertial><origin>", link.name),
-    )?;
+    let frame = pose(&src.origin, &format!("link '{}' <inertial><origin>", link.name))?;
     let eig = tensor.symmetric_eigen().eigenvalues;
     let (a, b, c) = (eig[0], eig[1], eig[2]);
     let scale = a.abs().max(b.abs()).max(c.abs()).max(f64::MIN_POSITIVE);
@@ -322,11 +275,7 @@ fn inertial(link: &urdf_rs::Link, moving: bool) -> Result<Inertial> {
         )));
     }
     let r = frame.rotation.to_rotation_matrix();
-    Ok(Inertial {
-        mass,
-        com: frame.translation.vector,
-        inertia: r.matrix() * tensor * r.matrix().transpose(),
-    })
+    Ok(Inertial { mass, com: frame.translation.vector, inertia: r.matrix() * tensor * r.matrix().transpose() })
 }
 
 fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
@@ -334,9 +283,7 @@ fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
         if v.is_finite() && v > 0.0 {
             Ok(v)
         } else {
-            Err(invalid(format!(
-                "link '{link}' has a {what} of {v}; sizes must be positive"
-            )))
+            Err(invalid(format!("link '{link}' has a {what} of {v}; sizes must be positive")))
         }
     };
     Ok(match g {
@@ -347,9 +294,7 @@ fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
                 positive(size.0[2], "box size z")?,
             ) * 0.5,
         },
-        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere {
-            radius: positive(*radius, "sphere radius")?,
-        },
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere { radius: positive(*radius, "sphere radius")? },
         urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder {
             radius: positive(*radius, "cylinder radius")?,
             length: positive(*length, "cylinder length")?,
@@ -358,9 +303,7 @@ fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
             radius: positive(*radius, "capsule radius")?,
             length: positive(*length, "capsule length")?,
         },
-        urdf_rs::Geometry::Mesh { filename, .. } => Geometry::Mesh {
-            filename: filename.clone(),
-        },
+        urdf_rs::Geometry::Mesh { filename, .. } => Geometry::Mesh { filename: filename.clone() },
     })
 }
 
@@ -368,11 +311,6 @@ fn colour(material: Option<&urdf_rs::Material>, named: &[urdf_rs::Material]) -> 
     let Some(m) = material else {
         return DEFAULT_RGBA;
     };
-    let c = m.color.as_ref().or_else(|| {
-        named
-            .iter()
-            .find(|n| n.name == m.name)
-            .and_then(|n| n.color.as_ref())
-    });
+    let c = m.color.as_ref().or_else(|| named.iter().find(|n| n.name == m.name).and_then(|n| n.color.as_ref()));
     c.map_or(DEFAULT_RGBA, |c| c.rgba.0.map(|x| x as f32))
 }

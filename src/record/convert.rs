@@ -3,8 +3,7 @@
 use crate::env::SceneObject;
 use crate::model::Geometry;
 use foxglove::messages::{
-    Color, CubePrimitive, CylinderPrimitive, Pose, Quaternion, SceneEntity, SpherePrimitive,
-    Timestamp, Vector3,
+    Color, CubePrimitive, CylinderPrimitive, Pose, Quaternion, SceneEntity, SpherePrimitive, Timestamp, Vector3,
 };
 use nalgebra::{Isometry3, UnitQuaternion};
 
@@ -21,38 +20,21 @@ pub fn timestamp(t: f64) -> Timestamp {
 
 /// A vector (m).
 pub fn vector(v: &nalgebra::Vector3<f64>) -> Vector3 {
-    Vector3 {
-        x: v.x,
-        y: v.y,
-        z: v.z,
-    }
+    Vector3 { x: v.x, y: v.y, z: v.z }
 }
 
 /// A unit quaternion.
 pub fn quaternion(q: &UnitQuaternion<f64>) -> Quaternion {
-    Quaternion {
-        x: q.i,
-        y: q.j,
-        z: q.k,
-        w: q.w,
-    }
+    Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
 }
 
 /// A pose.
 pub fn pose(iso: &Isometry3<f64>) -> Pose {
-    Pose {
-        position: Some(vector(&iso.translation.vector)),
-        orientation: Some(quaternion(&iso.rotation)),
-    }
+    Pose { position: Some(vector(&iso.translation.vector)), orientation: Some(quaternion(&iso.rotation)) }
 }
 
 fn color(rgba: [f32; 4]) -> Color {
-    Color {
-        r: rgba[0] as f64,
-        g: rgba[1] as f64,
-        b: rgba[2] as f64,
-        a: rgba[3] as f64,
-    }
+    Color { r: rgba[0] as f64, g: rgba[1] as f64, b: rgba[2] as f64, a: rgba[3] as f64 }
 }
 
 /// A scene object as a foxglove scene entity in the `world` frame, with a stable id.
@@ -67,28 +49,18 @@ pub fn entity(object: &SceneObject, t: f64) -> SceneEntity {
     let p = Some(pose(&object.pose));
     let c = Some(color(object.rgba));
     match object.geometry {
-        Geometry::Box { half_extents: h } => e.cubes.push(CubePrimitive {
-            pose: p,
-            size: Some(vector(&(h * 2.0))),
-            color: c,
-        }),
+        Geometry::Box { half_extents: h } => {
+            e.cubes.push(CubePrimitive { pose: p, size: Some(vector(&(h * 2.0))), color: c })
+        }
         Geometry::Sphere { radius } => {
             let d = 2.0 * radius;
-            e.spheres.push(SpherePrimitive {
-                pose: p,
-                size: Some(Vector3 { x: d, y: d, z: d }),
-                color: c,
-            })
+            e.spheres.push(SpherePrimitive { pose: p, size: Some(Vector3 { x: d, y: d, z: d }), color: c })
         }
         Geometry::Cylinder { radius, length } | Geometry::Capsule { radius, length } => {
             let d = 2.0 * radius;
             e.cylinders.push(CylinderPrimitive {
                 pose: p,
-                size: Some(Vector3 {
-                    x: d,
-                    y: d,
-                    z: length,
-                }),
+                size: Some(Vector3 { x: d, y: d, z: length }),
                 bottom_scale: 1.0,
                 top_scale: 1.0,
                 color: c,

@@ -3,6 +3,7 @@
 
 use super::writer::{HEADER_METADATA, SUMMARY_METADATA};
 use crate::error::{Error, Result};
+use mcap::records::Record;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -54,10 +55,7 @@ impl RecordingInfo {
 
     /// Number of readable messages on a topic (0 if absent).
     pub fn count(&self, topic: &str) -> u64 {
-        self.channels
-            .iter()
-            .find(|c| c.topic == topic)
-            .map_or(0, |c| c.messages)
+        self.channels.iter().find(|c| c.topic == topic).map_or(0, |c| c.messages)
     }
 }
 
@@ -73,69 +71,51 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
     if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
         return Err(Error::Recording {
             path: path.to_path_buf(),
-            why: format!(
-                "not an MCAP file (it does not start with the MCAP magic; {} bytes)",
-                bytes.len()
-            ),
+            why: format!("not an MCAP file (it does not start with the MCAP magic; {} bytes)", bytes.len()),
         });
     }
     let complete = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
-    let options = mcap::read::Options::IgnoreEndMagic.into();
     let mut damage = None;
+    let mut topics: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `channels`
+    let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
     let mut channels: Vec<ChannelInfo> = Vec::new();
     let mut range: Option<[u64; 2]> = None;
-    match mcap::MessageStream::new_with_options(&bytes, options) {
-        Err(e) => damage = Some(format!("messages unreadable: {e}")),
-        Ok(stream) => {
-            for message in stream {
-                let m = match message {
-                    Ok(m) => m,
-                    Err(e) => {
-                        damage = Some(format!("messages readable up to a damaged record: {e}"));
-                        break;
-                    }
-                };
-                let topic = &m.channel.topic;
-                match channels.iter_mut().find(|c| &c.topic == topic) {
-                    Some(c) => c.messages += 1,
-                    None => channels.push(ChannelInfo {
-                        topic: topic.clone(),
-                        schema: m
-                            .channel
-                            .schema
-                            .as_ref()
-                            .map_or(String::new(), |s| s.name.clone()),
-                        encoding: m.channel.message_encoding.clone(),
-                        messages: 1,
-                    }),
-                }
-                let r = range.get_or_insert([m.log_time, m.log_time]);
-                r[0] = r[0].min(m.log_time);
-                r[1] = r[1].max(m.log_time);
-            }
-        }
-    }
     let mut metadata = BTreeMap::new();
     let mut attachments = Vec::new();
-    if let Ok(reader) = mcap::read::LinearReader::new_with_options(&bytes, options) {
-        for record in reader {
-            match record {
-                Ok(mcap::records::Record::Metadata(m)) => {
-                    metadata.insert(m.name, m.metadata);
-                }
-                Ok(mcap::records::Record::Attachment { header, data, .. }) => {
-                    attachments.push((header.name, data.len() as u64))
-                }
-                Ok(_) => {}
-                Err(_) => break,
+    let read = for_each_record(&bytes, |record| match record {
+        Record::Schema { header, .. } => {
+            schemas.insert(header.id, header.name);
+        }
+        Record::Channel(c) => {
+            if let std::collections::btree_map::Entry::Vacant(slot) = topics.entry(c.id) {
+                slot.insert(channels.len());
+                channels.push(ChannelInfo {
+                    topic: c.topic,
+                    schema: schemas.get(&c.schema_id).cloned().unwrap_or_default(),
+                    encoding: c.message_encoding,
+                    messages: 0,
+                });
             }
         }
+        Record::Message { header, .. } => {
+            if let Some(&i) = topics.get(&header.channel_id) {
+                channels[i].messages += 1;
+            }
+            let r = range.get_or_insert([header.log_time, header.log_time]);
+            r[0] = r[0].min(header.log_time);
+            r[1] = r[1].max(header.log_time);
+        }
+        Record::Metadata(m) => {
+            metadata.insert(m.name, m.metadata);
+        }
+        Record::Attachment { header, data, .. } => attachments.push((header.name, data.len() as u64)),
+        _ => {}
+    });
+    if let Err(e) = read {
+        damage = Some(format!("readable up to a damaged record: {e}"));
     }
     if !complete && damage.is_none() {
-        damage = Some(
-            "no summary section: the writer did not close the file (killed or still running)"
-                .into(),
-        );
+        damage = Some("no summary section: the writer did not close the file (killed or still running)".into());
     }
     Ok(RecordingInfo {
         path: path.to_path_buf(),
@@ -147,4 +127,31 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
         metadata,
         attachments,
     })
+}
+
+/// Largest record (or decompressed chunk) the reader accepts: a corrupt length field
+/// must not make it allocate without bound.
+const RECORD_LIMIT: usize = 256 << 20;
+
+/// Calls `f` on every record of the data section in order, chunks decompressed, until
+/// the end or the first damaged record, whose error is returned.
+fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::result::Result<(), mcap::McapError> {
+    let options = mcap::sans_io::LinearReaderOptions::default()
+        .with_skip_end_magic(true)
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(RECORD_LIMIT);
+    let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        match event? {
+            mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            mcap::sans_io::LinearReadEvent::Record { data, opcode } => f(mcap::parse_record(opcode, data)?),
+        }
+    }
+    Ok(())
 }

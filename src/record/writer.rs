@@ -8,8 +8,7 @@ use crate::error::Error;
 use crate::model::RobotModel;
 use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate, log};
 use foxglove::{
-    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata,
-    RawChannel, Schema,
+    Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,
 };
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -80,10 +79,7 @@ pub struct Recorder {
 }
 
 fn recording_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Recording {
-        path: path.to_path_buf(),
-        why: e.to_string(),
-    }
+    Error::Recording { path: path.to_path_buf(), why: e.to_string() }
 }
 
 impl Recorder {
@@ -117,9 +113,7 @@ impl Recorder {
             .mcap_writer_with_options(options)
             .create(BufWriter::new(file))
             .map_err(|e| recording_error(path, e))?;
-        handle
-            .write_metadata(HEADER_METADATA, header.clone())
-            .map_err(|e| recording_error(path, e))?;
+        handle.write_metadata(HEADER_METADATA, header.clone()).map_err(|e| recording_error(path, e))?;
         handle
             .attach(&foxglove::McapAttachment {
                 log_time: 0,
@@ -132,17 +126,10 @@ impl Recorder {
         let description: Arc<RawChannel> = context
             .channel_builder("/robot_description")
             .message_encoding("cdr")
-            .schema(Schema::new(
-                "std_msgs/msg/String",
-                "ros2msg",
-                b"string data".to_vec(),
-            ))
+            .schema(Schema::new("std_msgs/msg/String", "ros2msg", b"string data".to_vec()))
             .build_raw()
             .map_err(|e| recording_error(path, e))?;
-        description.log_with_meta(
-            &convert::cdr_string(model.urdf()),
-            PartialMetadata::with_log_time(0u64),
-        );
+        description.log_with_meta(&convert::cdr_string(model.urdf()), PartialMetadata::with_log_time(0u64));
 
         let names: Vec<String> = model.joint_names().map(String::from).collect();
         let mut transforms = vec![FrameTransform {
@@ -171,14 +158,8 @@ impl Recorder {
             handle: Some(handle),
             model: model.clone(),
             tf_msg: FrameTransforms { transforms },
-            joint_msg: JointStates {
-                name: names,
-                ..Default::default()
-            },
-            controller_msg: ControllerState {
-                controller: controller.to_string(),
-                ..Default::default()
-            },
+            joint_msg: JointStates { name: names, ..Default::default() },
+            controller_msg: ControllerState { controller: controller.to_string(), ..Default::default() },
             reward_msg: RewardTerms::default(),
             last_flush: 0.0,
         })
@@ -192,10 +173,7 @@ impl Recorder {
     /// Publishes the complete scene on `/scene` (every object, stable ids) at time `t` (s).
     /// Call it at the start and whenever an object moves.
     pub fn scene<'a>(&self, t: f64, objects: impl Iterator<Item = &'a SceneObject>) {
-        let update = SceneUpdate {
-            deletions: vec![],
-            entities: objects.map(|o| convert::entity(o, t)).collect(),
-        };
+        let update = SceneUpdate { deletions: vec![], entities: objects.map(|o| convert::entity(o, t)).collect() };
         self.scene.log_with_time(&update, nanos(t));
     }
 
@@ -204,13 +182,7 @@ impl Recorder {
     pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
         let t = nanos(frame.time);
         let stamp = timestamp(frame.time);
-        for (tf, joint) in self
-            .tf_msg
-            .transforms
-            .iter_mut()
-            .skip(1)
-            .zip(self.model.joints())
-        {
+        for (tf, joint) in self.tf_msg.transforms.iter_mut().skip(1).zip(self.model.joints()) {
             let x = joint.transform(frame.q);
             tf.timestamp = Some(stamp);
             tf.translation = Some(convert::vector(&x.translation.vector));
@@ -236,14 +208,8 @@ impl Recorder {
 
         let r = &mut self.reward_msg;
         r.timestamp = stamp;
-        r.terms
-            .resize_with(frame.rewards.len(), RewardTerm::default);
-        for ((term, &name), &value) in r
-            .terms
-            .iter_mut()
-            .zip(frame.reward_names)
-            .zip(frame.rewards)
-        {
+        r.terms.resize_with(frame.rewards.len(), RewardTerm::default);
+        for ((term, &name), &value) in r.terms.iter_mut().zip(frame.reward_names).zip(frame.rewards) {
             if term.name != name {
                 term.name = name.to_string();
             }
@@ -254,20 +220,22 @@ impl Recorder {
 
         if frame.time - self.last_flush >= FLUSH_PERIOD - 1e-9 {
             self.last_flush = frame.time;
-            if let Some(h) = &self.handle {
-                h.flush().map_err(|e| recording_error(&self.path, e))?;
-            }
+            self.flush()?;
         }
         Ok(())
     }
 
+    /// Ends the current chunk and flushes it to disk, so a killed process keeps it.
+    pub fn flush(&mut self) -> Result<(), Error> {
+        match &self.handle {
+            Some(h) => h.flush().map_err(|e| recording_error(&self.path, e)),
+            None => Ok(()),
+        }
+    }
+
     /// A line on `/log` (foxglove.Log) at time `t` (s).
     pub fn log(&self, t: f64, warning: bool, message: &str) {
-        let level = if warning {
-            log::Level::Warning
-        } else {
-            log::Level::Info
-        };
+        let level = if warning { log::Level::Warning } else { log::Level::Info };
         let msg = Log {
             timestamp: Some(timestamp(t)),
             level: level as i32,
@@ -282,13 +250,8 @@ impl Recorder {
     /// Writes the `episode_summary` metadata record and closes the file (summary and
     /// index), reporting any write error.
     pub fn finish(mut self, summary: &BTreeMap<String, String>) -> Result<PathBuf, Error> {
-        let handle = self
-            .handle
-            .take()
-            .ok_or_else(|| recording_error(&self.path, "already closed"))?;
-        handle
-            .write_metadata(SUMMARY_METADATA, summary.clone())
-            .map_err(|e| recording_error(&self.path, e))?;
+        let handle = self.handle.take().ok_or_else(|| recording_error(&self.path, "already closed"))?;
+        handle.write_metadata(SUMMARY_METADATA, summary.clone()).map_err(|e| recording_error(&self.path, e))?;
         handle.close().map_err(|e| recording_error(&self.path, e))?;
         Ok(self.path.clone())
     }

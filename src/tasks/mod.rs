@@ -85,10 +85,6 @@ pub const TASKS: &[&str] = &["reach"];
 pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
     match name {
         "reach" => Ok(Box::new(Reach::new(model, ReachConfig::default())?)),
-        _ => Err(Error::UnknownName {
-            kind: "task",
-            name: name.to_string(),
-            valid: join_names(TASKS.iter().copied()),
-        }),
+        _ => Err(Error::UnknownName { kind: "task", name: name.to_string(), valid: join_names(TASKS.iter().copied()) }),
     }
 }

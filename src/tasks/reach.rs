@@ -56,21 +56,14 @@ impl Default for ReachConfig {
 
 /// Home posture of the humanoid, by joint name (rad): forearm forward at waist height,
 /// head tilted down toward the table. Joints not named start at 0.
-pub const HOME: &[(&str, f64)] = &[
-    ("torso_pitch", 0.1),
-    ("r_shoulder_pitch", 0.2),
-    ("r_shoulder_roll", 0.15),
-    ("r_elbow", 1.3),
-    ("neck_tilt", 0.5),
-];
+pub const HOME: &[(&str, f64)] =
+    &[("torso_pitch", 0.1), ("r_shoulder_pitch", 0.2), ("r_shoulder_roll", 0.15), ("r_elbow", 1.3), ("neck_tilt", 0.5)];
 
 /// The table in front of the robot: top at 0.75 m, front edge 0.35 m ahead.
 pub fn table() -> SceneObject {
     SceneObject {
         id: "table".into(),
-        geometry: Geometry::Box {
-            half_extents: Vector3::new(0.30, 0.50, 0.375),
-        },
+        geometry: Geometry::Box { half_extents: Vector3::new(0.30, 0.50, 0.375) },
         pose: Isometry3::translation(0.65, -0.10, 0.375),
         rgba: [0.55, 0.42, 0.30, 1.0],
         collides: true,
@@ -81,9 +74,7 @@ pub fn table() -> SceneObject {
 pub fn ground() -> SceneObject {
     SceneObject {
         id: "ground".into(),
-        geometry: Geometry::Box {
-            half_extents: Vector3::new(2.0, 2.0, 0.01),
-        },
+        geometry: Geometry::Box { half_extents: Vector3::new(2.0, 2.0, 0.01) },
         pose: Isometry3::translation(0.0, 0.0, -0.01),
         rgba: [0.8, 0.8, 0.8, 1.0],
         collides: true,
@@ -148,8 +139,7 @@ impl Reach {
             let r = rng.random_range(c.radius[0]..=c.radius[1]);
             let az = rng.random_range(c.azimuth[0]..=c.azimuth[1]);
             let el = rng.random_range(c.elevation[0]..=c.elevation[1]);
-            let p = self.shoulder
-                + r * Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+            let p = self.shoulder + r * Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
             best = p;
             if p.z >= c.min_height && (p - start).norm() >= c.min_travel {
                 break;
@@ -177,9 +167,7 @@ fn check(c: &ReachConfig) -> Result<()> {
     } else {
         Err(Error::InvalidValue {
             what: "reach task config".into(),
-            why: format!(
-                "{c:?}: tolerances, times and weights must be positive and ranges ordered [min, max]"
-            ),
+            why: format!("{c:?}: tolerances, times and weights must be positive and ranges ordered [min, max]"),
         })
     }
 }
@@ -219,28 +207,19 @@ impl Task for Reach {
         for (i, (q, lim)) in q0.iter_mut().zip(model.limits()).enumerate() {
             let name = &model.joint(crate::JointId(i)).name;
             let noisy = name.starts_with("torso") || name.starts_with("r_");
-            let noise = if noisy {
-                rng.random_range(-self.config.start_noise..=self.config.start_noise)
-            } else {
-                0.0
-            };
+            let noise = if noisy { rng.random_range(-self.config.start_noise..=self.config.start_noise) } else { 0.0 };
             *q = lim.clamp_position(self.home[i] + noise);
         }
         let start = model.frame_pose(q0, self.hand)?.translation.vector;
         self.target = self.draw_target(rng, &start);
-        self.goal = Goal {
-            hand_position: Some(self.target),
-            gaze_point: Some(self.target),
-        };
+        self.goal = Goal { hand_position: Some(self.target), gaze_point: Some(self.target) };
         self.held = 0.0;
         self.error = (start - self.target).norm();
         sim.place(ground())?;
         sim.place(table())?;
         sim.place(SceneObject {
             id: "target".into(),
-            geometry: Geometry::Sphere {
-                radius: self.config.tolerance,
-            },
+            geometry: Geometry::Sphere { radius: self.config.tolerance },
             pose: Isometry3::from_parts(Translation3::from(self.target), Default::default()),
             rgba: [0.1, 0.8, 0.2, 0.6],
             collides: false,
@@ -254,11 +233,7 @@ impl Task for Reach {
     fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome {
         let hand = view.poses.get(self.hand).translation.vector;
         self.error = (hand - self.target).norm();
-        self.held = if self.error <= self.config.tolerance {
-            self.held + view.dt
-        } else {
-            0.0
-        };
+        self.held = if self.error <= self.config.tolerance { self.held + view.dt } else { 0.0 };
         let success = self.held >= self.config.hold_time - 1e-9;
         let effort: f64 = view.command.iter().map(|v| v * v).sum();
         rewards[0] = -self.error;

@@ -1,0 +1,191 @@
+//! The Rapier state of one episode: the sets, the pipeline and the robot's multibody.
+//! It is rebuilt from scratch at every reset, so no solver cache, warm start or island
+//! state carries from one episode into the next and a seed alone fixes an episode.
+
+use super::rapier_robot::{self, RapierRobot, SCENE_GROUP, SCENE_TAG};
+use super::{SceneObject, SimConfig};
+use crate::error::{Error, Result};
+use crate::model::RobotModel;
+use rapier3d::prelude::*;
+
+pub(crate) struct World {
+    pub params: IntegrationParameters,
+    gravity: Vector,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    pub narrow_phase: NarrowPhase,
+    pub bodies: RigidBodySet,
+    pub colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    pub robot: RapierRobot,
+    /// Per degree of freedom: (multibody link id, index into the generalized coordinates).
+    pub dof_index: Vec<(usize, usize)>,
+}
+
+fn lost() -> Error {
+    Error::Sim("the robot's multibody is missing from the Rapier world".into())
+}
+
+impl World {
+    pub fn build(model: &RobotModel, config: &SimConfig) -> Result<Self> {
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        let mut multibody_joints = MultibodyJointSet::new();
+        let robot = rapier_robot::build(model, config, &mut bodies, &mut colliders, &mut multibody_joints)?;
+        let mut world = Self {
+            params: IntegrationParameters {
+                dt: config.dt as f32,
+                num_solver_iterations: config.solver_iterations as usize,
+                num_internal_pgs_iterations: config.pgs_iterations as usize,
+                num_internal_stabilization_iterations: config.stabilization_iterations as usize,
+                ..IntegrationParameters::default()
+            },
+            gravity: Vector::new(0.0, 0.0, config.gravity_z as f32),
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            bodies,
+            colliders,
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints,
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            robot,
+            dof_index: Vec::new(),
+        };
+        // A zero-length step applies mass properties and collapses the fixed root's six
+        // free coordinates, after which the generalized-coordinate indices are final.
+        world.settle();
+        world.dof_index = world
+            .robot
+            .dof_joint
+            .iter()
+            .map(|&h| {
+                let (mb, link) = world.multibody_joints.get(h).ok_or_else(lost)?;
+                Ok((link, mb.link(link).ok_or_else(lost)?.assembly_id()))
+            })
+            .collect::<Result<_>>()?;
+        let damping: Vec<f32> =
+            model.joints().iter().filter(|j| j.kind.is_moving()).map(|j| j.damping as f32).collect();
+        let dof_index = world.dof_index.clone();
+        let mb = world.multibody_mut()?;
+        mb.armature_mut().fill(config.armature as f32);
+        for (&(_, idx), d) in dof_index.iter().zip(damping) {
+            mb.damping_mut()[idx] = d;
+        }
+        Ok(world)
+    }
+
+    pub fn multibody(&self) -> Result<&Multibody> {
+        self.multibody_joints.get(self.robot.dof_joint[0]).map(|(mb, _)| mb).ok_or_else(lost)
+    }
+
+    pub fn multibody_mut(&mut self) -> Result<&mut Multibody> {
+        self.multibody_joints.get_mut(self.robot.dof_joint[0]).map(|(mb, _)| mb).ok_or_else(lost)
+    }
+
+    /// Inserts a static collider for a colliding scene object (tagged with `index`).
+    pub fn add_scene_collider(&mut self, object: &SceneObject, index: usize) -> Result<Option<ColliderHandle>> {
+        if !object.collides {
+            return Ok(None);
+        }
+        let (builder, frame) = rapier_robot::collider_for(&object.geometry, &format!("scene object '{}'", object.id))?;
+        Ok(Some(
+            self.colliders.insert(
+                builder
+                    .position(rapier_robot::pose32(&object.pose) * frame)
+                    .collision_groups(InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And))
+                    .user_data(SCENE_TAG | index as u128),
+            ),
+        ))
+    }
+
+    /// Joint positions (rad or m), model order.
+    pub fn read_positions(&self, q: &mut [f64]) {
+        let Ok(mb) = self.multibody() else { return };
+        for ((qi, &(link, _)), axis) in q.iter_mut().zip(&self.dof_index).zip(&self.robot.dof_axis) {
+            if let Some(l) = mb.link(link) {
+                *qi = l.joint.coords()[*axis as usize] as f64;
+            }
+        }
+    }
+
+    /// Joint velocities (rad/s or m/s), model order.
+    pub fn read_velocities(&self, qd: &mut [f64]) {
+        let Ok(mb) = self.multibody() else { return };
+        let v = mb.generalized_velocity();
+        for (qdi, &(_, idx)) in qd.iter_mut().zip(&self.dof_index) {
+            *qdi = v[idx] as f64;
+        }
+    }
+
+    /// Moves every joint to `q` (already within limits) at rest and updates link poses.
+    pub fn set_positions(&mut self, q: &[f64]) -> Result<()> {
+        let (dof_index, axes) = (self.dof_index.clone(), self.robot.dof_axis.clone());
+        let mb = self.multibody_mut()?;
+        for ((&(link, idx), axis), &target) in dof_index.iter().zip(&axes).zip(q) {
+            let l = mb.link_mut(link).ok_or_else(lost)?;
+            let current = l.joint.coords()[*axis as usize];
+            l.joint.apply_displacement(&[target as f32 - current]);
+            mb.generalized_velocity_mut()[idx] = 0.0;
+        }
+        let (mb, _) = self.multibody_joints.get_mut(self.robot.dof_joint[0]).ok_or_else(lost)?;
+        mb.forward_kinematics(&self.bodies, false);
+        mb.update_rigid_bodies(&mut self.bodies, true);
+        self.settle();
+        Ok(())
+    }
+
+    /// Sets motor d to track position `target` (rad) and velocity `velocity` (rad/s)
+    /// with the given stiffness and damping (force-based model).
+    pub fn set_motor(&mut self, d: usize, target: f64, velocity: f64, stiffness: f32, damping: f32) {
+        let (link, axis) = (self.dof_index[d].0, self.robot.dof_axis[d]);
+        if let Ok(mb) = self.multibody_mut()
+            && let Some(l) = mb.link_mut(link)
+        {
+            l.joint.data.set_motor(axis, target as f32, velocity as f32, stiffness, damping);
+        }
+    }
+
+    /// One physics step of `params.dt`; fails if Rapier quarantined a body.
+    pub fn step(&mut self) -> Result<()> {
+        let params = self.params;
+        self.physics_step(&params);
+        let quarantined = self.pipeline.quarantine().bodies().len();
+        if quarantined > 0 {
+            return Err(Error::Sim(format!(
+                "the physics state became non-finite (Rapier quarantined {quarantined} bodies); check masses, inertias and commands"
+            )));
+        }
+        Ok(())
+    }
+
+    /// A zero-length step: applies pending changes and refreshes contacts.
+    fn settle(&mut self) {
+        let params = IntegrationParameters { dt: 0.0, ..self.params };
+        self.physics_step(&params);
+    }
+
+    fn physics_step(&mut self, params: &IntegrationParameters) {
+        self.pipeline.step(
+            self.gravity,
+            params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+    }
+}

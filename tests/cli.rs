@@ -1,0 +1,85 @@
+//! The `reachlab` binary as a user runs it.
+
+use std::path::Path;
+use std::process::Command;
+
+fn reachlab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_reachlab")).args(args).output().unwrap()
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn run_json_reports_each_episode_and_writes_one_file_each() {
+    let out = tmp("cli_run");
+    let o = reachlab(&["run", "--episodes", "3", "--seed", "10", "--json", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let episodes = v["episodes"].as_array().unwrap();
+    assert_eq!(episodes.len(), 3);
+    for (i, e) in episodes.iter().enumerate() {
+        assert_eq!(e["seed"], 10 + i as u64);
+        for key in ["success", "final_error_m", "steps", "file"] {
+            assert!(!e[key].is_null(), "missing {key}");
+        }
+        assert!(Path::new(e["file"].as_str().unwrap()).exists());
+    }
+    assert!(v["success_rate"].as_f64().unwrap() >= 0.0);
+    let inspect = reachlab(&["inspect", episodes[0]["file"].as_str().unwrap()]);
+    let text = String::from_utf8_lossy(&inspect.stdout);
+    assert!(inspect.status.success() && text.contains("/tf") && text.contains("episode_summary"), "{text}");
+}
+
+#[test]
+fn run_without_recording_writes_nothing_and_prints_a_table() {
+    let out = tmp("cli_norecord");
+    let o = reachlab(&["run", "--episodes", "2", "--no-record", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("success") && text.contains("final_mm"), "{text}");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
+}
+
+#[test]
+fn bad_arguments_fail_with_the_valid_choices() {
+    let o = reachlab(&["run", "--controller", "magic", "--no-record"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("unknown controller 'magic'") && err.contains("transpose"), "{err}");
+    let o = reachlab(&["run", "--param", "gain", "--no-record"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("expected NAME=VALUE"));
+    let o = reachlab(&["inspect", "/nonexistent.mcap"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("cannot read recording"));
+}
+
+#[test]
+fn kin_prints_pose_and_jacobian_and_names_frames_on_error() {
+    let d = tmp("cli_kin");
+    let qs = d.join("qs.json");
+    std::fs::write(&qs, r#"[[0,0,0,0,0,0], {"shoulder_lift_joint": 0.5}]"#).unwrap();
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/ur5.urdf");
+    let o = reachlab(&["kin", "--urdf", urdf, "--frame", "ee_link", "--q-file", qs.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["joints"].as_array().unwrap().len(), 6);
+    let r = &v["results"][0];
+    assert_eq!(r["position"].as_array().unwrap().len(), 3);
+    assert_eq!(r["quat_xyzw"].as_array().unwrap().len(), 4);
+    let jac = r["jacobian"].as_array().unwrap();
+    assert_eq!((jac.len(), jac[0].as_array().unwrap().len()), (6, 6));
+    // UR5 at zero: the end effector sits at x = 0.81725 m (0.425 + 0.39225), y = 0.19145 m.
+    let p: Vec<f64> = r["position"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+    assert!((p[0] - 0.81725).abs() < 1e-9 && (p[1] - 0.19145).abs() < 1e-9, "{p:?}");
+
+    let o = reachlab(&["kin", "--urdf", urdf, "--frame", "tool", "--q-file", qs.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("frame 'tool' not found") && err.contains("ee_link"), "{err}");
+    std::fs::write(&qs, r#"[[0,0,0]]"#).unwrap();
+    let o = reachlab(&["kin", "--urdf", urdf, "--frame", "ee_link", "--q-file", qs.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("has 3 values; expected 6"));
+}

@@ -1,0 +1,71 @@
+//! The transpose push-to-goal controller on seeded reach episodes, and the parts of the
+//! controller contract every controller must keep.
+
+use reachlab::RobotModel;
+use reachlab::controllers::{ControlInput, ControlStatus, Goal, make_controller};
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::run_episode;
+use reachlab::tasks::{Outcome, make_task};
+
+#[test]
+fn transpose_succeeds_on_at_least_90_percent_of_20_seeded_reaches() {
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut controller = make_controller("transpose", &model).unwrap();
+    let mut successes = 0;
+    for seed in 0..20 {
+        let m = run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, None).unwrap();
+        assert!(m.max_limit_violation_rad <= 2e-3, "seed {seed}: limit violated by {}", m.max_limit_violation_rad);
+        if m.success {
+            successes += 1;
+            assert!(m.final_error <= 0.02 && m.time_to_success_s.is_some());
+            assert_eq!(m.outcome, Outcome::Terminated { success: true });
+        } else {
+            assert_eq!(m.outcome, Outcome::Truncated);
+        }
+    }
+    assert!(successes >= 18, "only {successes}/20 reaches succeeded");
+}
+
+#[test]
+fn different_seeds_draw_different_targets_and_the_same_seed_the_same() {
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut c = make_controller("transpose", &model).unwrap();
+    let a = run_episode(&mut sim, task.as_mut(), c.as_mut(), 1, None).unwrap();
+    let goal_a = task.goal().clone();
+    let b = run_episode(&mut sim, task.as_mut(), c.as_mut(), 1, None).unwrap();
+    assert_eq!(task.goal(), &goal_a);
+    assert_eq!((a.steps, a.final_error.to_bits()), (b.steps, b.final_error.to_bits()));
+    run_episode(&mut sim, task.as_mut(), c.as_mut(), 2, None).unwrap();
+    assert_ne!(task.goal(), &goal_a);
+}
+
+#[test]
+fn commands_respect_velocity_limits_and_a_missing_target_is_infeasible() {
+    let model = RobotModel::humanoid().unwrap();
+    let mut c = make_controller("transpose", &model).unwrap();
+    c.set_param("gain", 1e6).unwrap();
+    let q = model.mid_configuration();
+    let qd = vec![0.0; model.dof()];
+    let mut poses = model.new_link_poses();
+    model.forward_kinematics(&q, &mut poses).unwrap();
+    let far = Goal { hand_position: Some(nalgebra::Vector3::new(2.0, -2.0, 3.0)), gaze_point: None };
+    let mut cmd = vec![0.0; model.dof()];
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: &far, dt: 0.02 };
+    let report = c.command(&input, &mut cmd);
+    assert_eq!(report.status, ControlStatus::Saturated);
+    for (v, lim) in cmd.iter().zip(model.limits()) {
+        assert!(v.abs() <= lim.velocity + 1e-12, "{v} beyond {}", lim.velocity);
+    }
+    let none = Goal::default();
+    let input = ControlInput { goal: &none, ..input };
+    let report = c.command(&input, &mut cmd);
+    assert_eq!(report.status, ControlStatus::Infeasible);
+    assert!(cmd.iter().all(|&v| v == 0.0));
+    assert!(c.set_param("gain", -1.0).is_err());
+    let err = c.set_param("gian", 1.0).unwrap_err().to_string();
+    assert!(err.contains("unknown parameter 'gian'") && err.contains("gain"), "{err}");
+}

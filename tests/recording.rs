@@ -1,0 +1,234 @@
+//! Recordings read back with the Rust `mcap` reader: every message on every channel
+//! decodes, counts are as expected, the same seed gives byte-identical payloads, and
+//! damaged files get clear errors instead of panics.
+
+use foxglove::Decode;
+use foxglove::messages::{FrameTransforms, Log, SceneUpdate};
+use reachlab::RobotModel;
+use reachlab::controllers::make_controller;
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::{EpisodeMetrics, run_episode};
+use reachlab::record::{TOPICS, inspect};
+use reachlab::tasks::make_task;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Mirrors of reachlab's own messages (field numbers = declaration order).
+#[derive(Clone, PartialEq, prost::Message)]
+struct JointStatesPb {
+    #[prost(message, optional, tag = "1")]
+    timestamp: Option<prost_types::Timestamp>,
+    #[prost(string, repeated, tag = "2")]
+    name: Vec<String>,
+    #[prost(double, repeated, tag = "3")]
+    position: Vec<f64>,
+    #[prost(double, repeated, tag = "4")]
+    velocity: Vec<f64>,
+    #[prost(double, repeated, tag = "5")]
+    command: Vec<f64>,
+}
+
+#[derive(Clone, PartialEq, prost::Message)]
+struct ControllerStatePb {
+    #[prost(message, optional, tag = "1")]
+    timestamp: Option<prost_types::Timestamp>,
+    #[prost(string, tag = "2")]
+    controller: String,
+    #[prost(string, tag = "3")]
+    status: String,
+    #[prost(double, tag = "4")]
+    error_norm: f64,
+    #[prost(double, tag = "5")]
+    manipulability: f64,
+    #[prost(double, repeated, tag = "6")]
+    command: Vec<f64>,
+}
+
+#[derive(Clone, PartialEq, prost::Message)]
+struct RewardTermPb {
+    #[prost(string, tag = "1")]
+    name: String,
+    #[prost(double, tag = "2")]
+    value: f64,
+}
+
+#[derive(Clone, PartialEq, prost::Message)]
+struct RewardTermsPb {
+    #[prost(message, optional, tag = "1")]
+    timestamp: Option<prost_types::Timestamp>,
+    #[prost(message, repeated, tag = "2")]
+    terms: Vec<RewardTermPb>,
+    #[prost(double, tag = "3")]
+    total: f64,
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn record(seed: u64, path: &Path) -> EpisodeMetrics {
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut controller = make_controller("transpose", &model).unwrap();
+    run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, Some(path)).unwrap()
+}
+
+/// Every message of a file: topic, log time, payload.
+fn messages(path: &Path) -> Vec<(String, u64, Vec<u8>)> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            (m.channel.topic.clone(), m.log_time, m.data.to_vec())
+        })
+        .collect()
+}
+
+#[test]
+fn every_message_on_every_channel_decodes_with_the_expected_counts() {
+    let path = dir("roundtrip").join("episode.mcap");
+    let metrics = record(3, &path);
+    let model = RobotModel::humanoid().unwrap();
+    let n = model.dof();
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    let mut last_time = 0;
+    for (topic, time, data) in messages(&path) {
+        *counts.entry(topic.clone()).or_default() += 1;
+        match topic.as_str() {
+            "/robot_description" => {
+                assert_eq!(&data[..4], &[0, 1, 0, 0], "CDR little-endian header");
+                let len = u32::from_le_bytes(data[4..8].try_into().unwrap()) as usize;
+                assert_eq!(data.len(), 8 + len);
+                assert_eq!(data[8 + len - 1], 0, "NUL terminator");
+                assert_eq!(std::str::from_utf8(&data[8..8 + len - 1]).unwrap(), model.urdf());
+            }
+            "/tf" => {
+                let tf = FrameTransforms::decode(&data[..]).unwrap();
+                assert_eq!(tf.transforms.len(), model.joints().len() + 1);
+                assert_eq!(tf.transforms[0].parent_frame_id, "world");
+                assert!(tf.transforms.iter().all(|t| t.translation.is_some() && t.rotation.is_some()));
+                last_time = last_time.max(time);
+            }
+            "/scene" => {
+                let scene = SceneUpdate::decode(&data[..]).unwrap();
+                let ids: Vec<&str> = scene.entities.iter().map(|e| e.id.as_str()).collect();
+                assert_eq!(ids, ["ground", "table", "target"]);
+            }
+            "/joint_states" => {
+                let js: JointStatesPb = prost::Message::decode(&data[..]).unwrap();
+                assert_eq!((js.name.len(), js.position.len(), js.velocity.len(), js.command.len()), (n, n, n, n));
+                assert_eq!(js.name[0], "torso_yaw");
+            }
+            "/controller" => {
+                let c: ControllerStatePb = prost::Message::decode(&data[..]).unwrap();
+                assert_eq!(c.controller, "transpose");
+                assert!(["ok", "saturated"].contains(&c.status.as_str()), "{}", c.status);
+                assert!(c.error_norm.is_finite() && c.manipulability > 0.0);
+            }
+            "/reward" => {
+                let r: RewardTermsPb = prost::Message::decode(&data[..]).unwrap();
+                let names: Vec<&str> = r.terms.iter().map(|t| t.name.as_str()).collect();
+                assert_eq!(names, ["distance", "control_effort", "success"]);
+                assert!((r.total - r.terms.iter().map(|t| t.value).sum::<f64>()).abs() < 1e-12);
+            }
+            "/log" => {
+                let log = Log::decode(&data[..]).unwrap();
+                assert!(log.message.starts_with("episode"), "{}", log.message);
+            }
+            other => panic!("unexpected topic {other}"),
+        }
+    }
+    let steps = metrics.steps;
+    let expected: BTreeMap<String, usize> = [
+        ("/robot_description", 1),
+        ("/scene", 1),
+        ("/log", 2),
+        ("/tf", steps),
+        ("/joint_states", steps),
+        ("/controller", steps),
+        ("/reward", steps),
+    ]
+    .into_iter()
+    .map(|(t, c)| (t.to_string(), c))
+    .collect();
+    assert_eq!(counts, expected);
+    assert_eq!(TOPICS.len(), expected.len());
+    // Log time is simulated time from 0.
+    assert_eq!(last_time, (metrics.sim_time_s * 1e9).round() as u64);
+
+    let info = inspect(&path).unwrap();
+    assert!(info.complete && info.damage.is_none());
+    let header = info.header().unwrap();
+    for key in ["reachlab_version", "task", "controller", "controller.gain", "seed", "sim.dt", "sim.substeps"] {
+        assert!(header.contains_key(key), "header lacks {key}");
+    }
+    assert_eq!(header["seed"], "3");
+    assert_eq!(info.summary().unwrap()["steps"], steps.to_string());
+    assert_eq!(info.attachments, vec![("robot.urdf".to_string(), model.urdf().len() as u64)]);
+}
+
+#[test]
+fn the_same_seed_gives_byte_identical_payloads_and_another_seed_differs() {
+    let d = dir("determinism");
+    record(5, &d.join("a.mcap"));
+    record(5, &d.join("b.mcap"));
+    record(6, &d.join("c.mcap"));
+    let (a, b, c) = (messages(&d.join("a.mcap")), messages(&d.join("b.mcap")), messages(&d.join("c.mcap")));
+    assert_eq!(a, b, "same seed, different messages");
+    assert_ne!(a, c, "another seed gave the same messages");
+}
+
+#[test]
+fn damaged_files_get_clear_errors_and_keep_what_is_readable() {
+    let d = dir("damage");
+    let missing = inspect(&d.join("nope.mcap")).unwrap_err().to_string();
+    assert!(missing.contains("cannot read recording") && missing.contains("nope.mcap"), "{missing}");
+
+    std::fs::write(d.join("text.mcap"), "hello").unwrap();
+    let not_mcap = inspect(&d.join("text.mcap")).unwrap_err().to_string();
+    assert!(not_mcap.contains("not an MCAP file"), "{not_mcap}");
+
+    let full = d.join("full.mcap");
+    record(1, &full);
+    let bytes = std::fs::read(&full).unwrap();
+    for cut in [20, 100, bytes.len() / 3, bytes.len() / 2, bytes.len() - 10] {
+        let truncated = d.join(format!("cut{cut}.mcap"));
+        std::fs::write(&truncated, &bytes[..cut]).unwrap();
+        let info = inspect(&truncated).unwrap();
+        assert!(!info.complete, "a truncated file reads as complete");
+        assert!(info.damage.is_some());
+        if cut >= bytes.len() / 2 {
+            // The header chunk was flushed before the first step.
+            assert_eq!(info.count("/robot_description"), 1, "the first chunk should survive a cut at {cut}");
+            assert!(info.header().is_some());
+        }
+    }
+    // Corrupt bytes in the middle of the data: still no panic.
+    let mut corrupt = bytes.clone();
+    for b in &mut corrupt[bytes.len() / 2..bytes.len() / 2 + 64] {
+        *b ^= 0x5a;
+    }
+    std::fs::write(d.join("corrupt.mcap"), &corrupt).unwrap();
+    let info = inspect(&d.join("corrupt.mcap")).unwrap();
+    assert!(info.damage.is_some() || info.complete);
+    // Corrupt length fields must not make the reader allocate without bound (a corrupt
+    // chunk once made mcap's stream reader abort on an 8 EB allocation): flip bytes at
+    // many places, header and footer included.
+    let mut state = 0x2545f4914f6cdd1du64;
+    for k in 0..300 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let at = if k < 40 { bytes.len() - 1 - k } else { (state % bytes.len() as u64) as usize };
+        let mut damaged = bytes.clone();
+        damaged[at] ^= 0xff;
+        let path = d.join("flipped.mcap");
+        std::fs::write(&path, &damaged).unwrap();
+        let _ = inspect(&path);
+    }
+}
