@@ -166,7 +166,8 @@
   </joint>
 
   <!-- forearm: cylinder r 0.04, length 0.27 along -z, 1.2 kg. The collision cylinder stops
-       0.02 short of the wrist so it cannot touch the (non-adjacent) hand box. -->
+       0.05 short of the wrist: the hand box, swung by the wrist to its limits, reaches up to
+       about 0.03 above the wrist centre and must not touch it. -->
   <link name="r_forearm">
     <inertial>
       <origin xyz="0 0 -0.135" rpy="0 0 0"/>
@@ -179,8 +180,8 @@
       <material name="grey"/>
     </visual>
     <collision>
-      <origin xyz="0 0 -0.125" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.25"/></geometry>
+      <origin xyz="0 0 -0.11" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.22"/></geometry>
     </collision>
   </link>
 

@@ -136,3 +136,39 @@ fn the_arm_holds_still_under_gravity_with_a_zero_command() {
     eprintln!("drift after 2 s: {drift:.2e} rad");
     assert!(drift < 0.01, "the arm sagged {drift} rad");
 }
+
+#[test]
+fn reference_arms_rest_without_self_contact() {
+    for robot in ["humanoid", "ur5", "panda"] {
+        let model = RobotModel::from_urdf_file(format!("{}/assets/{robot}.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        sim.reset(&model.mid_configuration()).unwrap();
+        for _ in 0..50 {
+            sim.step().unwrap();
+            assert_eq!(sim.contacts().self_pairs, 0, "{robot}: links touch at rest");
+        }
+    }
+}
+
+#[test]
+fn the_arm_cannot_pass_through_the_chest() {
+    let model = humanoid();
+    let roll = model.joint_id("r_shoulder_roll").unwrap().0;
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut q = vec![0.0; model.dof()];
+    q[roll] = 0.2;
+    sim.reset(&q).unwrap();
+    let mut command = vec![0.0; model.dof()];
+    command[roll] = -1.0; // adduction: swing the hanging arm into the torso
+    let (mut qo, mut qd) = (vec![0.0; 13], vec![0.0; 13]);
+    let mut touched = false;
+    for _ in 0..50 {
+        sim.apply(&command).unwrap();
+        sim.step().unwrap();
+        touched |= sim.contacts().self_pairs > 0;
+    }
+    sim.observe(&mut qo, &mut qd).unwrap();
+    assert!(touched, "no self-contact reported");
+    // The upper arm (r 0.045) meets the chest (half width 0.15) well before the roll limit.
+    assert!(qo[roll] > -0.2, "the arm went {} rad into the chest", qo[roll]);
+}

@@ -33,6 +33,9 @@ pub(crate) struct RapierRobot {
     pub self_collision: bool,
 }
 
+/// Link pairs closer than this in the reference configuration never collide (m).
+const REFERENCE_CLEARANCE: f32 = 2e-3;
+
 pub(crate) fn pose32(iso: &Isometry3<f64>) -> Pose {
     let t = iso.translation.vector.cast::<f32>();
     let q = iso.rotation.coords.cast::<f32>();
@@ -71,7 +74,9 @@ pub(crate) fn build(
 ) -> Result<RapierRobot> {
     let links = model.links();
     let mut poses = model.new_link_poses();
-    model.forward_kinematics(&vec![0.0; model.dof()], &mut poses)?;
+    // Reference configuration: q = 0 moved into the joint limits.
+    let reference: Vec<f64> = model.limits().map(|l| l.clamp_position(0.0)).collect();
+    model.forward_kinematics(&reference, &mut poses)?;
 
     // Bodies: the root and one per moving joint; fixed children merge into their parent.
     let mut body_of = vec![0usize; links.len()]; // index into `owners`
@@ -114,38 +119,51 @@ pub(crate) fn build(
         })
         .collect();
 
-    // Collision groups: each collider-carrying body its own group, blind to itself and
-    // to the nearest collider-carrying body above and below it in the tree.
-    let carries: Vec<bool> = (0..owners.len())
-        .map(|b| links.iter().enumerate().any(|(li, l)| body_of[li] == b && !l.collisions.is_empty()))
-        .collect();
-    let colliding: Vec<usize> = (0..owners.len()).filter(|&b| carries[b]).collect();
-    let self_collision = colliding.len() < 32;
-    let parent_body = |b: usize| -> Option<usize> {
-        let mut li = owners[b];
-        while let Some(ji) = links[li].parent_joint {
-            li = model.joints()[ji].parent.0;
-            if carries[body_of[li]] && body_of[li] != b {
-                return Some(body_of[li]);
-            }
+    // Collision groups: each collider-carrying body gets its own group and ignores
+    // itself, the body its own joint attaches to, and any body its shapes come within
+    // REFERENCE_CLEARANCE of in the reference configuration. Such pairs touch by design
+    // (like MoveIt's "default" collision pairs: the Panda's link1/link3 capsules overlap
+    // everywhere, the UR5's base and upper arm are 0.9 mm apart at q = 0); every other
+    // pair of links collides.
+    let mut shapes: Vec<Vec<(Pose, SharedShape)>> = vec![Vec::new(); owners.len()];
+    for (li, link) in links.iter().enumerate() {
+        for (pose, geometry) in &link.collisions {
+            let (builder, frame) = collider_for(geometry, &format!("link '{}'", link.name))?;
+            let world = pose32(&(poses.get(crate::model::LinkId(li)) * pose)) * frame;
+            shapes[body_of[li]].push((world, builder.shape));
         }
-        None
+    }
+    let colliding: Vec<usize> = (0..owners.len()).filter(|&b| !shapes[b].is_empty()).collect();
+    let self_collision = colliding.len() < 32;
+    let joined = |a: usize, b: usize| {
+        let parent_of = |x: usize| links[owners[x]].parent_joint.map(|ji| body_of[model.joints()[ji].parent.0]);
+        parent_of(a) == Some(b) || parent_of(b) == Some(a)
+    };
+    let touching = |a: usize, b: usize| {
+        shapes[a].iter().any(|(pa, sa)| {
+            shapes[b].iter().any(|(pb, sb)| {
+                rapier3d::parry::query::distance(pa, sa.as_ref(), pb, sb.as_ref())
+                    .is_ok_and(|d| d.distance < REFERENCE_CLEARANCE)
+            })
+        })
     };
     let bit = |b: usize| Group::from_bits_truncate(1 << colliding.iter().position(|&c| c == b).unwrap_or(0));
-    let groups_of = |b: usize| -> InteractionGroups {
-        if !self_collision {
-            return InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And);
-        }
-        let mut filter = Group::ALL - bit(b);
-        if let Some(p) = parent_body(b) {
-            filter -= bit(p);
-        }
-        for &c in &colliding {
-            if parent_body(c) == Some(b) {
-                filter -= bit(c);
+    let mut ignored: Vec<Group> = colliding.iter().map(|&b| bit(b)).collect();
+    for (i, &a) in colliding.iter().enumerate() {
+        for (k, &b) in colliding.iter().enumerate().skip(i + 1) {
+            if joined(a, b) || touching(a, b) {
+                ignored[i] |= bit(b);
+                ignored[k] |= bit(a);
             }
         }
-        InteractionGroups::new(bit(b), filter, InteractionTestMode::And)
+    }
+    let groups_of = |b: usize| -> InteractionGroups {
+        match colliding.iter().position(|&c| c == b) {
+            Some(i) if self_collision => {
+                InteractionGroups::new(bit(b), Group::ALL - ignored[i], InteractionTestMode::And)
+            }
+            _ => InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And),
+        }
     };
     for (li, link) in links.iter().enumerate() {
         for (pose, geometry) in &link.collisions {

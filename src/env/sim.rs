@@ -9,7 +9,7 @@ use crate::model::{LinkId, RobotModel};
 use nalgebra::Isometry3;
 use rapier3d::prelude::*;
 
-/// Robot–scene contact at the last physics step.
+/// Robot contacts at the last physics step (pairs the solver pushed apart, or overlapping).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ContactSummary {
     /// Robot-link / scene-object collider pairs in contact.
@@ -209,10 +209,22 @@ impl Sim {
             if !pair.has_any_active_contact() {
                 continue;
             }
+            // Rapier keeps speculative contacts up to its prediction distance, and a blocked
+            // body stops just short of the surface: a pair is in contact when the solver
+            // pushed on it or the shapes overlap.
+            let closest = pair
+                .manifolds()
+                .iter()
+                .flat_map(|m| m.points.iter())
+                .map(|p| p.dist as f64)
+                .fold(f64::INFINITY, f64::min);
+            let impulse = pair.total_impulse_magnitude() as f64;
+            if impulse <= 0.0 && closest > 0.0 {
+                continue;
+            }
             let tag = |h| self.world.colliders.get(h).map_or(0, |c| c.user_data >> 64 << 64);
             let (a, b) = (tag(pair.collider1), tag(pair.collider2));
-            let robot_scene = (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG);
-            if robot_scene {
+            if (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG) {
                 summary.robot_scene_pairs += 1;
                 summary.robot_scene_force += pair.total_impulse().length() as f64 * inv_dt;
             } else if a == ROBOT_TAG && b == ROBOT_TAG {
@@ -220,11 +232,7 @@ impl Sim {
             } else {
                 continue;
             }
-            for m in pair.manifolds() {
-                for p in &m.points {
-                    summary.max_penetration = summary.max_penetration.max(-(p.dist as f64));
-                }
-            }
+            summary.max_penetration = summary.max_penetration.max(-closest);
         }
         summary
     }

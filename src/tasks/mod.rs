@@ -5,7 +5,7 @@
 
 mod reach;
 
-pub use reach::{Reach, ReachConfig};
+pub use reach::{HOME, Reach, ReachConfig, ground, table};
 
 use crate::controllers::Goal;
 use crate::env::{ContactSummary, Sim};

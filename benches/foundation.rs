@@ -1,0 +1,80 @@
+//! The foundation's costs on the 13-DoF humanoid: one physics step, one controller
+//! tick, one control step (controller + FK + sim step + task evaluation), and a whole
+//! reach episode with and without recording.
+//!
+//! `cargo bench --bench foundation`
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use reachlab::RobotModel;
+use reachlab::controllers::{ControlInput, make_controller};
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::run_episode;
+use reachlab::tasks::make_task;
+use std::hint::black_box;
+
+fn bench(c: &mut Criterion) {
+    let model = RobotModel::humanoid().unwrap();
+    let one_substep = SimConfig { substeps: 1, ..SimConfig::default() };
+
+    let mut sim = Sim::new(&model, one_substep).unwrap();
+    sim.reset(&model.mid_configuration()).unwrap();
+    let command: Vec<f64> = model.limits().map(|l| 0.1 * l.velocity).collect();
+    sim.apply(&command).unwrap();
+    let mut flip = 1.0;
+    c.bench_function("physics_step", |b| {
+        b.iter(|| {
+            flip = -flip;
+            let cmd: Vec<f64> = command.iter().map(|v| v * flip).collect();
+            sim.apply(&cmd).unwrap();
+            sim.step().unwrap()
+        })
+    });
+
+    let mut controller = make_controller("transpose", &model).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut q = vec![0.0; model.dof()];
+    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(1);
+    task.reset(&mut rng, &mut sim, &mut q).unwrap();
+    sim.reset(&q).unwrap();
+    let qd = vec![0.0; model.dof()];
+    let mut poses = model.new_link_poses();
+    model.forward_kinematics(&q, &mut poses).unwrap();
+    let mut qdot = vec![0.0; model.dof()];
+    c.bench_function("controller_tick_transpose", |b| {
+        b.iter(|| {
+            let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+            black_box(controller.command(&input, &mut qdot))
+        })
+    });
+
+    c.bench_function("forward_kinematics", |b| b.iter(|| model.forward_kinematics(black_box(&q), &mut poses).unwrap()));
+
+    let mut qd = vec![0.0; model.dof()];
+    c.bench_function("control_step", |b| {
+        b.iter(|| {
+            sim.observe(&mut q, &mut qd).unwrap();
+            model.forward_kinematics(&q, &mut poses).unwrap();
+            let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+            controller.command(&input, &mut qdot);
+            sim.apply(&qdot).unwrap();
+            sim.step().unwrap();
+            black_box(sim.contacts())
+        })
+    });
+
+    let dir = std::env::temp_dir().join("reachlab-bench");
+    let mut group = c.benchmark_group("episode_reach_seed3");
+    group.sample_size(20);
+    group.bench_function("no_recording", |b| {
+        b.iter(|| run_episode(&mut sim, task.as_mut(), controller.as_mut(), 3, None).unwrap())
+    });
+    let file = dir.join("bench.mcap");
+    group.bench_function("recording", |b| {
+        b.iter(|| run_episode(&mut sim, task.as_mut(), controller.as_mut(), 3, Some(&file)).unwrap())
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,82 @@
+#!/usr/bin/env python3
+"""Reads reachlab recordings with the Python `mcap` and `mcap-protobuf-support`
+readers (independent of our Rust code) and decodes every message on every channel.
+
+    python tests/python/check_mcap.py logs/*.mcap
+
+Exits non-zero with a message naming the file, topic and problem.
+"""
+import struct
+import sys
+
+from mcap.reader import make_reader
+from mcap_protobuf.decoder import DecoderFactory
+
+PER_STEP = ["/tf", "/joint_states", "/controller", "/reward"]
+
+
+def cdr_string(data):
+    assert data[:4] == b"\x00\x01\x00\x00", "not little-endian CDR"
+    (n,) = struct.unpack("<I", data[4:8])
+    assert data[8 + n - 1] == 0, "missing NUL terminator"
+    return data[8 : 8 + n - 1].decode()
+
+
+def check(path):
+    factory = DecoderFactory()
+    decoders = {}
+    counts = {}
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None, "no summary section"
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+        attachments = [a.name for a in reader.iter_attachments()]
+        for schema, channel, message in reader.iter_messages():
+            topic = channel.topic
+            counts[topic] = counts.get(topic, 0) + 1
+            if channel.message_encoding == "cdr":
+                urdf = cdr_string(message.data)
+                assert urdf.lstrip().startswith("<"), f"{topic}: not XML"
+                continue
+            if channel.id not in decoders:
+                decoders[channel.id] = factory.decoder_for(channel.message_encoding, schema)
+            decode = decoders[channel.id]
+            assert decode is not None, f"{topic}: no protobuf decoder for schema {schema.name}"
+            msg = decode(message.data)
+            if topic == "/tf":
+                assert len(msg.transforms) >= 14 and msg.transforms[0].parent_frame_id == "world"
+            elif topic == "/joint_states":
+                assert len(msg.name) == len(msg.position) == len(msg.velocity) == len(msg.command) == 13
+            elif topic == "/controller":
+                assert msg.status in ("ok", "saturated", "singular", "infeasible"), msg.status
+            elif topic == "/reward":
+                assert abs(msg.total - sum(t.value for t in msg.terms)) < 1e-9
+            elif topic == "/scene":
+                assert {e.id for e in msg.entities} >= {"table", "target"}
+            elif topic == "/log":
+                assert msg.message
+    steps = int(metadata["episode_summary"]["steps"])
+    for topic in PER_STEP:
+        assert counts.get(topic) == steps, f"{topic}: {counts.get(topic)} messages, expected {steps}"
+    assert counts.get("/robot_description") == 1 and counts.get("/scene", 0) >= 1
+    assert "robot.urdf" in attachments
+    assert metadata["reachlab"]["task"] and metadata["reachlab"]["seed"]
+    return sum(counts.values())
+
+
+def main():
+    files = sys.argv[1:]
+    if not files:
+        sys.exit("usage: check_mcap.py FILE.mcap ...")
+    for path in files:
+        try:
+            n = check(path)
+        except Exception as e:  # noqa: BLE001 - report any failure with its file
+            sys.exit(f"{path}: {type(e).__name__}: {e}")
+        print(f"{path}: {n} messages decoded")
+    print(f"{len(files)} passed, 0 failed")
+
+
+if __name__ == "__main__":
+    main()
