@@ -1,6 +1,6 @@
 //! The foundation's costs on the 13-DoF humanoid: one physics step, one controller
-//! tick, one control step (controller + FK + sim step + task evaluation), and a whole
-//! reach episode with and without recording.
+//! tick, forward kinematics, one control step (observe + FK + controller + two physics
+//! steps + contact summary), and a whole reach episode with and without recording.
 //!
 //! `cargo bench --bench foundation`
 
@@ -18,14 +18,13 @@ fn bench(c: &mut Criterion) {
 
     let mut sim = Sim::new(&model, one_substep).unwrap();
     sim.reset(&model.mid_configuration()).unwrap();
-    let command: Vec<f64> = model.limits().map(|l| 0.1 * l.velocity).collect();
-    sim.apply(&command).unwrap();
-    let mut flip = 1.0;
+    let forward: Vec<f64> = model.limits().map(|l| 0.1 * l.velocity).collect();
+    let back: Vec<f64> = forward.iter().map(|v| -v).collect();
+    let mut k = 0usize;
     c.bench_function("physics_step", |b| {
         b.iter(|| {
-            flip = -flip;
-            let cmd: Vec<f64> = command.iter().map(|v| v * flip).collect();
-            sim.apply(&cmd).unwrap();
+            k += 1;
+            sim.apply(if k % 100 < 50 { &forward } else { &back }).unwrap();
             sim.step().unwrap()
         })
     });
@@ -34,7 +33,7 @@ fn bench(c: &mut Criterion) {
     let mut task = make_task("reach", &model).unwrap();
     let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
     let mut q = vec![0.0; model.dof()];
-    let mut rng = <rand::rngs::StdRng as rand::SeedableRng>::seed_from_u64(1);
+    let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(1);
     task.reset(&mut rng, &mut sim, &mut q).unwrap();
     sim.reset(&q).unwrap();
     let qd = vec![0.0; model.dof()];

@@ -7,7 +7,6 @@ use crate::error::Result;
 use crate::record::{Recorder, StepFrame};
 use crate::tasks::{Outcome, Task, TaskView};
 use rand::SeedableRng;
-use rand::rngs::StdRng;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -32,10 +31,12 @@ pub struct EpisodeMetrics {
     pub min_error: f64,
     /// Simulated time at which the task succeeded (s).
     pub time_to_success_s: Option<f64>,
-    /// Distance travelled by the hand frame (m).
+    /// Distance travelled by the `hand` frame (m; 0 for a robot without one).
     pub path_length_m: f64,
-    /// Largest joint-limit violation seen (rad).
+    /// Largest joint-limit violation at any physics step (rad).
     pub max_limit_violation_rad: f64,
+    /// Times a joint came within 1 mrad of a limit (each logged on `/log`).
+    pub limit_hits: usize,
     /// RMS over joints and steps of achieved − commanded joint velocity (rad/s).
     pub rms_velocity_error: f64,
     /// Fraction of control ticks whose command was scaled to fit the limits.
@@ -100,7 +101,7 @@ pub fn run_episode(
 ) -> Result<EpisodeMetrics> {
     let started = Instant::now();
     let model = sim.model().clone();
-    let mut rng = StdRng::seed_from_u64(seed);
+    let mut rng = crate::tasks::TaskRng::seed_from_u64(seed);
     let mut q = vec![0.0; model.dof()];
     task.reset(&mut rng, sim, &mut q)?;
     sim.reset(&q)?;
@@ -148,13 +149,19 @@ fn episode_loop(
     let model = sim.model().clone();
     let n = model.dof();
     let dt = sim.config().control_dt();
-    let hand = model.link_id("hand").unwrap_or(crate::LinkId(model.links().len() - 1));
+    // The runner enforces the time limit too, so no task can run forever.
+    let max_steps = (task.time_limit() / dt - 1e-9).ceil().max(1.0) as usize;
+    let hand = model.link_id("hand").ok();
     let mut qd = vec![0.0; n];
     let mut command = vec![0.0; n];
     let mut rewards = vec![0.0; task.reward_terms().len()];
     let mut poses = model.new_link_poses();
+    let mut at_limit = vec![false; n];
     sim.observe(q, &mut qd)?;
     model.forward_kinematics(q, &mut poses)?;
+    if let Some(r) = recorder.as_deref_mut() {
+        r.state(0.0, q, &qd, sim.command())?;
+    }
     let mut m = EpisodeMetrics {
         seed,
         success: false,
@@ -166,6 +173,7 @@ fn episode_loop(
         time_to_success_s: None,
         path_length_m: 0.0,
         max_limit_violation_rad: 0.0,
+        limit_hits: 0,
         rms_velocity_error: 0.0,
         saturated_fraction: 0.0,
         total_reward: 0.0,
@@ -173,7 +181,8 @@ fn episode_loop(
         file: None,
     };
     let (mut velocity_err2, mut saturated) = (0.0, 0usize);
-    let mut hand_before = poses.get(hand).translation.vector;
+    let hand_at = |poses: &crate::model::LinkPoses| hand.map(|h| poses.get(h).translation.vector);
+    let mut hand_before = hand_at(&poses);
     while !m.outcome.is_done() {
         let input = ControlInput { model: &model, q, qd: &qd, poses: &poses, goal: task.goal(), dt };
         let report = controller.command(&input, &mut command);
@@ -196,15 +205,29 @@ fn episode_loop(
         };
         m.outcome = task.evaluate(&view, &mut rewards);
         m.steps += 1;
+        if m.steps >= max_steps && !m.outcome.is_done() {
+            m.outcome = Outcome::Truncated;
+        }
         m.total_reward += rewards.iter().sum::<f64>();
         m.final_error = task.error();
         m.min_error = m.min_error.min(m.final_error);
-        let hand_now = poses.get(hand).translation.vector;
-        m.path_length_m += (hand_now - hand_before).norm();
+        let hand_now = hand_at(&poses);
+        if let (Some(a), Some(b)) = (hand_before, hand_now) {
+            m.path_length_m += (b - a).norm();
+        }
         hand_before = hand_now;
-        for ((&qi, &vi), (&ci, lim)) in q.iter().zip(&qd).zip(sim.command().iter().zip(model.limits())) {
-            m.max_limit_violation_rad = m.max_limit_violation_rad.max(lim.violation(qi));
-            velocity_err2 += (vi - ci).powi(2);
+        velocity_err2 += qd.iter().zip(sim.command()).map(|(v, c)| (v - c).powi(2)).sum::<f64>();
+        for (d, ((&qi, lim), hit)) in q.iter().zip(model.limits()).zip(at_limit.iter_mut()).enumerate() {
+            let distance = (qi - lim.lower).min(lim.upper - qi);
+            if !*hit && distance <= LIMIT_HIT_MARGIN {
+                m.limit_hits += 1;
+                if let Some(r) = recorder.as_deref() {
+                    let side = if qi - lim.lower < lim.upper - qi { "lower" } else { "upper" };
+                    let name = model.joint_names().nth(d).unwrap_or("?");
+                    r.log(sim.time(), false, &format!("limit hit: {name} at its {side} limit (q = {qi:.4} rad)"));
+                }
+            }
+            *hit = distance <= 2.0 * LIMIT_HIT_MARGIN;
         }
         if let Some(r) = recorder.as_deref_mut() {
             r.step(&StepFrame {
@@ -223,7 +246,11 @@ fn episode_loop(
     if m.success {
         m.time_to_success_s = Some(sim.time());
     }
+    m.max_limit_violation_rad = sim.max_limit_violation();
     m.rms_velocity_error = (velocity_err2 / (m.steps.max(1) * n) as f64).sqrt();
     m.saturated_fraction = saturated as f64 / m.steps.max(1) as f64;
     Ok(m)
 }
+
+/// A joint within this distance of a limit has hit it (rad or m).
+const LIMIT_HIT_MARGIN: f64 = 1e-3;

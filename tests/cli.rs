@@ -29,7 +29,8 @@ fn run_json_reports_each_episode_and_writes_one_file_each() {
         }
         assert!(Path::new(e["file"].as_str().unwrap()).exists());
     }
-    assert!(v["success_rate"].as_f64().unwrap() >= 0.0);
+    let successes = episodes.iter().filter(|e| e["success"] == true).count();
+    assert_eq!(v["success_rate"].as_f64().unwrap(), successes as f64 / 3.0);
     let inspect = reachlab(&["inspect", episodes[0]["file"].as_str().unwrap()]);
     let text = String::from_utf8_lossy(&inspect.stdout);
     assert!(inspect.status.success() && text.contains("/tf") && text.contains("episode_summary"), "{text}");

@@ -111,17 +111,39 @@ fn every_jacobian_matches_finite_differences() {
 #[test]
 fn humanoid_arm_is_srs_and_human_sized() {
     let model = load("humanoid");
-    let q = vec![0.0; model.dof()];
+    let mut rng = StdRng::seed_from_u64(5);
     let mut poses = model.new_link_poses();
-    model.forward_kinematics(&q, &mut poses).unwrap();
-    let at = |name: &str| poses.get(model.link_id(name).unwrap()).translation.vector;
-    // Shoulder axes meet in one point, wrist axes in another.
-    assert!((at("r_shoulder_pitch_link") - at("r_upper_arm")).norm() < 1e-12);
-    assert!((at("r_wrist_pronation_link") - at("r_hand_link")).norm() < 1e-12);
-    let upper = (at("r_upper_arm") - at("r_forearm")).norm();
-    let fore = (at("r_forearm") - at("r_wrist_pronation_link")).norm();
-    let palm = (at("r_hand_link") - at("hand")).norm();
-    assert!((upper - 0.30).abs() < 0.02 && (fore - 0.27).abs() < 0.02 && (palm - 0.08).abs() < 0.01);
+    let id = |name: &str| model.link_id(name).unwrap();
+    // Each joint's axis passes through its child link's origin; for a spherical joint
+    // the three child origins must coincide at every configuration.
+    let spherical = [
+        ["r_shoulder_pitch_link", "r_shoulder_roll_link", "r_upper_arm"],
+        ["r_wrist_pronation_link", "r_wrist_pitch_link", "r_hand_link"],
+    ];
+    for _ in 0..50 {
+        let q: Vec<f64> = model.limits().map(|l| rng.random_range(l.lower..=l.upper)).collect();
+        model.forward_kinematics(&q, &mut poses).unwrap();
+        for group in spherical {
+            let p0 = poses.get(id(group[0])).translation.vector;
+            for name in &group[1..] {
+                assert!((poses.get(id(name)).translation.vector - p0).norm() < 1e-12, "{name} off the joint centre");
+            }
+        }
+        let at = |name: &str| poses.get(id(name)).translation.vector;
+        let upper = (at("r_upper_arm") - at("r_forearm")).norm();
+        let fore = (at("r_forearm") - at("r_wrist_pronation_link")).norm();
+        let palm = (at("r_hand_link") - at("hand")).norm();
+        assert!((upper - 0.30).abs() < 0.02 && (fore - 0.27).abs() < 0.02 && (palm - 0.08).abs() < 0.01);
+    }
+    let axes: Vec<_> = ["r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw"]
+        .iter()
+        .map(|n| model.joint(model.joint_id(n).unwrap()).unwrap().axis.into_inner())
+        .collect();
+    assert!(
+        axes[0].dot(&axes[1]).abs() < 1e-12
+            && axes[1].dot(&axes[2]).abs() < 1e-12
+            && axes[0].dot(&axes[2]).abs() < 1e-12
+    );
 }
 
 #[test]

@@ -69,3 +69,40 @@ fn commands_respect_velocity_limits_and_a_missing_target_is_infeasible() {
     let err = c.set_param("gian", 1.0).unwrap_err().to_string();
     assert!(err.contains("unknown parameter 'gian'") && err.contains("gain"), "{err}");
 }
+
+#[test]
+fn invalid_reach_configs_are_rejected_by_field() {
+    use reachlab::tasks::{Reach, ReachConfig};
+    let model = RobotModel::humanoid().unwrap();
+    let cases = [
+        (ReachConfig { time_limit: f64::INFINITY, ..ReachConfig::default() }, "time_limit"),
+        (ReachConfig { start_noise: f64::NAN, ..ReachConfig::default() }, "start_noise"),
+        (ReachConfig { radius: [0.5, 0.3], ..ReachConfig::default() }, "radius"),
+        (ReachConfig { tolerance: 0.0, ..ReachConfig::default() }, "tolerance"),
+    ];
+    for (config, field) in cases {
+        let err = Reach::new(&model, config).unwrap_err().to_string();
+        assert!(err.contains(&format!("reach task config {field}")), "{err}");
+    }
+    // A sector entirely below the minimum height can never produce a target.
+    let impossible = ReachConfig { elevation: [-1.5, -1.4], min_height: 1.2, ..ReachConfig::default() };
+    let mut task = Reach::new(&model, impossible).unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut c = make_controller("transpose", &model).unwrap();
+    let err = run_episode(&mut sim, &mut task, c.as_mut(), 0, None).unwrap_err().to_string();
+    assert!(err.contains("no target in 1000 draws"), "{err}");
+}
+
+#[test]
+fn the_hold_lasts_the_full_hold_time() {
+    // With a 10 m radius the hand is inside from the first sample (t = 0.02 s). Success
+    // needs hold_time = 0.25 s measured from there: at t = 0.28 s, step 14, not step 13.
+    use reachlab::tasks::{Reach, ReachConfig};
+    let model = RobotModel::humanoid().unwrap();
+    let mut task = Reach::new(&model, ReachConfig { tolerance: 10.0, ..ReachConfig::default() }).unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut c = make_controller("transpose", &model).unwrap();
+    let m = run_episode(&mut sim, &mut task, c.as_mut(), 0, None).unwrap();
+    assert!(m.success);
+    assert_eq!(m.steps, 14);
+}

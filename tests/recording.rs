@@ -138,7 +138,7 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
             }
             "/log" => {
                 let log = Log::decode(&data[..]).unwrap();
-                assert!(log.message.starts_with("episode"), "{}", log.message);
+                assert!(log.message.starts_with("episode") || log.message.starts_with("limit hit"), "{}", log.message);
             }
             other => panic!("unexpected topic {other}"),
         }
@@ -147,9 +147,9 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
     let expected: BTreeMap<String, usize> = [
         ("/robot_description", 1),
         ("/scene", 1),
-        ("/log", 2),
-        ("/tf", steps),
-        ("/joint_states", steps),
+        ("/log", 2 + metrics.limit_hits),
+        ("/tf", steps + 1), // the state at t = 0, then one per step
+        ("/joint_states", steps + 1),
         ("/controller", steps),
         ("/reward", steps),
     ]
@@ -215,7 +215,9 @@ fn damaged_files_get_clear_errors_and_keep_what_is_readable() {
     }
     std::fs::write(d.join("corrupt.mcap"), &corrupt).unwrap();
     let info = inspect(&d.join("corrupt.mcap")).unwrap();
-    assert!(info.damage.is_some() || info.complete);
+    let intact = inspect(&full).unwrap();
+    assert!(info.damage.is_some(), "64 corrupt bytes went unnoticed");
+    assert!(info.count("/tf") < intact.count("/tf"));
     // Corrupt length fields must not make the reader allocate without bound (a corrupt
     // chunk once made mcap's stream reader abort on an 8 EB allocation): flip bytes at
     // many places, header and footer included.

@@ -13,44 +13,97 @@ fn random_q(model: &RobotModel, rng: &mut StdRng) -> Vec<f64> {
     model.limits().map(|l| rng.random_range(l.lower..=l.upper)).collect()
 }
 
+/// Largest position (m) and rotation (rad) difference between Rapier's link poses and
+/// the model's FK at the q Rapier reports.
+fn pose_gap(model: &RobotModel, sim: &Sim) -> (f64, f64) {
+    let (mut q, mut qd) = (vec![0.0; model.dof()], vec![0.0; model.dof()]);
+    sim.observe(&mut q, &mut qd).unwrap();
+    let mut poses = model.new_link_poses();
+    model.forward_kinematics(&q, &mut poses).unwrap();
+    (0..model.links().len()).fold((0.0f64, 0.0f64), |(dp, dr), li| {
+        let rapier = sim.link_pose(LinkId(li)).unwrap();
+        let ours = poses.get(LinkId(li));
+        (
+            dp.max((rapier.translation.vector - ours.translation.vector).norm()),
+            dr.max(rapier.rotation.angle_to(&ours.rotation)),
+        )
+    })
+}
+
 #[test]
-fn rapier_link_poses_equal_model_fk_after_reset() {
+fn rapier_link_poses_equal_model_fk_after_reset_and_while_moving() {
     let mut rng = StdRng::seed_from_u64(11);
     for robot in ["humanoid", "ur5", "panda"] {
         let model = RobotModel::from_urdf_file(format!("{}/assets/{robot}.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
         let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-        let mut poses = model.new_link_poses();
-        let mut worst: f64 = 0.0;
+        let (mut worst_p, mut worst_r) = (0.0f64, 0.0f64);
         for _ in 0..10 {
             let q = random_q(&model, &mut rng);
             sim.reset(&q).unwrap();
-            model.forward_kinematics(&q, &mut poses).unwrap();
-            for li in 0..model.links().len() {
-                let rapier = sim.link_pose(LinkId(li)).unwrap();
-                let ours = poses.get(LinkId(li));
-                worst = worst.max((rapier.translation.vector - ours.translation.vector).norm());
-                worst = worst.max(rapier.rotation.angle_to(&ours.rotation) * 0.1);
-            }
             let (mut qo, mut qd) = (vec![0.0; model.dof()], vec![0.0; model.dof()]);
             sim.observe(&mut qo, &mut qd).unwrap();
             for (a, b) in qo.iter().zip(&q) {
                 assert!((a - b).abs() < 1e-6, "{robot}: observed q {a} vs set {b}");
             }
+            let command: Vec<f64> = model.limits().map(|l| rng.random_range(-0.3..0.3) * l.velocity).collect();
+            for step in 0..6 {
+                let (dp, dr) = pose_gap(&model, &sim);
+                (worst_p, worst_r) = (worst_p.max(dp), worst_r.max(dr));
+                if step < 5 {
+                    sim.apply(&command).unwrap();
+                    sim.step().unwrap();
+                }
+            }
         }
-        eprintln!("{robot}: max pose difference {worst:.2e} m");
-        assert!(worst <= 1e-5, "{robot}: Rapier and model FK differ by {worst:e} m");
+        eprintln!("{robot}: Rapier vs FK at most {worst_p:.2e} m, {worst_r:.2e} rad");
+        assert!(
+            worst_p <= 1e-5 && worst_r <= 1e-5,
+            "{robot}: Rapier and model FK differ by {worst_p:e} m, {worst_r:e} rad"
+        );
     }
+}
+
+#[test]
+fn a_new_sim_starts_inside_the_joint_limits() {
+    // The Panda's joint 4 range [−3.07, −0.07] excludes 0.
+    let model = RobotModel::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/panda.urdf")).unwrap();
+    let sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let (mut q, mut qd) = (vec![0.0; 7], vec![0.0; 7]);
+    sim.observe(&mut q, &mut qd).unwrap();
+    for (qi, lim) in q.iter().zip(model.limits()) {
+        assert!(lim.violation(*qi) < 1e-6, "starts at {qi}, outside [{}, {}]", lim.lower, lim.upper);
+    }
+}
+
+#[test]
+fn robots_with_more_bodies_than_collision_groups_still_build() {
+    // A 40-link chain, every link with a sphere: more than the 31 self-collision groups.
+    let mut urdf = String::from(r#"<robot name="chain"><link name="l0"/>"#);
+    for i in 1..=40 {
+        urdf += &format!(
+            r#"<link name="l{i}"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+               <collision><geometry><sphere radius="0.01"/></geometry></collision></link>
+               <joint name="j{i}" type="revolute"><parent link="l{}"/><child link="l{i}"/><origin xyz="0 0 0.05"/>
+               <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>"#,
+            i - 1
+        );
+    }
+    urdf += "</robot>";
+    let model = RobotModel::from_urdf_str(&urdf).unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    assert!(!sim.self_collision());
+    sim.step().unwrap();
 }
 
 /// RMS of (achieved − commanded) over RMS of the command, under sinusoidal velocity
 /// commands on every joint, and the worst joint-limit overshoot.
-fn tracking(model: &RobotModel, config: SimConfig, seconds: f64) -> (f64, f64) {
+fn tracking(model: &RobotModel, config: SimConfig, seconds: f64) -> f64 {
     let mut sim = Sim::new(model, config).unwrap();
     let mid = model.mid_configuration();
     sim.reset(&mid).unwrap();
     let n = model.dof();
     let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-    let (mut err2, mut cmd2, mut overshoot) = (0.0, 0.0, 0.0f64);
+    let (mut err2, mut cmd2) = (0.0, 0.0);
     let steps = (seconds / config.control_dt()) as usize;
     let mut command = vec![0.0; n];
     for k in 0..steps {
@@ -66,19 +119,17 @@ fn tracking(model: &RobotModel, config: SimConfig, seconds: f64) -> (f64, f64) {
         sim.step().unwrap();
         sim.observe(&mut q, &mut qd).unwrap();
         for i in 0..n {
-            let lim = model.joint(reachlab::JointId(i)).limits;
-            overshoot = overshoot.max(lim.violation(q[i]));
             err2 += (qd[i] - command[i]).powi(2);
             cmd2 += command[i].powi(2);
         }
     }
-    ((err2 / cmd2).sqrt(), overshoot)
+    (err2 / cmd2).sqrt()
 }
 
 #[test]
 fn motors_track_sinusoidal_velocity_commands() {
     let model = humanoid();
-    let (rms, _) = tracking(&model, SimConfig::default(), 6.0);
+    let rms = tracking(&model, SimConfig::default(), 6.0);
     eprintln!("humanoid RMS velocity tracking error: {:.3} %", rms * 100.0);
     assert!(rms < 0.005, "tracking error {:.2} % ≥ 0.5 %", rms * 100.0);
 }
@@ -102,6 +153,8 @@ fn joint_limits_hold_under_commands_that_push_past_them() {
                 worst = worst.max(lim.violation(q[i]));
             }
         }
+        // Between control steps too.
+        worst = worst.max(sim.max_limit_violation());
     }
     eprintln!("worst limit overshoot: {worst:.2e} rad");
     assert!(worst <= 2e-3, "limit exceeded by {worst} rad");

@@ -53,27 +53,27 @@ pub fn run(args: RunArgs) -> Result<()> {
         controller.set_param(name.trim(), value)?;
     }
     let mut sim = Sim::new(&model, SimConfig::default())?;
-    let bar = (std::io::stderr().is_terminal() && args.episodes > 1).then(|| {
-        let bar = indicatif::ProgressBar::new(args.episodes);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    });
+    // A progress bar on a terminal, once the run has lasted a couple of seconds.
+    let bar = indicatif::ProgressBar::with_draw_target(Some(args.episodes), indicatif::ProgressDrawTarget::hidden());
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let started = std::time::Instant::now();
+    let mut shown = false;
     let mut all = Vec::new();
     for i in 0..args.episodes {
         let seed = args.seed.wrapping_add(i);
         let file =
             (!args.no_record).then(|| args.out.join(format!("{}_{}_seed{seed}.mcap", args.task, args.controller)));
         all.push(run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file.as_deref())?);
-        if let Some(b) = &bar {
-            b.inc(1);
+        bar.inc(1);
+        if !shown && std::io::stderr().is_terminal() && started.elapsed().as_secs_f64() > 2.0 {
+            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
+            shown = true;
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish_and_clear();
     if args.json {
         print_json(&all);
     } else {

@@ -12,13 +12,17 @@ use crate::model::RobotModel;
 /// 2. Velocity limits: the whole vector is scaled down uniformly, keeping its
 ///    direction, until every `|q̇ᵢ| ≤ vᵢ`.
 ///
-/// Non-finite entries become 0. Allocation-free.
+/// Non-finite entries become 0. If `q` or `qdot` does not have n entries the command is
+/// zeroed (and true returned): no motion is safer than a half-checked one. Allocation-free.
 pub fn clamp_to_limits(model: &RobotModel, q: &[f64], dt: f64, qdot: &mut [f64]) -> bool {
+    if q.len() != model.dof() || qdot.len() != model.dof() {
+        qdot.fill(0.0);
+        return true;
+    }
     let mut changed = false;
     let mut scale: f64 = 1.0;
     for ((v, &qi), lim) in qdot.iter_mut().zip(q).zip(model.limits()) {
-        let lo = ((lim.lower - qi) / dt).min(0.0);
-        let hi = ((lim.upper - qi) / dt).max(0.0);
+        let (lo, hi) = lim.velocity_bounds(qi, dt);
         let clipped = if v.is_finite() { v.clamp(lo, hi) } else { 0.0 };
         if clipped != *v {
             *v = clipped;

@@ -40,9 +40,12 @@ impl Objective for HandPosition {
         let Some(target) = input.goal.hand_position else {
             return false;
         };
+        if error.len() != 3 || jacobian.shape() != (3, self.full.ncols()) {
+            return false;
+        }
         let p = input.poses.point(self.link, &self.point);
         let e = target - p;
-        error[..3].copy_from_slice(e.as_slice());
+        error.copy_from_slice(e.as_slice());
         if input.model.jacobian_into(input.poses, self.link, &self.point, &mut self.full).is_err() {
             return false;
         }

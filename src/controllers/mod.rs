@@ -55,8 +55,9 @@ pub trait Objective: Send {
 pub enum ControlStatus {
     /// The command is the controller's law, within all limits.
     Ok,
-    /// The law asked for more than the joint velocity or position limits allow; the
-    /// command was scaled down uniformly to fit (its direction is kept).
+    /// The law asked for more than the limits allow: joints that would pass a position
+    /// limit within the control period were clipped one by one, then the whole command
+    /// was scaled down uniformly to the velocity limits.
     Saturated,
     /// The task Jacobian is (near) singular: manipulability below the controller's threshold.
     Singular,

@@ -53,7 +53,9 @@ impl Controller for Transpose {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
-        if !self.objective.evaluate(input, &mut self.error, &mut self.jacobian) {
+        let n = self.jacobian.ncols();
+        if qdot.len() != n || input.q.len() != n || !self.objective.evaluate(input, &mut self.error, &mut self.jacobian)
+        {
             return ControlReport { status: ControlStatus::Infeasible, error_norm: f64::NAN, manipulability: 0.0 };
         }
         for (i, v) in qdot.iter_mut().enumerate() {

@@ -24,11 +24,12 @@ pub struct SimConfig {
     pub motor_factor: f64,
     /// Rate (1/s) at which the motors pull the joint back onto the integral of the
     /// velocity command, so that a velocity command does not drift under gravity or
-    /// load. Default 20 (a position error halves in ≈ 35 ms). 0 gives pure velocity motors.
+    /// load. Default 20 (a position error halves in ≈ 35 ms). 0 gives pure velocity motors;
+    /// values above 0.5/dt are capped there to keep the spring stable.
     pub drift_correction: f64,
     /// Time constant (s) of the approach to a joint limit: the speed toward a limit is
     /// capped at (distance to it) / this, so a joint brakes before its stop. Default
-    /// 0.05 (at 1 rad/s braking starts 5 cm·rad before the stop).
+    /// 0.05 (at 1 rad/s braking starts 0.05 rad before the stop).
     pub limit_approach_time: f64,
     /// Rotor inertia added to every degree of freedom (kg·m²). Default 0.01: keeps the
     /// light eye links tracking; negligible for the arm and torso.

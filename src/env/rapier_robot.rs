@@ -33,6 +33,9 @@ pub(crate) struct RapierRobot {
     pub self_collision: bool,
 }
 
+/// Robot bodies that can have their own collision group (group 32 is the scene's).
+const MAX_SELF_COLLISION_BODIES: usize = 31;
+
 /// Link pairs closer than this in the reference configuration never collide (m).
 const REFERENCE_CLEARANCE: f32 = 2e-3;
 
@@ -124,61 +127,53 @@ pub(crate) fn build(
     // REFERENCE_CLEARANCE of in the reference configuration. Such pairs touch by design
     // (like MoveIt's "default" collision pairs: the Panda's link1/link3 capsules overlap
     // everywhere, the UR5's base and upper arm are 0.9 mm apart at q = 0); every other
-    // pair of links collides.
-    let mut shapes: Vec<Vec<(Pose, SharedShape)>> = vec![Vec::new(); owners.len()];
+    // pair of links collides. With more than 31 such bodies the groups run out, and
+    // robot links collide with the scene only.
+    let mut specs = Vec::new(); // (body, pose in the body frame, pose in the world, builder)
     for (li, link) in links.iter().enumerate() {
         for (pose, geometry) in &link.collisions {
             let (builder, frame) = collider_for(geometry, &format!("link '{}'", link.name))?;
+            let local = pose32(&(offset[li] * pose)) * frame;
             let world = pose32(&(poses.get(crate::model::LinkId(li)) * pose)) * frame;
-            shapes[body_of[li]].push((world, builder.shape));
+            specs.push((body_of[li], local, world, builder.user_data(ROBOT_TAG | li as u128)));
         }
     }
-    let colliding: Vec<usize> = (0..owners.len()).filter(|&b| !shapes[b].is_empty()).collect();
-    let self_collision = colliding.len() < 32;
-    let joined = |a: usize, b: usize| {
+    let mut colliding: Vec<usize> = specs.iter().map(|s| s.0).collect();
+    colliding.sort_unstable();
+    colliding.dedup();
+    let self_collision = colliding.len() <= MAX_SELF_COLLISION_BODIES;
+    let mut groups = vec![InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And); owners.len()];
+    if self_collision {
+        let bit = |i: usize| Group::from_bits_truncate(1u32 << i);
         let parent_of = |x: usize| links[owners[x]].parent_joint.map(|ji| body_of[model.joints()[ji].parent.0]);
-        parent_of(a) == Some(b) || parent_of(b) == Some(a)
-    };
-    let touching = |a: usize, b: usize| {
-        shapes[a].iter().any(|(pa, sa)| {
-            shapes[b].iter().any(|(pb, sb)| {
-                rapier3d::parry::query::distance(pa, sa.as_ref(), pb, sb.as_ref())
-                    .is_ok_and(|d| d.distance < REFERENCE_CLEARANCE)
+        let touching = |a: usize, b: usize| {
+            let shapes = |x: usize| specs.iter().filter(move |s| s.0 == x);
+            shapes(a).any(|sa| {
+                shapes(b).any(|sb| {
+                    rapier3d::parry::query::distance(&sa.2, sa.3.shape.as_ref(), &sb.2, sb.3.shape.as_ref())
+                        .is_ok_and(|d| d.distance < REFERENCE_CLEARANCE)
+                })
             })
-        })
-    };
-    let bit = |b: usize| Group::from_bits_truncate(1 << colliding.iter().position(|&c| c == b).unwrap_or(0));
-    let mut ignored: Vec<Group> = colliding.iter().map(|&b| bit(b)).collect();
-    for (i, &a) in colliding.iter().enumerate() {
-        for (k, &b) in colliding.iter().enumerate().skip(i + 1) {
-            if joined(a, b) || touching(a, b) {
-                ignored[i] |= bit(b);
-                ignored[k] |= bit(a);
+        };
+        let mut ignored: Vec<Group> = (0..colliding.len()).map(bit).collect();
+        for (i, &a) in colliding.iter().enumerate() {
+            for (k, &b) in colliding.iter().enumerate().skip(i + 1) {
+                if parent_of(a) == Some(b) || parent_of(b) == Some(a) || touching(a, b) {
+                    ignored[i] |= bit(k);
+                    ignored[k] |= bit(i);
+                }
             }
+        }
+        for (i, &b) in colliding.iter().enumerate() {
+            groups[b] = InteractionGroups::new(bit(i), Group::ALL - ignored[i], InteractionTestMode::And);
         }
     }
-    let groups_of = |b: usize| -> InteractionGroups {
-        match colliding.iter().position(|&c| c == b) {
-            Some(i) if self_collision => {
-                InteractionGroups::new(bit(b), Group::ALL - ignored[i], InteractionTestMode::And)
-            }
-            _ => InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And),
-        }
-    };
-    for (li, link) in links.iter().enumerate() {
-        for (pose, geometry) in &link.collisions {
-            let (builder, shape_frame) = collider_for(geometry, &format!("link '{}'", link.name))?;
-            let b = body_of[li];
-            colliders.insert_with_parent(
-                builder
-                    .position(pose32(&(offset[li] * pose)) * shape_frame)
-                    .density(0.0)
-                    .collision_groups(groups_of(b))
-                    .user_data(ROBOT_TAG | li as u128),
-                handles[b],
-                bodies,
-            );
-        }
+    for (body, local, _, builder) in specs {
+        colliders.insert_with_parent(
+            builder.position(local).density(0.0).collision_groups(groups[body]),
+            handles[body],
+            bodies,
+        );
     }
 
     // Joints, parents first (links are stored parents-before-children).

@@ -2,7 +2,7 @@
 //! scene of static objects.
 
 use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
-use super::world::World;
+use super::world::{World, lost};
 use super::{SceneObject, SimConfig};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
@@ -37,11 +37,14 @@ pub struct Sim {
     reference: Vec<f64>,
     /// The joint positions last read (rad).
     q_now: Vec<f64>,
+    /// Worst joint-limit violation at any physics step since reset (rad).
+    max_violation: f64,
     time: f64,
 }
 
 impl Sim {
-    /// Builds the world for `model` with `config`; the robot starts at q = 0 at rest.
+    /// Builds the world for `model` with `config`; the robot starts at rest at q = 0
+    /// moved into the joint limits.
     /// Fails on mesh collision shapes, a robot without moving joints, or an invalid config.
     pub fn new(model: &RobotModel, config: SimConfig) -> Result<Self> {
         if model.dof() == 0 {
@@ -49,7 +52,7 @@ impl Sim {
         }
         check_config(&config)?;
         let n = model.dof();
-        Ok(Self {
+        let mut sim = Self {
             model: model.clone(),
             world: World::build(model, &config)?,
             config,
@@ -57,8 +60,11 @@ impl Sim {
             command: vec![0.0; n],
             reference: vec![0.0; n],
             q_now: vec![0.0; n],
+            max_violation: 0.0,
             time: 0.0,
-        })
+        };
+        sim.reset(&vec![0.0; n])?;
+        Ok(sim)
     }
 
     /// The robot being simulated.
@@ -99,6 +105,7 @@ impl Sim {
         self.world = world;
         self.q_now.copy_from_slice(&self.reference);
         self.command.fill(0.0);
+        self.max_violation = 0.0;
         self.time = 0.0;
         Ok(())
     }
@@ -114,6 +121,12 @@ impl Sim {
         Ok(())
     }
 
+    /// The worst joint-limit violation at any physics step since the last reset (rad),
+    /// including between control steps.
+    pub fn max_limit_violation(&self) -> f64 {
+        self.max_violation
+    }
+
     /// The command in force after clamping (rad/s).
     pub fn command(&self) -> &[f64] {
         &self.command
@@ -124,7 +137,9 @@ impl Sim {
     pub fn step(&mut self) -> Result<()> {
         for _ in 0..self.config.substeps {
             self.write_motors();
-            self.world.step().map_err(|e| Error::Sim(format!("at t = {:.3} s: {e}", self.time)))?;
+            if let Err(Error::Sim(why)) = self.world.step() {
+                return Err(Error::Sim(format!("at t = {:.3} s: {why}", self.time)));
+            }
             self.advance_reference();
         }
         self.time += self.config.control_dt();
@@ -241,6 +256,9 @@ impl Sim {
     /// [`MAX_REFERENCE_LEAD`] of the measured q (anti-windup when blocked by contact).
     fn advance_reference(&mut self) {
         self.world.read_positions(&mut self.q_now);
+        for (&qi, lim) in self.q_now.iter().zip(self.model.limits()) {
+            self.max_violation = self.max_violation.max(lim.violation(qi));
+        }
         let dt = self.config.dt;
         for (((r, &c), &qi), lim) in
             self.reference.iter_mut().zip(&self.command).zip(&self.q_now).zip(self.model.limits())
@@ -260,7 +278,8 @@ impl Sim {
         let approach = self.config.limit_approach_time;
         for (d, lim) in self.model.limits().enumerate() {
             let q = self.q_now[d];
-            let v = self.command[d].clamp(((lim.lower - q) / approach).min(0.0), ((lim.upper - q) / approach).max(0.0));
+            let (lo, hi) = lim.velocity_bounds(q, approach);
+            let v = self.command[d].clamp(lo, hi);
             self.world.set_motor(d, self.reference[d], v, stiffness, damping as f32);
         }
     }
@@ -268,10 +287,6 @@ impl Sim {
 
 /// Largest lead of the position reference over the measured joint position (rad).
 const MAX_REFERENCE_LEAD: f64 = 0.05;
-
-fn lost() -> Error {
-    Error::Sim("the robot's multibody is missing from the Rapier world".into())
-}
 
 fn check_config(c: &SimConfig) -> Result<()> {
     let positive = |x: f64| x.is_finite() && x > 0.0;

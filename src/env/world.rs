@@ -26,7 +26,7 @@ pub(crate) struct World {
     pub dof_index: Vec<(usize, usize)>,
 }
 
-fn lost() -> Error {
+pub(crate) fn lost() -> Error {
     Error::Sim("the robot's multibody is missing from the Rapier world".into())
 }
 

@@ -95,10 +95,24 @@ impl RobotModel {
         j: &mut DMatrix<f64>,
     ) -> Result<()> {
         if j.nrows() != 6 || j.ncols() != self.dof() {
-            return Err(Error::Dimension {
-                what: format!("Jacobian buffer ({}×{})", j.nrows(), j.ncols()),
-                got: j.nrows() * j.ncols(),
-                expected: 6 * self.dof(),
+            return Err(Error::InvalidValue {
+                what: "Jacobian buffer".into(),
+                why: format!(
+                    "it is {}×{}; expected 6×{} (use RobotModel::new_jacobian)",
+                    j.nrows(),
+                    j.ncols(),
+                    self.dof()
+                ),
+            });
+        }
+        if poses.poses.len() != self.links.len() {
+            return Err(Error::InvalidValue {
+                what: "link poses".into(),
+                why: format!(
+                    "{} poses for {} links: fill them with forward_kinematics of this model",
+                    poses.poses.len(),
+                    self.links.len()
+                ),
             });
         }
         if link.0 >= self.links.len() {
@@ -139,9 +153,13 @@ impl RobotModel {
 
 /// Yoshikawa manipulability √det(J Jᵀ) of the rows `rows` of a Jacobian (for example
 /// `0..3` for the linear part of a 6×n Jacobian). Zero at a singularity; units are the
-/// product of the rows' units. Allocation-free for up to 6 rows.
+/// product of the rows' units. Allocation-free. Returns NaN if `rows` is empty, longer
+/// than 6 or outside the matrix.
 pub fn manipulability(j: &DMatrix<f64>, rows: std::ops::Range<usize>) -> f64 {
-    let k = rows.len().min(6);
+    let k = rows.len();
+    if k == 0 || k > 6 || rows.end > j.nrows() {
+        return f64::NAN;
+    }
     let mut m = nalgebra::Matrix6::<f64>::identity();
     for a in 0..k {
         for b in 0..k {

@@ -63,6 +63,13 @@ impl JointLimits {
         q.clamp(self.lower, self.upper)
     }
 
+    /// The velocities (rad/s or m/s) that keep `q` within `[lower, upper]` if held for
+    /// `horizon` seconds: `[(lower − q)/horizon, (upper − q)/horizon]`, widened to include
+    /// 0 so a joint past a limit may always stop or return.
+    pub fn velocity_bounds(&self, q: f64, horizon: f64) -> (f64, f64) {
+        (((self.lower - q) / horizon).min(0.0), ((self.upper - q) / horizon).max(0.0))
+    }
+
     /// How far `q` lies outside `[lower, upper]` (0 inside), in rad or m.
     pub fn violation(&self, q: f64) -> f64 {
         (self.lower - q).max(q - self.upper).max(0.0)
@@ -166,9 +173,9 @@ impl RobotModel {
         &self.links
     }
 
-    /// One link.
-    pub fn link(&self, id: LinkId) -> &Link {
-        &self.links[id.0]
+    /// One link (`None` for an id from another model).
+    pub fn link(&self, id: LinkId) -> Option<&Link> {
+        self.links.get(id.0)
     }
 
     /// All joints, moving and fixed, in the order their child links are stored.
@@ -176,9 +183,9 @@ impl RobotModel {
         &self.joints
     }
 
-    /// The joint driving degree of freedom `id`.
-    pub fn joint(&self, id: JointId) -> &Joint {
-        &self.joints[self.dofs[id.0]]
+    /// The joint driving degree of freedom `id` (`None` for an id from another model).
+    pub fn joint(&self, id: JointId) -> Option<&Joint> {
+        self.dofs.get(id.0).map(|&j| &self.joints[j])
     }
 
     /// Names of the moving joints in model order (the order of q).
@@ -214,7 +221,7 @@ impl RobotModel {
         }
         if let Some(i) = v.iter().position(|x| !x.is_finite()) {
             return Err(Error::InvalidValue {
-                what: format!("{what}[{i}] ({})", self.joint(JointId(i)).name),
+                what: format!("{what}[{i}] ({})", self.joints[self.dofs[i]].name),
                 why: format!("{} is not a finite number", v[i]),
             });
         }

@@ -245,8 +245,11 @@ fn inertial(link: &urdf_rs::Link, moving: bool) -> Result<Inertial> {
     let mass = src.mass.value;
     let i = &src.inertia;
     let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
-    if !mass.is_finite() || mass < 0.0 || tensor.iter().any(|x| !x.is_finite()) {
-        return Err(invalid(format!("link '{}' has a negative or non-finite mass or inertia", link.name)));
+    if !mass.is_finite() || mass < 0.0 {
+        return Err(invalid(format!("link '{}' has mass {mass}; a mass must be finite and ≥ 0 kg", link.name)));
+    }
+    if let Some(x) = tensor.iter().find(|x| !x.is_finite()) {
+        return Err(invalid(format!("link '{}' has an inertia entry {x}; inertias must be finite (kg·m²)", link.name)));
     }
     if mass == 0.0 {
         if moving {

@@ -141,8 +141,8 @@ impl Recorder {
         }];
         transforms.extend(model.joints().iter().map(|j| FrameTransform {
             timestamp: Some(timestamp(0.0)),
-            parent_frame_id: model.link(j.parent).name.clone(),
-            child_frame_id: model.link(j.child).name.clone(),
+            parent_frame_id: model.links()[j.parent.0].name.clone(),
+            child_frame_id: model.links()[j.child.0].name.clone(),
             translation: None,
             rotation: None,
         }));
@@ -177,34 +177,47 @@ impl Recorder {
         self.scene.log_with_time(&update, nanos(t));
     }
 
-    /// Records one control step on `/tf`, `/joint_states`, `/controller` and `/reward`,
-    /// and flushes the file about once per simulated second.
-    pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
-        let t = nanos(frame.time);
-        let stamp = timestamp(frame.time);
+    /// Records the robot state on `/tf` and `/joint_states` at time `t` (s): positions
+    /// (rad), velocities (rad/s) and the command in force (rad/s), n values each. Call it
+    /// once after reset so viewers show the arm at t = 0; [`Recorder::step`] calls it.
+    pub fn state(&mut self, t: f64, q: &[f64], qd: &[f64], command: &[f64]) -> Result<(), Error> {
+        let n = self.model.dof();
+        if q.len() != n || qd.len() != n || command.len() != n {
+            return Err(recording_error(
+                &self.path,
+                format!("state of {}/{}/{} values for a robot with {n} joints", q.len(), qd.len(), command.len()),
+            ));
+        }
+        let (ns, stamp) = (nanos(t), timestamp(t));
+        self.tf_msg.transforms[0].timestamp = Some(stamp);
         for (tf, joint) in self.tf_msg.transforms.iter_mut().skip(1).zip(self.model.joints()) {
-            let x = joint.transform(frame.q);
+            let x = joint.transform(q);
             tf.timestamp = Some(stamp);
             tf.translation = Some(convert::vector(&x.translation.vector));
             tf.rotation = Some(convert::quaternion(&x.rotation));
         }
-        self.tf_msg.transforms[0].timestamp = Some(stamp);
-        self.tf.log_with_time(&self.tf_msg, t);
-
+        self.tf.log_with_time(&self.tf_msg, ns);
         let j = &mut self.joint_msg;
         j.timestamp = stamp;
-        copy(&mut j.position, frame.q);
-        copy(&mut j.velocity, frame.qd);
-        copy(&mut j.command, frame.command);
-        self.joints.log_with_time(j, t);
+        copy(&mut j.position, q);
+        copy(&mut j.velocity, qd);
+        copy(&mut j.command, command);
+        self.joints.log_with_time(j, ns);
+        Ok(())
+    }
 
+    /// Records one control step: the state (see [`Recorder::state`]), `/controller` and
+    /// `/reward`, and flushes the file about once per simulated second.
+    pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
+        self.state(frame.time, frame.q, frame.qd, frame.command)?;
+        let (ns, stamp) = (nanos(frame.time), timestamp(frame.time));
         let c = &mut self.controller_msg;
         c.timestamp = stamp;
         c.status = frame.report.status.as_str().to_string();
         c.error_norm = frame.report.error_norm;
         c.manipulability = frame.report.manipulability;
         copy(&mut c.command, frame.command);
-        self.controller.log_with_time(c, t);
+        self.controller.log_with_time(c, ns);
 
         let r = &mut self.reward_msg;
         r.timestamp = stamp;
@@ -216,7 +229,7 @@ impl Recorder {
             term.value = value;
         }
         r.total = frame.rewards.iter().sum();
-        self.reward.log_with_time(r, t);
+        self.reward.log_with_time(r, ns);
 
         if frame.time - self.last_flush >= FLUSH_PERIOD - 1e-9 {
             self.last_flush = frame.time;

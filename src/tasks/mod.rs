@@ -11,7 +11,10 @@ use crate::controllers::Goal;
 use crate::env::{ContactSummary, Sim};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
-use rand::rngs::StdRng;
+
+/// The random generator of episodes: ChaCha8, whose stream is fixed across platforms and
+/// rand versions (unlike `StdRng`), so a recorded seed reproduces its episode.
+pub type TaskRng = rand::rngs::ChaCha8Rng;
 
 /// What a task sees after a physics step.
 #[derive(Debug, Clone, Copy)]
@@ -68,7 +71,7 @@ pub trait Task: Send {
     fn reward_terms(&self) -> &'static [&'static str];
     /// Starts an episode: sets up the scene in `sim` (objects, target marker), draws the
     /// goal from `rng`, and writes the initial configuration into `q0` (rad).
-    fn reset(&mut self, rng: &mut StdRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()>;
+    fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()>;
     /// The targets controllers should pursue now.
     fn goal(&self) -> &Goal;
     /// Called after every control step (after the physics): writes the reward terms

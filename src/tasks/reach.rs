@@ -1,5 +1,6 @@
 //! `reach`: bring the hand to a seeded random point in front of the robot and hold it.
 
+use super::TaskRng;
 use super::{Outcome, Task, TaskView};
 use crate::controllers::Goal;
 use crate::env::{SceneObject, Sim};
@@ -7,7 +8,6 @@ use crate::error::{Error, Result};
 use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{Isometry3, Translation3, Vector3};
 use rand::RngExt;
-use rand::rngs::StdRng;
 
 /// Settings of the reach task (all defaults in [`ReachConfig::default`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -95,9 +95,12 @@ pub struct Reach {
     hand: LinkId,
     shoulder: Vector3<f64>,
     home: Vec<f64>,
+    /// Which joints get start noise (torso and right arm).
+    noisy: Vec<bool>,
     goal: Goal,
     target: Vector3<f64>,
-    held: f64,
+    /// Time the hand entered the success radius, if it is inside (s).
+    inside_since: Option<f64>,
     error: f64,
 }
 
@@ -120,9 +123,10 @@ impl Reach {
             hand,
             shoulder,
             home,
+            noisy: model.joint_names().map(|n| n.starts_with("torso") || n.starts_with("r_")).collect(),
             goal: Goal::default(),
             target: Vector3::zeros(),
-            held: 0.0,
+            inside_since: None,
             error: f64::INFINITY,
         })
     }
@@ -132,43 +136,53 @@ impl Reach {
         self.target
     }
 
-    fn draw_target(&self, rng: &mut StdRng, start: &Vector3<f64>) -> Vector3<f64> {
+    /// Rejection-samples the target: uniform in radius, azimuth and elevation about the
+    /// shoulder, kept if it is above `min_height` and `min_travel` from the start.
+    fn draw_target(&self, rng: &mut TaskRng, start: &Vector3<f64>) -> Result<Vector3<f64>> {
         let c = &self.config;
-        let mut best = self.shoulder + Vector3::new(c.radius[0], 0.0, 0.0);
-        for _ in 0..1000 {
+        for _ in 0..MAX_DRAWS {
             let r = rng.random_range(c.radius[0]..=c.radius[1]);
             let az = rng.random_range(c.azimuth[0]..=c.azimuth[1]);
             let el = rng.random_range(c.elevation[0]..=c.elevation[1]);
             let p = self.shoulder + r * Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
-            best = p;
             if p.z >= c.min_height && (p - start).norm() >= c.min_travel {
-                break;
+                return Ok(p);
             }
         }
-        best
+        Err(Error::InvalidValue {
+            what: "reach task config".into(),
+            why: format!(
+                "no target in {MAX_DRAWS} draws satisfied min_height = {} m and min_travel = {} m within radius {:?} m, azimuth {:?} rad, elevation {:?} rad",
+                c.min_height, c.min_travel, c.radius, c.azimuth, c.elevation
+            ),
+        })
     }
 }
 
+/// Draws per target before the configuration is declared unsatisfiable.
+const MAX_DRAWS: usize = 1000;
+
 fn check(c: &ReachConfig) -> Result<()> {
-    let ordered = |r: [f64; 2]| r[0].is_finite() && r[1].is_finite() && r[0] <= r[1];
-    let ok = c.tolerance > 0.0
-        && c.hold_time >= 0.0
-        && c.time_limit > 0.0
-        && ordered(c.radius)
-        && c.radius[0] > 0.0
-        && ordered(c.azimuth)
-        && ordered(c.elevation)
-        && c.min_height.is_finite()
-        && c.min_travel >= 0.0
-        && c.start_noise >= 0.0
-        && c.effort_weight >= 0.0;
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::InvalidValue {
-            what: "reach task config".into(),
-            why: format!("{c:?}: tolerances, times and weights must be positive and ranges ordered [min, max]"),
-        })
+    let finite = |x: f64| x.is_finite();
+    let range = |r: [f64; 2]| finite(r[0]) && finite(r[1]) && r[0] <= r[1];
+    let checks = [
+        ("tolerance", finite(c.tolerance) && c.tolerance > 0.0, "a finite distance > 0 m"),
+        ("hold_time", finite(c.hold_time) && c.hold_time >= 0.0, "a finite time ≥ 0 s"),
+        ("time_limit", finite(c.time_limit) && c.time_limit > 0.0, "a finite time > 0 s"),
+        ("radius", range(c.radius) && c.radius[0] > 0.0, "an ordered range [min, max] of distances > 0 m"),
+        ("azimuth", range(c.azimuth), "an ordered range [min, max] of angles (rad)"),
+        ("elevation", range(c.elevation), "an ordered range [min, max] of angles (rad)"),
+        ("min_height", finite(c.min_height), "a finite height (m)"),
+        ("min_travel", finite(c.min_travel) && c.min_travel >= 0.0, "a finite distance ≥ 0 m"),
+        ("start_noise", finite(c.start_noise) && c.start_noise >= 0.0, "a finite angle ≥ 0 rad"),
+        ("effort_weight", finite(c.effort_weight) && c.effort_weight >= 0.0, "a finite weight ≥ 0"),
+    ];
+    match checks.iter().find(|(_, ok, _)| !ok) {
+        Some((name, _, valid)) => Err(Error::InvalidValue {
+            what: format!("reach task config {name}"),
+            why: format!("it must be {valid}; the config is {c:?}"),
+        }),
+        None => Ok(()),
     }
 }
 
@@ -201,19 +215,18 @@ impl Task for Reach {
         &["distance", "control_effort", "success"]
     }
 
-    fn reset(&mut self, rng: &mut StdRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
-        let model = sim.model().clone();
+    fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
+        let model = sim.model();
         model.check_joint_vector("initial configuration buffer", q0)?;
-        for (i, (q, lim)) in q0.iter_mut().zip(model.limits()).enumerate() {
-            let name = &model.joint(crate::JointId(i)).name;
-            let noisy = name.starts_with("torso") || name.starts_with("r_");
-            let noise = if noisy { rng.random_range(-self.config.start_noise..=self.config.start_noise) } else { 0.0 };
-            *q = lim.clamp_position(self.home[i] + noise);
+        let noise = self.config.start_noise;
+        for (((q, lim), &home), &noisy) in q0.iter_mut().zip(model.limits()).zip(&self.home).zip(&self.noisy) {
+            let jitter = if noisy { rng.random_range(-noise..=noise) } else { 0.0 };
+            *q = lim.clamp_position(home + jitter);
         }
         let start = model.frame_pose(q0, self.hand)?.translation.vector;
-        self.target = self.draw_target(rng, &start);
+        self.target = self.draw_target(rng, &start)?;
         self.goal = Goal { hand_position: Some(self.target), gaze_point: Some(self.target) };
-        self.held = 0.0;
+        self.inside_since = None;
         self.error = (start - self.target).norm();
         sim.place(ground())?;
         sim.place(table())?;
@@ -233,12 +246,15 @@ impl Task for Reach {
     fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome {
         let hand = view.poses.get(self.hand).translation.vector;
         self.error = (hand - self.target).norm();
-        self.held = if self.error <= self.config.tolerance { self.held + view.dt } else { 0.0 };
-        let success = self.held >= self.config.hold_time - 1e-9;
+        // The hold runs from the first sample inside the radius.
+        self.inside_since =
+            if self.error <= self.config.tolerance { self.inside_since.or(Some(view.time)) } else { None };
+        let success = self.inside_since.is_some_and(|t| view.time - t >= self.config.hold_time - 1e-9);
         let effort: f64 = view.command.iter().map(|v| v * v).sum();
-        rewards[0] = -self.error;
-        rewards[1] = -self.config.effort_weight * effort;
-        rewards[2] = if success { 1.0 } else { 0.0 };
+        let terms = [-self.error, -self.config.effort_weight * effort, if success { 1.0 } else { 0.0 }];
+        for (r, t) in rewards.iter_mut().zip(terms) {
+            *r = t;
+        }
         if success {
             Outcome::Terminated { success: true }
         } else if view.time >= self.config.time_limit - 1e-9 {

@@ -12,7 +12,8 @@ import sys
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-PER_STEP = ["/tf", "/joint_states", "/controller", "/reward"]
+# /tf and /joint_states also carry the state at t = 0, the others start after the first step.
+PER_STEP = {"/tf": 1, "/joint_states": 1, "/controller": 0, "/reward": 0}
 
 
 def cdr_string(data):
@@ -57,8 +58,9 @@ def check(path):
             elif topic == "/log":
                 assert msg.message
     steps = int(metadata["episode_summary"]["steps"])
-    for topic in PER_STEP:
-        assert counts.get(topic) == steps, f"{topic}: {counts.get(topic)} messages, expected {steps}"
+    for topic, extra in PER_STEP.items():
+        expected = steps + extra
+        assert counts.get(topic) == expected, f"{topic}: {counts.get(topic)} messages, expected {expected}"
     assert counts.get("/robot_description") == 1 and counts.get("/scene", 0) >= 1
     assert "robot.urdf" in attachments
     assert metadata["reachlab"]["task"] and metadata["reachlab"]["seed"]
