@@ -1,6 +1,6 @@
 //! What a task asks of the controller, in world coordinates.
 
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// The targets a task publishes each tick. Controllers build their objectives from
 /// the fields they understand; a field left `None` means "no such target".
@@ -8,6 +8,11 @@ use nalgebra::Vector3;
 pub struct Goal {
     /// Desired world position of the hand frame (m).
     pub hand_position: Option<Vector3<f64>>,
+    /// Desired hand velocity, a feedforward term for the position target (m/s); `None`
+    /// means a fixed target.
+    pub hand_velocity: Option<Vector3<f64>>,
+    /// Desired world orientation of the hand frame.
+    pub hand_orientation: Option<UnitQuaternion<f64>>,
     /// Point the gaze frame's line of sight should pass through (m).
     pub gaze_point: Option<Vector3<f64>>,
 }

@@ -7,13 +7,27 @@
 //! [`ControlInput`] (model, q, q̇, link poses, [`Goal`]).
 
 mod clamp;
+mod clik;
+mod dls;
+mod gaze;
 mod goal;
-mod hand_position;
+pub mod linalg;
+mod minjerk;
+mod nullspace;
+pub mod objectives;
+mod pinv;
+mod priority;
 mod transpose;
 
 pub use clamp::clamp_to_limits;
+pub use dls::Dls;
+pub use gaze::GazeController;
 pub use goal::Goal;
-pub use hand_position::HandPosition;
+pub use minjerk::{MinJerk, min_jerk};
+pub use nullspace::{NullSpace, NullSpaceForm};
+pub use objectives::{Gaze, HandPose, HandPosition, JointLimits, Posture};
+pub use pinv::Pinv;
+pub use priority::Priority;
 pub use transpose::Transpose;
 
 use crate::error::{Error, Result, join_names};
@@ -45,8 +59,14 @@ pub trait Objective: Send {
     /// Number of rows k.
     fn dim(&self) -> usize;
     /// Writes e (k values) and J (k×n) at the input's configuration. Must not allocate.
-    /// Returns false if the goal this objective needs is absent (no target set).
+    /// Returns false if the goal this objective needs is absent (no target set) or the
+    /// buffers have the wrong size.
     fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool;
+    /// The desired task velocity ẋ_d (k values, feedforward of a moving target); zero by
+    /// default.
+    fn velocity(&self, _input: &ControlInput, out: &mut [f64]) {
+        out.fill(0.0);
+    }
 }
 
 /// How a control tick went. Every controller returns one; none falls back silently.
@@ -87,6 +107,16 @@ pub struct ControlReport {
     pub error_norm: f64,
     /// √det(J Jᵀ) of the main objective's Jacobian.
     pub manipulability: f64,
+    /// ‖q̇‖ of the law before clamping to the limits (rad/s): shows a command blowing up
+    /// near a singularity even when the clamp hides it.
+    pub unclamped_norm: f64,
+}
+
+impl ControlReport {
+    /// The report of a tick whose objective could not be evaluated (zero command).
+    pub fn infeasible() -> Self {
+        Self { status: ControlStatus::Infeasible, error_norm: f64::NAN, manipulability: 0.0, unclamped_norm: 0.0 }
+    }
 }
 
 /// One tunable controller parameter, listed by `reachlab list` and recorded in metadata.
@@ -119,12 +149,19 @@ pub trait Controller: Send {
 }
 
 /// Names accepted by [`make_controller`].
-pub const CONTROLLERS: &[&str] = &["transpose"];
+pub const CONTROLLERS: &[&str] = &["transpose", "pinv", "dls", "nullspace", "todorov", "priority", "gaze", "minjerk"];
 
 /// Builds a controller by registry name for `model`, with default parameters.
 pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
     match name {
         "transpose" => Ok(Box::new(Transpose::new(model)?)),
+        "pinv" => Ok(Box::new(Pinv::new(model)?)),
+        "dls" => Ok(Box::new(Dls::new(model)?)),
+        "nullspace" => Ok(Box::new(NullSpace::new(model, NullSpaceForm::Projected)?)),
+        "todorov" => Ok(Box::new(NullSpace::new(model, NullSpaceForm::Todorov)?)),
+        "priority" => Ok(Box::new(Priority::default_stack(model)?)),
+        "gaze" => Ok(Box::new(GazeController::new(model)?)),
+        "minjerk" => Ok(Box::new(MinJerk::new(Dls::new(model)?, model)?)),
         _ => Err(Error::UnknownName {
             kind: "controller",
             name: name.to_string(),
@@ -136,6 +173,19 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
 /// The error for an unknown parameter name of a controller.
 pub(crate) fn unknown_param(params: &[Param], name: &str) -> Error {
     Error::UnknownName { kind: "parameter", name: name.to_string(), valid: join_names(params.iter().map(|p| p.name)) }
+}
+
+/// The posture controllers return to (rad): the humanoid's home posture
+/// ([`crate::tasks::HOME`]) for the joints it names, 0 moved into the limits for the rest.
+pub fn rest_posture(model: &RobotModel) -> Vec<f64> {
+    model
+        .joint_names()
+        .zip(model.limits())
+        .map(|(name, lim)| {
+            let home = crate::tasks::HOME.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, v)| *v);
+            lim.clamp_position(home)
+        })
+        .collect()
 }
 
 /// Checks a parameter value is finite and positive (or zero if allowed).

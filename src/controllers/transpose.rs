@@ -56,14 +56,16 @@ impl Controller for Transpose {
         let n = self.jacobian.ncols();
         if qdot.len() != n || input.q.len() != n || !self.objective.evaluate(input, &mut self.error, &mut self.jacobian)
         {
-            return ControlReport { status: ControlStatus::Infeasible, error_norm: f64::NAN, manipulability: 0.0 };
+            return ControlReport::infeasible();
         }
         for (i, v) in qdot.iter_mut().enumerate() {
             let column = self.jacobian.column(i);
             *v = self.gain * (column[0] * self.error[0] + column[1] * self.error[1] + column[2] * self.error[2]);
         }
+        let unclamped_norm = qdot.iter().map(|v| v * v).sum::<f64>().sqrt();
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
         ControlReport {
+            unclamped_norm,
             status: if saturated { ControlStatus::Saturated } else { ControlStatus::Ok },
             error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2)).sqrt(),
             manipulability: manipulability(&self.jacobian, 0..3),

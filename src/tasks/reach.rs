@@ -225,7 +225,7 @@ impl Task for Reach {
         }
         let start = model.frame_pose(q0, self.hand)?.translation.vector;
         self.target = self.draw_target(rng, &start)?;
-        self.goal = Goal { hand_position: Some(self.target), gaze_point: Some(self.target) };
+        self.goal = Goal { hand_position: Some(self.target), gaze_point: Some(self.target), ..Goal::default() };
         self.inside_since = None;
         self.error = (start - self.target).norm();
         sim.place(ground())?;

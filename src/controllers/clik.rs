@@ -1,0 +1,99 @@
+//! The shared core of the resolved-rate controllers: evaluate one objective, then
+//! q̇ = J* (ẋ_d + K e) with a damped inverse J* (CLIK, Siciliano).
+
+use super::linalg::DampedInverse;
+use super::{ControlInput, ControlReport, ControlStatus, Objective};
+use crate::model::RobotModel;
+use crate::model::manipulability;
+use nalgebra::DMatrix;
+
+/// One objective with its buffers, and optionally a joint mask (columns outside the
+/// mask are zeroed, so only those joints move).
+pub(crate) struct Clik {
+    pub objective: Box<dyn Objective>,
+    pub error: Vec<f64>,
+    pub reference: Vec<f64>,
+    pub jacobian: DMatrix<f64>,
+    pub solver: DampedInverse,
+    mask: Option<Vec<bool>>,
+}
+
+/// What evaluating the objective gave.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Evaluation {
+    pub error_norm: f64,
+    pub manipulability: f64,
+}
+
+impl Evaluation {
+    /// A report with this evaluation's error and manipulability (status ok, nothing clamped).
+    pub fn report(&self) -> ControlReport {
+        ControlReport {
+            status: ControlStatus::Ok,
+            error_norm: self.error_norm,
+            manipulability: self.manipulability,
+            unclamped_norm: 0.0,
+        }
+    }
+}
+
+impl Clik {
+    pub fn new(objective: Box<dyn Objective>, model: &RobotModel) -> Self {
+        let (k, n) = (objective.dim(), model.dof());
+        Self {
+            objective,
+            error: vec![0.0; k],
+            reference: vec![0.0; k],
+            jacobian: DMatrix::zeros(k, n),
+            solver: DampedInverse::new(k, n),
+            mask: None,
+        }
+    }
+
+    /// Restricts motion to the joints where `mask` is true.
+    pub fn with_mask(mut self, mask: Vec<bool>) -> Self {
+        self.mask = Some(mask);
+        self
+    }
+
+    /// Evaluates e and J (masked), and the reference ẋ_d + K e into `reference`.
+    pub fn evaluate(&mut self, input: &ControlInput, gain: f64) -> Option<Evaluation> {
+        if input.q.len() != self.jacobian.ncols()
+            || !self.objective.evaluate(input, &mut self.error, &mut self.jacobian)
+        {
+            return None;
+        }
+        if let Some(mask) = &self.mask {
+            for (c, &keep) in mask.iter().enumerate() {
+                if !keep {
+                    self.jacobian.column_mut(c).fill(0.0);
+                }
+            }
+        }
+        self.objective.velocity(input, &mut self.reference);
+        for (r, e) in self.reference.iter_mut().zip(&self.error) {
+            *r += gain * e;
+        }
+        let k = self.error.len();
+        Some(Evaluation {
+            error_norm: self.error.iter().map(|e| e * e).sum::<f64>().sqrt(),
+            manipulability: if k <= 6 { manipulability(&self.jacobian, 0..k) } else { f64::NAN },
+        })
+    }
+
+    /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference. False if the system is singular (λ = 0).
+    pub fn solve(&mut self, lambda: f64, out: &mut [f64]) -> bool {
+        let k = self.error.len();
+        if !self.solver.factor(&self.jacobian, k, lambda) {
+            out.fill(0.0);
+            return false;
+        }
+        self.solver.apply(&self.jacobian, &self.reference, out);
+        true
+    }
+}
+
+/// ‖v‖ (Euclidean).
+pub(crate) fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}

@@ -1,0 +1,75 @@
+//! Neck and eyes keep the line of sight on a point.
+
+use super::clik::{Clik, norm};
+use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, Param};
+use super::{clamp_to_limits, positive, unknown_param};
+use crate::error::Result;
+use crate::model::RobotModel;
+
+/// Gaze control with the head joints only (names starting `neck` or `eyes`): the 2-D
+/// [`Gaze`] objective solved by damped least squares, q̇ = J*(K e), every other joint
+/// still. Follows a moving point, since the error is re-evaluated every tick. Use the
+/// [`Gaze`] objective inside `priority` to gaze and reach at once.
+#[derive(Debug)]
+pub struct GazeController {
+    /// Error gain K (1/s).
+    pub gain: f64,
+    /// Damping λ (rad).
+    pub lambda: f64,
+    clik: Clik,
+}
+
+impl GazeController {
+    /// A gaze controller for the `gaze` frame of `model`.
+    pub fn new(model: &RobotModel) -> Result<Self> {
+        let mask = model.joint_names().map(|n| n.starts_with("neck") || n.starts_with("eyes")).collect();
+        Ok(Self {
+            gain: 10.0,
+            lambda: 0.01,
+            clik: Clik::new(Box::new(Gaze::new(model, "gaze")?), model).with_mask(mask),
+        })
+    }
+}
+
+impl Controller for GazeController {
+    fn name(&self) -> &'static str {
+        "gaze"
+    }
+
+    fn params(&self) -> Vec<Param> {
+        vec![
+            Param {
+                name: "gain",
+                value: self.gain,
+                unit: "1/s",
+                doc: "K in q̇ = J*(K e), e ≈ azimuth, elevation (rad)",
+            },
+            Param { name: "lambda", value: self.lambda, unit: "rad", doc: "damping λ of J*" },
+        ]
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        match name {
+            "gain" => self.gain = positive(name, value, false)?,
+            "lambda" => self.lambda = positive(name, value, true)?,
+            _ => return Err(unknown_param(&self.params(), name)),
+        }
+        Ok(())
+    }
+
+    fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
+        qdot.fill(0.0);
+        let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
+        let solved = self.clik.solve(self.lambda, qdot);
+        let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
+        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
+        let status = if !solved {
+            ControlStatus::Singular
+        } else if saturated {
+            ControlStatus::Saturated
+        } else {
+            ControlStatus::Ok
+        };
+        ControlReport { status, unclamped_norm, ..eval.report() }
+    }
+}

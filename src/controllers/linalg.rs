@@ -1,0 +1,123 @@
+//! Damped least-squares algebra on preallocated buffers (no allocation per call).
+//!
+//! For a k×n Jacobian J and damping λ ≥ 0:
+//! - J* = Jᵀ (J Jᵀ + λ² I)⁻¹ (the pseudoinverse J⁺ when λ = 0 and J has full row rank),
+//! - N = I − J* J, the (damped) null-space projector.
+//!
+//! The k×k system is solved by an in-place Cholesky factorisation, which fails exactly
+//! when J Jᵀ + λ² I is not positive definite, i.e. at a singularity with λ = 0.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Relative pivot below which J Jᵀ + λ² I counts as singular.
+const PIVOT_TOLERANCE: f64 = 1e-12;
+
+/// Scratch space for damped inverses of Jacobians with up to `k` rows and `n` columns.
+#[derive(Debug, Clone)]
+pub struct DampedInverse {
+    /// Cholesky factor L of J Jᵀ + λ² I (lower triangle), k×k.
+    factor: DMatrix<f64>,
+    /// Right-hand sides, k×n (columns of J for the projector).
+    rhs: DMatrix<f64>,
+    /// A k-vector.
+    y: DVector<f64>,
+    rows: usize,
+}
+
+impl DampedInverse {
+    /// Buffers for Jacobians of at most `max_rows` rows and exactly `n` columns.
+    pub fn new(max_rows: usize, n: usize) -> Self {
+        Self {
+            factor: DMatrix::zeros(max_rows, max_rows),
+            rhs: DMatrix::zeros(max_rows, n),
+            y: DVector::zeros(max_rows),
+            rows: 0,
+        }
+    }
+
+    /// Factors J Jᵀ + λ² I for the first `k` rows of `j` (k ≤ max_rows). Returns false if
+    /// it is not positive definite (J rank deficient and λ = 0).
+    pub fn factor(&mut self, j: &DMatrix<f64>, k: usize, lambda: f64) -> bool {
+        self.rows = k;
+        let l = &mut self.factor;
+        for a in 0..k {
+            for b in 0..=a {
+                let mut s = j.row(a).dot(&j.row(b));
+                if a == b {
+                    s += lambda * lambda;
+                }
+                l[(a, b)] = s;
+            }
+        }
+        let scale = (0..k).map(|a| l[(a, a)]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        for c in 0..k {
+            let mut d = l[(c, c)];
+            for p in 0..c {
+                d -= l[(c, p)] * l[(c, p)];
+            }
+            if d.is_nan() || d <= PIVOT_TOLERANCE * scale {
+                return false;
+            }
+            let d = d.sqrt();
+            l[(c, c)] = d;
+            for r in c + 1..k {
+                let mut s = l[(r, c)];
+                for p in 0..c {
+                    s -= l[(r, p)] * l[(c, p)];
+                }
+                l[(r, c)] = s / d;
+            }
+        }
+        true
+    }
+
+    /// Solves (L Lᵀ) x = b in place on the first `rows` entries of `b`.
+    fn solve_in_place(factor: &DMatrix<f64>, rows: usize, b: &mut [f64]) {
+        for r in 0..rows {
+            let mut s = b[r];
+            for p in 0..r {
+                s -= factor[(r, p)] * b[p];
+            }
+            b[r] = s / factor[(r, r)];
+        }
+        for r in (0..rows).rev() {
+            let mut s = b[r];
+            for p in r + 1..rows {
+                s -= factor[(p, r)] * b[p];
+            }
+            b[r] = s / factor[(r, r)];
+        }
+    }
+
+    /// out = J* v = Jᵀ (J Jᵀ + λ² I)⁻¹ v, after a successful [`DampedInverse::factor`] of `j`.
+    pub fn apply(&mut self, j: &DMatrix<f64>, v: &[f64], out: &mut [f64]) {
+        let k = self.rows;
+        self.y.as_mut_slice()[..k].copy_from_slice(&v[..k]);
+        Self::solve_in_place(&self.factor, k, &mut self.y.as_mut_slice()[..k]);
+        for (c, o) in out.iter_mut().enumerate() {
+            *o = (0..k).map(|r| j[(r, c)] * self.y[r]).sum();
+        }
+    }
+
+    /// Writes N = I − J* J (n×n) into `projector`, after a successful factor of `j`.
+    pub fn projector(&mut self, j: &DMatrix<f64>, projector: &mut DMatrix<f64>) {
+        let (k, n) = (self.rows, j.ncols());
+        // X = (J Jᵀ + λ² I)⁻¹ J, column by column, into `rhs`.
+        for c in 0..n {
+            for r in 0..k {
+                self.y[r] = j[(r, c)];
+            }
+            Self::solve_in_place(&self.factor, k, &mut self.y.as_mut_slice()[..k]);
+            for r in 0..k {
+                self.rhs[(r, c)] = self.y[r];
+            }
+        }
+        // N = I − Jᵀ X.
+        for a in 0..n {
+            for b in 0..n {
+                let s: f64 = (0..k).map(|r| j[(r, a)] * self.rhs[(r, b)]).sum();
+                projector[(a, b)] = if a == b { 1.0 - s } else { -s };
+            }
+        }
+    }
+}

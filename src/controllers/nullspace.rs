@@ -1,0 +1,139 @@
+//! Main task plus posture in its null space.
+
+use super::clik::{Clik, norm};
+use super::linalg::DampedInverse;
+use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param, Posture};
+use super::{clamp_to_limits, positive, rest_posture, unknown_param};
+use crate::error::Result;
+use crate::model::RobotModel;
+use nalgebra::DMatrix;
+
+/// Which null-space law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NullSpaceForm {
+    /// q̇ = J* K e + (I − J* J) k (q_rest − q), with J* the damped inverse (Liégeois).
+    Projected,
+    /// Todorov's push-to-goal with a posture term: u = k₁ Jᵀ (y* − y) + k₂ N (q* − q),
+    /// N = I − J* J.
+    Todorov,
+}
+
+/// Hand position as the main task, a rest posture in its null space. The posture term
+/// moves the redundant joints (13 DoF against 3 task rows) without, to first order,
+/// moving the hand: J N = λ²-small (exactly 0 for λ = 0).
+#[derive(Debug)]
+pub struct NullSpace {
+    form: NullSpaceForm,
+    /// Main-task gain: K (1/s) for `Projected`, k₁ (rad/(m²·s)) for `Todorov`.
+    pub gain: f64,
+    /// Posture gain k (Projected) or k₂ (Todorov) (1/s).
+    pub posture_gain: f64,
+    /// Damping λ of J* (m).
+    pub lambda: f64,
+    clik: Clik,
+    posture: Posture,
+    projector: DMatrix<f64>,
+    inverse: DampedInverse,
+    posture_error: Vec<f64>,
+    posture_jacobian: DMatrix<f64>,
+}
+
+impl NullSpace {
+    /// A controller for the `hand` frame, posture toward [`rest_posture`].
+    pub fn new(model: &RobotModel, form: NullSpaceForm) -> Result<Self> {
+        let n = model.dof();
+        Ok(Self {
+            form,
+            gain: match form {
+                NullSpaceForm::Projected => 5.0,
+                NullSpaceForm::Todorov => 20.0,
+            },
+            posture_gain: 1.0,
+            lambda: 0.02,
+            clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
+            posture: Posture::new(rest_posture(model)),
+            projector: DMatrix::zeros(n, n),
+            inverse: DampedInverse::new(3, n),
+            posture_error: vec![0.0; n],
+            posture_jacobian: DMatrix::zeros(n, n),
+        })
+    }
+
+    /// The null-space projector N of the last tick (n×n).
+    pub fn projector(&self) -> &DMatrix<f64> {
+        &self.projector
+    }
+
+    /// The posture objective.
+    pub fn posture(&self) -> &Posture {
+        &self.posture
+    }
+}
+
+impl Controller for NullSpace {
+    fn name(&self) -> &'static str {
+        match self.form {
+            NullSpaceForm::Projected => "nullspace",
+            NullSpaceForm::Todorov => "todorov",
+        }
+    }
+
+    fn params(&self) -> Vec<Param> {
+        let (unit, doc) = match self.form {
+            NullSpaceForm::Projected => ("1/s", "K in q̇ = J*K e + N k(q_rest − q)"),
+            NullSpaceForm::Todorov => ("rad/(m²·s)", "k₁ in u = k₁ Jᵀ(y* − y) + k₂ N(q* − q)"),
+        };
+        vec![
+            Param { name: "gain", value: self.gain, unit, doc },
+            Param {
+                name: "posture_gain",
+                value: self.posture_gain,
+                unit: "1/s",
+                doc: "posture gain k (k₂) in the null space",
+            },
+            Param {
+                name: "lambda", value: self.lambda, unit: "m", doc: "damping λ of J* = Jᵀ(J Jᵀ + λ² I)⁻¹"
+            },
+        ]
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        match name {
+            "gain" => self.gain = positive(name, value, false)?,
+            "posture_gain" => self.posture_gain = positive(name, value, true)?,
+            "lambda" => self.lambda = positive(name, value, true)?,
+            _ => return Err(unknown_param(&self.params(), name)),
+        }
+        Ok(())
+    }
+
+    fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
+        qdot.fill(0.0);
+        let gain = if self.form == NullSpaceForm::Projected { self.gain } else { 0.0 };
+        let Some(eval) = self.clik.evaluate(input, gain) else { return ControlReport::infeasible() };
+        if !self.posture.evaluate(input, &mut self.posture_error, &mut self.posture_jacobian) {
+            return ControlReport::infeasible();
+        }
+        let j = &self.clik.jacobian;
+        if !self.inverse.factor(j, 3, self.lambda) {
+            return ControlReport { status: ControlStatus::Singular, unclamped_norm: f64::INFINITY, ..eval.report() };
+        }
+        self.inverse.projector(j, &mut self.projector);
+        match self.form {
+            NullSpaceForm::Projected => self.inverse.apply(j, &self.clik.reference, qdot),
+            NullSpaceForm::Todorov => {
+                for (c, v) in qdot.iter_mut().enumerate() {
+                    *v = self.gain * (0..3).map(|r| j[(r, c)] * self.clik.error[r]).sum::<f64>();
+                }
+            }
+        }
+        for (a, v) in qdot.iter_mut().enumerate() {
+            *v += self.posture_gain
+                * (0..self.posture_error.len()).map(|b| self.projector[(a, b)] * self.posture_error[b]).sum::<f64>();
+        }
+        let unclamped_norm = norm(qdot);
+        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
+        let status = if saturated { ControlStatus::Saturated } else { ControlStatus::Ok };
+        ControlReport { status, unclamped_norm, ..eval.report() }
+    }
+}

@@ -1,0 +1,203 @@
+//! Strict hierarchical task priority over any number of levels.
+
+use super::clik::norm;
+use super::linalg::DampedInverse;
+use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, HandPosition, Objective, Param, Posture};
+use super::{clamp_to_limits, positive, rest_posture, unknown_param};
+use crate::error::Result;
+use crate::model::RobotModel;
+use crate::model::manipulability;
+use nalgebra::DMatrix;
+
+/// Damping floor for levels below the first, whose projected Jacobians are rank
+/// deficient by construction (rad or m).
+const LOWER_LEVEL_DAMPING: f64 = 1e-4;
+
+struct Level {
+    objective: Box<dyn Objective>,
+    gain: f64,
+    error: Vec<f64>,
+    reference: Vec<f64>,
+    jacobian: DMatrix<f64>,
+    projected: DMatrix<f64>,
+}
+
+/// Recursive null-space projection (Siciliano–Slotine 1991) with augmented Jacobians.
+/// With N₀ = I, q̇₀ = 0 and, for level i with error eᵢ, gain Kᵢ, Jacobian Jᵢ:
+/// J̃ᵢ = Jᵢ Nᵢ₋₁, q̇ᵢ = q̇ᵢ₋₁ + J̃ᵢ* (ẋ_d,i + Kᵢ eᵢ − Jᵢ q̇ᵢ₋₁), and
+/// Nᵢ = I − J_Aᵀ (J_A J_Aᵀ + λ² I)⁻¹ J_A with the augmented Jacobian J_A = [J₁; …; Jᵢ],
+/// where J̃* = J̃ᵀ (J̃ J̃ᵀ + λ² I)⁻¹. Every correction lies in the range of Nᵢ₋₁, so a
+/// lower level never changes the velocity of a higher one; computing Nᵢ from J_A keeps
+/// it an exact projector (a projector built from a damped J̃* leaks, and the next level
+/// amplifies the leak). With λ = 0 (default) the levels are solved exactly; a level
+/// whose projected Jacobian has more rows than freedoms left (a posture at the bottom)
+/// is solved with a 1e-4 damping floor. λ > 0 gives the damped, singularity-robust
+/// variant (Chiaverini). Default stack: gaze at the target, then hand position, then
+/// posture. Status `singular` when J_A of the levels above the last loses rank at the
+/// requested λ (the floor is used then), `saturated` when clamped. The report's error
+/// and manipulability are those of the hand-position level.
+pub struct Priority {
+    levels: Vec<Level>,
+    /// Damping λ applied to every level.
+    pub damping: f64,
+    main: usize,
+    nullspace: DMatrix<f64>,
+    augmented: DMatrix<f64>,
+    inverse: DampedInverse,
+    augmented_inverse: DampedInverse,
+    delta: Vec<f64>,
+    residual: Vec<f64>,
+}
+
+impl std::fmt::Debug for Priority {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let names: Vec<_> = self.levels.iter().map(|l| l.objective.name()).collect();
+        f.debug_struct("Priority").field("levels", &names).field("damping", &self.damping).finish()
+    }
+}
+
+impl Priority {
+    /// A stack of (objective, gain Kᵢ in 1/s) from highest to lowest priority; `main` is
+    /// the level whose error the report gives.
+    pub fn new(model: &RobotModel, levels: Vec<(Box<dyn Objective>, f64)>, main: usize) -> Self {
+        let n = model.dof();
+        let max_rows = levels.iter().map(|(o, _)| o.dim()).max().unwrap_or(1);
+        let total_rows: usize = levels.iter().map(|(o, _)| o.dim()).sum::<usize>().max(1);
+        let levels = levels
+            .into_iter()
+            .map(|(objective, gain)| {
+                let k = objective.dim();
+                Level {
+                    objective,
+                    gain,
+                    error: vec![0.0; k],
+                    reference: vec![0.0; k],
+                    jacobian: DMatrix::zeros(k, n),
+                    projected: DMatrix::zeros(k, n),
+                }
+            })
+            .collect::<Vec<_>>();
+        Self {
+            main: main.min(levels.len().saturating_sub(1)),
+            levels,
+            damping: 0.0,
+            nullspace: DMatrix::identity(n, n),
+            augmented: DMatrix::zeros(total_rows, n),
+            inverse: DampedInverse::new(max_rows, n),
+            augmented_inverse: DampedInverse::new(total_rows, n),
+            delta: vec![0.0; n],
+            residual: vec![0.0; max_rows],
+        }
+    }
+
+    /// Gaze at the target (`gaze` frame), then hand position (`hand`), then posture.
+    pub fn default_stack(model: &RobotModel) -> Result<Self> {
+        let levels: Vec<(Box<dyn Objective>, f64)> = vec![
+            (Box::new(Gaze::new(model, "gaze")?), 10.0),
+            (Box::new(HandPosition::new(model, "hand")?), 5.0),
+            (Box::new(Posture::new(rest_posture(model))), 1.0),
+        ];
+        Ok(Self::new(model, levels, 1))
+    }
+
+    /// The null-space projector left after the last level of the last tick (n×n).
+    pub fn nullspace(&self) -> &DMatrix<f64> {
+        &self.nullspace
+    }
+
+    /// Runs the recursion over the first `count` levels only (for tests of strictness).
+    pub fn command_levels(&mut self, input: &ControlInput, count: usize, qdot: &mut [f64]) -> ControlReport {
+        let n = qdot.len();
+        qdot.fill(0.0);
+        if input.q.len() != n || n != self.nullspace.ncols() {
+            return ControlReport::infeasible();
+        }
+        self.nullspace.fill_with_identity();
+        let mut singular = false;
+        let mut report = ControlReport::infeasible();
+        let mut stacked = 0; // rows of the augmented Jacobian so far
+        let last = count.min(self.levels.len()).saturating_sub(1);
+        for (i, level) in self.levels.iter_mut().enumerate().take(count) {
+            if !level.objective.evaluate(input, &mut level.error, &mut level.jacobian) {
+                if i == 0 {
+                    return ControlReport::infeasible();
+                }
+                continue; // a lower level without a target adds nothing
+            }
+            let k = level.error.len();
+            level.objective.velocity(input, &mut level.reference);
+            for r in 0..k {
+                let jq: f64 = (0..n).map(|c| level.jacobian[(r, c)] * qdot[c]).sum();
+                self.residual[r] = level.reference[r] + level.gain * level.error[r] - jq;
+            }
+            level.projected.gemm(1.0, &level.jacobian, &self.nullspace, 0.0);
+            if self.inverse.factor(&level.projected, k, self.damping)
+                || self.inverse.factor(&level.projected, k, self.damping.max(LOWER_LEVEL_DAMPING))
+            {
+                self.inverse.apply(&level.projected, &self.residual, &mut self.delta);
+                for (v, d) in qdot.iter_mut().zip(&self.delta) {
+                    *v += d;
+                }
+            }
+            if i == self.main {
+                report.error_norm = level.error.iter().map(|e| e * e).sum::<f64>().sqrt();
+                report.manipulability = if k <= 6 { manipulability(&level.jacobian, 0..k) } else { f64::NAN };
+            }
+            if i < last {
+                // N ← I − J_A* J_A with this level's rows appended to J_A.
+                self.augmented.rows_mut(stacked, k).copy_from(&level.jacobian);
+                stacked += k;
+                if !self.augmented_inverse.factor(&self.augmented, stacked, self.damping) {
+                    singular = true;
+                    if !self.augmented_inverse.factor(&self.augmented, stacked, self.damping.max(LOWER_LEVEL_DAMPING)) {
+                        return ControlReport { status: ControlStatus::Singular, ..report };
+                    }
+                }
+                self.augmented_inverse.projector(&self.augmented, &mut self.nullspace);
+            }
+        }
+        report.unclamped_norm = norm(qdot);
+        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
+        report.status = if singular {
+            ControlStatus::Singular
+        } else if saturated {
+            ControlStatus::Saturated
+        } else {
+            ControlStatus::Ok
+        };
+        report
+    }
+}
+
+impl Controller for Priority {
+    fn name(&self) -> &'static str {
+        "priority"
+    }
+
+    fn params(&self) -> Vec<Param> {
+        let mut p = vec![Param {
+            name: "damping",
+            value: self.damping,
+            unit: "m or rad",
+            doc: "λ of every level (0 = strict; > 0 = singularity-robust)",
+        }];
+        for (name, level) in ["gaze_gain", "hand_gain", "posture_gain"].iter().zip(&self.levels) {
+            p.push(Param { name, value: level.gain, unit: "1/s", doc: "gain Kᵢ of this level" });
+        }
+        p
+    }
+
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        let level = ["gaze_gain", "hand_gain", "posture_gain"].iter().position(|n| *n == name);
+        match (name, level) {
+            ("damping", _) => self.damping = positive(name, value, true)?,
+            (_, Some(i)) if i < self.levels.len() => self.levels[i].gain = positive(name, value, true)?,
+            _ => return Err(unknown_param(&self.params(), name)),
+        }
+        Ok(())
+    }
+
+    fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
+        self.command_levels(input, self.levels.len(), qdot)
+    }
+}
