@@ -93,7 +93,7 @@ impl Priority {
     /// Gaze at the target (`gaze` frame), then hand position (`hand`), then posture.
     pub fn default_stack(model: &RobotModel) -> Result<Self> {
         let levels: Vec<(Box<dyn Objective>, f64)> = vec![
-            (Box::new(Gaze::new(model, "gaze")?), 10.0),
+            (Box::new(Gaze::new(model, "gaze")?), 20.0),
             (Box::new(HandPosition::new(model, "hand")?), 5.0),
             (Box::new(Posture::new(rest_posture(model))), 1.0),
         ];
@@ -105,8 +105,10 @@ impl Priority {
         &self.nullspace
     }
 
-    /// Runs the recursion over the first `count` levels only (for tests of strictness).
-    pub fn command_levels(&mut self, input: &ControlInput, count: usize, qdot: &mut [f64]) -> ControlReport {
+    /// The law over the first `count` levels, before clamping to the limits (the
+    /// report's status is `singular` or `ok`). [`Controller::command`] is this over all
+    /// levels followed by the clamp.
+    pub fn solve_levels(&mut self, input: &ControlInput, count: usize, qdot: &mut [f64]) -> ControlReport {
         let n = qdot.len();
         qdot.fill(0.0);
         if input.q.len() != n || n != self.nullspace.ncols() {
@@ -135,8 +137,10 @@ impl Priority {
                 || self.inverse.factor(&level.projected, k, self.damping.max(LOWER_LEVEL_DAMPING))
             {
                 self.inverse.apply(&level.projected, &self.residual, &mut self.delta);
-                for (v, d) in qdot.iter_mut().zip(&self.delta) {
-                    *v += d;
+                // Δ lies in the range of N already; projecting it again removes the
+                // rounding that a damped, rank-deficient J̃* amplifies.
+                for (a, v) in qdot.iter_mut().enumerate() {
+                    *v += (0..n).map(|b| self.nullspace[(a, b)] * self.delta[b]).sum::<f64>();
                 }
             }
             if i == self.main {
@@ -157,14 +161,7 @@ impl Priority {
             }
         }
         report.unclamped_norm = norm(qdot);
-        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        report.status = if singular {
-            ControlStatus::Singular
-        } else if saturated {
-            ControlStatus::Saturated
-        } else {
-            ControlStatus::Ok
-        };
+        report.status = if singular { ControlStatus::Singular } else { ControlStatus::Ok };
         report
     }
 }
@@ -198,6 +195,13 @@ impl Controller for Priority {
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        self.command_levels(input, self.levels.len(), qdot)
+        let mut report = self.solve_levels(input, self.levels.len(), qdot);
+        if report.status != ControlStatus::Infeasible
+            && clamp_to_limits(input.model, input.q, input.dt, qdot)
+            && report.status == ControlStatus::Ok
+        {
+            report.status = ControlStatus::Saturated;
+        }
+        report
     }
 }

@@ -6,8 +6,8 @@ use nalgebra::DMatrix;
 
 /// Joint-limit avoidance: inside a band of `margin` × range next to each limit the
 /// error pushes back toward the free interior, elsewhere it is 0:
-/// eᵢ = max(0, lᵢ + m rᵢ − qᵢ) − max(0, qᵢ − (uᵢ − m rᵢ)) (rad), J = I.
-/// Continuous joints contribute 0.
+/// eᵢ = max(0, lᵢ + m rᵢ − qᵢ) − max(0, qᵢ − (uᵢ − m rᵢ)) (rad), and J = −∂e/∂q:
+/// Jᵢᵢ = 1 inside a band, 0 outside. Continuous joints contribute 0.
 #[derive(Debug, Clone)]
 pub struct JointLimits {
     lower: Vec<f64>,
@@ -47,7 +47,7 @@ impl Objective for JointLimits {
         for i in 0..n {
             let q = input.q[i];
             error[i] = (self.lower[i] - q).max(0.0) - (q - self.upper[i]).max(0.0);
-            jacobian[(i, i)] = 1.0;
+            jacobian[(i, i)] = if q < self.lower[i] || q > self.upper[i] { 1.0 } else { 0.0 };
         }
         true
     }

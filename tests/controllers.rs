@@ -1,0 +1,316 @@
+//! The controller suite: objective Jacobians against finite differences, null-space and
+//! priority invariants (proptest), singular behaviour of pinv against DLS, and every
+//! controller on seeded reach episodes in the simulator.
+
+use nalgebra::{DMatrix, UnitQuaternion, Vector3};
+use proptest::prelude::*;
+use reachlab::RobotModel;
+use reachlab::controllers::linalg::DampedInverse;
+use reachlab::controllers::{
+    ControlInput, ControlStatus, Controller, Dls, Gaze, Goal, HandPose, HandPosition, JointLimits, Objective, Pinv,
+    Posture, Priority, make_controller, rest_posture,
+};
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::run_episode;
+use reachlab::model::LinkPoses;
+use reachlab::tasks::make_task;
+
+fn humanoid() -> RobotModel {
+    RobotModel::humanoid().unwrap()
+}
+
+/// A configuration inside the limits from numbers in [0, 1].
+fn config(model: &RobotModel, unit: &[f64]) -> Vec<f64> {
+    model.limits().zip(unit).map(|(l, u)| l.lower + u * (l.upper - l.lower)).collect()
+}
+
+fn poses(model: &RobotModel, q: &[f64]) -> LinkPoses {
+    let mut p = model.new_link_poses();
+    model.forward_kinematics(q, &mut p).unwrap();
+    p
+}
+
+/// e(q) of an objective.
+fn error_at(objective: &mut dyn Objective, model: &RobotModel, q: &[f64], goal: &Goal) -> Vec<f64> {
+    let p = poses(model, q);
+    let qd = vec![0.0; q.len()];
+    let input = ControlInput { model, q, qd: &qd, poses: &p, goal, dt: 0.02 };
+    let mut e = vec![0.0; objective.dim()];
+    let mut j = DMatrix::zeros(objective.dim(), q.len());
+    assert!(objective.evaluate(&input, &mut e, &mut j), "{} not evaluable", objective.name());
+    e
+}
+
+/// Largest |J + ∂e/∂q| (the sign convention is ė = −J q̇), ∂e/∂q by central differences.
+fn jacobian_gap(objective: &mut dyn Objective, model: &RobotModel, q: &[f64], goal: &Goal) -> f64 {
+    let p = poses(model, q);
+    let qd = vec![0.0; q.len()];
+    let input = ControlInput { model, q, qd: &qd, poses: &p, goal, dt: 0.02 };
+    let (k, n) = (objective.dim(), q.len());
+    let mut e = vec![0.0; k];
+    let mut j = DMatrix::zeros(k, n);
+    assert!(objective.evaluate(&input, &mut e, &mut j));
+    let h = 1e-6;
+    let mut worst: f64 = 0.0;
+    for c in 0..n {
+        let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+        qp[c] += h;
+        qm[c] -= h;
+        let (ep, em) = (error_at(objective, model, &qp, goal), error_at(objective, model, &qm, goal));
+        for r in 0..k {
+            worst = worst.max((j[(r, c)] + (ep[r] - em[r]) / (2.0 * h)).abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn every_objective_jacobian_matches_finite_differences() {
+    let model = humanoid();
+    let mut state = 0.37f64;
+    let mut next = || {
+        state = (state * 997.0 + 0.123).fract();
+        state
+    };
+    for _ in 0..10 {
+        let unit: Vec<f64> = (0..model.dof()).map(|_| 0.1 + 0.8 * next()).collect();
+        let q = config(&model, &unit);
+        let p = poses(&model, &q);
+        let hand = p.get(model.link_id("hand").unwrap());
+        let gaze = p.get(model.link_id("gaze").unwrap());
+        let goal = Goal {
+            hand_position: Some(hand.translation.vector + Vector3::new(0.1, -0.05, 0.08)),
+            // The angle-axis error's derivative is J_ω only near zero error: stay within 1e-4 rad.
+            hand_orientation: Some(UnitQuaternion::from_scaled_axis(Vector3::new(1e-4, 0.0, 0.0)) * hand.rotation),
+            gaze_point: Some(gaze.translation.vector + gaze.rotation * Vector3::new(0.6, 0.1, -0.2)),
+            ..Goal::default()
+        };
+        let mut objectives: Vec<(Box<dyn Objective>, f64)> = vec![
+            (Box::new(HandPosition::new(&model, "hand").unwrap()), 1e-7),
+            (Box::new(HandPose::new(&model, "hand").unwrap()), 1e-4),
+            (Box::new(Gaze::new(&model, "gaze").unwrap()), 1e-7),
+            (Box::new(Posture::new(rest_posture(&model)).with_weights(vec![0.5; 13])), 1e-7),
+            (Box::new(JointLimits::new(&model, 0.3)), 1e-7),
+        ];
+        for (objective, tolerance) in objectives.iter_mut() {
+            let gap = jacobian_gap(objective.as_mut(), &model, &q, &goal);
+            assert!(gap < *tolerance, "{}: |J + ∂e/∂q| = {gap:e}", objective.name());
+        }
+    }
+}
+
+fn hand_jacobian(model: &RobotModel, q: &[f64]) -> DMatrix<f64> {
+    let j = model.jacobian(q, model.link_id("hand").unwrap(), &Vector3::zeros()).unwrap();
+    j.rows(0, 3).into_owned()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    #[test]
+    fn null_space_projectors_annihilate_the_task(unit in proptest::collection::vec(0.05f64..0.95, 13)) {
+        let model = humanoid();
+        let q = config(&model, &unit);
+        let j = hand_jacobian(&model, &q);
+        let mut inverse = DampedInverse::new(3, 13);
+        prop_assume!(inverse.factor(&j, 3, 0.0));
+        let mut n = DMatrix::zeros(13, 13);
+        inverse.projector(&j, &mut n);
+        prop_assert!((&j * &n).abs().max() < 1e-9, "|J N| = {}", (&j * &n).abs().max());
+        prop_assert!((&n * &n - &n).abs().max() < 1e-9, "N is not idempotent");
+    }
+
+    #[test]
+    fn a_null_space_posture_step_lowers_the_cost_and_leaves_the_hand_still(unit in proptest::collection::vec(0.05f64..0.95, 13)) {
+        let model = humanoid();
+        let q = config(&model, &unit);
+        let posture = Posture::new(rest_posture(&model));
+        let j = hand_jacobian(&model, &q);
+        let mut inverse = DampedInverse::new(3, 13);
+        prop_assume!(inverse.factor(&j, 3, 0.0));
+        let mut n = DMatrix::zeros(13, 13);
+        inverse.projector(&j, &mut n);
+        let e = nalgebra::DVector::from_iterator(13, posture.rest().iter().zip(&q).map(|(r, qi)| r - qi));
+        let step = &n * &e;
+        prop_assert!((&j * &step).norm() < 1e-9 * (1.0 + step.norm()));
+        let eps = 1e-3;
+        let moved: Vec<f64> = q.iter().zip(step.iter()).map(|(a, b)| a + eps * b).collect();
+        prop_assert!(posture.cost(&moved) <= posture.cost(&q) + 1e-15);
+    }
+
+    #[test]
+    fn lower_priority_levels_never_disturb_higher_ones(unit in proptest::collection::vec(0.1f64..0.9, 13)) {
+        let model = humanoid();
+        let q = config(&model, &unit);
+        let p = poses(&model, &q);
+        let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+        let gaze = p.get(model.link_id("gaze").unwrap());
+        let goal = Goal {
+            hand_position: Some(hand + Vector3::new(0.05, 0.02, -0.03)),
+            gaze_point: Some(gaze.translation.vector + gaze.rotation * Vector3::new(0.5, 0.1, -0.1)),
+            ..Goal::default()
+        };
+        let qd = vec![0.0; 13];
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+        let mut priority = Priority::default_stack(&model).unwrap();
+        let mut with = [vec![0.0; 13], vec![0.0; 13], vec![0.0; 13]];
+        for (count, out) in with.iter_mut().enumerate() {
+            let report = priority.solve_levels(&input, count + 1, out);
+            prop_assume!(report.status == ControlStatus::Ok);
+        }
+        // Task velocities of each level: J q̇ with 1, 2 and 3 levels.
+        let mut gaze_objective = Gaze::new(&model, "gaze").unwrap();
+        let (mut e, mut jg) = (vec![0.0; 2], DMatrix::zeros(2, 13));
+        gaze_objective.evaluate(&input, &mut e, &mut jg);
+        let jh = hand_jacobian(&model, &q);
+        let v = |j: &DMatrix<f64>, qdot: &[f64]| j * nalgebra::DVector::from_column_slice(qdot);
+        let gaze_alone = v(&jg, &with[0]);
+        prop_assert!((v(&jg, &with[1]) - &gaze_alone).norm() < 1e-9);
+        prop_assert!((v(&jg, &with[2]) - &gaze_alone).norm() < 1e-9);
+        prop_assert!((v(&jh, &with[2]) - v(&jh, &with[1])).norm() < 1e-9);
+        // Where level 1 is feasible it is met exactly: J₁ q̇ = K₁ e₁.
+        let k1 = 20.0;
+        prop_assert!((gaze_alone - nalgebra::DVector::from_column_slice(&e) * k1).norm() < 1e-9);
+    }
+}
+
+/// A 3-DoF arm (base yaw, shoulder pitch, elbow pitch; 0.5 m links) ending in `hand`.
+fn three_link_arm() -> RobotModel {
+    let link = |name: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+        )
+    };
+    let joint = |name: &str, parent: &str, child: &str, z: f64, axis: &str| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/><origin xyz="0 0 {z}"/><axis xyz="{axis}"/><limit lower="-3" upper="3" effort="100" velocity="2"/></joint>"#
+        )
+    };
+    let urdf = format!(
+        r#"<robot name="arm3"><link name="base"/>{}{}{}{}{}{}<joint name="tip" type="fixed"><parent link="l3"/><child link="hand"/><origin xyz="0 0 0.5"/></joint></robot>"#,
+        link("l1"),
+        link("l2"),
+        link("l3"),
+        link("hand"),
+        joint("yaw", "base", "l1", 0.0, "0 0 1"),
+        joint("shoulder", "l1", "l2", 0.0, "0 1 0") + &joint("elbow", "l2", "l3", 0.5, "0 1 0"),
+    );
+    RobotModel::from_urdf_str(&urdf).unwrap()
+}
+
+#[test]
+fn near_a_singularity_pinv_blows_up_while_dls_stays_bounded() {
+    let model = three_link_arm();
+    // Almost stretched straight up, the target 2 m further along the arm: out of reach.
+    let q = [0.0, 0.0, 1e-4];
+    let p = poses(&model, &q);
+    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    let goal = Goal { hand_position: Some(hand + Vector3::new(0.0, 0.0, 2.0)), ..Goal::default() };
+    let qd = [0.0; 3];
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+    let mut out = [0.0; 3];
+    let mut pinv = Pinv::new(&model).unwrap();
+    let pinv_report = pinv.command(&input, &mut out);
+    let mut dls = Dls::new(&model).unwrap();
+    let dls_report = dls.command(&input, &mut out);
+    // DLS: ‖q̇‖ ≤ ‖K e‖ / (2λ) everywhere.
+    let bound = Dls::DEFAULT_GAIN * 2.0 / (2.0 * Dls::DEFAULT_LAMBDA);
+    eprintln!(
+        "pinv ‖q̇‖ = {:.3e} rad/s, dls ‖q̇‖ = {:.3e} rad/s (bound {bound})",
+        pinv_report.unclamped_norm, dls_report.unclamped_norm
+    );
+    assert!(pinv_report.unclamped_norm > 1e3, "pinv did not blow up: {}", pinv_report.unclamped_norm);
+    assert!(dls_report.unclamped_norm <= bound + 1e-9, "dls exceeded its bound: {}", dls_report.unclamped_norm);
+    assert_eq!(pinv_report.status, ControlStatus::Singular);
+    // Exactly stretched: J Jᵀ is singular, pinv says so and does not move.
+    let q = [0.0, 0.0, 0.0];
+    let p = poses(&model, &q);
+    let input = ControlInput { q: &q, poses: &p, ..input };
+    let report = pinv.command(&input, &mut out);
+    assert_eq!(report.status, ControlStatus::Singular);
+    assert_eq!(out, [0.0; 3]);
+    let report = dls.command(&input, &mut out);
+    assert!(report.unclamped_norm.is_finite() && out.iter().any(|v| *v != 0.0));
+}
+
+#[test]
+fn every_reaching_controller_succeeds_on_seeded_reaches_within_the_limits() {
+    let model = humanoid();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    for name in ["pinv", "dls", "nullspace", "todorov", "priority", "minjerk"] {
+        let mut controller = make_controller(name, &model).unwrap();
+        let mut successes = 0;
+        for seed in 0..20 {
+            let m = run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, None).unwrap();
+            successes += m.success as usize;
+            assert!(
+                m.max_limit_violation_rad <= 2e-3,
+                "{name} seed {seed}: limit passed by {}",
+                m.max_limit_violation_rad
+            );
+        }
+        assert!(successes >= 18, "{name}: {successes}/20 reaches");
+    }
+}
+
+/// Gaze angle error (rad) during a reach under `controller`, ignoring the first `settle` s.
+fn worst_gaze_error(controller: &mut dyn Controller, seed: u64, settle: f64) -> f64 {
+    let model = humanoid();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(seed);
+    let mut q = vec![0.0; 13];
+    task.reset(&mut rng, &mut sim, &mut q).unwrap();
+    sim.reset(&q).unwrap();
+    controller.reset();
+    let (mut qd, mut cmd) = (vec![0.0; 13], vec![0.0; 13]);
+    let gaze = Gaze::new(&model, "gaze").unwrap();
+    let mut worst: f64 = 0.0;
+    for _ in 0..100 {
+        sim.observe(&mut q, &mut qd).unwrap();
+        let p = poses(&model, &q);
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: task.goal(), dt: 0.02 };
+        if sim.time() >= settle {
+            worst = worst.max(gaze.angle(&input, &task.goal().gaze_point.unwrap()));
+        }
+        controller.command(&input, &mut cmd);
+        sim.apply(&cmd).unwrap();
+        sim.step().unwrap();
+    }
+    worst
+}
+
+#[test]
+fn priority_keeps_the_gaze_on_the_target_while_reaching() {
+    let model = humanoid();
+    for seed in 0..5 {
+        let mut priority = make_controller("priority", &model).unwrap();
+        let worst = worst_gaze_error(priority.as_mut(), seed, 0.5);
+        assert!(worst.to_degrees() < 2.0, "seed {seed}: gaze off by {:.2}°", worst.to_degrees());
+    }
+    // The gaze controller alone does the same with the head only.
+    let mut gaze = make_controller("gaze", &model).unwrap();
+    let worst = worst_gaze_error(gaze.as_mut(), 0, 0.5);
+    assert!(worst.to_degrees() < 2.0, "gaze controller off by {:.2}°", worst.to_degrees());
+    // Without a gaze objective the head does not follow: the check above can fail.
+    let mut dls = make_controller("dls", &model).unwrap();
+    assert!(worst_gaze_error(dls.as_mut(), 0, 0.5).to_degrees() > 2.0);
+}
+
+#[test]
+fn minimum_jerk_reference_starts_and_ends_at_rest() {
+    use reachlab::controllers::min_jerk;
+    let (a, b) = (Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.3, -0.1, 0.2));
+    let (x0, v0) = min_jerk(&a, &b, 1.0, 0.0);
+    let (xm, vm) = min_jerk(&a, &b, 1.0, 0.5);
+    let (x1, v1) = min_jerk(&a, &b, 1.0, 1.0);
+    assert!((x0 - a).norm() < 1e-12 && v0.norm() < 1e-12 && (x1 - b).norm() < 1e-12 && v1.norm() < 1e-12);
+    assert!((xm - (a + b) * 0.5).norm() < 1e-12);
+    // Peak speed of a minimum-jerk profile: 1.875 × distance / T, at mid-time.
+    assert!((vm.norm() - 1.875 * (b - a).norm()).abs() < 1e-12);
+    // The velocity is the derivative of the position.
+    let h = 1e-6;
+    let fd = (min_jerk(&a, &b, 1.0, 0.3 + h).0 - min_jerk(&a, &b, 1.0, 0.3 - h).0) / (2.0 * h);
+    assert!((fd - min_jerk(&a, &b, 1.0, 0.3).1).norm() < 1e-8);
+}
