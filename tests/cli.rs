@@ -84,3 +84,36 @@ fn kin_prints_pose_and_jacobian_and_names_frames_on_error() {
     let o = reachlab(&["kin", "--urdf", urdf, "--frame", "ee_link", "--q-file", qs.to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("has 3 values; expected 6"));
 }
+
+#[test]
+fn a_toml_config_sets_the_run_and_flags_override_it() {
+    let d = tmp("cli_config");
+    let config = d.join("run.toml");
+    std::fs::write(&config, "controller = \"dls\"\nepisodes = 2\nseed = 40\nrecord = false\n[params]\nlambda = 0.08\n")
+        .unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--seed", "50", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let episodes = v["episodes"].as_array().unwrap();
+    assert_eq!(episodes.len(), 2);
+    assert_eq!(episodes[0]["seed"], 50);
+    assert!(episodes[0]["file"].is_null(), "record = false still wrote a file");
+
+    std::fs::write(&config, "controler = \"dls\"\n").unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("controler") && err.contains("valid keys"), "{err}");
+    std::fs::write(&config, "[params]\nlamda = 0.1\ncontroller = 1\n").unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--controller", "dls"]);
+    assert!(!o.status.success());
+}
+
+#[test]
+fn list_shows_every_controller_and_task_with_parameters() {
+    let o = reachlab(&["list"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for name in reachlab::controllers::CONTROLLERS.iter().chain(reachlab::tasks::TASKS) {
+        assert!(text.contains(&format!("  {name}")), "{name} missing from:\n{text}");
+    }
+    assert!(text.contains("--param lambda=0.05") && text.contains("[m]"), "{text}");
+}

@@ -4,3 +4,4 @@ pub mod inspect;
 pub mod kin;
 pub mod list;
 pub mod run;
+pub mod settings;

@@ -1,34 +1,38 @@
 //! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
 
+use super::settings::{RunFile, RunSettings, parse_param};
 use clap::Args;
 use reachlab::controllers::make_controller;
 use reachlab::env::{Sim, SimConfig};
 use reachlab::episode::{EpisodeMetrics, run_episode};
 use reachlab::tasks::make_task;
-use reachlab::{Error, Result, RobotModel};
+use reachlab::{Result, RobotModel};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct RunArgs {
-    /// Task name (see `reachlab list`).
-    #[arg(long, default_value = "reach")]
-    task: String,
-    /// Controller name (see `reachlab list`).
-    #[arg(long, default_value = "transpose")]
-    controller: String,
+    /// A TOML file with any of the settings below (flags given here win over it).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Task name (see `reachlab list`) [default: reach].
+    #[arg(long)]
+    task: Option<String>,
+    /// Controller name (see `reachlab list`) [default: transpose].
+    #[arg(long)]
+    controller: Option<String>,
     /// Controller parameter, repeatable: `--param gain=10`.
     #[arg(long = "param", value_name = "NAME=VALUE")]
     params: Vec<String>,
-    /// Number of episodes; episode i uses seed S + i.
-    #[arg(long, default_value_t = 5)]
-    episodes: u64,
-    /// Seed of the first episode.
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
-    /// Folder for the recordings.
-    #[arg(long, default_value = "logs")]
-    out: PathBuf,
+    /// Number of episodes; episode i uses seed S + i [default: 5].
+    #[arg(long)]
+    episodes: Option<u64>,
+    /// Seed of the first episode [default: 0].
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Folder for the recordings [default: logs].
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Do not write recordings.
     #[arg(long)]
     no_record: bool,
@@ -37,24 +41,44 @@ pub struct RunArgs {
     json: bool,
 }
 
+impl RunArgs {
+    /// Defaults, then the config file, then the flags.
+    fn settings(&self) -> Result<RunSettings> {
+        let mut s = RunSettings::default();
+        if let Some(path) = &self.config {
+            RunFile::load(path)?.apply(&mut s);
+        }
+        if let Some(v) = &self.task {
+            s.task = v.clone();
+        }
+        if let Some(v) = &self.controller {
+            s.controller = v.clone();
+        }
+        for p in &self.params {
+            let (name, value) = parse_param(p)?;
+            s.params.insert(name, value);
+        }
+        s.episodes = self.episodes.unwrap_or(s.episodes);
+        s.seed = self.seed.unwrap_or(s.seed);
+        if let Some(v) = &self.out {
+            s.out = v.clone();
+        }
+        s.record &= !self.no_record;
+        Ok(s)
+    }
+}
+
 pub fn run(args: RunArgs) -> Result<()> {
+    let s = args.settings()?;
     let model = RobotModel::humanoid()?;
-    let mut task = make_task(&args.task, &model)?;
-    let mut controller = make_controller(&args.controller, &model)?;
-    for p in &args.params {
-        let (name, value) = p.split_once('=').ok_or_else(|| Error::InvalidValue {
-            what: format!("--param '{p}'"),
-            why: "expected NAME=VALUE, for example gain=10".into(),
-        })?;
-        let value: f64 = value.trim().parse().map_err(|_| Error::InvalidValue {
-            what: format!("--param {name}"),
-            why: format!("'{value}' is not a number"),
-        })?;
-        controller.set_param(name.trim(), value)?;
+    let mut task = make_task(&s.task, &model)?;
+    let mut controller = make_controller(&s.controller, &model)?;
+    for (name, value) in &s.params {
+        controller.set_param(name, *value)?;
     }
     let mut sim = Sim::new(&model, SimConfig::default())?;
     // A progress bar on a terminal, once the run has lasted a couple of seconds.
-    let bar = indicatif::ProgressBar::with_draw_target(Some(args.episodes), indicatif::ProgressDrawTarget::hidden());
+    let bar = indicatif::ProgressBar::with_draw_target(Some(s.episodes), indicatif::ProgressDrawTarget::hidden());
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -62,10 +86,9 @@ pub fn run(args: RunArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let mut shown = false;
     let mut all = Vec::new();
-    for i in 0..args.episodes {
-        let seed = args.seed.wrapping_add(i);
-        let file =
-            (!args.no_record).then(|| args.out.join(format!("{}_{}_seed{seed}.mcap", args.task, args.controller)));
+    for i in 0..s.episodes {
+        let seed = s.seed.wrapping_add(i);
+        let file = s.record.then(|| s.out.join(format!("{}_{}_seed{seed}.mcap", s.task, s.controller)));
         all.push(run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file.as_deref())?);
         bar.inc(1);
         if !shown && std::io::stderr().is_terminal() && started.elapsed().as_secs_f64() > 2.0 {
@@ -77,7 +100,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     if args.json {
         print_json(&all);
     } else {
-        print_table(&args, &all);
+        print_table(&s, &all);
     }
     Ok(())
 }
@@ -109,8 +132,8 @@ fn print_json(all: &[EpisodeMetrics]) {
     println!("{out}");
 }
 
-fn print_table(args: &RunArgs, all: &[EpisodeMetrics]) {
-    println!("task {} · controller {} · {} episodes from seed {}", args.task, args.controller, all.len(), args.seed);
+fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) {
+    println!("task {} · controller {} · {} episodes from seed {}", s.task, s.controller, all.len(), s.seed);
     println!(
         "{:>6} {:>8} {:>6} {:>8} {:>9} {:>9} {:>7} {:>9} {:>8}  file",
         "seed", "success", "steps", "t_s", "final_mm", "min_mm", "path_m", "limit_mr", "qd_err"

@@ -132,7 +132,11 @@ impl Priority {
                 let jq: f64 = (0..n).map(|c| level.jacobian[(r, c)] * qdot[c]).sum();
                 self.residual[r] = level.reference[r] + level.gain * level.error[r] - jq;
             }
-            level.projected.gemm(1.0, &level.jacobian, &self.nullspace, 0.0);
+            for r in 0..k {
+                for c in 0..n {
+                    level.projected[(r, c)] = (0..n).map(|m| level.jacobian[(r, m)] * self.nullspace[(m, c)]).sum();
+                }
+            }
             if self.inverse.factor(&level.projected, k, self.damping)
                 || self.inverse.factor(&level.projected, k, self.damping.max(LOWER_LEVEL_DAMPING))
             {

@@ -1,0 +1,112 @@
+//! Settings of `reachlab run`: defaults, then a TOML file (`--config`), then flags.
+
+use reachlab::{Error, Result};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Everything a run needs; each default lives in [`RunSettings::default`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSettings {
+    pub task: String,
+    pub controller: String,
+    pub params: BTreeMap<String, f64>,
+    pub episodes: u64,
+    pub seed: u64,
+    pub out: PathBuf,
+    pub record: bool,
+}
+
+impl Default for RunSettings {
+    fn default() -> Self {
+        Self {
+            task: "reach".into(),
+            controller: "transpose".into(),
+            params: BTreeMap::new(),
+            episodes: 5,
+            seed: 0,
+            out: PathBuf::from("logs"),
+            record: true,
+        }
+    }
+}
+
+/// The TOML file: any subset of the settings, for example
+///
+/// ```toml
+/// task = "reach"
+/// controller = "dls"
+/// episodes = 20
+/// seed = 100
+/// out = "logs/dls"
+/// record = true
+/// [params]
+/// lambda = 0.05
+/// gain = 5.0
+/// ```
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile {
+    task: Option<String>,
+    controller: Option<String>,
+    #[serde(default)]
+    params: BTreeMap<String, f64>,
+    episodes: Option<u64>,
+    seed: Option<u64>,
+    out: Option<PathBuf>,
+    record: Option<bool>,
+}
+
+impl RunFile {
+    /// Reads and parses a run file; errors name the file and the bad key or value.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            action: "cannot read config",
+            path: path.to_path_buf(),
+            source,
+        })?;
+        toml::from_str(&text).map_err(|e| Error::InvalidValue {
+            what: format!("config '{}'", path.display()),
+            why: format!(
+                "{}; valid keys: task, controller, episodes, seed, out, record, [params]",
+                e.to_string().trim_end()
+            ),
+        })
+    }
+
+    /// Applies the file's values over `settings`.
+    pub fn apply(self, settings: &mut RunSettings) {
+        if let Some(v) = self.task {
+            settings.task = v;
+        }
+        if let Some(v) = self.controller {
+            settings.controller = v;
+        }
+        settings.params.extend(self.params);
+        if let Some(v) = self.episodes {
+            settings.episodes = v;
+        }
+        if let Some(v) = self.seed {
+            settings.seed = v;
+        }
+        if let Some(v) = self.out {
+            settings.out = v;
+        }
+        if let Some(v) = self.record {
+            settings.record = v;
+        }
+    }
+}
+
+/// Parses `NAME=VALUE` with a numeric value.
+pub fn parse_param(text: &str) -> Result<(String, f64)> {
+    let (name, value) = text.split_once('=').ok_or_else(|| Error::InvalidValue {
+        what: format!("--param '{text}'"),
+        why: "expected NAME=VALUE, for example gain=10".into(),
+    })?;
+    let number: f64 = value.trim().parse().map_err(|_| Error::InvalidValue {
+        what: format!("--param {name}"),
+        why: format!("'{value}' is not a number"),
+    })?;
+    Ok((name.trim().to_string(), number))
+}

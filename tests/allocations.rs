@@ -1,0 +1,60 @@
+//! Controller ticks and forward kinematics allocate nothing (counted by a global
+//! allocator in this test binary).
+
+use reachlab::RobotModel;
+use reachlab::controllers::{CONTROLLERS, ControlInput, make_controller};
+use reachlab::tasks::make_task;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn controller_ticks_and_kinematics_do_not_allocate() {
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = reachlab::env::Sim::new(&model, reachlab::env::SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(2);
+    let mut q = vec![0.0; model.dof()];
+    task.reset(&mut rng, &mut sim, &mut q).unwrap();
+    let qd = vec![0.0; model.dof()];
+    let mut poses = model.new_link_poses();
+    let mut jacobian = model.new_jacobian();
+    let mut qdot = vec![0.0; model.dof()];
+    let hand = model.link_id("hand").unwrap();
+    for name in CONTROLLERS {
+        let mut controller = make_controller(name, &model).unwrap();
+        model.forward_kinematics(&q, &mut poses).unwrap();
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+        controller.command(&input, &mut qdot); // warm-up
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..10 {
+            controller.command(&input, &mut qdot);
+        }
+        let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        assert_eq!(count, 0, "{name}: {count} allocations in 10 ticks");
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    model.forward_kinematics(&q, &mut poses).unwrap();
+    model.jacobian_into(&poses, hand, &nalgebra::Vector3::zeros(), &mut jacobian).unwrap();
+    assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "FK or Jacobian allocated");
+}
