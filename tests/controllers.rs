@@ -96,6 +96,16 @@ fn every_objective_jacobian_matches_finite_differences() {
             let gap = jacobian_gap(objective.as_mut(), &model, &q, &goal);
             assert!(gap < *tolerance, "{}: |J + ∂e/∂q| = {gap:e}", objective.name());
         }
+        // The gaze error is the angle, also for targets to the side of and behind the camera.
+        for direction in [Vector3::new(0.1, 0.9, 0.2), Vector3::new(-0.8, 0.3, -0.2)] {
+            let behind = Goal { gaze_point: Some(gaze.translation.vector + gaze.rotation * direction), ..goal.clone() };
+            let mut g = Gaze::new(&model, "gaze").unwrap();
+            let gap = jacobian_gap(&mut g, &model, &q, &behind);
+            assert!(gap < 1e-6, "gaze toward {direction:?}: |J + ∂e/∂q| = {gap:e}");
+            let e = error_at(&mut g, &model, &q, &behind);
+            let angle = direction.normalize().x.acos();
+            assert!(((e[0] * e[0] + e[1] * e[1]).sqrt() - angle).abs() < 1e-9, "‖e‖ is not the gaze angle");
+        }
     }
 }
 
@@ -229,8 +239,11 @@ fn near_a_singularity_pinv_blows_up_while_dls_stays_bounded() {
     let report = pinv.command(&input, &mut out);
     assert_eq!(report.status, ControlStatus::Singular);
     assert_eq!(out, [0.0; 3]);
+    // DLS still moves toward a target off the arm's axis there, with a bounded command.
+    let side = Goal { hand_position: Some(hand + Vector3::new(0.5, 0.0, 0.5)), ..Goal::default() };
+    let input = ControlInput { goal: &side, ..input };
     let report = dls.command(&input, &mut out);
-    assert!(report.unclamped_norm.is_finite() && out.iter().any(|v| *v != 0.0));
+    assert!(report.unclamped_norm.is_finite() && report.unclamped_norm > 0.0 && out.iter().any(|v| v.abs() > 1e-3));
 }
 
 #[test]
@@ -313,4 +326,64 @@ fn minimum_jerk_reference_starts_and_ends_at_rest() {
     let h = 1e-6;
     let fd = (min_jerk(&a, &b, 1.0, 0.3 + h).0 - min_jerk(&a, &b, 1.0, 0.3 - h).0) / (2.0 * h);
     assert!((fd - min_jerk(&a, &b, 1.0, 0.3).1).norm() < 1e-8);
+}
+
+#[test]
+fn the_null_space_controller_posture_term_leaves_the_hand_still() {
+    use reachlab::controllers::{NullSpace, NullSpaceForm};
+    let model = humanoid();
+    let q = config(&model, &[0.4, 0.5, 0.3, 0.4, 0.5, 0.5, 0.5, 0.4, 0.6, 0.5, 0.5, 0.5, 0.5]);
+    let p = poses(&model, &q);
+    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    // Hand already at its target: only the posture term acts, and J q̇ must vanish.
+    let goal = Goal { hand_position: Some(hand), ..Goal::default() };
+    let qd = vec![0.0; 13];
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 10.0 };
+    for form in [NullSpaceForm::Projected, NullSpaceForm::Todorov] {
+        let mut c = NullSpace::new(&model, form).unwrap();
+        c.posture_gain = 0.01; // keep it below the velocity limits: no clamp
+        let mut out = vec![0.0; 13];
+        let report = c.command(&input, &mut out);
+        assert_eq!(report.status, ControlStatus::Ok);
+        let v = hand_jacobian(&model, &q) * nalgebra::DVector::from_column_slice(&out);
+        assert!(out.iter().any(|x| x.abs() > 1e-6), "{form:?}: the posture term did nothing");
+        assert!(v.norm() < 1e-12, "{form:?}: posture moved the hand at {} m/s", v.norm());
+        assert!((&hand_jacobian(&model, &q) * c.projector()).abs().max() < 1e-12);
+    }
+}
+
+#[test]
+fn priority_without_a_hand_target_is_infeasible() {
+    let model = humanoid();
+    let q = model.mid_configuration();
+    let p = poses(&model, &q);
+    let goal = Goal { gaze_point: Some(Vector3::new(1.0, 0.0, 1.0)), ..Goal::default() };
+    let qd = vec![0.0; 13];
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+    let mut out = vec![1.0; 13];
+    let report = Priority::default_stack(&model).unwrap().command(&input, &mut out);
+    assert_eq!(report.status, ControlStatus::Infeasible);
+    assert!(out.iter().all(|v| *v == 0.0));
+}
+
+#[test]
+fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
+    use reachlab::controllers::MinJerk;
+    let model = humanoid();
+    let q = reachlab::controllers::rest_posture(&model);
+    let p = poses(&model, &q);
+    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    let qd = vec![0.0; 13];
+    let mut c = MinJerk::new(Dls::new(&model).unwrap(), &model).unwrap();
+    let mut out = vec![0.0; 13];
+    let mut moved = 0.0;
+    // A target drifting 2 mm per tick: the reference must keep moving, not restart.
+    for k in 0..25 {
+        let target = hand + Vector3::new(0.2 + 0.002 * k as f64, 0.0, 0.0);
+        let goal = Goal { hand_position: Some(target), ..Goal::default() };
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+        c.command(&input, &mut out);
+        moved = out.iter().map(|v| v.abs()).sum::<f64>();
+    }
+    assert!(moved > 0.1, "the reference froze under a drifting target");
 }

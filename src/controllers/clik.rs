@@ -2,7 +2,7 @@
 //! q̇ = J* (ẋ_d + K e) with a damped inverse J* (CLIK, Siciliano).
 
 use super::linalg::DampedInverse;
-use super::{ControlInput, ControlReport, ControlStatus, Objective};
+use super::{ControlInput, ControlReport, ControlStatus, Objective, clamp_to_limits};
 use crate::model::RobotModel;
 use crate::model::manipulability;
 use nalgebra::DMatrix;
@@ -77,20 +77,55 @@ impl Clik {
         let k = self.error.len();
         Some(Evaluation {
             error_norm: self.error.iter().map(|e| e * e).sum::<f64>().sqrt(),
-            manipulability: if k <= 6 { manipulability(&self.jacobian, 0..k) } else { f64::NAN },
+            manipulability: task_manipulability(&self.jacobian, k),
         })
     }
 
-    /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference. False if the system is singular (λ = 0).
+    /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference. False if the system is singular (λ = 0) or
+    /// `out` does not have n entries; `out` is then zero.
     pub fn solve(&mut self, lambda: f64, out: &mut [f64]) -> bool {
         let k = self.error.len();
-        if !self.solver.factor(&self.jacobian, k, lambda) {
+        if !(self.solver.factor(&self.jacobian, k, lambda) && self.solver.apply(&self.jacobian, &self.reference, out)) {
             out.fill(0.0);
             return false;
         }
-        self.solver.apply(&self.jacobian, &self.reference, out);
         true
     }
+
+    /// The whole resolved-rate tick: evaluate, q̇ = J*(ẋ_d + K e) with the damping
+    /// `damping(w)` for manipulability w, clamp. Status `singular` when J Jᵀ cannot be
+    /// inverted or w < `singular_below`, `saturated` when clamped, `infeasible` when the
+    /// objective has no target or a buffer has the wrong size.
+    pub fn command(
+        &mut self,
+        input: &ControlInput,
+        gain: f64,
+        damping: impl Fn(f64) -> f64,
+        singular_below: f64,
+        qdot: &mut [f64],
+    ) -> ControlReport {
+        qdot.fill(0.0);
+        if qdot.len() != self.jacobian.ncols() {
+            return ControlReport::infeasible();
+        }
+        let Some(eval) = self.evaluate(input, gain) else { return ControlReport::infeasible() };
+        let solved = self.solve(damping(eval.manipulability), qdot);
+        let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
+        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
+        let status = if !solved || eval.manipulability < singular_below {
+            ControlStatus::Singular
+        } else if saturated {
+            ControlStatus::Saturated
+        } else {
+            ControlStatus::Ok
+        };
+        ControlReport { status, unclamped_norm, ..eval.report() }
+    }
+}
+
+/// √det(J Jᵀ) of a k-row task Jacobian; NaN for tasks of more than 6 rows (posture).
+pub(crate) fn task_manipulability(j: &DMatrix<f64>, k: usize) -> f64 {
+    if k <= 6 { manipulability(j, 0..k) } else { f64::NAN }
 }
 
 /// ‖v‖ (Euclidean).

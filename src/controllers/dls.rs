@@ -1,8 +1,8 @@
 //! Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_d + K e).
 
-use super::clik::{Clik, norm};
-use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Param};
-use super::{clamp_to_limits, positive, unknown_param};
+use super::clik::Clik;
+use super::{ControlInput, ControlReport, Controller, HandPosition, Param};
+use super::{positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
 
@@ -12,7 +12,7 @@ use crate::model::RobotModel;
 /// singularities. With `adaptive_below` = w₀ > 0 the damping adapts to the
 /// manipulability w = √det(J Jᵀ): λ² = λ_max² (1 − (w/w₀)²) for w < w₀, else 0 (exact
 /// pseudoinverse away from singularities). Status `singular` while the adaptive
-/// damping is engaged (w < w₀), `saturated` when clamped.
+/// damping is engaged (w < w₀) or w < `singular_below`, `saturated` when clamped.
 #[derive(Debug)]
 pub struct Dls {
     /// Error gain K (1/s).
@@ -21,6 +21,8 @@ pub struct Dls {
     pub lambda: f64,
     /// Manipulability w₀ below which the damping adapts; 0 = constant damping (m³).
     pub adaptive_below: f64,
+    /// Manipulability below which the status is `singular` (m³).
+    pub singular_below: f64,
     clik: Clik,
 }
 
@@ -36,16 +38,21 @@ impl Dls {
             gain: Self::DEFAULT_GAIN,
             lambda: Self::DEFAULT_LAMBDA,
             adaptive_below: 0.0,
+            singular_below: 1e-3,
             clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
         })
     }
 
     /// The damping λ for manipulability `w` (m).
     pub fn damping(&self, w: f64) -> f64 {
-        if self.adaptive_below <= 0.0 {
-            self.lambda
-        } else if w < self.adaptive_below {
-            self.lambda * (1.0 - (w / self.adaptive_below).powi(2)).sqrt()
+        Self::damping_for(self.lambda, self.adaptive_below, w)
+    }
+
+    fn damping_for(lambda: f64, w0: f64, w: f64) -> f64 {
+        if w0 <= 0.0 {
+            lambda
+        } else if w < w0 {
+            lambda * (1.0 - (w / w0).powi(2)).sqrt()
         } else {
             0.0
         }
@@ -67,6 +74,12 @@ impl Controller for Dls {
                 unit: "m³",
                 doc: "w₀: damp only where √det(J Jᵀ) < w₀, λ² = λ_max²(1 − (w/w₀)²); 0 = constant λ",
             },
+            Param {
+                name: "singular_below",
+                value: self.singular_below,
+                unit: "m³",
+                doc: "√det(J Jᵀ) below which the status is singular",
+            },
         ]
     }
 
@@ -75,26 +88,15 @@ impl Controller for Dls {
             "gain" => self.gain = positive(name, value, false)?,
             "lambda" => self.lambda = positive(name, value, true)?,
             "adaptive_below" => self.adaptive_below = positive(name, value, true)?,
+            "singular_below" => self.singular_below = positive(name, value, true)?,
             _ => return Err(unknown_param(&self.params(), name)),
         }
         Ok(())
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        qdot.fill(0.0);
-        let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
-        let lambda = self.damping(eval.manipulability);
-        let solved = self.clik.solve(lambda, qdot);
-        let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
-        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let engaged = self.adaptive_below > 0.0 && eval.manipulability < self.adaptive_below;
-        let status = if !solved || engaged {
-            ControlStatus::Singular
-        } else if saturated {
-            ControlStatus::Saturated
-        } else {
-            ControlStatus::Ok
-        };
-        ControlReport { status, error_norm: eval.error_norm, manipulability: eval.manipulability, unclamped_norm }
+        let (lambda, w0) = (self.lambda, self.adaptive_below);
+        let damping = |w: f64| Self::damping_for(lambda, w0, w);
+        self.clik.command(input, self.gain, damping, self.singular_below.max(w0), qdot)
     }
 }

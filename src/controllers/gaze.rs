@@ -1,8 +1,8 @@
 //! Neck and eyes keep the line of sight on a point.
 
-use super::clik::{Clik, norm};
-use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, Param};
-use super::{clamp_to_limits, positive, unknown_param};
+use super::clik::Clik;
+use super::{ControlInput, ControlReport, Controller, Gaze, Param};
+use super::{positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
 
@@ -58,18 +58,7 @@ impl Controller for GazeController {
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        qdot.fill(0.0);
-        let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
-        let solved = self.clik.solve(self.lambda, qdot);
-        let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
-        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let status = if !solved {
-            ControlStatus::Singular
-        } else if saturated {
-            ControlStatus::Saturated
-        } else {
-            ControlStatus::Ok
-        };
-        ControlReport { status, unclamped_norm, ..eval.report() }
+        let lambda = self.lambda;
+        self.clik.command(input, self.gain, |_| lambda, 0.0, qdot)
     }
 }

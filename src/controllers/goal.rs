@@ -1,6 +1,17 @@
 //! What a task asks of the controller, in world coordinates.
 
-use nalgebra::{UnitQuaternion, Vector3};
+use crate::model::Geometry;
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use std::sync::Arc;
+
+/// An obstacle a controller should keep away from: a primitive shape at a world pose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// Shape (box, sphere, cylinder or capsule; meshes are ignored).
+    pub geometry: Geometry,
+    /// World pose of the shape's frame (m).
+    pub pose: Isometry3<f64>,
+}
 
 /// The targets a task publishes each tick. Controllers build their objectives from
 /// the fields they understand; a field left `None` means "no such target".
@@ -15,4 +26,6 @@ pub struct Goal {
     pub hand_orientation: Option<UnitQuaternion<f64>>,
     /// Point the gaze frame's line of sight should pass through (m).
     pub gaze_point: Option<Vector3<f64>>,
+    /// Obstacles to keep clear of (shared: cloning a goal does not copy them).
+    pub obstacles: Arc<[Obstacle]>,
 }

@@ -4,8 +4,10 @@
 //! - J* = Jᵀ (J Jᵀ + λ² I)⁻¹ (the pseudoinverse J⁺ when λ = 0 and J has full row rank),
 //! - N = I − J* J, the (damped) null-space projector.
 //!
-//! The k×k system is solved by an in-place Cholesky factorisation, which fails exactly
-//! when J Jᵀ + λ² I is not positive definite, i.e. at a singularity with λ = 0.
+//! The k×k system is solved by an in-place Cholesky factorisation, which fails when a
+//! pivot of J Jᵀ + λ² I falls below 1e-12 of its largest diagonal entry: at (or within
+//! rounding of) a singularity with λ = 0. Every method checks sizes and does nothing
+//! (returning false) on a mismatch or without a successful factorisation.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -22,6 +24,7 @@ pub struct DampedInverse {
     /// A k-vector.
     y: DVector<f64>,
     rows: usize,
+    factored: bool,
 }
 
 impl DampedInverse {
@@ -32,12 +35,17 @@ impl DampedInverse {
             rhs: DMatrix::zeros(max_rows, n),
             y: DVector::zeros(max_rows),
             rows: 0,
+            factored: false,
         }
     }
 
     /// Factors J Jᵀ + λ² I for the first `k` rows of `j` (k ≤ max_rows). Returns false if
     /// it is not positive definite (J rank deficient and λ = 0).
     pub fn factor(&mut self, j: &DMatrix<f64>, k: usize, lambda: f64) -> bool {
+        self.factored = false;
+        if k == 0 || k > self.factor.nrows() || k > j.nrows() || j.ncols() != self.rhs.ncols() || !lambda.is_finite() {
+            return false;
+        }
         self.rows = k;
         let l = &mut self.factor;
         for a in 0..k {
@@ -68,6 +76,7 @@ impl DampedInverse {
                 l[(r, c)] = s / d;
             }
         }
+        self.factored = true;
         true
     }
 
@@ -89,19 +98,27 @@ impl DampedInverse {
         }
     }
 
-    /// out = J* v = Jᵀ (J Jᵀ + λ² I)⁻¹ v, after a successful [`DampedInverse::factor`] of `j`.
-    pub fn apply(&mut self, j: &DMatrix<f64>, v: &[f64], out: &mut [f64]) {
+    /// out = J* v = Jᵀ (J Jᵀ + λ² I)⁻¹ v, after a successful [`DampedInverse::factor`] of `j`
+    /// (`v` has at least k entries, `out` exactly n).
+    pub fn apply(&mut self, j: &DMatrix<f64>, v: &[f64], out: &mut [f64]) -> bool {
         let k = self.rows;
+        if !self.factored || v.len() < k || out.len() != j.ncols() || j.ncols() != self.rhs.ncols() {
+            return false;
+        }
         self.y.as_mut_slice()[..k].copy_from_slice(&v[..k]);
         Self::solve_in_place(&self.factor, k, &mut self.y.as_mut_slice()[..k]);
         for (c, o) in out.iter_mut().enumerate() {
             *o = (0..k).map(|r| j[(r, c)] * self.y[r]).sum();
         }
+        true
     }
 
     /// Writes N = I − J* J (n×n) into `projector`, after a successful factor of `j`.
-    pub fn projector(&mut self, j: &DMatrix<f64>, projector: &mut DMatrix<f64>) {
+    pub fn projector(&mut self, j: &DMatrix<f64>, projector: &mut DMatrix<f64>) -> bool {
         let (k, n) = (self.rows, j.ncols());
+        if !self.factored || n != self.rhs.ncols() || projector.shape() != (n, n) {
+            return false;
+        }
         // X = (J Jᵀ + λ² I)⁻¹ J, column by column, into `rhs`.
         for c in 0..n {
             for r in 0..k {
@@ -119,5 +136,6 @@ impl DampedInverse {
                 projector[(a, b)] = if a == b { 1.0 - s } else { -s };
             }
         }
+        true
     }
 }

@@ -15,10 +15,15 @@ pub fn min_jerk(start: &Vector3<f64>, end: &Vector3<f64>, duration: f64, t: f64)
     (start + (end - start) * shape, (end - start) * rate)
 }
 
-/// Wraps a controller: instead of the task's fixed hand target it receives a
-/// minimum-jerk reference x_d(t), ẋ_d(t) from where the hand was when the target
-/// appeared (or moved) to the target, over `duration` seconds. Bell-shaped hand speed,
-/// as in human reaching. `reachlab run --controller minjerk` wraps `dls`.
+/// Target displacement treated as a new movement rather than drift (m).
+const RETARGET_JUMP: f64 = 0.05;
+
+/// Wraps a controller: instead of the task's hand target it receives a minimum-jerk
+/// reference x_d(t), ẋ_d(t) from where the hand was when the target appeared to the
+/// target, over `duration` seconds: bell-shaped hand speed, as in human reaching. A
+/// target that jumps by more than 5 cm starts a new movement from the current reference;
+/// one that drifts (a moving goal) keeps the timing and moves the endpoint, with the
+/// task's target velocity added to ẋ_d. `reachlab run --controller minjerk` wraps `dls`.
 #[derive(Debug)]
 pub struct MinJerk<C> {
     inner: C,
@@ -59,7 +64,10 @@ impl<C: Controller> Controller for MinJerk<C> {
     fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
         match name {
             "duration" => self.duration = positive(name, value, false)?,
-            _ => self.inner.set_param(name, value).map_err(|_| unknown_param(&self.params(), name))?,
+            _ => self.inner.set_param(name, value).map_err(|e| match e {
+                crate::Error::UnknownName { .. } => unknown_param(&self.params(), name),
+                other => other,
+            })?,
         }
         Ok(())
     }
@@ -72,16 +80,25 @@ impl<C: Controller> Controller for MinJerk<C> {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         let Some(target) = input.goal.hand_position else { return self.inner.command(input, qdot) };
-        if self.target.is_none_or(|t| (t - target).norm() > 1e-6) {
-            // A new or moved target: start a new movement from the current reference.
-            self.start = match self.target {
-                Some(old) => min_jerk(&self.start, &old, self.duration, self.elapsed).0,
-                None => input.poses.get(self.hand).translation.vector,
-            };
-            self.target = Some(target);
-            self.elapsed = 0.0;
+        match self.target {
+            // A target that jumps (or the first one): a new movement from the current
+            // reference (or the hand).
+            Some(old) if (old - target).norm() > RETARGET_JUMP => {
+                self.start = min_jerk(&self.start, &old, self.duration, self.elapsed).0;
+                self.elapsed = 0.0;
+            }
+            None => {
+                self.start = input.poses.get(self.hand).translation.vector;
+                self.elapsed = 0.0;
+            }
+            // A target that drifts (a moving goal): keep the timing, move the endpoint.
+            Some(_) => {}
         }
-        let (x, v) = min_jerk(&self.start, &target, self.duration, self.elapsed);
+        self.target = Some(target);
+        let (x, mut v) = min_jerk(&self.start, &target, self.duration, self.elapsed);
+        if let Some(target_velocity) = input.goal.hand_velocity {
+            v += target_velocity;
+        }
         self.elapsed += input.dt;
         let goal = Goal { hand_position: Some(x), hand_velocity: Some(v), ..input.goal.clone() };
         let inner_input = ControlInput { goal: &goal, ..*input };

@@ -11,16 +11,18 @@ use nalgebra::DMatrix;
 /// Which null-space law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NullSpaceForm {
-    /// q̇ = J* K e + (I − J* J) k (q_rest − q), with J* the damped inverse (Liégeois).
+    /// q̇ = J* K e + (I − J⁺ J) k (q_rest − q), with J* the damped inverse (Liégeois).
     Projected,
     /// Todorov's push-to-goal with a posture term: u = k₁ Jᵀ (y* − y) + k₂ N (q* − q),
-    /// N = I − J* J.
+    /// N = I − J⁺ J.
     Todorov,
 }
 
 /// Hand position as the main task, a rest posture in its null space. The posture term
 /// moves the redundant joints (13 DoF against 3 task rows) without, to first order,
-/// moving the hand: J N = λ²-small (exactly 0 for λ = 0).
+/// moving the hand: N = I − J⁺J is the exact projector (J N = 0), while the task term
+/// uses the damped J*. At a singularity, where J⁺ does not exist, N comes from the damped
+/// inverse and the status is `singular`.
 #[derive(Debug)]
 pub struct NullSpace {
     form: NullSpaceForm,
@@ -109,18 +111,34 @@ impl Controller for NullSpace {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
+        let n = self.projector.ncols();
         let gain = if self.form == NullSpaceForm::Projected { self.gain } else { 0.0 };
+        if qdot.len() != n {
+            return ControlReport::infeasible();
+        }
         let Some(eval) = self.clik.evaluate(input, gain) else { return ControlReport::infeasible() };
         if !self.posture.evaluate(input, &mut self.posture_error, &mut self.posture_jacobian) {
             return ControlReport::infeasible();
         }
         let j = &self.clik.jacobian;
-        if !self.inverse.factor(j, 3, self.lambda) {
+        // N = I − J⁺J exactly (λ = 0), so the posture term cannot move the hand; only at a
+        // singularity, where J⁺ does not exist, the damped projector is used (reported).
+        let exact = self.inverse.factor(j, 3, 0.0);
+        if !exact && !self.inverse.factor(j, 3, self.lambda.max(1e-6)) {
             return ControlReport { status: ControlStatus::Singular, unclamped_norm: f64::INFINITY, ..eval.report() };
         }
         self.inverse.projector(j, &mut self.projector);
         match self.form {
-            NullSpaceForm::Projected => self.inverse.apply(j, &self.clik.reference, qdot),
+            NullSpaceForm::Projected => {
+                // Task term with the damped inverse J* = Jᵀ(J Jᵀ + λ² I)⁻¹.
+                if !(self.clik.solve(self.lambda, qdot)) {
+                    return ControlReport {
+                        status: ControlStatus::Singular,
+                        unclamped_norm: f64::INFINITY,
+                        ..eval.report()
+                    };
+                }
+            }
             NullSpaceForm::Todorov => {
                 for (c, v) in qdot.iter_mut().enumerate() {
                     *v = self.gain * (0..3).map(|r| j[(r, c)] * self.clik.error[r]).sum::<f64>();
@@ -128,12 +146,17 @@ impl Controller for NullSpace {
             }
         }
         for (a, v) in qdot.iter_mut().enumerate() {
-            *v += self.posture_gain
-                * (0..self.posture_error.len()).map(|b| self.projector[(a, b)] * self.posture_error[b]).sum::<f64>();
+            *v += self.posture_gain * (0..n).map(|b| self.projector[(a, b)] * self.posture_error[b]).sum::<f64>();
         }
         let unclamped_norm = norm(qdot);
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let status = if saturated { ControlStatus::Saturated } else { ControlStatus::Ok };
+        let status = if !exact {
+            ControlStatus::Singular
+        } else if saturated {
+            ControlStatus::Saturated
+        } else {
+            ControlStatus::Ok
+        };
         ControlReport { status, unclamped_norm, ..eval.report() }
     }
 }

@@ -1,8 +1,8 @@
 //! Pseudoinverse CLIK: q̇ = J⁺ (ẋ_d + K e).
 
-use super::clik::{Clik, norm};
-use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Param};
-use super::{clamp_to_limits, positive, unknown_param};
+use super::clik::Clik;
+use super::{ControlInput, ControlReport, Controller, HandPosition, Param};
+use super::{positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
 
@@ -68,18 +68,6 @@ impl Controller for Pinv {
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        qdot.fill(0.0);
-        let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
-        let solved = self.clik.solve(0.0, qdot);
-        let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
-        let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let status = if !solved || eval.manipulability < self.singular_below {
-            ControlStatus::Singular
-        } else if saturated {
-            ControlStatus::Saturated
-        } else {
-            ControlStatus::Ok
-        };
-        ControlReport { status, error_norm: eval.error_norm, manipulability: eval.manipulability, unclamped_norm }
+        self.clik.command(input, self.gain, |_| 0.0, self.singular_below, qdot)
     }
 }

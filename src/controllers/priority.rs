@@ -1,12 +1,11 @@
 //! Strict hierarchical task priority over any number of levels.
 
-use super::clik::norm;
+use super::clik::{norm, task_manipulability};
 use super::linalg::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, HandPosition, Objective, Param, Posture};
 use super::{clamp_to_limits, positive, rest_posture, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
-use crate::model::manipulability;
 use nalgebra::DMatrix;
 
 /// Damping floor for levels below the first, whose projected Jacobians are rank
@@ -27,15 +26,16 @@ struct Level {
 /// J̃ᵢ = Jᵢ Nᵢ₋₁, q̇ᵢ = q̇ᵢ₋₁ + J̃ᵢ* (ẋ_d,i + Kᵢ eᵢ − Jᵢ q̇ᵢ₋₁), and
 /// Nᵢ = I − J_Aᵀ (J_A J_Aᵀ + λ² I)⁻¹ J_A with the augmented Jacobian J_A = [J₁; …; Jᵢ],
 /// where J̃* = J̃ᵀ (J̃ J̃ᵀ + λ² I)⁻¹. Every correction lies in the range of Nᵢ₋₁, so a
-/// lower level never changes the velocity of a higher one; computing Nᵢ from J_A keeps
-/// it an exact projector (a projector built from a damped J̃* leaks, and the next level
-/// amplifies the leak). With λ = 0 (default) the levels are solved exactly; a level
-/// whose projected Jacobian has more rows than freedoms left (a posture at the bottom)
-/// is solved with a 1e-4 damping floor. λ > 0 gives the damped, singularity-robust
-/// variant (Chiaverini). Default stack: gaze at the target, then hand position, then
-/// posture. Status `singular` when J_A of the levels above the last loses rank at the
-/// requested λ (the floor is used then), `saturated` when clamped. The report's error
-/// and manipulability are those of the hand-position level.
+/// lower level never changes the velocity of a higher one; Nᵢ is computed undamped from
+/// J_A so it stays an exact projector (a projector built from a damped J̃* leaks, and the
+/// next level amplifies the leak). λ = 0 (default) solves every level exactly; λ > 0
+/// damps each level's J̃* (the singularity-robust variant, Chiaverini) while keeping
+/// strictness. The last level may have more rows than freedoms left (a posture) and is
+/// solved with a 1e-4 damping floor. Default stack: gaze at the target, then hand
+/// position, then posture. Status `singular` when a level above the last or J_A loses
+/// rank (the floor is used then), `infeasible` when a level down to the main one has
+/// no target, `saturated` when clamped. The report's error and manipulability are those
+/// of the main (hand-position) level.
 pub struct Priority {
     levels: Vec<Level>,
     /// Damping λ applied to every level.
@@ -58,8 +58,14 @@ impl std::fmt::Debug for Priority {
 
 impl Priority {
     /// A stack of (objective, gain Kᵢ in 1/s) from highest to lowest priority; `main` is
-    /// the level whose error the report gives.
-    pub fn new(model: &RobotModel, levels: Vec<(Box<dyn Objective>, f64)>, main: usize) -> Self {
+    /// the level whose error the report gives. Fails on an empty stack or `main` outside it.
+    pub fn new(model: &RobotModel, levels: Vec<(Box<dyn Objective>, f64)>, main: usize) -> Result<Self> {
+        if main >= levels.len() {
+            return Err(crate::Error::InvalidValue {
+                what: "priority stack".into(),
+                why: format!("main level {main} of a stack of {} levels", levels.len()),
+            });
+        }
         let n = model.dof();
         let max_rows = levels.iter().map(|(o, _)| o.dim()).max().unwrap_or(1);
         let total_rows: usize = levels.iter().map(|(o, _)| o.dim()).sum::<usize>().max(1);
@@ -77,8 +83,8 @@ impl Priority {
                 }
             })
             .collect::<Vec<_>>();
-        Self {
-            main: main.min(levels.len().saturating_sub(1)),
+        Ok(Self {
+            main,
             levels,
             damping: 0.0,
             nullspace: DMatrix::identity(n, n),
@@ -87,7 +93,7 @@ impl Priority {
             augmented_inverse: DampedInverse::new(total_rows, n),
             delta: vec![0.0; n],
             residual: vec![0.0; max_rows],
-        }
+        })
     }
 
     /// Gaze at the target (`gaze` frame), then hand position (`hand`), then posture.
@@ -97,10 +103,10 @@ impl Priority {
             (Box::new(HandPosition::new(model, "hand")?), 5.0),
             (Box::new(Posture::new(rest_posture(model))), 1.0),
         ];
-        Ok(Self::new(model, levels, 1))
+        Self::new(model, levels, 1)
     }
 
-    /// The null-space projector left after the last level of the last tick (n×n).
+    /// The null-space projector of all levels above the last one at the last tick (n×n).
     pub fn nullspace(&self) -> &DMatrix<f64> {
         &self.nullspace
     }
@@ -121,10 +127,12 @@ impl Priority {
         let last = count.min(self.levels.len()).saturating_sub(1);
         for (i, level) in self.levels.iter_mut().enumerate().take(count) {
             if !level.objective.evaluate(input, &mut level.error, &mut level.jacobian) {
-                if i == 0 {
+                if i <= self.main {
+                    // The main task, or one above it, has no target: nothing sensible to do.
+                    qdot.fill(0.0);
                     return ControlReport::infeasible();
                 }
-                continue; // a lower level without a target adds nothing
+                continue; // a level below the main task without a target adds nothing
             }
             let k = level.error.len();
             level.objective.velocity(input, &mut level.reference);
@@ -137,28 +145,34 @@ impl Priority {
                     level.projected[(r, c)] = (0..n).map(|m| level.jacobian[(r, m)] * self.nullspace[(m, c)]).sum();
                 }
             }
-            if self.inverse.factor(&level.projected, k, self.damping)
-                || self.inverse.factor(&level.projected, k, self.damping.max(LOWER_LEVEL_DAMPING))
+            let solved = self.inverse.factor(&level.projected, k, self.damping);
+            // The last level may have more rows than freedoms left (a posture): that needs
+            // the floor by construction. Any other level needing it is singular.
+            singular |= !solved && i < last;
+            if (solved || self.inverse.factor(&level.projected, k, self.damping.max(LOWER_LEVEL_DAMPING)))
+                && self.inverse.apply(&level.projected, &self.residual, &mut self.delta)
             {
-                self.inverse.apply(&level.projected, &self.residual, &mut self.delta);
                 // Δ lies in the range of N already; projecting it again removes the
                 // rounding that a damped, rank-deficient J̃* amplifies.
                 for (a, v) in qdot.iter_mut().enumerate() {
                     *v += (0..n).map(|b| self.nullspace[(a, b)] * self.delta[b]).sum::<f64>();
                 }
+            } else {
+                singular = true;
             }
             if i == self.main {
                 report.error_norm = level.error.iter().map(|e| e * e).sum::<f64>().sqrt();
-                report.manipulability = if k <= 6 { manipulability(&level.jacobian, 0..k) } else { f64::NAN };
+                report.manipulability = task_manipulability(&level.jacobian, k);
             }
             if i < last {
-                // N ← I − J_A* J_A with this level's rows appended to J_A.
+                // N ← I − J_A⁺ J_A with this level's rows appended to J_A, undamped so N
+                // stays an exact projector (also in the damped variant).
                 self.augmented.rows_mut(stacked, k).copy_from(&level.jacobian);
                 stacked += k;
-                if !self.augmented_inverse.factor(&self.augmented, stacked, self.damping) {
+                if !self.augmented_inverse.factor(&self.augmented, stacked, 0.0) {
                     singular = true;
-                    if !self.augmented_inverse.factor(&self.augmented, stacked, self.damping.max(LOWER_LEVEL_DAMPING)) {
-                        return ControlReport { status: ControlStatus::Singular, ..report };
+                    if !self.augmented_inverse.factor(&self.augmented, stacked, LOWER_LEVEL_DAMPING) {
+                        return ControlReport { status: ControlStatus::Singular, unclamped_norm: norm(qdot), ..report };
                     }
                 }
                 self.augmented_inverse.projector(&self.augmented, &mut self.nullspace);

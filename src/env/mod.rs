@@ -7,5 +7,6 @@ mod sim;
 mod world;
 
 pub use config::SimConfig;
+pub(crate) use rapier_robot::pose32;
 pub use scene::SceneObject;
 pub use sim::{ContactSummary, Sim};

@@ -5,10 +5,12 @@ mod gaze;
 mod hand_pose;
 mod hand_position;
 mod joint_limits;
+mod obstacle_distance;
 mod posture;
 
 pub use gaze::Gaze;
 pub use hand_pose::HandPose;
 pub use hand_position::HandPosition;
 pub use joint_limits::JointLimits;
+pub use obstacle_distance::{DistanceRow, ObstacleDistance};
 pub use posture::Posture;

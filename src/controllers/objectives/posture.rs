@@ -18,7 +18,8 @@ impl Posture {
         Self { rest, weights }
     }
 
-    /// Sets the per-joint weights w (dimensionless, ≥ 0).
+    /// Sets the per-joint weights w (dimensionless, ≥ 0); a vector of the wrong length
+    /// leaves the objective unevaluable (it reports no target).
     pub fn with_weights(mut self, weights: Vec<f64>) -> Self {
         self.weights = weights;
         self
@@ -46,7 +47,7 @@ impl Objective for Posture {
 
     fn evaluate(&mut self, input: &ControlInput, error: &mut [f64], jacobian: &mut DMatrix<f64>) -> bool {
         let n = self.rest.len();
-        if input.q.len() != n || error.len() != n || jacobian.shape() != (n, n) {
+        if input.q.len() != n || self.weights.len() != n || error.len() != n || jacobian.shape() != (n, n) {
             return false;
         }
         jacobian.fill(0.0);
