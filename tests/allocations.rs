@@ -1,5 +1,5 @@
-//! Controller ticks and forward kinematics allocate nothing (counted by a global
-//! allocator in this test binary).
+//! Controller ticks (all but the QP, whose solver allocates) and forward kinematics
+//! allocate nothing (counted by a global allocator in this test binary).
 
 use reachlab::RobotModel;
 use reachlab::controllers::{CONTROLLERS, ControlInput, make_controller};
@@ -41,7 +41,8 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     let mut jacobian = model.new_jacobian();
     let mut qdot = vec![0.0; model.dof()];
     let hand = model.link_id("hand").unwrap();
-    for name in CONTROLLERS {
+    // The QP hands its matrices to Clarabel, which allocates its own workspace per solve.
+    for name in CONTROLLERS.iter().filter(|n| **n != "qp") {
         let mut controller = make_controller(name, &model).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
         let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };

@@ -387,3 +387,100 @@ fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
     }
     assert!(moved > 0.1, "the reference froze under a drifting target");
 }
+
+/// Min distance (m) between any robot link and the obstacle over a reach, with the
+/// obstacle (a 5 cm sphere) placed halfway along the straight line from the start hand
+/// position to the target, under `controller`.
+fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
+    use reachlab::controllers::{Obstacle, ObstacleDistance};
+    use reachlab::env::SceneObject;
+    use reachlab::model::Geometry;
+    let model = humanoid();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(seed);
+    let mut q = vec![0.0; 13];
+    task.reset(&mut rng, &mut sim, &mut q).unwrap();
+    let start = poses(&model, &q).get(model.link_id("hand").unwrap()).translation.vector;
+    let target = task.goal().hand_position.unwrap();
+    let center = start + (target - start) * 0.5;
+    let geometry = Geometry::Sphere { radius: 0.05 };
+    let pose = nalgebra::Isometry3::translation(center.x, center.y, center.z);
+    sim.place(SceneObject {
+        id: "obstacle".into(),
+        geometry: geometry.clone(),
+        pose,
+        rgba: [1.0, 0.0, 0.0, 1.0],
+        collides: true,
+    })
+    .unwrap();
+    sim.reset(&q).unwrap();
+    controller.reset();
+    let goal = Goal { obstacles: vec![Obstacle { geometry, pose }].into(), ..task.goal().clone() };
+    let mut gauge = ObstacleDistance::new(&model, 1.0, 4);
+    let (mut qd, mut cmd) = (vec![0.0; 13], vec![0.0; 13]);
+    let mut closest = f64::INFINITY;
+    for _ in 0..150 {
+        sim.observe(&mut q, &mut qd).unwrap();
+        let p = poses(&model, &q);
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+        if let Some(r) = gauge.rows(&input).first() {
+            closest = closest.min(r.distance);
+        }
+        controller.command(&input, &mut cmd);
+        sim.apply(&cmd).unwrap();
+        sim.step().unwrap();
+    }
+    closest
+}
+
+#[test]
+fn qp_keeps_every_link_clear_of_an_obstacle_that_transpose_hits() {
+    let model = humanoid();
+    let mut hits = 0;
+    for seed in 0..5 {
+        let mut transpose = make_controller("transpose", &model).unwrap();
+        let mut qp = make_controller("qp", &model).unwrap();
+        let pushed = closest_approach(transpose.as_mut(), seed);
+        let guarded = closest_approach(qp.as_mut(), seed);
+        eprintln!("seed {seed}: transpose comes to {pushed:.4} m, qp to {guarded:.4} m");
+        hits += (pushed <= 0.005) as usize;
+        // d_s = 0.03 m; one control step of discretisation may eat a few millimetres.
+        assert!(guarded >= 0.025, "seed {seed}: qp came within {guarded} m of the obstacle");
+    }
+    assert!(hits >= 3, "transpose hit the obstacle in only {hits} of 5 reaches: the scene does not block the path");
+}
+
+#[test]
+fn the_obstacle_distance_gradient_matches_finite_differences() {
+    use reachlab::controllers::{Obstacle, ObstacleDistance};
+    use reachlab::model::Geometry;
+    let model = humanoid();
+    let q = config(&model, &[0.5, 0.5, 0.3, 0.4, 0.5, 0.6, 0.5, 0.4, 0.6, 0.5, 0.5, 0.5, 0.5]);
+    let p = poses(&model, &q);
+    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    let obstacle = Obstacle {
+        geometry: Geometry::Box { half_extents: Vector3::new(0.05, 0.08, 0.04) },
+        pose: nalgebra::Isometry3::translation(hand.x + 0.12, hand.y - 0.03, hand.z + 0.02),
+    };
+    let goal = Goal { obstacles: vec![obstacle].into(), ..Goal::default() };
+    let mut d = ObstacleDistance::new(&model, 1.0, 1);
+    let distance = |q: &[f64], d: &mut ObstacleDistance| {
+        let p = poses(&model, q);
+        let qd = vec![0.0; 13];
+        let input = ControlInput { model: &model, q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+        let r = d.rows(&input)[0].clone();
+        (r.distance, r.gradient)
+    };
+    let (d0, gradient) = distance(&q, &mut d);
+    assert!(d0 > 0.0 && d0 < 0.2, "{d0}");
+    for c in 0..13 {
+        let h = 1e-5;
+        let (mut qp, mut qm) = (q.clone(), q.clone());
+        qp[c] += h;
+        qm[c] -= h;
+        let fd = (distance(&qp, &mut d).0 - distance(&qm, &mut d).0) / (2.0 * h);
+        // parry computes in f32: about 1e-7 m of noise over 2e-5 rad.
+        assert!((fd - gradient[c]).abs() < 5e-3, "joint {c}: ∂d/∂q {} vs finite difference {fd}", gradient[c]);
+    }
+}

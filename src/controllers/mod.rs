@@ -17,6 +17,7 @@ mod nullspace;
 pub mod objectives;
 mod pinv;
 mod priority;
+mod qp;
 mod transpose;
 
 pub use clamp::clamp_to_limits;
@@ -28,6 +29,7 @@ pub use nullspace::{NullSpace, NullSpaceForm};
 pub use objectives::{DistanceRow, Gaze, HandPose, HandPosition, JointLimits, ObstacleDistance, Posture};
 pub use pinv::Pinv;
 pub use priority::Priority;
+pub use qp::Qp;
 pub use transpose::Transpose;
 
 use crate::error::{Error, Result, join_names};
@@ -149,7 +151,8 @@ pub trait Controller: Send {
 }
 
 /// Names accepted by [`make_controller`].
-pub const CONTROLLERS: &[&str] = &["transpose", "pinv", "dls", "nullspace", "todorov", "priority", "gaze", "minjerk"];
+pub const CONTROLLERS: &[&str] =
+    &["transpose", "pinv", "dls", "nullspace", "todorov", "priority", "gaze", "minjerk", "qp"];
 
 /// Builds a controller by registry name for `model`, with default parameters.
 pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
@@ -162,6 +165,7 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
         "priority" => Ok(Box::new(Priority::default_stack(model)?)),
         "gaze" => Ok(Box::new(GazeController::new(model)?)),
         "minjerk" => Ok(Box::new(MinJerk::new(Dls::new(model)?, model)?)),
+        "qp" => Ok(Box::new(Qp::new(model)?)),
         _ => Err(Error::UnknownName {
             kind: "controller",
             name: name.to_string(),
