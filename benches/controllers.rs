@@ -4,8 +4,11 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use reachlab::RobotModel;
-use reachlab::controllers::{CONTROLLERS, ControlInput, make_controller};
+use reachlab::controllers::{
+    CONTROLLERS, ControlInput, Controller, Goal, Obstacle, ObstacleDistance, Qp, make_controller,
+};
 use reachlab::env::{Sim, SimConfig};
+use reachlab::model::Geometry;
 use reachlab::tasks::make_task;
 use std::hint::black_box;
 
@@ -29,6 +32,28 @@ fn bench(c: &mut Criterion) {
                 black_box(controller.command(&input, &mut qdot))
             })
         });
+    }
+    // The QP with obstacle dampers: spheres around the hand and forearm.
+    let hand = poses.get(model.link_id("hand").unwrap()).translation.vector;
+    let obstacles: Vec<Obstacle> = (0..10)
+        .map(|i| {
+            let a = i as f64 * 0.628;
+            let c = hand + nalgebra::Vector3::new(0.1 * a.cos(), 0.1 * a.sin(), 0.05 * (i as f64 - 5.0) / 5.0 + 0.05);
+            Obstacle {
+                geometry: Geometry::Sphere { radius: 0.02 },
+                pose: nalgebra::Isometry3::translation(c.x, c.y, c.z),
+            }
+        })
+        .collect();
+    let goal = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: &goal, dt: 0.02 };
+    let mut gauge = ObstacleDistance::new(&model, 0.15, 16);
+    eprintln!("damper rows in the QP bench: {}", gauge.rows(&input).len());
+    group.bench_function("obstacle_distances_10_spheres", |b| b.iter(|| black_box(gauge.rows(&input).len())));
+    for (label, active_set) in [("qp_active_set_dampers", true), ("qp_clarabel_dampers", false)] {
+        let mut qp = Qp::new(&model).unwrap();
+        qp.active_set = active_set;
+        group.bench_function(label, |b| b.iter(|| black_box(qp.command(&input, &mut qdot))));
     }
     group.finish();
 }

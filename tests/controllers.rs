@@ -440,13 +440,16 @@ fn qp_keeps_every_link_clear_of_an_obstacle_that_transpose_hits() {
     let mut hits = 0;
     for seed in 0..5 {
         let mut transpose = make_controller("transpose", &model).unwrap();
-        let mut qp = make_controller("qp", &model).unwrap();
         let pushed = closest_approach(transpose.as_mut(), seed);
-        let guarded = closest_approach(qp.as_mut(), seed);
-        eprintln!("seed {seed}: transpose comes to {pushed:.4} m, qp to {guarded:.4} m");
         hits += (pushed <= 0.005) as usize;
-        // d_s = 0.03 m; one control step of discretisation may eat a few millimetres.
-        assert!(guarded >= 0.025, "seed {seed}: qp came within {guarded} m of the obstacle");
+        for active_set in [1.0, 0.0] {
+            let mut qp = make_controller("qp", &model).unwrap();
+            qp.set_param("active_set", active_set).unwrap();
+            let guarded = closest_approach(qp.as_mut(), seed);
+            eprintln!("seed {seed}: transpose comes to {pushed:.4} m, qp (active_set {active_set}) to {guarded:.4} m");
+            // d_s = 0.03 m; one control step of discretisation may eat a few millimetres.
+            assert!(guarded >= 0.025, "seed {seed}: qp came within {guarded} m of the obstacle");
+        }
     }
     assert!(hits >= 3, "transpose hit the obstacle in only {hits} of 5 reaches: the scene does not block the path");
 }
@@ -483,4 +486,46 @@ fn the_obstacle_distance_gradient_matches_finite_differences() {
         // parry computes in f32: about 1e-7 m of noise over 2e-5 rad.
         assert!((fd - gradient[c]).abs() < 5e-3, "joint {c}: ∂d/∂q {} vs finite difference {fd}", gradient[c]);
     }
+}
+
+#[test]
+fn the_active_set_and_interior_point_solvers_agree() {
+    use reachlab::controllers::{Obstacle, Qp};
+    use reachlab::model::Geometry;
+    let model = humanoid();
+    let mut state = 0.61f64;
+    let mut next = || {
+        state = (state * 991.0 + 0.377).fract();
+        state
+    };
+    let mut active_dampers = 0;
+    for _ in 0..20 {
+        let unit: Vec<f64> = (0..13).map(|_| 0.15 + 0.7 * next()).collect();
+        let q = config(&model, &unit);
+        let p = poses(&model, &q);
+        let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+        // A target 20 cm away and a sphere 5-10 cm from the hand, between the two.
+        let target = hand + Vector3::new(0.2 * next() - 0.1, 0.2 * next() - 0.1, 0.15);
+        let centre = hand + (target - hand).normalize() * (0.09 + 0.05 * next());
+        let obstacle = Obstacle {
+            geometry: Geometry::Sphere { radius: 0.03 },
+            pose: nalgebra::Isometry3::translation(centre.x, centre.y, centre.z),
+        };
+        let goal = Goal { hand_position: Some(target), obstacles: vec![obstacle].into(), ..Goal::default() };
+        let qd = vec![0.0; 13];
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+        let (mut a, mut b) = (vec![0.0; 13], vec![0.0; 13]);
+        let mut dense = Qp::new(&model).unwrap();
+        let mut interior = Qp::new(&model).unwrap();
+        interior.active_set = false;
+        let ra = dense.command(&input, &mut a);
+        let rb = interior.command(&input, &mut b);
+        assert_eq!(ra.status, rb.status);
+        let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        // The interior point stops at its default tolerances and μ = 1e-3 leaves P
+        // ill-conditioned: its q̇ is within ~1e-4 rad/s (0.01 % of a 1 rad/s limit).
+        assert!(gap < 1e-3, "solutions differ by {gap} rad/s");
+        active_dampers += (ra.status == ControlStatus::Saturated) as usize;
+    }
+    assert!(active_dampers > 0, "no instance had an active constraint: the comparison tests little");
 }

@@ -6,6 +6,7 @@
 //! how that went ([`ControlStatus`]). Controllers never read the simulator: they see a
 //! [`ControlInput`] (model, q, q̇, link poses, [`Goal`]).
 
+pub mod active_set;
 mod clamp;
 mod clik;
 mod dls;

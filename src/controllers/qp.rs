@@ -1,5 +1,6 @@
 //! Differential IK as a constrained convex QP (NEO / HARMONIOUS style).
 
+use super::active_set::{self, ActiveSetFailure};
 use super::clik::{Clik, norm};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, ObstacleDistance, Param};
 use super::{positive, unknown_param};
@@ -7,6 +8,7 @@ use crate::error::Result;
 use crate::model::RobotModel;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
+use nalgebra::{DMatrix, DVector};
 
 /// Largest number of link–obstacle dampers per tick (the closest pairs).
 const MAX_DAMPERS: usize = 16;
@@ -23,9 +25,11 @@ const MAX_DAMPERS: usize = 16;
 ///   ḋ = ∂d/∂q · q̇ ≥ −ξ (d − d_s)/(d_i − d_s), so a link can approach an obstacle only
 ///   ever more slowly and never closer than d_s.
 ///
-/// Solved by Clarabel (interior point, pure Rust). Status `infeasible` (zero command)
-/// when the solver finds no solution, for example when a link already sits inside d_s
-/// and the limits leave no way out; `saturated` when a bound or damper is active.
+/// Solved by a dense primal active-set method ([`active_set`](super::active_set),
+/// default) or by Clarabel (interior point, pure Rust; param `active_set = 0`). When a
+/// link already sits inside d_s, q̇ = 0 is not feasible and the active-set method has no
+/// start: that QP goes to Clarabel. Status `infeasible` (zero command) when no solution
+/// exists; `saturated` when a bound or damper is active.
 pub struct Qp {
     /// Task gain K (1/s).
     pub gain: f64,
@@ -39,8 +43,15 @@ pub struct Qp {
     pub safety: f64,
     /// Damper gain ξ (m/s).
     pub damper_gain: f64,
+    /// Solver: the dense active-set method (true, default) or Clarabel's interior point.
+    pub active_set: bool,
     clik: Clik,
     distances: ObstacleDistance,
+    p: DMatrix<f64>,
+    c: DVector<f64>,
+    a: DMatrix<f64>,
+    b: DVector<f64>,
+    x: DVector<f64>,
 }
 
 impl std::fmt::Debug for Qp {
@@ -64,8 +75,14 @@ impl Qp {
             influence,
             safety: 0.03,
             damper_gain: 0.5,
+            active_set: true,
             clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
+            p: DMatrix::zeros(model.dof(), model.dof()),
+            c: DVector::zeros(model.dof()),
+            a: DMatrix::zeros(2 * model.dof() + MAX_DAMPERS, model.dof()),
+            b: DVector::zeros(2 * model.dof() + MAX_DAMPERS),
+            x: DVector::zeros(model.dof()),
         })
     }
 }
@@ -107,6 +124,7 @@ impl Controller for Qp {
             }
             "safety" => self.safety = positive(name, value, true)?,
             "damper_gain" => self.damper_gain = positive(name, value, false)?,
+            "active_set" => self.active_set = positive(name, value, true)? != 0.0,
             _ => return Err(unknown_param(&self.params(), name)),
         }
         Ok(())
@@ -119,64 +137,95 @@ impl Controller for Qp {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
+        let m = self.build(input);
+        let solved = if self.active_set {
+            self.x.fill(0.0);
+            match active_set::solve(&self.p, &self.c, &self.a, &self.b, m, &mut self.x) {
+                Ok(_) => true,
+                // x = 0 violates a damper when a link is already inside d_s: the interior
+                // point method needs no feasible start, so it solves the same QP.
+                Err(ActiveSetFailure::InfeasibleStart) => self.solve_clarabel(m),
+                Err(_) => false,
+            }
+        } else {
+            self.solve_clarabel(m)
+        };
+        if !solved {
+            return ControlReport { status: ControlStatus::Infeasible, ..eval.report() };
+        }
+        qdot.copy_from_slice(self.x.as_slice());
+        let active = (0..m).any(|i| self.b[i] - self.a.row(i).dot(&self.x.transpose()) < 1e-6);
+        let status = if active { ControlStatus::Saturated } else { ControlStatus::Ok };
+        ControlReport { status, unclamped_norm: norm(qdot), ..eval.report() }
+    }
+}
+
+impl Qp {
+    /// Fills P = w JᵀJ + μ I, c = −w Jᵀ v and the constraint rows A q̇ ≤ b:
+    /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
+    /// Returns the number of constraint rows.
+    fn build(&mut self, input: &ControlInput) -> usize {
+        let n = self.p.nrows();
         let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
-        // P = w JᵀJ + μ I (upper triangle, column-major), c = −w Jᵀ v.
+        for row in 0..n {
+            for col in 0..n {
+                self.p[(row, col)] =
+                    w * j.column(row).dot(&j.column(col)) + if row == col { self.damping } else { 0.0 };
+            }
+            self.c[row] = -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>();
+        }
+        self.a.fill(0.0);
+        for (i, (&qi, lim)) in input.q.iter().zip(input.model.limits()).enumerate() {
+            let (lo, hi) = lim.velocity_bounds(qi, input.dt);
+            self.a[(i, i)] = 1.0;
+            self.b[i] = hi.min(lim.velocity);
+            self.a[(n + i, i)] = -1.0;
+            self.b[n + i] = -lo.max(-lim.velocity);
+        }
+        let rows = self.distances.rows(input);
+        for (k, r) in rows.iter().enumerate() {
+            for col in 0..n {
+                self.a[(2 * n + k, col)] = -r.gradient[col];
+            }
+            self.b[2 * n + k] = self.damper_gain * (r.distance - self.safety) / (self.influence - self.safety);
+        }
+        2 * n + rows.len()
+    }
+
+    /// Solves the built QP with Clarabel into `x`.
+    fn solve_clarabel(&mut self, m: usize) -> bool {
+        let n = self.p.nrows();
         let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
         for col in 0..n {
             for row in 0..=col {
-                let mut x = w * j.column(row).dot(&j.column(col));
-                if row == col {
-                    x += self.damping;
-                }
                 rowval.push(row);
-                nzval.push(x);
+                nzval.push(self.p[(row, col)]);
             }
             colptr.push(rowval.len());
         }
         let p = CscMatrix::new(n, n, colptr, rowval, nzval);
-        let c: Vec<f64> =
-            (0..n).map(|col| -w * j.column(col).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>()).collect();
-        // Rows: q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (m).
-        let rows = self.distances.rows(input);
-        let m = rows.len();
-        let mut b = Vec::with_capacity(2 * n + m);
-        let mut lo = Vec::with_capacity(n);
-        for (&qi, lim) in input.q.iter().zip(input.model.limits()) {
-            let (l, h) = lim.velocity_bounds(qi, input.dt);
-            b.push(h.min(lim.velocity));
-            lo.push(l.max(-lim.velocity));
-        }
-        b.extend(lo.iter().map(|l| -l));
-        for r in rows {
-            b.push(self.damper_gain * (r.distance - self.safety) / (self.influence - self.safety));
-        }
         let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
         for col in 0..n {
-            rowval.extend([col, n + col]);
-            nzval.extend([1.0, -1.0]);
-            for (k, r) in rows.iter().enumerate() {
-                if r.gradient[col] != 0.0 {
-                    rowval.push(2 * n + k);
-                    nzval.push(-r.gradient[col]);
+            for row in 0..m {
+                if self.a[(row, col)] != 0.0 {
+                    rowval.push(row);
+                    nzval.push(self.a[(row, col)]);
                 }
             }
             colptr.push(rowval.len());
         }
-        let a = CscMatrix::new(2 * n + m, n, colptr, rowval, nzval);
+        let a = CscMatrix::new(m, n, colptr, rowval, nzval);
         let settings = DefaultSettings { verbose: false, max_iter: 50, ..DefaultSettings::default() };
-        let cones = [NonnegativeConeT(2 * n + m)];
-        let Ok(mut solver) = DefaultSolver::new(&p, &c, &a, &b, &cones, settings) else {
-            return ControlReport::infeasible();
+        let cones = [NonnegativeConeT(m)];
+        let Ok(mut solver) = DefaultSolver::new(&p, self.c.as_slice(), &a, &self.b.as_slice()[..m], &cones, settings)
+        else {
+            return false;
         };
         solver.solve();
         if !matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-            return ControlReport { status: ControlStatus::Infeasible, ..eval.report() };
+            return false;
         }
-        qdot.copy_from_slice(&solver.solution.x);
-        // Active constraints: slack (b − A q̇) near zero.
-        let active = solver.solution.s.iter().any(|s| *s < 1e-6);
-        let unclamped_norm = norm(qdot);
-        let status = if active { ControlStatus::Saturated } else { ControlStatus::Ok };
-        ControlReport { status, unclamped_norm, ..eval.report() }
+        self.x.as_mut_slice().copy_from_slice(&solver.solution.x);
+        true
     }
 }
