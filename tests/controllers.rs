@@ -251,7 +251,7 @@ fn every_reaching_controller_succeeds_on_seeded_reaches_within_the_limits() {
     let model = humanoid();
     let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
     let mut task = make_task("reach", &model).unwrap();
-    for name in ["pinv", "dls", "nullspace", "todorov", "priority", "minjerk"] {
+    for name in ["pinv", "dls", "nullspace", "todorov", "priority", "minjerk", "qp", "extended"] {
         let mut controller = make_controller(name, &model).unwrap();
         let mut successes = 0;
         for seed in 0..20 {
@@ -528,4 +528,57 @@ fn the_active_set_and_interior_point_solvers_agree() {
         active_dampers += (ra.status == ControlStatus::Saturated) as usize;
     }
     assert!(active_dampers > 0, "no instance had an active constraint: the comparison tests little");
+}
+
+#[test]
+fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularities() {
+    use reachlab::controllers::Extended;
+    let model = humanoid();
+    let rest = rest_posture(&model);
+    // Run to convergence on a reachable target, then check the posture gradient has no
+    // component left in the task's null space: N ∇H ≈ 0 (what the extra rows demand).
+    let mut q = config(&model, &[0.5, 0.5, 0.4, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]);
+    let target =
+        poses(&model, &q).get(model.link_id("hand").unwrap()).translation.vector + Vector3::new(0.05, 0.05, 0.05);
+    let goal = Goal { hand_position: Some(target), ..Goal::default() };
+    let null_gradient = |q: &[f64]| {
+        let j = hand_jacobian(&model, q);
+        let mut inverse = DampedInverse::new(3, 13);
+        assert!(inverse.factor(&j, 3, 0.0));
+        let mut n = DMatrix::zeros(13, 13);
+        inverse.projector(&j, &mut n);
+        (n * nalgebra::DVector::from_iterator(13, q.iter().zip(&rest).map(|(a, b)| a - b))).norm()
+    };
+    let before = null_gradient(&q);
+    let mut c = Extended::new(&model).unwrap();
+    c.posture_gain = 3.0; // g decays as e^(−3t): 1e-5 of its start after 4 s
+    let qd = vec![0.0; 13];
+    let mut out = vec![0.0; 13];
+    for _ in 0..250 {
+        let p = poses(&model, &q);
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+        let report = c.command(&input, &mut out);
+        assert_ne!(report.status, ControlStatus::Singular);
+        for (qi, v) in q.iter_mut().zip(&out) {
+            *qi += v * 0.02;
+        }
+    }
+    let p = poses(&model, &q);
+    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    assert!((hand - target).norm() < 1e-4, "the task did not converge");
+    let after = null_gradient(&q);
+    assert!(after < 1e-4 * (1.0 + before), "N ∇H went from {before} to {after}");
+    // With the arm and wrist stretched and the shoulder roll at 0, the shoulder-pitch and
+    // elbow axes are parallel and J_a = (shoulder pitch, roll, elbow) loses rank: the
+    // method is singular there and says so.
+    let mut q = model.mid_configuration();
+    let straight =
+        ["r_shoulder_roll", "r_shoulder_yaw", "r_elbow", "r_wrist_pronation", "r_wrist_pitch", "r_wrist_yaw"];
+    for (name, value) in straight.iter().map(|n| (*n, 0.0)) {
+        q[model.joint_id(name).unwrap().0] = value;
+    }
+    let p = poses(&model, &q);
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+    assert_eq!(c.command(&input, &mut out).status, ControlStatus::Singular);
+    assert!(out.iter().all(|v| *v == 0.0));
 }

@@ -10,6 +10,7 @@ pub mod active_set;
 mod clamp;
 mod clik;
 mod dls;
+mod extended;
 mod gaze;
 mod goal;
 pub mod linalg;
@@ -23,6 +24,7 @@ mod transpose;
 
 pub use clamp::clamp_to_limits;
 pub use dls::Dls;
+pub use extended::Extended;
 pub use gaze::GazeController;
 pub use goal::{Goal, Obstacle};
 pub use minjerk::{MinJerk, min_jerk};
@@ -153,7 +155,7 @@ pub trait Controller: Send {
 
 /// Names accepted by [`make_controller`].
 pub const CONTROLLERS: &[&str] =
-    &["transpose", "pinv", "dls", "nullspace", "todorov", "priority", "gaze", "minjerk", "qp"];
+    &["transpose", "pinv", "dls", "nullspace", "todorov", "priority", "gaze", "minjerk", "qp", "extended"];
 
 /// Builds a controller by registry name for `model`, with default parameters.
 pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
@@ -167,6 +169,7 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
         "gaze" => Ok(Box::new(GazeController::new(model)?)),
         "minjerk" => Ok(Box::new(MinJerk::new(Dls::new(model)?, model)?)),
         "qp" => Ok(Box::new(Qp::new(model)?)),
+        "extended" => Ok(Box::new(Extended::new(model)?)),
         _ => Err(Error::UnknownName {
             kind: "controller",
             name: name.to_string(),
