@@ -33,6 +33,14 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    let mut interior = Qp::new(&model).unwrap();
+    interior.active_set = false;
+    group.bench_function("qp_clarabel", |b| {
+        b.iter(|| {
+            let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+            black_box(interior.command(&input, &mut qdot))
+        })
+    });
     // The QP with obstacle dampers: spheres around the hand and forearm.
     let hand = poses.get(model.link_id("hand").unwrap()).translation.vector;
     let obstacles: Vec<Obstacle> = (0..10)
