@@ -76,6 +76,9 @@ pub fn episode_header(sim: &Sim, task: &dyn Task, controller: &dyn Controller, s
         h.insert(format!("task.{k}"), v);
     }
     h.insert("controller".into(), controller.name().into());
+    if let Some(inner) = controller.inner() {
+        h.insert("controller.inner".into(), inner.into());
+    }
     for p in controller.params() {
         h.insert(format!("controller.{}", p.name), p.value.to_string());
     }

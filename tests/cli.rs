@@ -117,3 +117,29 @@ fn list_shows_every_controller_and_task_with_parameters() {
     }
     assert!(text.contains("--param lambda=0.05") && text.contains("[m]"), "{text}");
 }
+
+#[test]
+fn min_jerk_wraps_any_controller_and_the_recording_names_both() {
+    let out = tmp("cli_minjerk");
+    let o = reachlab(&[
+        "run",
+        "--controller",
+        "priority",
+        "--min-jerk",
+        "0.8",
+        "--episodes",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["episodes"][0]["success"], true);
+    let info = reachlab::record::inspect(Path::new(v["episodes"][0]["file"].as_str().unwrap())).unwrap();
+    let header = info.header().unwrap();
+    assert_eq!((header["controller"].as_str(), header["controller.inner"].as_str()), ("minjerk", "priority"));
+    assert_eq!(header["controller.duration"], "0.8");
+    let o = reachlab(&["run", "--min-jerk", "0", "--no-record"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("duration"));
+}

@@ -2,7 +2,7 @@
 
 use super::settings::{RunFile, RunSettings, parse_param};
 use clap::Args;
-use reachlab::controllers::make_controller;
+use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::env::{Sim, SimConfig};
 use reachlab::episode::{EpisodeMetrics, run_episode};
 use reachlab::tasks::make_task;
@@ -36,6 +36,10 @@ pub struct RunArgs {
     /// Do not write recordings.
     #[arg(long)]
     no_record: bool,
+    /// Make the controller follow a minimum-jerk reference of this duration (s) to the
+    /// hand target instead of the target itself.
+    #[arg(long, value_name = "SECONDS")]
+    min_jerk: Option<f64>,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -64,6 +68,9 @@ impl RunArgs {
             s.out = v.clone();
         }
         s.record &= !self.no_record;
+        if self.min_jerk.is_some() {
+            s.min_jerk = self.min_jerk;
+        }
         Ok(s)
     }
 }
@@ -75,6 +82,11 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut controller = make_controller(&s.controller, &model)?;
     for (name, value) in &s.params {
         controller.set_param(name, *value)?;
+    }
+    if let Some(duration) = s.min_jerk {
+        let mut wrapped = MinJerk::new(controller, &model)?;
+        wrapped.set_param("duration", duration)?;
+        controller = Box::new(wrapped);
     }
     let mut sim = Sim::new(&model, SimConfig::default())?;
     // A progress bar on a terminal, once the run has lasted a couple of seconds.

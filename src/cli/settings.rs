@@ -15,6 +15,8 @@ pub struct RunSettings {
     pub seed: u64,
     pub out: PathBuf,
     pub record: bool,
+    /// Wrap the controller in a minimum-jerk reference of this duration (s).
+    pub min_jerk: Option<f64>,
 }
 
 impl Default for RunSettings {
@@ -27,6 +29,7 @@ impl Default for RunSettings {
             seed: 0,
             out: PathBuf::from("logs"),
             record: true,
+            min_jerk: None,
         }
     }
 }
@@ -40,6 +43,7 @@ impl Default for RunSettings {
 /// seed = 100
 /// out = "logs/dls"
 /// record = true
+/// min_jerk = 1.0      # optional: follow a minimum-jerk reference of 1 s
 /// [params]
 /// lambda = 0.05
 /// gain = 5.0
@@ -55,6 +59,7 @@ pub struct RunFile {
     seed: Option<u64>,
     out: Option<PathBuf>,
     record: Option<bool>,
+    min_jerk: Option<f64>,
 }
 
 impl RunFile {
@@ -68,7 +73,7 @@ impl RunFile {
         toml::from_str(&text).map_err(|e| Error::InvalidValue {
             what: format!("config '{}'", path.display()),
             why: format!(
-                "{}; valid keys: task, controller, episodes, seed, out, record, [params]",
+                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, [params]",
                 e.to_string().trim_end()
             ),
         })
@@ -94,6 +99,9 @@ impl RunFile {
         }
         if let Some(v) = self.record {
             settings.record = v;
+        }
+        if self.min_jerk.is_some() {
+            settings.min_jerk = self.min_jerk;
         }
     }
 }

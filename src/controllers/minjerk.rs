@@ -72,6 +72,10 @@ impl<C: Controller> Controller for MinJerk<C> {
         Ok(())
     }
 
+    fn inner(&self) -> Option<&'static str> {
+        Some(self.inner.name())
+    }
+
     fn reset(&mut self) {
         self.target = None;
         self.elapsed = 0.0;

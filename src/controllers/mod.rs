@@ -147,10 +147,36 @@ pub trait Controller: Send {
     fn set_param(&mut self, name: &str, value: f64) -> Result<()>;
     /// Clears internal state at the start of an episode.
     fn reset(&mut self) {}
+    /// The registry name of a wrapped controller, for wrappers such as [`MinJerk`].
+    fn inner(&self) -> Option<&'static str> {
+        None
+    }
     /// Writes the joint-velocity command q̇ (rad/s, n values, within the robot's
     /// velocity limits and the position limits over the next `dt`) into `qdot`.
     /// Must not allocate.
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport;
+}
+
+/// A boxed controller is a controller (so wrappers such as [`MinJerk`] take any of them).
+impl Controller for Box<dyn Controller> {
+    fn name(&self) -> &'static str {
+        (**self).name()
+    }
+    fn params(&self) -> Vec<Param> {
+        (**self).params()
+    }
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        (**self).set_param(name, value)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn inner(&self) -> Option<&'static str> {
+        (**self).inner()
+    }
+    fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
+        (**self).command(input, qdot)
+    }
 }
 
 /// Names accepted by [`make_controller`].
