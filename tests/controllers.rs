@@ -268,7 +268,31 @@ fn every_reaching_controller_succeeds_on_seeded_reaches_within_the_limits() {
 }
 
 /// Gaze angle error (rad) during a reach under `controller`, ignoring the first `settle` s.
-fn worst_gaze_error(controller: &mut dyn Controller, seed: u64, settle: f64) -> f64 {
+/// Closes the loop for `steps` control steps from the state `sim` was reset to, calling
+/// `watch` with each tick's input (and the sim time) before the controller acts.
+fn closed_loop(
+    controller: &mut dyn Controller,
+    sim: &mut Sim,
+    goal: &Goal,
+    steps: usize,
+    mut watch: impl FnMut(&ControlInput, f64),
+) {
+    let model = sim.model().clone();
+    controller.reset();
+    let (mut q, mut qd, mut cmd) = (vec![0.0; 13], vec![0.0; 13], vec![0.0; 13]);
+    for _ in 0..steps {
+        sim.observe(&mut q, &mut qd).unwrap();
+        let p = poses(&model, &q);
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal, dt: 0.02 };
+        watch(&input, sim.time());
+        controller.command(&input, &mut cmd);
+        sim.apply(&cmd).unwrap();
+        sim.step().unwrap();
+    }
+}
+
+/// A reach episode's sim and task after reset with `seed`, and the start configuration.
+fn reach_start(seed: u64) -> (Sim, Box<dyn reachlab::tasks::Task>, Vec<f64>) {
     let model = humanoid();
     let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
     let mut task = make_task("reach", &model).unwrap();
@@ -276,21 +300,20 @@ fn worst_gaze_error(controller: &mut dyn Controller, seed: u64, settle: f64) -> 
     let mut q = vec![0.0; 13];
     task.reset(&mut rng, &mut sim, &mut q).unwrap();
     sim.reset(&q).unwrap();
-    controller.reset();
-    let (mut qd, mut cmd) = (vec![0.0; 13], vec![0.0; 13]);
-    let gaze = Gaze::new(&model, "gaze").unwrap();
+    (sim, task, q)
+}
+
+/// Gaze angle error (rad) during a reach under `controller`, ignoring the first `settle` s.
+fn worst_gaze_error(controller: &mut dyn Controller, seed: u64, settle: f64) -> f64 {
+    let (mut sim, task, _) = reach_start(seed);
+    let gaze = Gaze::new(&humanoid(), "gaze").unwrap();
+    let target = task.goal().gaze_point.unwrap();
     let mut worst: f64 = 0.0;
-    for _ in 0..100 {
-        sim.observe(&mut q, &mut qd).unwrap();
-        let p = poses(&model, &q);
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: task.goal(), dt: 0.02 };
-        if sim.time() >= settle {
-            worst = worst.max(gaze.angle(&input, &task.goal().gaze_point.unwrap()));
+    closed_loop(controller, &mut sim, task.goal(), 100, |input, t| {
+        if t >= settle {
+            worst = worst.max(gaze.angle(input, &target));
         }
-        controller.command(&input, &mut cmd);
-        sim.apply(&cmd).unwrap();
-        sim.step().unwrap();
-    }
+    });
     worst
 }
 
@@ -396,11 +419,7 @@ fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
     use reachlab::env::SceneObject;
     use reachlab::model::Geometry;
     let model = humanoid();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
-    let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(seed);
-    let mut q = vec![0.0; 13];
-    task.reset(&mut rng, &mut sim, &mut q).unwrap();
+    let (mut sim, task, q) = reach_start(seed);
     let start = poses(&model, &q).get(model.link_id("hand").unwrap()).translation.vector;
     let target = task.goal().hand_position.unwrap();
     let center = start + (target - start) * 0.5;
@@ -415,22 +434,14 @@ fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
     })
     .unwrap();
     sim.reset(&q).unwrap();
-    controller.reset();
     let goal = Goal { obstacles: vec![Obstacle { geometry, pose }].into(), ..task.goal().clone() };
     let mut gauge = ObstacleDistance::new(&model, 1.0, 4);
-    let (mut qd, mut cmd) = (vec![0.0; 13], vec![0.0; 13]);
     let mut closest = f64::INFINITY;
-    for _ in 0..150 {
-        sim.observe(&mut q, &mut qd).unwrap();
-        let p = poses(&model, &q);
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
-        if let Some(r) = gauge.rows(&input).first() {
+    closed_loop(controller, &mut sim, &goal, 150, |input, _| {
+        if let Some(r) = gauge.rows(input).first() {
             closest = closest.min(r.distance);
         }
-        controller.command(&input, &mut cmd);
-        sim.apply(&cmd).unwrap();
-        sim.step().unwrap();
-    }
+    });
     closest
 }
 

@@ -112,13 +112,7 @@ impl Clik {
         let solved = self.solve(damping(eval.manipulability), qdot);
         let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let status = if !solved || eval.manipulability < singular_below {
-            ControlStatus::Singular
-        } else if saturated {
-            ControlStatus::Saturated
-        } else {
-            ControlStatus::Ok
-        };
+        let status = ControlStatus::of(!solved || eval.manipulability < singular_below, saturated);
         ControlReport { status, unclamped_norm, ..eval.report() }
     }
 }

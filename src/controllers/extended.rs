@@ -205,7 +205,7 @@ impl Controller for Extended {
         qdot.copy_from_slice(&self.rhs);
         let unclamped_norm = norm(qdot);
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let status = if saturated { ControlStatus::Saturated } else { ControlStatus::Ok };
+        let status = ControlStatus::of(false, saturated);
         ControlReport { status, unclamped_norm, ..eval.report() }
     }
 }

@@ -92,6 +92,18 @@ pub enum ControlStatus {
 }
 
 impl ControlStatus {
+    /// The status of a tick that solved its law: `singular` wins over `saturated`,
+    /// which wins over `ok`.
+    pub fn of(singular: bool, saturated: bool) -> Self {
+        if singular {
+            ControlStatus::Singular
+        } else if saturated {
+            ControlStatus::Saturated
+        } else {
+            ControlStatus::Ok
+        }
+    }
+
     /// Stable lower-case name ("ok", "saturated", "singular", "infeasible").
     pub fn as_str(self) -> &'static str {
         match self {

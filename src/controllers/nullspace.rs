@@ -150,13 +150,7 @@ impl Controller for NullSpace {
         }
         let unclamped_norm = norm(qdot);
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
-        let status = if !exact {
-            ControlStatus::Singular
-        } else if saturated {
-            ControlStatus::Saturated
-        } else {
-            ControlStatus::Ok
-        };
+        let status = ControlStatus::of(!exact, saturated);
         ControlReport { status, unclamped_norm, ..eval.report() }
     }
 }

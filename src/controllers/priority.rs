@@ -179,7 +179,7 @@ impl Priority {
             }
         }
         report.unclamped_norm = norm(qdot);
-        report.status = if singular { ControlStatus::Singular } else { ControlStatus::Ok };
+        report.status = ControlStatus::of(singular, false);
         report
     }
 }

@@ -155,7 +155,7 @@ impl Controller for Qp {
         }
         qdot.copy_from_slice(self.x.as_slice());
         let active = (0..m).any(|i| self.b[i] - self.a.row(i).dot(&self.x.transpose()) < 1e-6);
-        let status = if active { ControlStatus::Saturated } else { ControlStatus::Ok };
+        let status = ControlStatus::of(false, active);
         ControlReport { status, unclamped_norm: norm(qdot), ..eval.report() }
     }
 }

@@ -66,7 +66,7 @@ impl Controller for Transpose {
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
         ControlReport {
             unclamped_norm,
-            status: if saturated { ControlStatus::Saturated } else { ControlStatus::Ok },
+            status: ControlStatus::of(false, saturated),
             error_norm: (self.error[0].powi(2) + self.error[1].powi(2) + self.error[2].powi(2)).sqrt(),
             manipulability: manipulability(&self.jacobian, 0..3),
         }
