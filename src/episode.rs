@@ -103,15 +103,14 @@ pub fn run_episode(
     record: Option<&Path>,
 ) -> Result<EpisodeMetrics> {
     let started = Instant::now();
-    let model = sim.model().clone();
     let mut rng = crate::tasks::TaskRng::seed_from_u64(seed);
-    let mut q = vec![0.0; model.dof()];
+    let mut q = vec![0.0; sim.model().dof()];
     task.reset(&mut rng, sim, &mut q)?;
     sim.reset(&q)?;
     controller.reset();
     let mut recorder = match record {
         Some(path) => {
-            Some(Recorder::create(path, &model, controller.name(), &episode_header(sim, task, controller, seed))?)
+            Some(Recorder::create(path, sim.model(), controller.name(), &episode_header(sim, task, controller, seed))?)
         }
         None => None,
     };

@@ -1,6 +1,6 @@
 //! Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_d + K e).
 
-use super::clik::Clik;
+use super::clik::{Clik, singular_below_param};
 use super::{ControlInput, ControlReport, Controller, HandPosition, Param};
 use super::{positive, unknown_param};
 use crate::error::Result;
@@ -74,12 +74,7 @@ impl Controller for Dls {
                 unit: "m³",
                 doc: "w₀: damp only where √det(J Jᵀ) < w₀, λ² = λ_max²(1 − (w/w₀)²); 0 = constant λ",
             },
-            Param {
-                name: "singular_below",
-                value: self.singular_below,
-                unit: "m³",
-                doc: "√det(J Jᵀ) below which the status is singular",
-            },
+            singular_below_param(self.singular_below),
         ]
     }
 

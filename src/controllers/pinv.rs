@@ -1,6 +1,6 @@
 //! Pseudoinverse CLIK: q̇ = J⁺ (ẋ_d + K e).
 
-use super::clik::Clik;
+use super::clik::{Clik, singular_below_param};
 use super::{ControlInput, ControlReport, Controller, HandPosition, Param};
 use super::{positive, unknown_param};
 use crate::error::Result;
@@ -49,12 +49,7 @@ impl Controller for Pinv {
     fn params(&self) -> Vec<Param> {
         vec![
             Param { name: "gain", value: self.gain, unit: "1/s", doc: "K in q̇ = J⁺(ẋ_d + K e)" },
-            Param {
-                name: "singular_below",
-                value: self.singular_below,
-                unit: "m³",
-                doc: "√det(J Jᵀ) below which the status is singular",
-            },
+            singular_below_param(self.singular_below),
         ]
     }
 

@@ -137,9 +137,11 @@ impl Sim {
     pub fn step(&mut self) -> Result<()> {
         for _ in 0..self.config.substeps {
             self.write_motors();
-            if let Err(Error::Sim(why)) = self.world.step() {
-                return Err(Error::Sim(format!("at t = {:.3} s: {why}", self.time)));
-            }
+            let time = self.time;
+            self.world.step().map_err(|e| match e {
+                Error::Sim(why) => Error::Sim(format!("at t = {time:.3} s: {why}")),
+                other => other,
+            })?;
             self.advance_reference();
         }
         self.time += self.config.control_dt();

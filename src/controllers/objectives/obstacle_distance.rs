@@ -5,7 +5,6 @@ use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 use rapier3d::parry::query;
 use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, Shape};
-use rapier3d::prelude::Pose;
 
 /// A primitive shape held by value (no allocation per query).
 #[derive(Debug, Clone, Copy)]
@@ -45,10 +44,6 @@ impl Primitive {
             Primitive::Capsule(s) => s,
         }
     }
-}
-
-fn pose32(iso: &Isometry3<f64>) -> Pose {
-    crate::env::pose32(iso)
 }
 
 /// One link–obstacle pair within the influence distance.
@@ -110,9 +105,9 @@ impl ObstacleDistance {
             for (oi, obstacle) in input.goal.obstacles.iter().enumerate() {
                 let Some((other, frame)) = Primitive::of(&obstacle.geometry) else { continue };
                 let found = query::contact(
-                    &pose32(&world),
+                    &crate::env::pose32(&world),
                     primitive.shape(),
-                    &pose32(&(obstacle.pose * frame)),
+                    &crate::env::pose32(&(obstacle.pose * frame)),
                     other.shape(),
                     self.influence as f32,
                 );
