@@ -213,7 +213,10 @@ impl Recorder {
         let (ns, stamp) = (nanos(frame.time), timestamp(frame.time));
         let c = &mut self.controller_msg;
         c.timestamp = stamp;
-        c.status = frame.report.status.as_str().to_string();
+        let status = frame.report.status.as_str();
+        if c.status != status {
+            c.status = status.to_string(); // allocates only when the status changes
+        }
         c.error_norm = frame.report.error_norm;
         c.manipulability = frame.report.manipulability;
         copy(&mut c.command, frame.command);
