@@ -185,7 +185,9 @@ fn episode_loop(
     let (mut velocity_err2, mut saturated) = (0.0, 0usize);
     let hand_at = |poses: &crate::model::LinkPoses| hand.map(|h| poses.get(h).translation.vector);
     let mut hand_before = hand_at(&poses);
+    let mut scene_recorded = sim.scene_revision();
     while !m.outcome.is_done() {
+        task.update(sim.time(), sim)?;
         let input = ControlInput { model: &model, q, qd: &qd, poses: &poses, goal: task.goal(), dt };
         let report = controller.command(&input, &mut command);
         if report.status == ControlStatus::Saturated {
@@ -203,6 +205,7 @@ fn episode_loop(
             command: sim.command(),
             poses: &poses,
             contacts: sim.contacts(),
+            objects: sim.objects(),
             dt,
         };
         m.outcome = task.evaluate(&view, &mut rewards);
@@ -232,6 +235,10 @@ fn episode_loop(
             *hit = distance <= 2.0 * LIMIT_HIT_MARGIN;
         }
         if let Some(r) = recorder.as_deref_mut() {
+            if sim.scene_revision() != scene_recorded {
+                r.scene(sim.time(), sim.objects());
+                scene_recorded = sim.scene_revision();
+            }
             r.step(&StepFrame {
                 time: sim.time(),
                 q,
@@ -243,7 +250,7 @@ fn episode_loop(
             })?;
         }
     }
-    m.success = matches!(m.outcome, Outcome::Terminated { success: true });
+    m.success = task.success();
     m.sim_time_s = sim.time();
     if m.success {
         m.time_to_success_s = Some(sim.time());

@@ -376,7 +376,7 @@ fn the_null_space_controller_posture_term_leaves_the_hand_still() {
 }
 
 #[test]
-fn priority_without_a_hand_target_is_infeasible() {
+fn priority_without_a_hand_target_skips_that_level() {
     let model = humanoid();
     let q = model.mid_configuration();
     let p = poses(&model, &q);
@@ -385,8 +385,10 @@ fn priority_without_a_hand_target_is_infeasible() {
     let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
     let mut out = vec![1.0; 13];
     let report = Priority::default_stack(&model).unwrap().command(&input, &mut out);
-    assert_eq!(report.status, ControlStatus::Infeasible);
-    assert!(out.iter().all(|v| *v == 0.0));
+    assert_ne!(report.status, ControlStatus::Infeasible);
+    assert!(report.error_norm.is_nan(), "no hand level, no hand error: {report:?}");
+    // The gaze level still acts: the neck and eyes turn toward the point.
+    assert!(out[9..].iter().any(|v| v.abs() > 1e-3), "{out:?}");
 }
 
 #[test]
@@ -430,7 +432,7 @@ fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
         geometry: geometry.clone(),
         pose,
         rgba: [1.0, 0.0, 0.0, 1.0],
-        collides: true,
+        body: reachlab::env::Body::Fixed,
     })
     .unwrap();
     sim.reset(&q).unwrap();

@@ -1,7 +1,7 @@
 //! Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_d + K e).
 
 use super::clik::{Clik, singular_below_param};
-use super::{ControlInput, ControlReport, Controller, HandPosition, Param};
+use super::{ControlInput, ControlReport, Controller, HandPose, HandPosition, Param};
 use super::{positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
@@ -23,6 +23,7 @@ pub struct Dls {
     pub adaptive_below: f64,
     /// Manipulability below which the status is `singular` (m³).
     pub singular_below: f64,
+    name: &'static str,
     clik: Clik,
 }
 
@@ -39,7 +40,20 @@ impl Dls {
             lambda: Self::DEFAULT_LAMBDA,
             adaptive_below: 0.0,
             singular_below: 1e-3,
+            name: "dls",
             clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
+        })
+    }
+
+    /// `dls_pose`: the same law on the 6-row hand pose task (position, m, and orientation,
+    /// rad; [`HandPose`]), for tasks that set a hand orientation. Its manipulability is in
+    /// m³·rad³, so `singular_below` defaults to 1e-4.
+    pub fn pose(model: &RobotModel) -> Result<Self> {
+        Ok(Self {
+            singular_below: 1e-4,
+            name: "dls_pose",
+            clik: Clik::new(Box::new(HandPose::new(model, "hand")?), model),
+            ..Self::new(model)?
         })
     }
 
@@ -61,7 +75,7 @@ impl Dls {
 
 impl Controller for Dls {
     fn name(&self) -> &'static str {
-        "dls"
+        self.name
     }
 
     fn params(&self) -> Vec<Param> {

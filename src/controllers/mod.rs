@@ -193,7 +193,7 @@ impl Controller for Box<dyn Controller> {
 
 /// Names accepted by [`make_controller`].
 pub const CONTROLLERS: &[&str] =
-    &["transpose", "pinv", "dls", "nullspace", "todorov", "priority", "gaze", "minjerk", "qp", "extended"];
+    &["transpose", "pinv", "dls", "dls_pose", "nullspace", "todorov", "priority", "gaze", "minjerk", "qp", "extended"];
 
 /// Builds a controller by registry name for `model`, with default parameters.
 pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
@@ -201,6 +201,7 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
         "transpose" => Ok(Box::new(Transpose::new(model)?)),
         "pinv" => Ok(Box::new(Pinv::new(model)?)),
         "dls" => Ok(Box::new(Dls::new(model)?)),
+        "dls_pose" => Ok(Box::new(Dls::pose(model)?)),
         "nullspace" => Ok(Box::new(NullSpace::new(model, NullSpaceForm::Projected)?)),
         "todorov" => Ok(Box::new(NullSpace::new(model, NullSpaceForm::Todorov)?)),
         "priority" => Ok(Box::new(Priority::default_stack(model)?)),

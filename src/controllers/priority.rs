@@ -33,8 +33,9 @@ struct Level {
 /// strictness. The last level may have more rows than freedoms left (a posture) and is
 /// solved with a 1e-4 damping floor. Default stack: gaze at the target, then hand
 /// position, then posture. Status `singular` when a level above the last or J_A loses
-/// rank (the floor is used then), `infeasible` when a level down to the main one has
-/// no target, `saturated` when clamped. The report's error and manipulability are those
+/// rank (the floor is used then), `saturated` when clamped. A level whose target the goal
+/// does not set (no hand target in a gaze task) is skipped; `infeasible` only when no
+/// level has a target. The report's error and manipulability are those
 /// of the main (hand-position) level.
 pub struct Priority {
     levels: Vec<Level>,
@@ -124,16 +125,13 @@ impl Priority {
         let mut singular = false;
         let mut report = ControlReport::infeasible();
         let mut stacked = 0; // rows of the augmented Jacobian so far
+        let mut evaluated = 0; // levels that had a target
         let last = count.min(self.levels.len()).saturating_sub(1);
         for (i, level) in self.levels.iter_mut().enumerate().take(count) {
             if !level.objective.evaluate(input, &mut level.error, &mut level.jacobian) {
-                if i <= self.main {
-                    // The main task, or one above it, has no target: nothing sensible to do.
-                    qdot.fill(0.0);
-                    return ControlReport::infeasible();
-                }
-                continue; // a level below the main task without a target adds nothing
+                continue; // a level without a target (a gaze task sets no hand) adds nothing
             }
+            evaluated += 1;
             let k = level.error.len();
             level.objective.velocity(input, &mut level.reference);
             for r in 0..k {
@@ -177,6 +175,9 @@ impl Priority {
                 }
                 self.augmented_inverse.projector(&self.augmented, &mut self.nullspace);
             }
+        }
+        if evaluated == 0 {
+            return ControlReport::infeasible();
         }
         report.unclamped_norm = norm(qdot);
         report.status = ControlStatus::of(singular, false);

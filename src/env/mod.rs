@@ -8,5 +8,5 @@ mod world;
 
 pub use config::SimConfig;
 pub(crate) use rapier_robot::pose32;
-pub use scene::SceneObject;
+pub use scene::{Body, SceneObject};
 pub use sim::{ContactSummary, Sim};

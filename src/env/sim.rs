@@ -1,8 +1,8 @@
 //! The physics: a Rapier world holding the robot as one fixed-root multibody and a
 //! scene of static objects.
 
-use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
-use super::world::{World, lost};
+use super::rapier_robot::{ROBOT_TAG, SCENE_TAG};
+use super::world::{SceneHandle, World, lost};
 use super::{SceneObject, SimConfig};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
@@ -30,7 +30,12 @@ pub struct Sim {
     model: RobotModel,
     config: SimConfig,
     world: World,
-    scene: Vec<(SceneObject, Option<ColliderHandle>)>,
+    scene: Vec<SceneObject>,
+    handles: Vec<SceneHandle>,
+    /// Whether any scene object is kinematic or dynamic (its pose is read back each step).
+    moving_scene: bool,
+    /// Counts changes of scene poses (see [`Sim::scene_revision`]).
+    scene_revision: u64,
     command: Vec<f64>,
     /// Joint position reference q_ref (rad): the integral of the command, which the
     /// motors hold so that a velocity command does not drift under load.
@@ -57,6 +62,9 @@ impl Sim {
             world: World::build(model, &config)?,
             config,
             scene: Vec::new(),
+            handles: Vec::new(),
+            moving_scene: false,
+            scene_revision: 0,
             command: vec![0.0; n],
             reference: vec![0.0; n],
             q_now: vec![0.0; n],
@@ -95,8 +103,8 @@ impl Sim {
     pub fn reset(&mut self, q: &[f64]) -> Result<()> {
         self.model.check_joint_vector("initial configuration", q)?;
         let mut world = World::build(&self.model, &self.config)?;
-        for (i, (object, handle)) in self.scene.iter_mut().enumerate() {
-            *handle = world.add_scene_collider(object, i)?;
+        for (i, (object, handle)) in self.scene.iter().zip(&mut self.handles).enumerate() {
+            *handle = world.add_scene_object(object, i)?;
         }
         for ((r, &qi), lim) in self.reference.iter_mut().zip(q).zip(self.model.limits()) {
             *r = lim.clamp_position(qi);
@@ -144,6 +152,14 @@ impl Sim {
             })?;
             self.advance_reference();
         }
+        if self.moving_scene {
+            self.scene_revision += 1;
+            for (object, &handle) in self.scene.iter_mut().zip(&self.handles) {
+                if let Some(pose) = self.world.scene_body_pose(handle) {
+                    object.pose = pose;
+                }
+            }
+        }
         self.time += self.config.control_dt();
         Ok(())
     }
@@ -174,48 +190,71 @@ impl Sim {
         Ok(iso.cast::<f64>() * offset)
     }
 
-    /// Adds a scene object. A colliding object becomes a static collider the robot can
-    /// touch; a non-colliding one (a target marker) exists only for viewers. Ids must be
-    /// unique.
+    /// Adds a scene object (see [`Body`](super::Body) for how each kind is simulated).
+    /// Ids must be unique.
     pub fn add_object(&mut self, object: SceneObject) -> Result<()> {
-        if self.scene.iter().any(|(o, _)| o.id == object.id) {
+        if self.scene.iter().any(|o| o.id == object.id) {
             return Err(Error::InvalidValue {
                 what: "scene object id".into(),
                 why: format!("'{}' is already used", object.id),
             });
         }
-        let handle = self.world.add_scene_collider(&object, self.scene.len())?;
-        self.scene.push((object, handle));
+        let handle = self.world.add_scene_object(&object, self.scene.len())?;
+        self.moving_scene |= object.body.moves();
+        self.scene_revision += 1;
+        self.scene.push(object);
+        self.handles.push(handle);
         Ok(())
     }
 
     /// Adds `object`, or, if an object with its id exists, moves that one to its pose.
     pub fn place(&mut self, object: SceneObject) -> Result<()> {
-        if self.scene.iter().any(|(o, _)| o.id == object.id) {
+        if self.scene.iter().any(|o| o.id == object.id) {
             self.set_object_pose(&object.id, object.pose)
         } else {
             self.add_object(object)
         }
     }
 
-    /// Moves a scene object (and its collider) to a new world pose.
+    /// Moves a scene object to a new world pose: a fixed one or a dynamic one (which
+    /// also stops) at once, a kinematic one over the next step.
     pub fn set_object_pose(&mut self, id: &str, pose: Isometry3<f64>) -> Result<()> {
-        let valid = join_names(self.scene.iter().map(|(o, _)| o.id.as_str()));
-        let (object, handle) = self.scene.iter_mut().find(|(o, _)| o.id == id).ok_or_else(|| Error::UnknownName {
-            kind: "scene object",
-            name: id.to_string(),
-            valid,
-        })?;
-        object.pose = pose;
-        if let Some(c) = handle.and_then(|h| self.world.colliders.get_mut(h)) {
-            c.set_position(rapier_robot::pose32(&pose));
-        }
+        let i = self.object_index(id)?;
+        self.scene[i].pose = pose;
+        self.world.move_scene_object(self.handles[i], &pose);
+        self.scene_revision += 1;
         Ok(())
     }
 
-    /// The scene objects, in the order they were added.
-    pub fn objects(&self) -> impl Iterator<Item = &SceneObject> {
-        self.scene.iter().map(|(o, _)| o)
+    /// Removes every scene object (a task's reset starts from an empty scene).
+    pub fn clear_scene(&mut self) -> Result<()> {
+        self.scene.clear();
+        self.handles.clear();
+        self.moving_scene = false;
+        self.scene_revision += 1;
+        let q = self.q_now.clone();
+        self.reset(&q)
+    }
+
+    /// A counter that changes whenever a scene object is added, moved or removed, or a
+    /// step ran with kinematic or dynamic objects: a recorder republishes the scene when
+    /// it changes.
+    pub fn scene_revision(&self) -> u64 {
+        self.scene_revision
+    }
+
+    /// The scene objects, in the order they were added, at their current poses.
+    pub fn objects(&self) -> &[SceneObject] {
+        &self.scene
+    }
+
+    /// The index of a scene object in [`Sim::objects`].
+    pub fn object_index(&self, id: &str) -> Result<usize> {
+        self.scene.iter().position(|o| o.id == id).ok_or_else(|| Error::UnknownName {
+            kind: "scene object",
+            name: id.to_string(),
+            valid: join_names(self.scene.iter().map(|o| o.id.as_str())),
+        })
     }
 
     /// Robot contacts after the last physics step.

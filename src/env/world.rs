@@ -3,10 +3,20 @@
 //! state carries from one episode into the next and a seed alone fixes an episode.
 
 use super::rapier_robot::{self, RapierRobot, SCENE_GROUP, SCENE_TAG};
-use super::{SceneObject, SimConfig};
+use super::{Body, SceneObject, SimConfig};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
+use nalgebra::Isometry3;
 use rapier3d::prelude::*;
+
+/// The Rapier parts of one scene object (none for a marker).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct SceneHandle {
+    pub collider: Option<ColliderHandle>,
+    pub body: Option<RigidBodyHandle>,
+    /// The collider's pose in the object's frame (a cylinder turned from y onto z).
+    frame: Pose,
+}
 
 pub(crate) struct World {
     pub params: IntegrationParameters,
@@ -89,20 +99,66 @@ impl World {
         self.multibody_joints.get_mut(self.robot.dof_joint[0]).map(|(mb, _)| mb).ok_or_else(lost)
     }
 
-    /// Inserts a static collider for a colliding scene object (tagged with `index`).
-    pub fn add_scene_collider(&mut self, object: &SceneObject, index: usize) -> Result<Option<ColliderHandle>> {
-        if !object.collides {
-            return Ok(None);
+    /// Inserts a scene object (its collider tagged with `index`, and a rigid body for a
+    /// kinematic or dynamic one); a marker gets nothing.
+    pub fn add_scene_object(&mut self, object: &SceneObject, index: usize) -> Result<SceneHandle> {
+        if !object.body.collides() {
+            return Ok(SceneHandle::default());
         }
-        let (builder, frame) = rapier_robot::collider_for(&object.geometry, &format!("scene object '{}'", object.id))?;
-        Ok(Some(
-            self.colliders.insert(
-                builder
-                    .position(rapier_robot::pose32(&object.pose) * frame)
-                    .collision_groups(InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And))
-                    .user_data(SCENE_TAG | index as u128),
-            ),
-        ))
+        let what = format!("scene object '{}'", object.id);
+        let (builder, frame) = rapier_robot::collider_for(&object.geometry, &what)?;
+        let builder = builder
+            .collision_groups(InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And))
+            .user_data(SCENE_TAG | index as u128);
+        let pose = rapier_robot::pose32(&object.pose);
+        let body = match object.body {
+            Body::Marker | Body::Fixed => None,
+            Body::Kinematic => Some(RigidBodyBuilder::kinematic_position_based()),
+            Body::Dynamic { mass } => {
+                if !(mass.is_finite() && mass > 0.0) {
+                    return Err(Error::InvalidValue {
+                        what: format!("mass of {what}"),
+                        why: format!("{mass} kg is not a finite mass > 0"),
+                    });
+                }
+                Some(RigidBodyBuilder::dynamic().can_sleep(false))
+            }
+        };
+        let Some(body) = body else {
+            let collider = self.colliders.insert(builder.position(pose * frame));
+            return Ok(SceneHandle { collider: Some(collider), body: None, frame });
+        };
+        let handle = self.bodies.insert(body.pose(pose));
+        let builder = match object.body {
+            Body::Dynamic { mass } => builder.mass(mass as f32),
+            _ => builder,
+        };
+        let collider = self.colliders.insert_with_parent(builder.position(frame), handle, &mut self.bodies);
+        Ok(SceneHandle { collider: Some(collider), body: Some(handle), frame })
+    }
+
+    /// Moves a scene object: a fixed collider is teleported, a kinematic body moves there
+    /// during the next step, a dynamic body is teleported and stopped.
+    pub fn move_scene_object(&mut self, handle: SceneHandle, pose: &Isometry3<f64>) {
+        let pose32 = rapier_robot::pose32(pose);
+        if let Some(body) = handle.body.and_then(|h| self.bodies.get_mut(h)) {
+            if body.is_kinematic() {
+                body.set_next_kinematic_position(pose32);
+            } else {
+                body.set_position(pose32, true);
+                body.set_linvel(Vector::ZERO, true);
+                body.set_angvel(AngVector::ZERO, true);
+            }
+        } else if let Some(c) = handle.collider.and_then(|h| self.colliders.get_mut(h)) {
+            c.set_position(pose32 * handle.frame);
+        }
+    }
+
+    /// The world pose of a scene object's rigid body, if it has one.
+    pub fn scene_body_pose(&self, handle: SceneHandle) -> Option<Isometry3<f64>> {
+        let body = self.bodies.get(handle.body?)?;
+        let iso: nalgebra::Isometry3<f32> = (*body.position()).into();
+        Some(iso.cast::<f64>())
     }
 
     /// Joint positions (rad or m), model order.

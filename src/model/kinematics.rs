@@ -73,11 +73,16 @@ impl RobotModel {
         Ok(())
     }
 
-    /// World pose of one link frame at `q` (convenience; allocates a pose buffer).
-    pub fn frame_pose(&self, q: &[f64], link: LinkId) -> Result<Isometry3<f64>> {
+    /// World poses of every link at `q` (convenience; allocates the buffer).
+    pub fn link_poses(&self, q: &[f64]) -> Result<LinkPoses> {
         let mut poses = self.new_link_poses();
         self.forward_kinematics(q, &mut poses)?;
-        Ok(*poses.get(link))
+        Ok(poses)
+    }
+
+    /// World pose of one link frame at `q` (convenience; allocates a pose buffer).
+    pub fn frame_pose(&self, q: &[f64], link: LinkId) -> Result<Isometry3<f64>> {
+        Ok(*self.link_poses(q)?.get(link))
     }
 
     /// Geometric Jacobian of a point fixed on `link` (`local`: its coordinates in the link

@@ -172,8 +172,9 @@ impl Recorder {
 
     /// Publishes the complete scene on `/scene` (every object, stable ids) at time `t` (s).
     /// Call it at the start and whenever an object moves.
-    pub fn scene<'a>(&self, t: f64, objects: impl Iterator<Item = &'a SceneObject>) {
-        let update = SceneUpdate { deletions: vec![], entities: objects.map(|o| convert::entity(o, t)).collect() };
+    pub fn scene(&self, t: f64, objects: &[SceneObject]) {
+        let update =
+            SceneUpdate { deletions: vec![], entities: objects.iter().map(|o| convert::entity(o, t)).collect() };
         self.scene.log_with_time(&update, nanos(t));
     }
 

@@ -3,12 +3,20 @@
 //! [`TaskView`] (robot state, link poses, contacts) and speaks to controllers through a
 //! [`Goal`].
 
+pub mod common;
+mod gaze;
 mod reach;
+mod track;
+mod unreachable;
 
-pub use reach::{HOME, Reach, ReachConfig, ground, table};
+pub use common::{HOME, TABLE_TOP, ground, table};
+pub use gaze::{GazeConfig, GazeTask};
+pub use reach::{Reach, ReachConfig};
+pub use track::{Track, TrackConfig};
+pub use unreachable::{Unreachable, UnreachableConfig, closest_approach};
 
 use crate::controllers::Goal;
-use crate::env::{ContactSummary, Sim};
+use crate::env::{ContactSummary, SceneObject, Sim};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
 
@@ -33,6 +41,8 @@ pub struct TaskView<'a> {
     pub poses: &'a LinkPoses,
     /// Robot contacts at the end of the step.
     pub contacts: ContactSummary,
+    /// The scene at the end of the step (current poses of moving objects).
+    pub objects: &'a [SceneObject],
     /// Control period (s).
     pub dt: f64,
 }
@@ -63,31 +73,64 @@ impl Outcome {
 pub trait Task: Send {
     /// Registry name (as in `--task NAME`).
     fn name(&self) -> &'static str;
+    /// One line: what the robot must do and when that counts as success.
+    fn description(&self) -> &'static str;
     /// Parameters with their values (recorded in metadata, listed by `reachlab list`).
     fn params(&self) -> Vec<(&'static str, String)>;
     /// Episode time limit (s).
     fn time_limit(&self) -> f64;
     /// Names of the reward terms, in the order [`Task::evaluate`] writes them.
     fn reward_terms(&self) -> &'static [&'static str];
+    /// Names of the task's own observation entries, with units (for example
+    /// `target_x_m`), in the order [`Task::observe`] writes them. The robot state (q, q̇)
+    /// is not among them.
+    fn observation_names(&self) -> &'static [&'static str];
     /// Starts an episode: sets up the scene in `sim` (objects, target marker), draws the
     /// goal from `rng`, and writes the initial configuration into `q0` (rad).
     fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()>;
+    /// Called before each control tick at simulated time `time` (s): moves the goal and
+    /// any scene object that follows a path. Static tasks do nothing.
+    fn update(&mut self, _time: f64, _sim: &mut Sim) -> Result<()> {
+        Ok(())
+    }
     /// The targets controllers should pursue now.
     fn goal(&self) -> &Goal;
     /// Called after every control step (after the physics): writes the reward terms
     /// into `rewards` (one per [`Task::reward_terms`]) and says whether the episode ends.
     fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome;
-    /// The task's main error after the last evaluation (m for reaching).
+    /// The task's main error after the last evaluation, in [`Task::error_unit`].
     fn error(&self) -> f64;
+    /// Unit of [`Task::error`]. Default "m".
+    fn error_unit(&self) -> &'static str {
+        "m"
+    }
+    /// Whether the episode so far counts as a success (tracking tasks decide at the time
+    /// limit, reaching tasks when the hold completes).
+    fn success(&self) -> bool;
+    /// Writes the task's observation entries (one per [`Task::observation_names`]) as of
+    /// the last reset or evaluation.
+    fn observe(&self, out: &mut [f64]);
 }
 
 /// Names accepted by [`make_task`].
-pub const TASKS: &[&str] = &["reach"];
+pub const TASKS: &[&str] = &["reach", "reach_pose", "gaze", "reach_gaze", "track", "unreachable", "singular_start"];
 
 /// Builds a task by registry name for `model` with its default settings.
 pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
-    match name {
-        "reach" => Ok(Box::new(Reach::new(model, ReachConfig::default())?)),
-        _ => Err(Error::UnknownName { kind: "task", name: name.to_string(), valid: join_names(TASKS.iter().copied()) }),
-    }
+    Ok(match name {
+        "reach" => Box::new(Reach::new(model, ReachConfig::reach())?),
+        "reach_pose" => Box::new(Reach::new(model, ReachConfig::pose())?),
+        "reach_gaze" => Box::new(Reach::new(model, ReachConfig::gaze())?),
+        "singular_start" => Box::new(Reach::new(model, ReachConfig::singular_start())?),
+        "gaze" => Box::new(GazeTask::new(model, GazeConfig::default())?),
+        "track" => Box::new(Track::new(model, TrackConfig::default())?),
+        "unreachable" => Box::new(Unreachable::new(model, UnreachableConfig::default())?),
+        _ => {
+            return Err(Error::UnknownName {
+                kind: "task",
+                name: name.to_string(),
+                valid: join_names(TASKS.iter().copied()),
+            });
+        }
+    })
 }

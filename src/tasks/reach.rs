@@ -1,20 +1,24 @@
-//! `reach`: bring the hand to a seeded random point in front of the robot and hold it.
+//! Reaching a fixed target and holding it, in four presets: `reach` (position),
+//! `reach_pose` (position and orientation), `reach_gaze` (position while the eyes keep
+//! the target in view) and `singular_start` (position, from a stretched arm).
 
-use super::TaskRng;
-use super::{Outcome, Task, TaskView};
+use super::common::{self, Hold, Start, TARGET_RGBA, marker, non_negative, positive, range};
+use super::{Outcome, Task, TaskRng, TaskView};
 use crate::controllers::Goal;
-use crate::env::{SceneObject, Sim};
-use crate::error::{Error, Result};
-use crate::model::{Geometry, LinkId, RobotModel};
-use nalgebra::{Isometry3, Translation3, Vector3};
-use rand::RngExt;
+use crate::env::Sim;
+use crate::error::Result;
+use crate::model::{LinkId, RobotModel};
+use nalgebra::{UnitQuaternion, Vector3};
 
-/// Settings of the reach task (all defaults in [`ReachConfig::default`]).
+/// Settings of a reach task (the presets: [`ReachConfig::reach`], [`ReachConfig::pose`],
+/// [`ReachConfig::gaze`], [`ReachConfig::singular_start`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachConfig {
+    /// Registry name of the preset.
+    pub name: &'static str,
     /// Success radius around the target (m). Default 0.02.
     pub tolerance: f64,
-    /// How long the hand must stay inside the radius (s). Default 0.25.
+    /// How long the hand must stay inside the tolerances (s). Default 0.25.
     pub hold_time: f64,
     /// Episode time limit (s). Default 5.
     pub time_limit: f64,
@@ -31,15 +35,35 @@ pub struct ReachConfig {
     pub min_height: f64,
     /// Targets closer than this to the starting hand position are redrawn (m). Default 0.15.
     pub min_travel: f64,
-    /// Uniform noise added to the home posture of every arm and torso joint (rad). Default 0.1.
+    /// Uniform noise added to the start posture of every arm and torso joint (rad). Default 0.1.
     pub start_noise: f64,
+    /// Joints set away from [`HOME`](super::HOME) at the start, and kept free of noise
+    /// (rad). Default none.
+    pub start_posture: &'static [(&'static str, f64)],
+    /// If set, the hand's orientation must also come within this angle of the target's
+    /// (rad), and targets are hand poses of random postures (home + U(±`posture_noise`) on
+    /// the arm joints) instead of points of the sector. Default none.
+    pub orientation_tolerance: Option<f64>,
+    /// Posture noise for pose targets (rad). Default 0.6.
+    pub posture_noise: f64,
+    /// If set, the gaze frame's line of sight must pass within this angle of the target
+    /// during the hold (rad). Default none.
+    pub gaze_tolerance: Option<f64>,
     /// Weight of the control-effort term −w Σ q̇ᵢ² (s²/rad²). Default 0.001.
     pub effort_weight: f64,
 }
 
 impl Default for ReachConfig {
     fn default() -> Self {
+        Self::reach()
+    }
+}
+
+impl ReachConfig {
+    /// `reach`: hand position within 2 cm of a point in front of the shoulder for 0.25 s.
+    pub fn reach() -> Self {
         Self {
+            name: "reach",
             tolerance: 0.02,
             hold_time: 0.25,
             time_limit: 5.0,
@@ -49,85 +73,124 @@ impl Default for ReachConfig {
             min_height: 0.85,
             min_travel: 0.15,
             start_noise: 0.1,
+            start_posture: &[],
+            orientation_tolerance: None,
+            posture_noise: 0.6,
+            gaze_tolerance: None,
             effort_weight: 0.001,
         }
     }
-}
 
-/// Home posture of the humanoid, by joint name (rad): forearm forward at waist height,
-/// head tilted down toward the table. Joints not named start at 0.
-pub const HOME: &[(&str, f64)] =
-    &[("torso_pitch", 0.1), ("r_shoulder_pitch", 0.2), ("r_shoulder_roll", 0.15), ("r_elbow", 1.3), ("neck_tilt", 0.5)];
+    /// `reach_pose`: also the hand orientation within 0.1 rad of a reachable target pose.
+    pub fn pose() -> Self {
+        Self { name: "reach_pose", orientation_tolerance: Some(0.1), ..Self::reach() }
+    }
 
-/// The table in front of the robot: top at 0.75 m, front edge 0.35 m ahead.
-pub fn table() -> SceneObject {
-    SceneObject {
-        id: "table".into(),
-        geometry: Geometry::Box { half_extents: Vector3::new(0.30, 0.50, 0.375) },
-        pose: Isometry3::translation(0.65, -0.10, 0.375),
-        rgba: [0.55, 0.42, 0.30, 1.0],
-        collides: true,
+    /// `reach_gaze`: reach while the line of sight stays within 0.05 rad of the target
+    /// for the whole hold.
+    pub fn gaze() -> Self {
+        Self { name: "reach_gaze", gaze_tolerance: Some(0.05), ..Self::reach() }
+    }
+
+    /// `singular_start`: start with the arm stretched forward and down, elbow straight at its
+    /// limit (the hand-position Jacobian of the arm alone loses rank), to targets that need
+    /// the elbow bent (0.30–0.50 m from the shoulder).
+    pub fn singular_start() -> Self {
+        Self {
+            name: "singular_start",
+            radius: [0.30, 0.50],
+            start_posture: &[("r_shoulder_pitch", 0.9), ("r_shoulder_roll", 0.1), ("r_elbow", 0.0)],
+            ..Self::reach()
+        }
+    }
+
+    fn check(&self) -> Result<()> {
+        let optional = |t: Option<f64>| t.is_none_or(positive);
+        common::validate(
+            self.name,
+            &[
+                ("tolerance", positive(self.tolerance), "a finite distance > 0 m"),
+                ("hold_time", non_negative(self.hold_time), "a finite time ≥ 0 s"),
+                ("time_limit", positive(self.time_limit), "a finite time > 0 s"),
+                ("radius", range(self.radius) && self.radius[0] > 0.0, "an ordered range of distances > 0 m"),
+                ("azimuth", range(self.azimuth), "an ordered range [min, max] of angles (rad)"),
+                ("elevation", range(self.elevation), "an ordered range [min, max] of angles (rad)"),
+                ("min_height", self.min_height.is_finite(), "a finite height (m)"),
+                ("min_travel", non_negative(self.min_travel), "a finite distance ≥ 0 m"),
+                ("start_noise", non_negative(self.start_noise), "a finite angle ≥ 0 rad"),
+                ("orientation_tolerance", optional(self.orientation_tolerance), "none or an angle > 0 rad"),
+                ("posture_noise", non_negative(self.posture_noise), "a finite angle ≥ 0 rad"),
+                ("gaze_tolerance", optional(self.gaze_tolerance), "none or an angle > 0 rad"),
+                ("effort_weight", non_negative(self.effort_weight), "a finite weight ≥ 0"),
+            ],
+            self,
+        )
     }
 }
 
-/// The ground: a slab whose top is the plane z = 0.
-pub fn ground() -> SceneObject {
-    SceneObject {
-        id: "ground".into(),
-        geometry: Geometry::Box { half_extents: Vector3::new(2.0, 2.0, 0.01) },
-        pose: Isometry3::translation(0.0, 0.0, -0.01),
-        rgba: [0.8, 0.8, 0.8, 1.0],
-        collides: true,
-    }
-}
+/// Observation entries; tasks without an orientation target stop after the gaze angle.
+const POSE_OBSERVATION: [&str; 10] = [
+    "target_x_m",
+    "target_y_m",
+    "target_z_m",
+    "target_minus_hand_x_m",
+    "target_minus_hand_y_m",
+    "target_minus_hand_z_m",
+    "gaze_angle_rad",
+    "orientation_error_x_rad",
+    "orientation_error_y_rad",
+    "orientation_error_z_rad",
+];
 
-/// Reach: the hand frame's origin must come within `tolerance` of a target drawn
-/// uniformly in a spherical sector in front of the right shoulder (radius, azimuth,
-/// elevation ranges; above `min_height`) and stay there for `hold_time`.
+/// Reach: the hand frame's origin must come within `tolerance` of a target and stay
+/// there for `hold_time` (with the orientation and gaze conditions of the preset).
+/// Position targets are drawn uniformly in a spherical sector about the right shoulder
+/// (radius, azimuth, elevation; above `min_height`); pose targets are the hand poses of
+/// random postures, so every target is reachable.
 ///
-/// Rewards (after each physics step): `distance` = −‖p_hand − p*‖ (m), `control_effort`
-/// = −w Σ q̇ᵢ² of the command, `success` = 1 on the step the hold completes.
+/// Rewards (after each physics step): `distance` = −‖p_hand − p*‖ (m), `orientation`
+/// = −angle(R* R(q)ᵀ) (rad; `reach_pose` only), `gaze` = −angle between the line of
+/// sight and the target (rad; `reach_gaze` only), `control_effort`
+/// = −w Σ q̇ᵢ² of the command, `success` = 1 from the step the hold completes.
 /// Outcome: `Terminated { success: true }` when the hold completes, `Truncated` at the
-/// time limit. Goal: hand position = target, gaze point = target.
+/// time limit. Goal: hand position = target, gaze point = target, and the hand
+/// orientation for `reach_pose`. Observation: target (m), target − hand (m), gaze
+/// angle (rad), and for `reach_pose` the orientation error R* R(q)ᵀ as a rotation
+/// vector (rad).
 #[derive(Debug, Clone)]
 pub struct Reach {
     config: ReachConfig,
     hand: LinkId,
+    gaze: LinkId,
     shoulder: Vector3<f64>,
-    home: Vec<f64>,
-    /// Which joints get start noise (torso and right arm).
-    noisy: Vec<bool>,
+    start: Start,
     goal: Goal,
     target: Vector3<f64>,
-    /// Time the hand entered the success radius, if it is inside (s).
-    inside_since: Option<f64>,
+    hold: Hold,
     error: f64,
+    observation: [f64; 10],
 }
 
 impl Reach {
-    /// A reach task for a model with a `hand` frame and a `r_upper_arm` link (the
-    /// humanoid).
+    /// A reach task for a model with `hand`, `gaze` and `r_upper_arm` frames (the humanoid).
     pub fn new(model: &RobotModel, config: ReachConfig) -> Result<Self> {
-        check(&config)?;
-        let hand = model.link_id("hand")?;
-        let shoulder_link = model.link_id("r_upper_arm")?;
-        let mut home = vec![0.0; model.dof()];
-        for &(name, value) in HOME {
-            if let Ok(j) = model.joint_id(name) {
-                home[j.0] = value;
-            }
+        config.check()?;
+        let mut start = Start::with(model, config.start_posture);
+        for (noisy, name) in start.noisy.iter_mut().zip(model.joint_names()) {
+            *noisy &= !config.start_posture.iter().any(|(n, _)| *n == name);
         }
-        let shoulder = model.frame_pose(&home, shoulder_link)?.translation.vector;
+        let shoulder = model.frame_pose(&Start::home(model).home, model.link_id("r_upper_arm")?)?.translation.vector;
         Ok(Self {
-            config,
-            hand,
+            hand: model.link_id("hand")?,
+            gaze: model.link_id("gaze")?,
             shoulder,
-            home,
-            noisy: model.joint_names().map(|n| n.starts_with("torso") || n.starts_with("r_")).collect(),
+            start,
+            config,
             goal: Goal::default(),
             target: Vector3::zeros(),
-            inside_since: None,
+            hold: Hold::default(),
             error: f64::INFINITY,
+            observation: [0.0; 10],
         })
     }
 
@@ -136,63 +199,52 @@ impl Reach {
         self.target
     }
 
-    /// Rejection-samples the target: uniform in radius, azimuth and elevation about the
-    /// shoulder, kept if it is above `min_height` and `min_travel` from the start.
-    fn draw_target(&self, rng: &mut TaskRng, start: &Vector3<f64>) -> Result<Vector3<f64>> {
+    /// Draws the target position (and orientation for pose targets) for a hand that
+    /// starts at `start`.
+    fn draw_target(
+        &self,
+        rng: &mut TaskRng,
+        model: &RobotModel,
+        start: &Vector3<f64>,
+    ) -> Result<(Vector3<f64>, Option<UnitQuaternion<f64>>)> {
         let c = &self.config;
-        for _ in 0..MAX_DRAWS {
-            let r = rng.random_range(c.radius[0]..=c.radius[1]);
-            let az = rng.random_range(c.azimuth[0]..=c.azimuth[1]);
-            let el = rng.random_range(c.elevation[0]..=c.elevation[1]);
-            let p = self.shoulder + r * Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        let mut q = vec![0.0; model.dof()];
+        for _ in 0..common::MAX_DRAWS {
+            let (p, r) = if c.orientation_tolerance.is_some() {
+                Start::home(model).draw(rng, model, c.posture_noise, &mut q)?;
+                let pose = model.frame_pose(&q, self.hand)?;
+                (pose.translation.vector, Some(pose.rotation))
+            } else {
+                let radius = common::uniform(rng, c.radius);
+                let az = common::uniform(rng, c.azimuth);
+                let el = common::uniform(rng, c.elevation);
+                (common::spherical(self.shoulder, radius, az, el), None)
+            };
             if p.z >= c.min_height && (p - start).norm() >= c.min_travel {
-                return Ok(p);
+                return Ok((p, r));
             }
         }
-        Err(Error::InvalidValue {
-            what: "reach task config".into(),
-            why: format!(
-                "no target in {MAX_DRAWS} draws satisfied min_height = {} m and min_travel = {} m within radius {:?} m, azimuth {:?} rad, elevation {:?} rad",
-                c.min_height, c.min_travel, c.radius, c.azimuth, c.elevation
-            ),
-        })
-    }
-}
-
-/// Draws per target before the configuration is declared unsatisfiable.
-const MAX_DRAWS: usize = 1000;
-
-fn check(c: &ReachConfig) -> Result<()> {
-    let finite = |x: f64| x.is_finite();
-    let range = |r: [f64; 2]| finite(r[0]) && finite(r[1]) && r[0] <= r[1];
-    let checks = [
-        ("tolerance", finite(c.tolerance) && c.tolerance > 0.0, "a finite distance > 0 m"),
-        ("hold_time", finite(c.hold_time) && c.hold_time >= 0.0, "a finite time ≥ 0 s"),
-        ("time_limit", finite(c.time_limit) && c.time_limit > 0.0, "a finite time > 0 s"),
-        ("radius", range(c.radius) && c.radius[0] > 0.0, "an ordered range [min, max] of distances > 0 m"),
-        ("azimuth", range(c.azimuth), "an ordered range [min, max] of angles (rad)"),
-        ("elevation", range(c.elevation), "an ordered range [min, max] of angles (rad)"),
-        ("min_height", finite(c.min_height), "a finite height (m)"),
-        ("min_travel", finite(c.min_travel) && c.min_travel >= 0.0, "a finite distance ≥ 0 m"),
-        ("start_noise", finite(c.start_noise) && c.start_noise >= 0.0, "a finite angle ≥ 0 rad"),
-        ("effort_weight", finite(c.effort_weight) && c.effort_weight >= 0.0, "a finite weight ≥ 0"),
-    ];
-    match checks.iter().find(|(_, ok, _)| !ok) {
-        Some((name, _, valid)) => Err(Error::InvalidValue {
-            what: format!("reach task config {name}"),
-            why: format!("it must be {valid}; the config is {c:?}"),
-        }),
-        None => Ok(()),
+        Err(common::unsatisfiable(c.name, "target", c))
     }
 }
 
 impl Task for Reach {
     fn name(&self) -> &'static str {
-        "reach"
+        self.config.name
+    }
+
+    fn description(&self) -> &'static str {
+        match self.config.name {
+            "reach_pose" => "hand within 2 cm and 0.1 rad of a target pose for 0.25 s",
+            "reach_gaze" => "hand within 2 cm of a target for 0.25 s while the gaze stays within 0.05 rad of it",
+            "singular_start" => "from a stretched arm (elbow straight), hand within 2 cm of a target for 0.25 s",
+            _ => "hand within 2 cm of a target for 0.25 s",
+        }
     }
 
     fn params(&self) -> Vec<(&'static str, String)> {
         let c = &self.config;
+        let opt = |t: Option<f64>| t.map_or("none".to_string(), |t| t.to_string());
         vec![
             ("tolerance_m", c.tolerance.to_string()),
             ("hold_time_s", c.hold_time.to_string()),
@@ -203,6 +255,10 @@ impl Task for Reach {
             ("min_height_m", c.min_height.to_string()),
             ("min_travel_m", c.min_travel.to_string()),
             ("start_noise_rad", c.start_noise.to_string()),
+            ("start_posture_rad", format!("{:?}", c.start_posture)),
+            ("orientation_tolerance_rad", opt(c.orientation_tolerance)),
+            ("posture_noise_rad", c.posture_noise.to_string()),
+            ("gaze_tolerance_rad", opt(c.gaze_tolerance)),
             ("effort_weight", c.effort_weight.to_string()),
         ]
     }
@@ -212,31 +268,35 @@ impl Task for Reach {
     }
 
     fn reward_terms(&self) -> &'static [&'static str] {
-        &["distance", "control_effort", "success"]
+        let c = &self.config;
+        match (c.orientation_tolerance.is_some(), c.gaze_tolerance.is_some()) {
+            (false, false) => &["distance", "control_effort", "success"],
+            (true, false) => &["distance", "orientation", "control_effort", "success"],
+            (false, true) => &["distance", "gaze", "control_effort", "success"],
+            (true, true) => &["distance", "orientation", "gaze", "control_effort", "success"],
+        }
+    }
+
+    fn observation_names(&self) -> &'static [&'static str] {
+        if self.config.orientation_tolerance.is_some() { &POSE_OBSERVATION } else { &POSE_OBSERVATION[..7] }
     }
 
     fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
-        let model = sim.model();
-        model.check_joint_vector("initial configuration buffer", q0)?;
-        let noise = self.config.start_noise;
-        for (((q, lim), &home), &noisy) in q0.iter_mut().zip(model.limits()).zip(&self.home).zip(&self.noisy) {
-            let jitter = if noisy { rng.random_range(-noise..=noise) } else { 0.0 };
-            *q = lim.clamp_position(home + jitter);
-        }
+        let model = sim.model().clone();
+        self.start.draw(rng, &model, self.config.start_noise, q0)?;
         let start = model.frame_pose(q0, self.hand)?.translation.vector;
-        self.target = self.draw_target(rng, &start)?;
-        self.goal = Goal { hand_position: Some(self.target), gaze_point: Some(self.target), ..Goal::default() };
-        self.inside_since = None;
-        self.error = (start - self.target).norm();
-        sim.place(ground())?;
-        sim.place(table())?;
-        sim.place(SceneObject {
-            id: "target".into(),
-            geometry: Geometry::Sphere { radius: self.config.tolerance },
-            pose: Isometry3::from_parts(Translation3::from(self.target), Default::default()),
-            rgba: [0.1, 0.8, 0.2, 0.6],
-            collides: false,
-        })
+        let (target, orientation) = self.draw_target(rng, &model, &start)?;
+        self.target = target;
+        self.goal = Goal {
+            hand_position: Some(target),
+            hand_orientation: orientation,
+            gaze_point: Some(target),
+            ..Goal::default()
+        };
+        self.hold = Hold::default();
+        self.measure(&model.link_poses(q0)?);
+        common::standard_scene(sim)?;
+        sim.add_object(marker("target", target, self.config.tolerance, TARGET_RGBA))
     }
 
     fn goal(&self) -> &Goal {
@@ -244,27 +304,53 @@ impl Task for Reach {
     }
 
     fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome {
-        let hand = view.poses.get(self.hand).translation.vector;
-        self.error = (hand - self.target).norm();
-        // The hold runs from the first sample inside the radius.
-        self.inside_since =
-            if self.error <= self.config.tolerance { self.inside_since.or(Some(view.time)) } else { None };
-        let success = self.inside_since.is_some_and(|t| view.time - t >= self.config.hold_time - 1e-9);
-        let effort: f64 = view.command.iter().map(|v| v * v).sum();
-        let terms = [-self.error, -self.config.effort_weight * effort, if success { 1.0 } else { 0.0 }];
-        for (r, t) in rewards.iter_mut().zip(terms) {
+        let (orientation, gaze) = self.measure(view.poses);
+        let c = &self.config;
+        let inside = self.error <= c.tolerance
+            && c.orientation_tolerance.is_none_or(|t| orientation <= t)
+            && c.gaze_tolerance.is_none_or(|t| gaze <= t);
+        let success = self.hold.update(view.time, inside, c.hold_time);
+        let terms = [
+            Some(-self.error),
+            c.orientation_tolerance.map(|_| -orientation),
+            c.gaze_tolerance.map(|_| -gaze),
+            Some(common::effort(c.effort_weight, view.command)),
+            Some(f64::from(u8::from(success))),
+        ];
+        for (r, t) in rewards.iter_mut().zip(terms.into_iter().flatten()) {
             *r = t;
         }
-        if success {
-            Outcome::Terminated { success: true }
-        } else if view.time >= self.config.time_limit - 1e-9 {
-            Outcome::Truncated
-        } else {
-            Outcome::Running
-        }
+        common::reach_outcome(success, view.time, c.time_limit)
     }
 
     fn error(&self) -> f64 {
         self.error
+    }
+
+    fn success(&self) -> bool {
+        self.hold.done()
+    }
+
+    fn observe(&self, out: &mut [f64]) {
+        common::write(out, &self.observation[..self.observation_names().len()]);
+    }
+}
+
+impl Reach {
+    /// Updates the error and observation at `poses`; returns the orientation and gaze
+    /// angles (rad).
+    fn measure(&mut self, poses: &crate::model::LinkPoses) -> (f64, f64) {
+        let hand = poses.get(self.hand);
+        let to_target = self.target - hand.translation.vector;
+        self.error = to_target.norm();
+        let rotation =
+            self.goal.hand_orientation.map_or(Vector3::zeros(), |r| (r * hand.rotation.inverse()).scaled_axis());
+        let gaze = common::gaze_angle(poses, self.gaze, &self.target);
+        let o = &mut self.observation;
+        o[..3].copy_from_slice(self.target.as_slice());
+        o[3..6].copy_from_slice(to_target.as_slice());
+        o[6] = gaze;
+        o[7..10].copy_from_slice(rotation.as_slice());
+        (rotation.norm(), gaze)
     }
 }
