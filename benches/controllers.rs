@@ -47,10 +47,7 @@ fn bench(c: &mut Criterion) {
         .map(|i| {
             let a = i as f64 * 0.628;
             let c = hand + nalgebra::Vector3::new(0.1 * a.cos(), 0.1 * a.sin(), 0.05 * (i as f64 - 5.0) / 5.0 + 0.05);
-            Obstacle {
-                geometry: Geometry::Sphere { radius: 0.02 },
-                pose: nalgebra::Isometry3::translation(c.x, c.y, c.z),
-            }
+            Obstacle::fixed(Geometry::Sphere { radius: 0.02 }, nalgebra::Isometry3::translation(c.x, c.y, c.z))
         })
         .collect();
     let goal = Goal { obstacles: obstacles.into(), ..task.goal().clone() };

@@ -436,7 +436,7 @@ fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
     })
     .unwrap();
     sim.reset(&q).unwrap();
-    let goal = Goal { obstacles: vec![Obstacle { geometry, pose }].into(), ..task.goal().clone() };
+    let goal = Goal { obstacles: vec![Obstacle::fixed(geometry, pose)].into(), ..task.goal().clone() };
     let mut gauge = ObstacleDistance::new(&model, 1.0, 4);
     let mut closest = f64::INFINITY;
     closed_loop(controller, &mut sim, &goal, 150, |input, _| {
@@ -475,10 +475,10 @@ fn the_obstacle_distance_gradient_matches_finite_differences() {
     let q = config(&model, &[0.5, 0.5, 0.3, 0.4, 0.5, 0.6, 0.5, 0.4, 0.6, 0.5, 0.5, 0.5, 0.5]);
     let p = poses(&model, &q);
     let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
-    let obstacle = Obstacle {
-        geometry: Geometry::Box { half_extents: Vector3::new(0.05, 0.08, 0.04) },
-        pose: nalgebra::Isometry3::translation(hand.x + 0.12, hand.y - 0.03, hand.z + 0.02),
-    };
+    let obstacle = Obstacle::fixed(
+        Geometry::Box { half_extents: Vector3::new(0.05, 0.08, 0.04) },
+        nalgebra::Isometry3::translation(hand.x + 0.12, hand.y - 0.03, hand.z + 0.02),
+    );
     let goal = Goal { obstacles: vec![obstacle].into(), ..Goal::default() };
     let mut d = ObstacleDistance::new(&model, 1.0, 1);
     let distance = |q: &[f64], d: &mut ObstacleDistance| {
@@ -520,10 +520,10 @@ fn the_active_set_and_interior_point_solvers_agree() {
         // A target 20 cm away and a sphere 5-10 cm from the hand, between the two.
         let target = hand + Vector3::new(0.2 * next() - 0.1, 0.2 * next() - 0.1, 0.15);
         let centre = hand + (target - hand).normalize() * (0.09 + 0.05 * next());
-        let obstacle = Obstacle {
-            geometry: Geometry::Sphere { radius: 0.03 },
-            pose: nalgebra::Isometry3::translation(centre.x, centre.y, centre.z),
-        };
+        let obstacle = Obstacle::fixed(
+            Geometry::Sphere { radius: 0.03 },
+            nalgebra::Isometry3::translation(centre.x, centre.y, centre.z),
+        );
         let goal = Goal { hand_position: Some(target), obstacles: vec![obstacle].into(), ..Goal::default() };
         let qd = vec![0.0; 13];
         let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };

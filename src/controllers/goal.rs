@@ -11,6 +11,21 @@ pub struct Obstacle {
     pub geometry: Geometry,
     /// World pose of the shape's frame (m).
     pub pose: Isometry3<f64>,
+    /// Linear velocity of the shape (m/s, world; zero for a fixed obstacle).
+    pub velocity: Vector3<f64>,
+}
+
+impl Obstacle {
+    /// A fixed obstacle.
+    pub fn fixed(geometry: Geometry, pose: Isometry3<f64>) -> Self {
+        Self { geometry, pose, velocity: Vector3::zeros() }
+    }
+
+    /// Signed distance from a world point to the surface (m; negative inside; +∞ for a mesh).
+    pub fn distance(&self, point: &Vector3<f64>) -> f64 {
+        let local = self.pose.inverse_transform_point(&(*point).into()).coords;
+        self.geometry.signed_distance(&local).unwrap_or(f64::INFINITY)
+    }
 }
 
 /// The targets a task publishes each tick. Controllers build their objectives from

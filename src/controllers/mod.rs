@@ -9,6 +9,7 @@
 pub mod active_set;
 mod clamp;
 mod clik;
+mod detour;
 mod dls;
 mod extended;
 mod gaze;
@@ -23,6 +24,7 @@ mod qp;
 mod transpose;
 
 pub use clamp::clamp_to_limits;
+pub use detour::Detour;
 pub use dls::Dls;
 pub use extended::Extended;
 pub use gaze::GazeController;
@@ -192,8 +194,20 @@ impl Controller for Box<dyn Controller> {
 }
 
 /// Names accepted by [`make_controller`].
-pub const CONTROLLERS: &[&str] =
-    &["transpose", "pinv", "dls", "dls_pose", "nullspace", "todorov", "priority", "gaze", "minjerk", "qp", "extended"];
+pub const CONTROLLERS: &[&str] = &[
+    "transpose",
+    "pinv",
+    "dls",
+    "dls_pose",
+    "nullspace",
+    "todorov",
+    "priority",
+    "gaze",
+    "minjerk",
+    "qp",
+    "detour",
+    "extended",
+];
 
 /// Builds a controller by registry name for `model`, with default parameters.
 pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
@@ -208,6 +222,7 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
         "gaze" => Ok(Box::new(GazeController::new(model)?)),
         "minjerk" => Ok(Box::new(MinJerk::new(Dls::new(model)?, model)?)),
         "qp" => Ok(Box::new(Qp::new(model)?)),
+        "detour" => Ok(Box::new(Detour::new(Qp::new(model)?, model)?)),
         "extended" => Ok(Box::new(Extended::new(model)?)),
         _ => Err(Error::UnknownName {
             kind: "controller",

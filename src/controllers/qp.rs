@@ -22,8 +22,9 @@ const MAX_DAMPERS: usize = 16;
 /// - joint velocity limits and position limits over the next step:
 ///   max(−v̄, (l − q)/dt) ≤ q̇ ≤ min(v̄, (u − q)/dt);
 /// - a velocity damper for every link–obstacle pair closer than d_i (Faverjon–Tournassoud):
-///   ḋ = ∂d/∂q · q̇ ≥ −ξ (d − d_s)/(d_i − d_s), so a link can approach an obstacle only
-///   ever more slowly and never closer than d_s.
+///   ḋ = ∂d/∂q · q̇ + n₁ · v_obstacle ≥ −ξ (d − d_s)/(d_i − d_s), so a link can approach
+///   an obstacle (or be approached by a moving one) only ever more
+///   slowly and never closer than d_s.
 ///
 /// Solved by a dense primal active-set method ([`active_set`](super::active_set),
 /// default) or by Clarabel (interior point, pure Rust; param `active_set = 0`). When a
@@ -187,7 +188,8 @@ impl Qp {
             for col in 0..n {
                 self.a[(2 * n + k, col)] = -r.gradient[col];
             }
-            self.b[2 * n + k] = self.damper_gain * (r.distance - self.safety) / (self.influence - self.safety);
+            self.b[2 * n + k] =
+                self.damper_gain * (r.distance - self.safety) / (self.influence - self.safety) + r.obstacle_rate;
         }
         2 * n + rows.len()
     }

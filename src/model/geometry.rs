@@ -38,6 +38,32 @@ pub enum Geometry {
     },
 }
 
+impl Geometry {
+    /// Signed distance from a point given in the shape's frame to its surface (m;
+    /// negative inside). `None` for a mesh. Exact for spheres, capsules and cylinders;
+    /// for boxes the exact Euclidean distance outside and −(depth to the nearest face) inside.
+    pub fn signed_distance(&self, p: &Vector3<f64>) -> Option<f64> {
+        // Distance to an axis-aligned box of half extents h centred at the origin (2-D or 3-D).
+        fn boxed(d: &[f64]) -> f64 {
+            let outside = d.iter().map(|x| x.max(0.0).powi(2)).sum::<f64>().sqrt();
+            let inside = d.iter().copied().fold(f64::NEG_INFINITY, f64::max).min(0.0);
+            outside + inside
+        }
+        Some(match self {
+            Geometry::Box { half_extents: h } => boxed(&[p.x.abs() - h.x, p.y.abs() - h.y, p.z.abs() - h.z]),
+            Geometry::Sphere { radius } => p.norm() - radius,
+            Geometry::Cylinder { radius, length } => {
+                boxed(&[(p.x * p.x + p.y * p.y).sqrt() - radius, p.z.abs() - 0.5 * length])
+            }
+            Geometry::Capsule { radius, length } => {
+                let z = p.z.clamp(-0.5 * length, 0.5 * length);
+                (p - Vector3::new(0.0, 0.0, z)).norm() - radius
+            }
+            Geometry::Mesh { .. } => return None,
+        })
+    }
+}
+
 /// A visual shape: pose in the link frame, geometry and RGBA colour (0–1).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Visual {

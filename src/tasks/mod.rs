@@ -5,15 +5,17 @@
 
 pub mod common;
 mod gaze;
+mod obstacles;
 mod reach;
 mod track;
 mod unreachable;
 
 pub use common::{HOME, TABLE_TOP, ground, table};
 pub use gaze::{GazeConfig, GazeTask};
+pub use obstacles::{Layout, ObstacleConfig, ObstacleReach};
 pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
-pub use unreachable::{Unreachable, UnreachableConfig, closest_approach};
+pub use unreachable::{Unreachable, UnreachableConfig};
 
 use crate::controllers::Goal;
 use crate::env::{ContactSummary, SceneObject, Sim};
@@ -113,7 +115,19 @@ pub trait Task: Send {
 }
 
 /// Names accepted by [`make_task`].
-pub const TASKS: &[&str] = &["reach", "reach_pose", "gaze", "reach_gaze", "track", "unreachable", "singular_start"];
+pub const TASKS: &[&str] = &[
+    "reach",
+    "reach_pose",
+    "gaze",
+    "reach_gaze",
+    "obstacle_wall",
+    "obstacle_pole",
+    "obstacle_window",
+    "obstacle_moving",
+    "track",
+    "unreachable",
+    "singular_start",
+];
 
 /// Builds a task by registry name for `model` with its default settings.
 pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
@@ -123,6 +137,10 @@ pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
         "reach_gaze" => Box::new(Reach::new(model, ReachConfig::gaze())?),
         "singular_start" => Box::new(Reach::new(model, ReachConfig::singular_start())?),
         "gaze" => Box::new(GazeTask::new(model, GazeConfig::default())?),
+        "obstacle_wall" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Wall))?),
+        "obstacle_pole" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Pole))?),
+        "obstacle_window" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Window))?),
+        "obstacle_moving" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Moving))?),
         "track" => Box::new(Track::new(model, TrackConfig::default())?),
         "unreachable" => Box::new(Unreachable::new(model, UnreachableConfig::default())?),
         _ => {

@@ -58,11 +58,13 @@ pub struct DistanceRow {
     /// ∂d/∂q (m/rad, n values): −n₁ᵀ J_v(p₁), with p₁ the link's witness point and n₁
     /// the unit normal from the link toward the obstacle.
     pub gradient: Vec<f64>,
+    /// ∂d/∂t from the obstacle's own motion (m/s): n₁ · v_obstacle.
+    pub obstacle_rate: f64,
 }
 
 /// Distances between every collision shape of the robot and every obstacle of the
 /// goal, from parry's contact queries, with the Jacobian of the link witness point
-/// along the contact normal: ḋ = ∂d/∂q · q̇ = −n₁ᵀ J_v(p₁) q̇ for fixed obstacles.
+/// along the contact normal: ḋ = ∂d/∂q · q̇ + n₁ · v_obstacle, ∂d/∂q = −n₁ᵀ J_v(p₁).
 ///
 /// As an [`Objective`] (1 row) it is the closest pair within `influence`:
 /// e = max(0, d_i − d) (m), J = ∂d/∂q, so q̇ = Jᵀe pushes the link away; e = 0 and
@@ -92,7 +94,13 @@ impl ObstacleDistance {
             .collect();
         let n = model.dof();
         let rows = (0..max_pairs.max(1))
-            .map(|_| DistanceRow { distance: f64::INFINITY, link: LinkId(0), obstacle: 0, gradient: vec![0.0; n] })
+            .map(|_| DistanceRow {
+                distance: f64::INFINITY,
+                link: LinkId(0),
+                obstacle: 0,
+                gradient: vec![0.0; n],
+                obstacle_rate: 0.0,
+            })
             .collect();
         Self { shapes, influence, jacobian: model.new_jacobian(), rows }
     }
@@ -136,6 +144,7 @@ impl ObstacleDistance {
                 row.distance = distance;
                 row.link = *link;
                 row.obstacle = oi;
+                row.obstacle_rate = n1.dot(&obstacle.velocity);
                 for (c, g) in row.gradient.iter_mut().enumerate() {
                     *g = -(n1.x * self.jacobian[(0, c)] + n1.y * self.jacobian[(1, c)] + n1.z * self.jacobian[(2, c)]);
                 }

@@ -1,0 +1,379 @@
+//! Reaching past obstacles, in four layouts: `obstacle_wall`, `obstacle_pole`,
+//! `obstacle_window` and `obstacle_moving`. The obstacles are Rapier colliders: touching
+//! one is a contact the simulator resolves, and a failure of the task.
+
+use super::common::{self, Hold, OBSTACLE_RGBA, Start, TARGET_RGBA, marker, non_negative, positive};
+use super::{Outcome, Task, TaskRng, TaskView};
+use crate::controllers::{ControlInput, Goal, Obstacle, ObstacleDistance};
+use crate::env::{Body, SceneObject, Sim};
+use crate::error::Result;
+use crate::model::{Geometry, LinkId, RobotModel};
+use nalgebra::{Isometry3, Vector3};
+use std::sync::Arc;
+
+/// Where the obstacles stand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// The hand crosses in front of the body from right to left; a wall 0.4 m deep and
+    /// 0.16 m tall stands across the straight path at its middle, its top 3 cm above the
+    /// path. The way around is over it (under or behind, the arm cannot follow).
+    Wall,
+    /// A crossing 0.16 m further left, with a vertical pole (radius 3 cm) from the table
+    /// to 1.45 m standing 3–7 cm beyond the middle of the straight path (away from the body).
+    Pole,
+    /// A forward reach through a 0.2 × 0.2 m opening in a wall 0.45 m ahead; the target is
+    /// 0.1–0.15 m behind the opening and the hand starts below and beside it.
+    Window,
+    /// The crossing of `Wall`, with a ball (radius 5 cm) falling through the middle of
+    /// the path at 0.5 m/s, timed to meet a hand that goes straight (0.25–0.45 s after the start).
+    Moving,
+}
+
+/// Settings of an obstacle task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleConfig {
+    /// Registry name of the preset.
+    pub name: &'static str,
+    /// Where the obstacles stand.
+    pub layout: Layout,
+    /// Success radius around the target (m). Default 0.02.
+    pub tolerance: f64,
+    /// How long the hand must stay inside (s). Default 0.25.
+    pub hold_time: f64,
+    /// Episode time limit (s). Default 6.
+    pub time_limit: f64,
+    /// Uniform jitter of the start, target and obstacle positions (m). Default 0.04.
+    pub jitter: f64,
+    /// Weight of the control-effort term (s²/rad²). Default 0.001.
+    pub effort_weight: f64,
+}
+
+impl ObstacleConfig {
+    /// The preset for a layout, with the default settings.
+    pub fn new(layout: Layout) -> Self {
+        let name = match layout {
+            Layout::Wall => "obstacle_wall",
+            Layout::Pole => "obstacle_pole",
+            Layout::Window => "obstacle_window",
+            Layout::Moving => "obstacle_moving",
+        };
+        Self { name, layout, tolerance: 0.02, hold_time: 0.25, time_limit: 6.0, jitter: 0.04, effort_weight: 0.001 }
+    }
+}
+
+/// Speed of the falling ball of [`Layout::Moving`] (m/s).
+const FALL_SPEED: f64 = 0.5;
+/// Radius of the falling ball (m).
+const BALL_RADIUS: f64 = 0.05;
+
+/// Reach past obstacles: the hand must come within `tolerance` of the target and stay
+/// for `hold_time` without any robot link ever touching a scene object (obstacle, table
+/// or ground). The start posture is solved by IK for a seeded start point of the hand and
+/// rejected unless every link starts at least 3 cm from every obstacle.
+///
+/// Rewards: `distance` = −‖p_hand − p*‖ (m), `collision` = −1 on every step with a
+/// robot–scene contact, `control_effort` = −w Σ q̇ᵢ², `success`. Outcome: `Terminated
+/// { success: true }` when the hold completes without a contact so far, `Truncated` at
+/// the time limit. Goal: hand position and gaze point = target, obstacles = the
+/// obstacles and the table (with the ball's velocity for `obstacle_moving`).
+/// Observation: target − hand (m), signed distance from the hand frame's origin to the
+/// nearest obstacle (m), that obstacle's centre (m).
+#[derive(Debug, Clone)]
+pub struct ObstacleReach {
+    config: ObstacleConfig,
+    hand: LinkId,
+    home: Start,
+    goal: Goal,
+    target: Vector3<f64>,
+    /// Ball of `Moving`: centre at t = 0 (m).
+    ball_start: Vector3<f64>,
+    hold: Hold,
+    collided: bool,
+    error: f64,
+    observation: [f64; 7],
+}
+
+impl ObstacleReach {
+    /// An obstacle task for a model with a `hand` frame.
+    pub fn new(model: &RobotModel, config: ObstacleConfig) -> Result<Self> {
+        common::validate(
+            config.name,
+            &[
+                ("tolerance", positive(config.tolerance), "a distance > 0 m"),
+                ("hold_time", non_negative(config.hold_time), "a time ≥ 0 s"),
+                ("time_limit", positive(config.time_limit), "a time > 0 s"),
+                ("jitter", non_negative(config.jitter) && config.jitter <= 0.1, "a distance in [0, 0.1] m"),
+                ("effort_weight", non_negative(config.effort_weight), "a weight ≥ 0"),
+            ],
+            &config,
+        )?;
+        Ok(Self {
+            hand: model.link_id("hand")?,
+            home: Start::home(model),
+            config,
+            goal: Goal::default(),
+            target: Vector3::zeros(),
+            ball_start: Vector3::zeros(),
+            hold: Hold::default(),
+            collided: false,
+            error: f64::INFINITY,
+            observation: [0.0; 7],
+        })
+    }
+
+    /// Start point, target and obstacles (as scene objects) for one draw.
+    fn layout(&self, rng: &mut TaskRng) -> (Vector3<f64>, Vector3<f64>, Vec<SceneObject>) {
+        let j = self.config.jitter;
+        let mut jitter = |v: Vector3<f64>| v + Vector3::from_fn(|_, _| common::uniform(rng, [-j, j]));
+        let solid = |id: &str, geometry: Geometry, at: Vector3<f64>, body: Body| SceneObject {
+            id: id.into(),
+            geometry,
+            pose: Isometry3::translation(at.x, at.y, at.z),
+            rgba: OBSTACLE_RGBA,
+            body,
+        };
+        let slab = |x: f64, y: f64, z: f64| Geometry::Box { half_extents: Vector3::new(x, y, z) };
+        match self.config.layout {
+            Layout::Window => {
+                let opening = jitter(Vector3::new(0.45, -0.2, 1.2));
+                let start = jitter(Vector3::new(0.28, -0.42, 0.92));
+                let target = jitter(opening + Vector3::new(0.12, 0.0, 0.0));
+                // The wall spans y ∈ [−0.65, 0.25], z ∈ [0.8, 1.55] around a 0.2 × 0.2 m hole.
+                let (x, half_hole, t) = (opening.x, 0.1, 0.01);
+                let (y0, y1, z0, z1) = (-0.65, 0.25, 0.8, 1.55);
+                let (ylo, yhi) = (opening.y - half_hole, opening.y + half_hole);
+                let (zlo, zhi) = (opening.z - half_hole, opening.z + half_hole);
+                let objects = vec![
+                    solid(
+                        "window_left",
+                        slab(t, 0.5 * (y1 - yhi), 0.5 * (z1 - z0)),
+                        Vector3::new(x, 0.5 * (yhi + y1), 0.5 * (z0 + z1)),
+                        Body::Fixed,
+                    ),
+                    solid(
+                        "window_right",
+                        slab(t, 0.5 * (ylo - y0), 0.5 * (z1 - z0)),
+                        Vector3::new(x, 0.5 * (y0 + ylo), 0.5 * (z0 + z1)),
+                        Body::Fixed,
+                    ),
+                    solid(
+                        "window_top",
+                        slab(t, half_hole, 0.5 * (z1 - zhi)),
+                        Vector3::new(x, opening.y, 0.5 * (zhi + z1)),
+                        Body::Fixed,
+                    ),
+                    solid(
+                        "window_bottom",
+                        slab(t, half_hole, 0.5 * (zlo - z0)),
+                        Vector3::new(x, opening.y, 0.5 * (z0 + zlo)),
+                        Body::Fixed,
+                    ),
+                ];
+                (start, target, objects)
+            }
+            layout => {
+                // The pole stands left of the shoulder so the arm starts on one side of it.
+                let shift = if layout == Layout::Pole { Vector3::new(0.0, 0.16, 0.0) } else { Vector3::zeros() };
+                let start = jitter(Vector3::new(0.40, -0.46, 1.08) + shift);
+                let target = jitter(Vector3::new(0.40, -0.06, 1.08) + shift);
+                let middle = 0.5 * (start + target);
+                let object = match layout {
+                    Layout::Wall => {
+                        let at = jitter(middle) - Vector3::new(0.0, 0.0, 0.05);
+                        solid("wall", slab(0.2, 0.01, 0.08), at, Body::Fixed)
+                    }
+                    Layout::Pole => {
+                        // 3–7 cm beyond the path: the hand (4.5 cm half-width) hits it going
+                        // straight, and the way round on the body's side (where the arm is)
+                        // is the shorter.
+                        let at = middle + Vector3::new(common::uniform(rng, [0.03, 0.07]), 0.0, 0.0);
+                        let length = 1.45 - common::TABLE_TOP;
+                        let base = Vector3::new(at.x, at.y, common::TABLE_TOP + 0.5 * length);
+                        solid("pole", Geometry::Cylinder { radius: 0.03, length }, base, Body::Fixed)
+                    }
+                    _ => {
+                        // Falls through the middle of the path 0.25–0.45 s after the start.
+                        let meet = jitter(middle);
+                        let delay = 0.35 + common::uniform(rng, [-0.1, 0.1]);
+                        let at = meet + Vector3::new(0.0, 0.0, FALL_SPEED * delay);
+                        solid("ball", Geometry::Sphere { radius: BALL_RADIUS }, at, Body::Kinematic)
+                    }
+                };
+                (start, target, vec![object])
+            }
+        }
+    }
+
+    fn obstacle_goal(objects: &[SceneObject], ball_velocity: Vector3<f64>) -> Arc<[Obstacle]> {
+        objects
+            .iter()
+            .filter(|o| o.body.collides() && o.id != "ground")
+            .map(|o| Obstacle {
+                geometry: o.geometry.clone(),
+                pose: o.pose,
+                velocity: if o.body == Body::Kinematic { ball_velocity } else { Vector3::zeros() },
+            })
+            .collect()
+    }
+
+    fn ball_at(&self, t: f64) -> Vector3<f64> {
+        self.ball_start - Vector3::new(0.0, 0.0, FALL_SPEED * t)
+    }
+
+    fn measure(&mut self, hand: Vector3<f64>) {
+        let to_target = self.target - hand;
+        self.error = to_target.norm();
+        let nearest = self
+            .goal
+            .obstacles
+            .iter()
+            .skip(1) // the table
+            .map(|o| (o.distance(&hand), o.pose.translation.vector))
+            .fold((f64::INFINITY, Vector3::zeros()), |a, b| if b.0 < a.0 { b } else { a });
+        let o = &mut self.observation;
+        o[..3].copy_from_slice(to_target.as_slice());
+        o[3] = nearest.0;
+        o[4..].copy_from_slice(nearest.1.as_slice());
+    }
+}
+
+impl Task for ObstacleReach {
+    fn name(&self) -> &'static str {
+        self.config.name
+    }
+
+    fn description(&self) -> &'static str {
+        match self.config.layout {
+            Layout::Wall => "reach around a wall across the straight path: within 2 cm for 0.25 s, no contact",
+            Layout::Pole => "reach past a pole in the straight path: within 2 cm for 0.25 s, no contact",
+            Layout::Window => "reach through a 0.2 m opening in a wall: within 2 cm for 0.25 s, no contact",
+            Layout::Moving => "reach while a ball falls through the path: within 2 cm for 0.25 s, no contact",
+        }
+    }
+
+    fn params(&self) -> Vec<(&'static str, String)> {
+        let c = &self.config;
+        vec![
+            ("layout", format!("{:?}", c.layout)),
+            ("tolerance_m", c.tolerance.to_string()),
+            ("hold_time_s", c.hold_time.to_string()),
+            ("time_limit_s", c.time_limit.to_string()),
+            ("jitter_m", c.jitter.to_string()),
+            ("effort_weight", c.effort_weight.to_string()),
+        ]
+    }
+
+    fn time_limit(&self) -> f64 {
+        self.config.time_limit
+    }
+
+    fn reward_terms(&self) -> &'static [&'static str] {
+        &["distance", "collision", "control_effort", "success"]
+    }
+
+    fn observation_names(&self) -> &'static [&'static str] {
+        &[
+            "target_minus_hand_x_m",
+            "target_minus_hand_y_m",
+            "target_minus_hand_z_m",
+            "nearest_obstacle_distance_m",
+            "nearest_obstacle_x_m",
+            "nearest_obstacle_y_m",
+            "nearest_obstacle_z_m",
+        ]
+    }
+
+    fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
+        let model = sim.model().clone();
+        let mut poses = model.new_link_poses();
+        let mut distances = ObstacleDistance::new(&model, 0.03, 1);
+        let ball_velocity = Vector3::new(0.0, 0.0, -FALL_SPEED);
+        for _ in 0..common::MAX_DRAWS {
+            let (start, target, objects) = self.layout(rng);
+            let (miss, q) = common::hand_ik(&model, self.hand, &start, std::slice::from_ref(&self.home.home), 200)?;
+            if miss > 1e-3 {
+                continue;
+            }
+            let mut scene = vec![common::table()];
+            scene.extend(objects);
+            let goal = Goal {
+                hand_position: Some(target),
+                gaze_point: Some(target),
+                obstacles: Self::obstacle_goal(&scene, ball_velocity),
+                ..Goal::default()
+            };
+            model.forward_kinematics(&q, &mut poses)?;
+            let zero = vec![0.0; model.dof()];
+            let input = ControlInput { model: &model, q: &q, qd: &zero, poses: &poses, goal: &goal, dt: 0.02 };
+            if !distances.rows(&input).is_empty() {
+                continue; // a link starts within 3 cm of an obstacle
+            }
+            q0.copy_from_slice(&q);
+            self.target = target;
+            self.goal = goal;
+            if self.config.layout == Layout::Moving {
+                self.ball_start = scene.last().map_or(Vector3::zeros(), |o| o.pose.translation.vector);
+            }
+            self.hold = Hold::default();
+            self.collided = false;
+            self.measure(start);
+            sim.clear_scene()?;
+            sim.add_object(common::ground())?;
+            for object in scene {
+                sim.add_object(object)?;
+            }
+            return sim.add_object(marker("target", target, self.config.tolerance, TARGET_RGBA));
+        }
+        Err(common::unsatisfiable(self.config.name, "collision-free start", &self.config))
+    }
+
+    fn update(&mut self, time: f64, sim: &mut Sim) -> Result<()> {
+        if self.config.layout != Layout::Moving {
+            return Ok(());
+        }
+        // The ball is where it will be at the end of the coming step; the goal says where
+        // it is now and how fast it falls.
+        let now = self.ball_at(time);
+        let next = self.ball_at(time + sim.config().control_dt());
+        if let Some(obstacles) = Arc::get_mut(&mut self.goal.obstacles) {
+            if let Some(ball) = obstacles.iter_mut().find(|o| o.velocity != Vector3::zeros()) {
+                ball.pose = Isometry3::translation(now.x, now.y, now.z);
+            }
+        }
+        sim.set_object_pose("ball", Isometry3::translation(next.x, next.y, next.z))
+    }
+
+    fn goal(&self) -> &Goal {
+        &self.goal
+    }
+
+    fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome {
+        self.measure(common::position(view.poses, self.hand));
+        let touching = view.contacts.robot_scene_pairs > 0;
+        self.collided |= touching;
+        let c = &self.config;
+        let success = !self.collided && self.hold.update(view.time, self.error <= c.tolerance, c.hold_time);
+        common::write(
+            rewards,
+            &[
+                -self.error,
+                -f64::from(u8::from(touching)),
+                common::effort(c.effort_weight, view.command),
+                f64::from(u8::from(success)),
+            ],
+        );
+        common::reach_outcome(success, view.time, c.time_limit)
+    }
+
+    fn error(&self) -> f64 {
+        self.error
+    }
+
+    fn success(&self) -> bool {
+        !self.collided && self.hold.done()
+    }
+
+    fn observe(&self, out: &mut [f64]) {
+        common::write(out, &self.observation);
+    }
+}
