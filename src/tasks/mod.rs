@@ -6,6 +6,7 @@
 pub mod common;
 mod gaze;
 mod obstacles;
+mod press;
 mod reach;
 mod track;
 mod unreachable;
@@ -13,6 +14,7 @@ mod unreachable;
 pub use common::{HOME, TABLE_TOP, ground, table};
 pub use gaze::{GazeConfig, GazeTask};
 pub use obstacles::{Layout, ObstacleConfig, ObstacleReach};
+pub use press::{Contact, Press, PressConfig};
 pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
 pub use unreachable::{Unreachable, UnreachableConfig};
@@ -124,6 +126,8 @@ pub const TASKS: &[&str] = &[
     "obstacle_pole",
     "obstacle_window",
     "obstacle_moving",
+    "press",
+    "slide",
     "track",
     "unreachable",
     "singular_start",
@@ -141,6 +145,8 @@ pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
         "obstacle_pole" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Pole))?),
         "obstacle_window" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Window))?),
         "obstacle_moving" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Moving))?),
+        "press" => Box::new(Press::new(model, PressConfig::press())?),
+        "slide" => Box::new(Press::new(model, PressConfig::slide())?),
         "track" => Box::new(Track::new(model, TrackConfig::default())?),
         "unreachable" => Box::new(Unreachable::new(model, UnreachableConfig::default())?),
         _ => {
