@@ -25,14 +25,22 @@ pub struct EpisodeMetrics {
     pub steps: usize,
     /// Simulated time (s).
     pub sim_time_s: f64,
-    /// Task error at the end (m for reaching).
+    /// Task error at the end, in `error_unit`.
     pub final_error: f64,
     /// Smallest task error during the episode.
     pub min_error: f64,
+    /// Unit of the task error ("m", "rad", "N").
+    pub error_unit: &'static str,
     /// Simulated time at which the task succeeded (s).
     pub time_to_success_s: Option<f64>,
     /// Distance travelled by the `hand` frame (m; 0 for a robot without one).
     pub path_length_m: f64,
+    /// Control steps that ended with a robot link touching a scene object.
+    pub contact_steps: usize,
+    /// Control steps that ended with two robot links touching each other.
+    pub self_contact_steps: usize,
+    /// Deepest penetration of any contact (m).
+    pub max_penetration_m: f64,
     /// Largest joint-limit violation at any physics step (rad).
     pub max_limit_violation_rad: f64,
     /// Times a joint came within 1 mrad of a limit (each logged on `/log`).
@@ -172,6 +180,10 @@ fn episode_loop(
         sim_time_s: 0.0,
         final_error: task.error(),
         min_error: task.error(),
+        error_unit: task.error_unit(),
+        contact_steps: 0,
+        self_contact_steps: 0,
+        max_penetration_m: 0.0,
         time_to_success_s: None,
         path_length_m: 0.0,
         max_limit_violation_rad: 0.0,
@@ -208,6 +220,9 @@ fn episode_loop(
             objects: sim.objects(),
             dt,
         };
+        m.contact_steps += usize::from(view.contacts.robot_scene_pairs > 0);
+        m.self_contact_steps += usize::from(view.contacts.self_pairs > 0);
+        m.max_penetration_m = m.max_penetration_m.max(view.contacts.max_penetration);
         m.outcome = task.evaluate(&view, &mut rewards);
         m.steps += 1;
         if m.steps >= max_steps && !m.outcome.is_done() {

@@ -5,6 +5,7 @@ pub mod controllers;
 pub mod env;
 pub mod episode;
 pub mod error;
+pub mod eval;
 pub mod model;
 pub mod record;
 pub mod tasks;

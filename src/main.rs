@@ -16,6 +16,8 @@ struct Cli {
 enum Command {
     /// Run seeded episodes of a task under a controller and record each to MCAP.
     Run(cli::run::RunArgs),
+    /// Every controller on every task over the same seeds: success, time, error, contacts.
+    Eval(cli::eval::EvalArgs),
     /// Show channels, message counts, metadata and the episode summary of a recording.
     Inspect(cli::inspect::InspectArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
@@ -28,6 +30,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => cli::run::run(args),
+        Command::Eval(args) => cli::eval::run(args),
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Kin(args) => cli::kin::run(args),
         Command::List => cli::list::run(),

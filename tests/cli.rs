@@ -24,7 +24,7 @@ fn run_json_reports_each_episode_and_writes_one_file_each() {
     assert_eq!(episodes.len(), 3);
     for (i, e) in episodes.iter().enumerate() {
         assert_eq!(e["seed"], 10 + i as u64);
-        for key in ["success", "final_error_m", "steps", "file"] {
+        for key in ["success", "final_error", "error_unit", "steps", "file"] {
             assert!(!e[key].is_null(), "missing {key}");
         }
         assert!(Path::new(e["file"].as_str().unwrap()).exists());
@@ -42,7 +42,7 @@ fn run_without_recording_writes_nothing_and_prints_a_table() {
     let o = reachlab(&["run", "--episodes", "2", "--no-record", "--out", out.to_str().unwrap()]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    assert!(text.contains("success") && text.contains("final_mm"), "{text}");
+    assert!(text.contains("success") && text.contains("final_err"), "{text}");
     assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0);
 }
 

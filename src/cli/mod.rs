@@ -1,5 +1,6 @@
 //! The subcommands of the `reachlab` binary.
 
+pub mod eval;
 pub mod inspect;
 pub mod kin;
 pub mod list;

@@ -128,11 +128,13 @@ fn print_json(all: &[EpisodeMetrics]) {
             serde_json::json!({
                 "seed": m.seed,
                 "success": m.success,
-                "final_error_m": m.final_error,
+                "final_error": m.final_error,
+                "error_unit": m.error_unit,
                 "steps": m.steps,
                 "file": m.file,
                 "time_to_success_s": m.time_to_success_s,
-                "min_error_m": m.min_error,
+                "min_error": m.min_error,
+                "contact_steps": m.contact_steps,
                 "path_length_m": m.path_length_m,
                 "max_limit_violation_rad": m.max_limit_violation_rad,
                 "rms_velocity_error": m.rms_velocity_error,
@@ -147,19 +149,20 @@ fn print_json(all: &[EpisodeMetrics]) {
 fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) {
     println!("task {} · controller {} · {} episodes from seed {}", s.task, s.controller, all.len(), s.seed);
     println!(
-        "{:>6} {:>8} {:>6} {:>8} {:>9} {:>9} {:>7} {:>9} {:>8}  file",
-        "seed", "success", "steps", "t_s", "final_mm", "min_mm", "path_m", "limit_mr", "qd_err"
+        "{:>6} {:>8} {:>6} {:>8} {:>10} {:>10} {:>7} {:>8} {:>9} {:>8}  file",
+        "seed", "success", "steps", "t_s", "final_err", "min_err", "path_m", "contacts", "limit_mr", "qd_err"
     );
     for m in all {
         println!(
-            "{:>6} {:>8} {:>6} {:>8.2} {:>9.1} {:>9.1} {:>7.3} {:>9.2} {:>8.4}  {}",
+            "{:>6} {:>8} {:>6} {:>8.2} {:>10} {:>10} {:>7.3} {:>8} {:>9.2} {:>8.4}  {}",
             m.seed,
             if m.success { "yes" } else { "no" },
             m.steps,
             m.sim_time_s,
-            m.final_error * 1e3,
-            m.min_error * 1e3,
+            format!("{:.4} {}", m.final_error, m.error_unit),
+            format!("{:.4} {}", m.min_error, m.error_unit),
             m.path_length_m,
+            m.contact_steps,
             m.max_limit_violation_rad * 1e3,
             m.rms_velocity_error,
             m.file.as_ref().map_or("-".into(), |f| f.display().to_string())
@@ -171,11 +174,12 @@ fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) {
     let wall: f64 = all.iter().map(|m| m.wall_time_s).sum();
     let sim: f64 = all.iter().map(|m| m.sim_time_s).sum();
     println!(
-        "success {}/{} ({:.0} %) · median time to success {median} · mean final error {:.1} mm · {:.2} s simulated in {:.2} s wall",
+        "success {}/{} ({:.0} %) · median time to success {median} · mean final error {:.4} {} · {:.2} s simulated in {:.2} s wall",
         all.iter().filter(|m| m.success).count(),
         all.len(),
         100.0 * success_rate(all),
-        1e3 * all.iter().map(|m| m.final_error).sum::<f64>() / all.len().max(1) as f64,
+        all.iter().map(|m| m.final_error).sum::<f64>() / all.len().max(1) as f64,
+        all.first().map_or("", |m| m.error_unit),
         sim,
         wall
     );

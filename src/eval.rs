@@ -1,0 +1,200 @@
+//! Every controller on every task over the same seeds, summarised cell by cell.
+
+use crate::controllers::make_controller;
+use crate::env::{Sim, SimConfig};
+use crate::episode::{EpisodeMetrics, run_episode};
+use crate::error::{Error, Result};
+use crate::model::RobotModel;
+use crate::tasks::make_task;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// What one controller did on one task over `episodes` seeded episodes.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Cell {
+    /// Task name.
+    pub task: String,
+    /// Controller name.
+    pub controller: String,
+    /// Episodes run (seeds S … S + episodes − 1).
+    pub episodes: usize,
+    /// Fraction of episodes that succeeded.
+    pub success_rate: f64,
+    /// Median simulated time to success over the successful episodes (s).
+    pub median_time_to_success_s: Option<f64>,
+    /// Median final task error, in `error_unit`.
+    pub median_final_error: f64,
+    /// Unit of the task error.
+    pub error_unit: &'static str,
+    /// Fraction of episodes with at least one step of a robot link touching the scene
+    /// (expected in the contact tasks, a collision elsewhere).
+    pub collision_rate: f64,
+    /// Fraction of episodes with at least one step of two links touching.
+    pub self_contact_rate: f64,
+    /// Deepest penetration over all episodes (m).
+    pub max_penetration_m: f64,
+    /// Largest joint-limit violation over all episodes (rad).
+    pub max_limit_violation_rad: f64,
+    /// Mean hand path length (m).
+    pub mean_path_length_m: f64,
+    /// Mean fraction of control ticks whose command was saturated.
+    pub mean_saturated_fraction: f64,
+}
+
+impl Cell {
+    /// Summarises the episodes of one task × controller.
+    pub fn from_episodes(task: &str, controller: &str, all: &[EpisodeMetrics]) -> Self {
+        let n = all.len().max(1) as f64;
+        let mean = |f: &dyn Fn(&EpisodeMetrics) -> f64| all.iter().map(f).sum::<f64>() / n;
+        let max = |f: &dyn Fn(&EpisodeMetrics) -> f64| all.iter().map(f).fold(0.0, f64::max);
+        let mut times: Vec<f64> = all.iter().filter_map(|m| m.time_to_success_s).collect();
+        let mut errors: Vec<f64> = all.iter().map(|m| m.final_error).collect();
+        Self {
+            task: task.into(),
+            controller: controller.into(),
+            episodes: all.len(),
+            success_rate: mean(&|m| f64::from(u8::from(m.success))),
+            median_time_to_success_s: median(&mut times),
+            median_final_error: median(&mut errors).unwrap_or(f64::NAN),
+            error_unit: all.first().map_or("", |m| m.error_unit),
+            collision_rate: mean(&|m| f64::from(u8::from(m.contact_steps > 0))),
+            self_contact_rate: mean(&|m| f64::from(u8::from(m.self_contact_steps > 0))),
+            max_penetration_m: max(&|m| m.max_penetration_m),
+            max_limit_violation_rad: max(&|m| m.max_limit_violation_rad),
+            mean_path_length_m: mean(&|m| m.path_length_m),
+            mean_saturated_fraction: mean(&|m| m.saturated_fraction),
+        }
+    }
+}
+
+fn median(v: &mut [f64]) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let mid = v.len() / 2;
+    Some(if v.len() % 2 == 1 { v[mid] } else { 0.5 * (v[mid - 1] + v[mid]) })
+}
+
+/// Runs `episodes` episodes (seeds `seed` …) of every task under every controller, on
+/// up to `threads` worker threads (each cell is independent and seeded, so the result
+/// does not depend on the thread count). With `record`, episode files go to
+/// `record/TASK/CONTROLLER_seedS.mcap`. Cells come back in task-major order.
+pub fn evaluate(
+    tasks: &[String],
+    controllers: &[String],
+    episodes: u64,
+    seed: u64,
+    record: Option<&Path>,
+    threads: usize,
+) -> Result<Vec<Cell>> {
+    let model = RobotModel::humanoid()?;
+    // Fail on a bad name before any work starts.
+    for t in tasks {
+        make_task(t, &model)?;
+    }
+    for c in controllers {
+        make_controller(c, &model)?;
+    }
+    let pairs: Vec<(&String, &String)> = tasks.iter().flat_map(|t| controllers.iter().map(move |c| (t, c))).collect();
+    let results: Mutex<Vec<Option<Result<Cell>>>> = Mutex::new((0..pairs.len()).map(|_| None).collect());
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|scope| {
+        for _ in 0..threads.clamp(1, pairs.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some((task, controller)) = pairs.get(i) else { break };
+                    let cell = run_cell(&model, task, controller, episodes, seed, record);
+                    if let Ok(mut r) = results.lock() {
+                        r[i] = Some(cell);
+                    }
+                }
+            });
+        }
+    });
+    let results = results.into_inner().map_err(|_| Error::Sim("an evaluation worker panicked".into()))?;
+    results.into_iter().map(|r| r.unwrap_or_else(|| Err(Error::Sim("an evaluation cell did not run".into())))).collect()
+}
+
+fn run_cell(
+    model: &RobotModel,
+    task: &str,
+    controller: &str,
+    episodes: u64,
+    seed: u64,
+    record: Option<&Path>,
+) -> Result<Cell> {
+    let mut sim = Sim::new(model, SimConfig::default())?;
+    let mut t = make_task(task, model)?;
+    let mut c = make_controller(controller, model)?;
+    let mut all = Vec::with_capacity(episodes as usize);
+    for i in 0..episodes {
+        let s = seed.wrapping_add(i);
+        let file: Option<PathBuf> = record.map(|dir| dir.join(task).join(format!("{controller}_seed{s}.mcap")));
+        all.push(run_episode(&mut sim, t.as_mut(), c.as_mut(), s, file.as_deref())?);
+    }
+    Ok(Cell::from_episodes(task, controller, &all))
+}
+
+/// The cells as a Markdown table (one row per task × controller).
+pub fn markdown(cells: &[Cell]) -> String {
+    let mut out = String::from(
+        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | path (m) | saturated |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in cells {
+        out.push_str(&format!(
+            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.0} % |\n",
+            c.task,
+            c.controller,
+            100.0 * c.success_rate,
+            c.median_time_to_success_s.map_or("–".into(), |t| format!("{t:.2}")),
+            significant(c.median_final_error),
+            c.error_unit,
+            100.0 * c.collision_rate,
+            100.0 * c.self_contact_rate,
+            1e3 * c.max_penetration_m,
+            1e3 * c.max_limit_violation_rad,
+            c.mean_path_length_m,
+            100.0 * c.mean_saturated_fraction,
+        ));
+    }
+    out
+}
+
+/// The cells as CSV with a header line.
+pub fn csv(cells: &[Cell]) -> String {
+    let mut out = String::from(
+        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,mean_path_length_m,mean_saturated_fraction\n",
+    );
+    for c in cells {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            c.task,
+            c.controller,
+            c.episodes,
+            c.success_rate,
+            c.median_time_to_success_s.map_or(String::new(), |t| t.to_string()),
+            c.median_final_error,
+            c.error_unit,
+            c.collision_rate,
+            c.self_contact_rate,
+            c.max_penetration_m,
+            c.max_limit_violation_rad,
+            c.mean_path_length_m,
+            c.mean_saturated_fraction
+        ));
+    }
+    out
+}
+
+/// Three significant digits.
+fn significant(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.digits$}")
+}
