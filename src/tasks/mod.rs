@@ -7,6 +7,7 @@ pub mod common;
 mod gaze;
 mod obstacles;
 mod press;
+mod push;
 mod reach;
 mod track;
 mod unreachable;
@@ -15,6 +16,7 @@ pub use common::{HOME, TABLE_TOP, ground, table};
 pub use gaze::{GazeConfig, GazeTask};
 pub use obstacles::{Layout, ObstacleConfig, ObstacleReach};
 pub use press::{Contact, Press, PressConfig};
+pub use push::{Push, PushConfig};
 pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
 pub use unreachable::{Unreachable, UnreachableConfig};
@@ -126,6 +128,7 @@ pub const TASKS: &[&str] = &[
     "obstacle_pole",
     "obstacle_window",
     "obstacle_moving",
+    "push",
     "press",
     "slide",
     "track",
@@ -145,6 +148,7 @@ pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
         "obstacle_pole" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Pole))?),
         "obstacle_window" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Window))?),
         "obstacle_moving" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Moving))?),
+        "push" => Box::new(Push::new(model, PushConfig::default())?),
         "press" => Box::new(Press::new(model, PressConfig::press())?),
         "slide" => Box::new(Press::new(model, PressConfig::slide())?),
         "track" => Box::new(Track::new(model, TrackConfig::default())?),

@@ -1,0 +1,253 @@
+//! `push`: push a free cube across the table into a goal region. The cube is not
+//! actuated: the hand moves it only through contact (under-actuated).
+
+use super::common::{self, Hold, Start, TABLE_TOP, TARGET_RGBA, marker, non_negative, positive};
+use super::{Outcome, Task, TaskRng, TaskView};
+use crate::controllers::Goal;
+use crate::env::{Body, SceneObject, Sim};
+use crate::error::Result;
+use crate::model::{Geometry, LinkId, RobotModel};
+use nalgebra::{Isometry3, Vector3};
+
+/// Settings of the push task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushConfig {
+    /// Half edge of the cube (m). Default 0.03.
+    pub half_size: f64,
+    /// Mass of the cube (kg). Default 0.2.
+    pub mass: f64,
+    /// Distance from the cube's start to the goal centre, [min, max] (m). Default [0.1, 0.15].
+    pub distance: [f64; 2],
+    /// Goal radius: the cube's centre must come within it horizontally (m). Default 0.03.
+    pub tolerance: f64,
+    /// How long the cube must stay inside (s). Default 0.25.
+    pub hold_time: f64,
+    /// Episode time limit (s). Default 8.
+    pub time_limit: f64,
+}
+
+impl Default for PushConfig {
+    fn default() -> Self {
+        Self { half_size: 0.03, mass: 0.2, distance: [0.1, 0.15], tolerance: 0.03, hold_time: 0.25, time_limit: 8.0 }
+    }
+}
+
+/// How far behind the cube's face the hand lines up before pushing (m).
+const STANDOFF: f64 = 0.07;
+/// How far ahead of its contact point the pushing reference leads (m).
+const LEAD: f64 = 0.04;
+/// Lateral misalignment of the hand from the push line that restarts the approach (m).
+const REALIGN: f64 = 0.025;
+/// Height of the hand frame above the table top while pushing (m).
+const PUSH_HEIGHT: f64 = 0.045;
+/// Height of the approach above the pushing height (m).
+const CLEARANCE: f64 = 0.1;
+
+/// Where the pushing reference is in its cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// Above the line-up point behind the cube.
+    Above,
+    /// Down at the line-up point.
+    LineUp,
+    /// Pushing through the cube toward the goal.
+    Push,
+}
+
+/// Push: a cube (default 6 cm, 0.2 kg, Rapier dynamic body with friction 0.5) starts on
+/// the table in front of the hand; a goal region 0.1–0.15 m away is drawn in a random
+/// horizontal direction away from the body. Success: the cube's centre within
+/// `tolerance` of the goal centre horizontally for `hold_time`.
+///
+/// The task exposes a pushing reference that any hand controller can follow (as a
+/// pick-and-place task would expose a grasp pose): with u the horizontal unit vector from
+/// the cube to the goal, the hand goes above the line-up point c − u (h + 7 cm), down to
+/// it, then pushes with the target c − u h + 4 cm u, re-aimed at every tick from the
+/// cube's current position; if the cube slides off the push line by more than 2.5 cm the
+/// hand lifts and lines up again. Rewards: `cube_to_goal` = −horizontal distance (m),
+/// `hand_to_cube` = −distance (m), `success`. Goal: hand position = the reference, gaze
+/// point = the cube. Observation: cube position (m), goal − cube (m), hand − cube (m).
+#[derive(Debug, Clone)]
+pub struct Push {
+    config: PushConfig,
+    hand: LinkId,
+    start: Start,
+    goal_centre: Vector3<f64>,
+    cube: Vector3<f64>,
+    hand_at: Vector3<f64>,
+    cube_index: usize,
+    phase: Phase,
+    hold: Hold,
+    goal: Goal,
+}
+
+impl Push {
+    /// A push task for a model with a `hand` frame.
+    pub fn new(model: &RobotModel, config: PushConfig) -> Result<Self> {
+        common::validate(
+            "push",
+            &[
+                ("half_size", positive(config.half_size) && config.half_size <= 0.1, "a size in (0, 0.1] m"),
+                ("mass", positive(config.mass), "a mass > 0 kg"),
+                ("distance", common::range(config.distance) && config.distance[0] > 0.0, "an ordered range > 0 m"),
+                ("tolerance", positive(config.tolerance), "a distance > 0 m"),
+                ("hold_time", non_negative(config.hold_time), "a time ≥ 0 s"),
+                ("time_limit", positive(config.time_limit), "a time > 0 s"),
+            ],
+            &config,
+        )?;
+        Ok(Self {
+            hand: model.link_id("hand")?,
+            start: Start::home(model),
+            config,
+            goal_centre: Vector3::zeros(),
+            cube: Vector3::zeros(),
+            hand_at: Vector3::zeros(),
+            cube_index: 0,
+            phase: Phase::Above,
+            hold: Hold::default(),
+            goal: Goal::default(),
+        })
+    }
+
+    /// The horizontal unit vector from the cube to the goal.
+    fn direction(&self) -> Vector3<f64> {
+        let d = Vector3::new(self.goal_centre.x - self.cube.x, self.goal_centre.y - self.cube.y, 0.0);
+        if d.norm() < 1e-9 { Vector3::x() } else { d.normalize() }
+    }
+
+    /// The pushing reference for the current phase, advancing the phase (m).
+    fn reference(&mut self) -> Vector3<f64> {
+        let u = self.direction();
+        let h = self.config.half_size;
+        let height = Vector3::new(0.0, 0.0, TABLE_TOP + PUSH_HEIGHT);
+        let flat = |p: Vector3<f64>| Vector3::new(p.x, p.y, 0.0);
+        let line_up = flat(self.cube - u * (h + STANDOFF)) + height;
+        let above = line_up + Vector3::new(0.0, 0.0, CLEARANCE);
+        let offset = flat(self.hand_at - self.cube);
+        let lateral = (offset - u * offset.dot(&u)).norm();
+        let behind = -offset.dot(&u);
+        let near = |p: &Vector3<f64>, r: f64| (self.hand_at - p).norm() < r;
+        self.phase = match self.phase {
+            Phase::Above if near(&above, 0.03) => Phase::LineUp,
+            Phase::LineUp if near(&line_up, 0.015) => Phase::Push,
+            Phase::Push if lateral > REALIGN || behind < 0.0 => Phase::Above,
+            phase => phase,
+        };
+        match self.phase {
+            Phase::Above => above,
+            Phase::LineUp => line_up,
+            Phase::Push => flat(self.cube - u * h + u * LEAD) + height,
+        }
+    }
+
+    fn error(&self) -> f64 {
+        (self.goal_centre - self.cube).xy().norm()
+    }
+}
+
+impl Task for Push {
+    fn name(&self) -> &'static str {
+        "push"
+    }
+
+    fn description(&self) -> &'static str {
+        "push a free cube 0.1–0.15 m across the table into a 3 cm goal region"
+    }
+
+    fn params(&self) -> Vec<(&'static str, String)> {
+        let c = &self.config;
+        vec![
+            ("half_size_m", c.half_size.to_string()),
+            ("mass_kg", c.mass.to_string()),
+            ("distance_m", format!("{:?}", c.distance)),
+            ("tolerance_m", c.tolerance.to_string()),
+            ("hold_time_s", c.hold_time.to_string()),
+            ("time_limit_s", c.time_limit.to_string()),
+        ]
+    }
+
+    fn time_limit(&self) -> f64 {
+        self.config.time_limit
+    }
+
+    fn reward_terms(&self) -> &'static [&'static str] {
+        &["cube_to_goal", "hand_to_cube", "success"]
+    }
+
+    fn observation_names(&self) -> &'static [&'static str] {
+        &[
+            "cube_x_m",
+            "cube_y_m",
+            "cube_z_m",
+            "goal_minus_cube_x_m",
+            "goal_minus_cube_y_m",
+            "hand_minus_cube_x_m",
+            "hand_minus_cube_y_m",
+            "hand_minus_cube_z_m",
+        ]
+    }
+
+    fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
+        let model = sim.model().clone();
+        self.start.draw(rng, &model, 0.05, q0)?;
+        let h = self.config.half_size;
+        self.cube =
+            Vector3::new(common::uniform(rng, [0.45, 0.52]), common::uniform(rng, [-0.3, -0.18]), TABLE_TOP + h);
+        // Away from the body: forward, or forward and to either side.
+        let heading = common::uniform(rng, [-0.8, 1.2]);
+        let distance = common::uniform(rng, self.config.distance);
+        self.goal_centre = self.cube + distance * Vector3::new(heading.cos(), heading.sin(), 0.0);
+        self.hand_at = model.frame_pose(q0, self.hand)?.translation.vector;
+        self.phase = Phase::Above;
+        self.hold = Hold::default();
+        let reference = self.reference();
+        self.goal = Goal { hand_position: Some(reference), gaze_point: Some(self.cube), ..Goal::default() };
+        common::standard_scene(sim)?;
+        sim.add_object(SceneObject {
+            id: "cube".into(),
+            geometry: Geometry::Box { half_extents: Vector3::repeat(h) },
+            pose: Isometry3::translation(self.cube.x, self.cube.y, self.cube.z),
+            rgba: [0.2, 0.4, 0.9, 1.0],
+            body: Body::Dynamic { mass: self.config.mass },
+        })?;
+        self.cube_index = sim.object_index("cube")?;
+        let g = self.goal_centre;
+        sim.add_object(marker("goal", Vector3::new(g.x, g.y, TABLE_TOP + 0.002), self.config.tolerance, TARGET_RGBA))
+    }
+
+    fn update(&mut self, _time: f64, _sim: &mut Sim) -> Result<()> {
+        let reference = self.reference();
+        self.goal.hand_position = Some(reference);
+        self.goal.gaze_point = Some(self.cube);
+        Ok(())
+    }
+
+    fn goal(&self) -> &Goal {
+        &self.goal
+    }
+
+    fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome {
+        if let Some(cube) = view.objects.get(self.cube_index) {
+            self.cube = cube.pose.translation.vector;
+        }
+        self.hand_at = common::position(view.poses, self.hand);
+        let error = self.error();
+        let success = self.hold.update(view.time, error <= self.config.tolerance, self.config.hold_time);
+        common::write(rewards, &[-error, -(self.hand_at - self.cube).norm(), f64::from(u8::from(success))]);
+        common::reach_outcome(success, view.time, self.config.time_limit)
+    }
+
+    fn error(&self) -> f64 {
+        Push::error(self)
+    }
+
+    fn success(&self) -> bool {
+        self.hold.done()
+    }
+
+    fn observe(&self, out: &mut [f64]) {
+        let (c, g, h) = (self.cube, self.goal_centre - self.cube, self.hand_at - self.cube);
+        common::write(out, &[c.x, c.y, c.z, g.x, g.y, h.x, h.y, h.z]);
+    }
+}
