@@ -41,8 +41,9 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     let mut jacobian = model.new_jacobian();
     let mut qdot = vec![0.0; model.dof()];
     let hand = model.link_id("hand").unwrap();
-    // The QP hands its matrices to Clarabel, which allocates its own workspace per solve.
-    for name in CONTROLLERS.iter().filter(|n| **n != "qp") {
+    // The QP hands its matrices to Clarabel, which allocates its own workspace per solve
+    // (detour wraps the QP).
+    for name in CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n)) {
         let mut controller = make_controller(name, &model).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
         let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };

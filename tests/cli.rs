@@ -143,3 +143,63 @@ fn min_jerk_wraps_any_controller_and_the_recording_names_both() {
     let o = reachlab(&["run", "--min-jerk", "0", "--no-record"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("duration"));
 }
+
+/// `reachlab eval` output for a small fixed run. Re-mint on purpose with
+/// `REACHLAB_BLESS=1 cargo test --test cli eval_`.
+#[test]
+fn eval_output_is_stable_for_a_fixed_seed() {
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/eval_small.md");
+    let args = [
+        "eval",
+        "--tasks",
+        "reach,obstacle_wall,press",
+        "--controllers",
+        "transpose,dls,detour",
+        "--episodes",
+        "2",
+        "--seed",
+        "4",
+    ];
+    let o = reachlab(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(table.lines().count(), 2 + 9, "{table}");
+    if std::env::var_os("REACHLAB_BLESS").is_some() {
+        std::fs::write(&golden, &table).unwrap();
+    }
+    assert_eq!(table, std::fs::read_to_string(&golden).unwrap(), "eval output changed (REACHLAB_BLESS=1 to re-mint)");
+    // One thread or two: the same table.
+    let mut one = args.to_vec();
+    one.extend(["--threads", "1"]);
+    assert_eq!(String::from_utf8(reachlab(&one).stdout).unwrap(), table);
+}
+
+#[test]
+fn eval_formats_and_records_and_rejects_unknown_names() {
+    let out = tmp("cli_eval");
+    let o = reachlab(&[
+        "eval",
+        "--tasks",
+        "gaze",
+        "--controllers",
+        "gaze",
+        "--episodes",
+        "1",
+        "--format",
+        "json",
+        "--record",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["cells"][0]["task"], "gaze");
+    assert_eq!(v["cells"][0]["error_unit"], "rad");
+    assert!(out.join("gaze/gaze_seed0.mcap").exists());
+    let o = reachlab(&["eval", "--tasks", "reach", "--controllers", "dls", "--episodes", "1", "--format", "csv"]);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.starts_with("task,controller,episodes,success_rate") && text.lines().count() == 2, "{text}");
+    let o = reachlab(&["eval", "--tasks", "reach,nope", "--episodes", "1"]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("nope") && e.contains("obstacle_pole"), "{e}");
+}

@@ -595,3 +595,43 @@ fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularit
     assert_eq!(c.command(&input, &mut out).status, ControlStatus::Singular);
     assert!(out.iter().all(|v| *v == 0.0));
 }
+
+#[test]
+fn detour_plans_a_clear_path_over_a_wall_and_passes_through_without_obstacles() {
+    use reachlab::controllers::{Detour, Obstacle, Qp};
+    use reachlab::model::Geometry;
+    let model = humanoid();
+    let q = rest_posture(&model);
+    let p = poses(&model, &q);
+    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    let target = hand + Vector3::new(0.0, 0.35, 0.0);
+    let middle = 0.5 * (hand + target);
+    let wall = Obstacle::fixed(
+        Geometry::Box { half_extents: Vector3::new(0.2, 0.01, 0.08) },
+        nalgebra::Isometry3::translation(middle.x, middle.y, middle.z - 0.05),
+    );
+    let goal = Goal { hand_position: Some(target), obstacles: vec![wall.clone()].into(), ..Goal::default() };
+    let qd = vec![0.0; model.dof()];
+    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
+    let mut detour = Detour::new(Qp::new(&model).unwrap(), &model).unwrap();
+    let mut out = vec![0.0; model.dof()];
+    let report = detour.command(&input, &mut out);
+    let path: Vec<Vector3<f64>> = std::iter::once(hand).chain(detour.waypoints().iter().copied()).collect();
+    assert!(path.len() >= 3, "a straight path through the wall: {path:?}");
+    assert_eq!(*path.last().unwrap(), target);
+    for w in path.windows(2) {
+        for k in 0..=50 {
+            let x = w[0].lerp(&w[1], k as f64 / 50.0);
+            assert!(wall.distance(&x) >= 0.06, "the path passes {} m from the wall at {x:?}", wall.distance(&x));
+        }
+    }
+    assert!(path.iter().any(|w| w.z > middle.z + 0.03 + 0.06), "the way round is over the top: {path:?}");
+    assert!((report.error_norm - 0.35).abs() < 1e-9, "error is to the task's target, not the waypoint");
+    // No obstacles: exactly the inner controller.
+    let free = Goal { hand_position: Some(target), ..Goal::default() };
+    let input = ControlInput { goal: &free, ..input };
+    let mut inner_out = vec![0.0; model.dof()];
+    detour.command(&input, &mut out);
+    Qp::new(&model).unwrap().command(&input, &mut inner_out);
+    assert_eq!(out, inner_out);
+}

@@ -17,7 +17,10 @@ pub fn run() -> Result<()> {
     println!("tasks:");
     for name in TASKS {
         let t = make_task(name, &model)?;
-        println!("  {name}  (time limit {} s; rewards: {})", t.time_limit(), t.reward_terms().join(", "));
+        println!("  {name}: {}", t.description());
+        println!("    time limit {} s · error in {}", t.time_limit(), t.error_unit());
+        println!("    rewards: {}", t.reward_terms().join(", "));
+        println!("    observation: {}", t.observation_names().join(", "));
         for (k, v) in t.params() {
             println!("    {k} = {v}");
         }

@@ -95,7 +95,13 @@ impl Start {
 
     /// Writes home + U(−noise, noise) on the noisy joints, clamped into the limits, into q0.
     pub fn draw(&self, rng: &mut TaskRng, model: &RobotModel, noise: f64, q0: &mut [f64]) -> Result<()> {
-        model.check_joint_vector("initial configuration buffer", q0)?;
+        if q0.len() != model.dof() {
+            return Err(Error::Dimension {
+                what: "initial configuration buffer".into(),
+                got: q0.len(),
+                expected: model.dof(),
+            });
+        }
         for (((q, lim), &home), &noisy) in q0.iter_mut().zip(model.limits()).zip(&self.home).zip(&self.noisy) {
             let jitter = if noisy && noise > 0.0 { rng.random_range(-noise..=noise) } else { 0.0 };
             *q = lim.clamp_position(home + jitter);

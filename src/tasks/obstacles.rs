@@ -77,7 +77,7 @@ const BALL_RADIUS: f64 = 0.05;
 /// the time limit. Goal: hand position and gaze point = target, obstacles = the
 /// obstacles and the table (with the ball's velocity for `obstacle_moving`).
 /// Observation: target − hand (m), signed distance from the hand frame's origin to the
-/// nearest obstacle (m), that obstacle's centre (m).
+/// nearest obstacle (m), that obstacle's centre − hand (m).
 #[derive(Debug, Clone)]
 pub struct ObstacleReach {
     config: ObstacleConfig,
@@ -228,7 +228,7 @@ impl ObstacleReach {
             .obstacles
             .iter()
             .skip(1) // the table
-            .map(|o| (o.distance(&hand), o.pose.translation.vector))
+            .map(|o| (o.distance(&hand), o.pose.translation.vector - hand))
             .fold((f64::INFINITY, Vector3::zeros()), |a, b| if b.0 < a.0 { b } else { a });
         let o = &mut self.observation;
         o[..3].copy_from_slice(to_target.as_slice());
@@ -277,9 +277,9 @@ impl Task for ObstacleReach {
             "target_minus_hand_y_m",
             "target_minus_hand_z_m",
             "nearest_obstacle_distance_m",
-            "nearest_obstacle_x_m",
-            "nearest_obstacle_y_m",
-            "nearest_obstacle_z_m",
+            "nearest_obstacle_minus_hand_x_m",
+            "nearest_obstacle_minus_hand_y_m",
+            "nearest_obstacle_minus_hand_z_m",
         ]
     }
 

@@ -1,0 +1,267 @@
+//! The task conformance suite (dm_control style), run over every registered task: the
+//! outputs match the declared spec, a seed fixes the rollout bit for bit, seeds differ,
+//! rewards are finite and sum to the episode total, no observation entry is constant,
+//! and each task has a controller that solves it.
+
+use rand::SeedableRng;
+use reachlab::RobotModel;
+use reachlab::controllers::{ControlInput, Controller, make_controller};
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::run_episode;
+use reachlab::tasks::{Outcome, TASKS, Task, TaskRng, TaskView, make_task};
+
+/// The controller that solves each task (the eval table's best), for the rollouts below.
+fn solver(task: &str) -> &'static str {
+    match task {
+        "reach_pose" => "dls_pose",
+        "gaze" => "gaze",
+        "reach_gaze" => "priority",
+        "obstacle_wall" | "obstacle_window" | "obstacle_moving" => "detour",
+        "obstacle_pole" | "slide" => "qp",
+        "unreachable" => "transpose",
+        "singular_start" => "nullspace",
+        _ => "dls",
+    }
+}
+
+/// One rollout of up to `max_steps` control steps: its outcome, per-step rewards, the
+/// observations (reset first), a hash of every state, and the initial configuration.
+struct Rollout {
+    outcome: Outcome,
+    rewards: Vec<Vec<f64>>,
+    observations: Vec<Vec<f64>>,
+    hash: u64,
+    q0: Vec<f64>,
+    success: bool,
+}
+
+/// FNV-1a over the bits of a stream of numbers.
+fn fnv(hash: &mut u64, values: &[f64]) {
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            *hash ^= u64::from(b);
+            *hash = hash.wrapping_mul(0x100_0000_01b3);
+        }
+    }
+}
+
+fn rollout(
+    sim: &mut Sim,
+    task: &mut dyn Task,
+    controller: &mut dyn Controller,
+    seed: u64,
+    max_steps: usize,
+) -> Rollout {
+    let model = sim.model().clone();
+    let n = model.dof();
+    let mut rng = TaskRng::seed_from_u64(seed);
+    let mut q = vec![f64::NAN; n];
+    task.reset(&mut rng, sim, &mut q).unwrap();
+    assert!(q.iter().all(|v| v.is_finite()), "{}: reset left q0 unwritten: {q:?}", task.name());
+    let q0 = q.clone();
+    sim.reset(&q).unwrap();
+    controller.reset();
+    let (mut qd, mut cmd) = (vec![0.0; n], vec![0.0; n]);
+    let mut poses = model.new_link_poses();
+    let dt = sim.config().control_dt();
+    let observe = |task: &dyn Task| {
+        let mut o = vec![f64::NAN; task.observation_names().len()];
+        task.observe(&mut o);
+        assert!(o.iter().all(|v| v.is_finite()), "{}: observation not all written or not finite: {o:?}", task.name());
+        o
+    };
+    let mut out = Rollout {
+        outcome: Outcome::Running,
+        rewards: vec![],
+        observations: vec![observe(task)],
+        hash: 0xcbf2_9ce4_8422_2325,
+        q0,
+        success: false,
+    };
+    let max_steps = max_steps.min((task.time_limit() / dt).ceil() as usize);
+    for _ in 0..max_steps {
+        task.update(sim.time(), sim).unwrap();
+        sim.observe(&mut q, &mut qd).unwrap();
+        model.forward_kinematics(&q, &mut poses).unwrap();
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt };
+        controller.command(&input, &mut cmd);
+        sim.apply(&cmd).unwrap();
+        sim.step().unwrap();
+        sim.observe(&mut q, &mut qd).unwrap();
+        model.forward_kinematics(&q, &mut poses).unwrap();
+        let view = TaskView {
+            model: &model,
+            time: sim.time(),
+            q: &q,
+            qd: &qd,
+            command: sim.command(),
+            poses: &poses,
+            contacts: sim.contacts(),
+            objects: sim.objects(),
+            dt,
+        };
+        let mut rewards = vec![f64::NAN; task.reward_terms().len()];
+        out.outcome = task.evaluate(&view, &mut rewards);
+        assert!(
+            rewards.iter().all(|r| r.is_finite()),
+            "{}: rewards not all written or not finite: {rewards:?}",
+            task.name()
+        );
+        fnv(&mut out.hash, &q);
+        fnv(&mut out.hash, &qd);
+        fnv(&mut out.hash, &rewards);
+        out.rewards.push(rewards);
+        out.observations.push(observe(task));
+        if out.outcome.is_done() {
+            break;
+        }
+    }
+    out.success = task.success();
+    out
+}
+
+fn setup(name: &str) -> (RobotModel, Sim, Box<dyn Task>, Box<dyn Controller>) {
+    let model = RobotModel::humanoid().unwrap();
+    let sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let task = make_task(name, &model).unwrap();
+    let controller = make_controller(solver(name), &model).unwrap();
+    (model, sim, task, controller)
+}
+
+#[test]
+fn every_task_declares_a_consistent_spec() {
+    let model = RobotModel::humanoid().unwrap();
+    for &name in TASKS {
+        let task = make_task(name, &model).unwrap();
+        assert_eq!(task.name(), name);
+        assert!(!task.description().is_empty() && task.time_limit() > 0.0, "{name}");
+        assert!(!task.params().is_empty(), "{name}: no parameters listed");
+        for (what, names) in [("reward terms", task.reward_terms()), ("observation names", task.observation_names())] {
+            assert!(!names.is_empty(), "{name}: no {what}");
+            let mut sorted = names.to_vec();
+            sorted.sort_unstable();
+            sorted.dedup();
+            assert_eq!(sorted.len(), names.len(), "{name}: duplicate {what}: {names:?}");
+        }
+        assert!(["m", "rad", "N"].contains(&task.error_unit()), "{name}: unit {}", task.error_unit());
+    }
+}
+
+#[test]
+fn the_same_seed_gives_a_bit_identical_rollout_and_other_seeds_differ() {
+    for &name in TASKS {
+        let (_, mut sim, mut task, mut c) = setup(name);
+        let a = rollout(&mut sim, task.as_mut(), c.as_mut(), 7, 40);
+        let b = rollout(&mut sim, task.as_mut(), c.as_mut(), 7, 40);
+        assert_eq!(a.hash, b.hash, "{name}: seed 7 twice gave different rollouts");
+        assert_eq!(a.observations, b.observations, "{name}");
+        let other = rollout(&mut sim, task.as_mut(), c.as_mut(), 8, 40);
+        assert!(
+            other.q0 != a.q0 || other.observations[0] != a.observations[0],
+            "{name}: seeds 7 and 8 start from the same state"
+        );
+    }
+}
+
+/// A golden hash of one rollout: physics, controller and task together. Re-mint it only
+/// on purpose (a deliberate change of the dynamics, a controller or a task), by running
+/// this test and copying the hash it prints.
+#[test]
+fn one_rollout_matches_its_golden_hash() {
+    const GOLDEN: u64 = 0xa71d8fc4b4dee3b2;
+    let (_, mut sim, mut task, mut c) = setup("obstacle_pole");
+    let r = rollout(&mut sim, task.as_mut(), c.as_mut(), 3, 100);
+    assert_eq!(r.hash, GOLDEN, "the obstacle_pole/qp seed-3 rollout changed: hash {:#018x}", r.hash);
+}
+
+#[test]
+fn rewards_sum_to_the_episode_total_and_no_observation_entry_is_constant_across_seeds() {
+    for &name in TASKS {
+        let (_, mut sim, mut task, mut c) = setup(name);
+        let mut samples: Vec<Vec<f64>> = vec![];
+        for seed in 0..3 {
+            let r = rollout(&mut sim, task.as_mut(), c.as_mut(), seed, 1000);
+            let by_hand: f64 = r.rewards.iter().flatten().sum();
+            let m = run_episode(&mut sim, task.as_mut(), c.as_mut(), seed, None).unwrap();
+            assert_eq!(m.steps, r.rewards.len(), "{name} seed {seed}");
+            assert!((m.total_reward - by_hand).abs() <= 1e-9 * (1.0 + by_hand.abs()), "{name} seed {seed}");
+            samples.extend(r.observations.iter().take(80).cloned());
+        }
+        for (i, entry) in task.observation_names().iter().enumerate() {
+            let first = samples[0][i];
+            assert!(samples.iter().any(|o| o[i] != first), "{name}: observation {entry} is always {first}");
+        }
+    }
+}
+
+#[test]
+fn every_task_has_a_controller_that_succeeds_on_at_least_80_percent() {
+    for &name in TASKS {
+        let (_, mut sim, mut task, mut c) = setup(name);
+        let successes = (0..5).filter(|&s| run_episode(&mut sim, task.as_mut(), c.as_mut(), s, None).unwrap().success);
+        let successes = successes.count();
+        assert!(successes >= 4, "{name}: {} succeeded on only {successes}/5", solver(name));
+    }
+}
+
+#[test]
+fn pushing_toward_the_goal_fails_behind_a_wall_where_planning_succeeds() {
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("obstacle_wall", &model).unwrap();
+    let mut push = make_controller("transpose", &model).unwrap();
+    let runs: Vec<_> = (0..5).map(|s| run_episode(&mut sim, task.as_mut(), push.as_mut(), s, None).unwrap()).collect();
+    assert!(runs.iter().filter(|m| m.success).count() <= 1, "transpose got around the wall");
+    assert!(runs.iter().all(|m| m.contact_steps > 0), "transpose should end up against the wall");
+}
+
+#[test]
+fn tracking_tasks_run_to_their_time_limit() {
+    for name in ["gaze", "track"] {
+        let (_, mut sim, mut task, mut c) = setup(name);
+        let m = run_episode(&mut sim, task.as_mut(), c.as_mut(), 0, None).unwrap();
+        assert_eq!(m.outcome, Outcome::Truncated, "{name}");
+        assert!(m.success && (m.sim_time_s - task.time_limit()).abs() < 1e-9, "{name}: {m:?}");
+    }
+}
+
+#[test]
+fn the_ball_falls_and_the_cube_moves_in_the_simulation() {
+    let (_, mut sim, mut task, mut c) = setup("obstacle_moving");
+    rollout(&mut sim, task.as_mut(), c.as_mut(), 0, 1);
+    let start = sim.objects().iter().find(|o| o.id == "ball").unwrap().pose.translation.z;
+    rollout(&mut sim, task.as_mut(), c.as_mut(), 0, 25);
+    let later = sim.objects().iter().find(|o| o.id == "ball").unwrap().pose.translation.z;
+    assert!((start - later - 0.5 * 0.48).abs() < 0.02, "the ball fell {} m in 0.48 s", start - later);
+    let (_, mut sim, mut task, mut c) = setup("push");
+    let r = rollout(&mut sim, task.as_mut(), c.as_mut(), 0, 1000);
+    let (first, last) = (&r.observations[0], r.observations.last().unwrap());
+    assert!(r.success && ((first[0] - last[0]).powi(2) + (first[1] - last[1]).powi(2)).sqrt() > 0.05);
+}
+
+#[test]
+fn invalid_task_names_and_configs_are_clear_errors() {
+    let model = RobotModel::humanoid().unwrap();
+    let e = make_task("reech", &model).err().unwrap().to_string();
+    assert!(e.contains("reech") && e.contains("obstacle_wall") && e.contains("push"), "{e}");
+    let bad = reachlab::tasks::ReachConfig { tolerance: -1.0, ..reachlab::tasks::ReachConfig::pose() };
+    let e = reachlab::tasks::Reach::new(&model, bad).err().unwrap().to_string();
+    assert!(e.contains("reach_pose") && e.contains("tolerance") && e.contains("> 0"), "{e}");
+    let bad = reachlab::tasks::PushConfig { mass: f64::NAN, ..Default::default() };
+    let e = reachlab::tasks::Push::new(&model, bad).err().unwrap().to_string();
+    assert!(e.contains("mass"), "{e}");
+}
+
+#[test]
+fn a_moving_scene_is_republished_in_the_recording() {
+    let (_, mut sim, mut task, mut c) = setup("obstacle_moving");
+    let dir = std::env::temp_dir().join(format!("reachlab-tasks-{}", std::process::id()));
+    let path = dir.join("moving.mcap");
+    let m = run_episode(&mut sim, task.as_mut(), c.as_mut(), 0, Some(&path)).unwrap();
+    let info = reachlab::record::inspect(&path).unwrap();
+    assert_eq!(info.count("/scene") as usize, m.steps + 1, "one scene per step plus the initial one");
+    let header = info.header().unwrap();
+    assert_eq!(header.get("task").map(String::as_str), Some("obstacle_moving"));
+    assert_eq!(header.get("task.layout").map(String::as_str), Some("Moving"));
+    std::fs::remove_dir_all(dir).ok();
+}
