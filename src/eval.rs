@@ -164,6 +164,31 @@ pub fn markdown(cells: &[Cell]) -> String {
     out
 }
 
+/// Success rates as a Markdown grid: one row per task, one column per controller (in
+/// the order they first appear).
+pub fn success_grid(cells: &[Cell]) -> String {
+    let mut tasks: Vec<&str> = vec![];
+    let mut controllers: Vec<&str> = vec![];
+    for c in cells {
+        if !tasks.contains(&c.task.as_str()) {
+            tasks.push(&c.task);
+        }
+        if !controllers.contains(&c.controller.as_str()) {
+            controllers.push(&c.controller);
+        }
+    }
+    let mut out = format!("| task | {} |\n|---|{}\n", controllers.join(" | "), "---|".repeat(controllers.len()));
+    for t in tasks {
+        out.push_str(&format!("| {t} |"));
+        for c in &controllers {
+            let rate = cells.iter().find(|x| x.task == t && x.controller == *c).map(|x| x.success_rate);
+            out.push_str(&rate.map_or(" – |".into(), |r| format!(" {:.0} |", 100.0 * r)));
+        }
+        out.push('\n');
+    }
+    out
+}
+
 /// The cells as CSV with a header line.
 pub fn csv(cells: &[Cell]) -> String {
     let mut out = String::from(

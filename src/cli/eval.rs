@@ -3,13 +3,16 @@
 use clap::{Args, ValueEnum};
 use reachlab::Result;
 use reachlab::controllers::CONTROLLERS;
-use reachlab::eval::{csv, evaluate, markdown};
+use reachlab::eval::{csv, evaluate, markdown, success_grid};
 use reachlab::tasks::TASKS;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum)]
 pub enum Format {
+    /// One Markdown row per task × controller with every figure.
     Md,
+    /// Success rates only, tasks × controllers.
+    Grid,
     Csv,
     Json,
 }
@@ -59,6 +62,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let cells = evaluate(&tasks, &controllers, args.episodes, args.seed, record, threads)?;
     match args.format {
         Format::Md => print!("{}", markdown(&cells)),
+        Format::Grid => print!("{}", success_grid(&cells)),
         Format::Csv => print!("{}", csv(&cells)),
         Format::Json => {
             println!("{}", serde_json::json!({ "cells": cells, "episodes": args.episodes, "seed": args.seed }))
