@@ -31,7 +31,8 @@ pub struct EpisodeMetrics {
     pub min_error: f64,
     /// Unit of the task error ("m", "rad", "N").
     pub error_unit: &'static str,
-    /// Simulated time at which the task succeeded (s).
+    /// Simulated time at which the task terminated in success (s); `None` for a failure
+    /// and for tracking tasks, which are scored at the time limit.
     pub time_to_success_s: Option<f64>,
     /// Distance travelled by the `hand` frame (m; 0 for a robot without one).
     pub path_length_m: f64,
@@ -218,6 +219,7 @@ fn episode_loop(
             poses: &poses,
             contacts: sim.contacts(),
             objects: sim.objects(),
+            max_limit_violation: sim.max_limit_violation(),
             dt,
         };
         m.contact_steps += usize::from(view.contacts.robot_scene_pairs > 0);
@@ -267,7 +269,8 @@ fn episode_loop(
     }
     m.success = task.success();
     m.sim_time_s = sim.time();
-    if m.success {
+    // Tracking tasks decide success at the time limit: no time to success there.
+    if m.outcome == (Outcome::Terminated { success: true }) {
         m.time_to_success_s = Some(sim.time());
     }
     m.max_limit_violation_rad = sim.max_limit_violation();

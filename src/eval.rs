@@ -8,7 +8,6 @@ use crate::model::RobotModel;
 use crate::tasks::make_task;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// What one controller did on one task over `episodes` seeded episodes.
@@ -99,24 +98,27 @@ pub fn evaluate(
         make_controller(c, &model)?;
     }
     let pairs: Vec<(&String, &String)> = tasks.iter().flat_map(|t| controllers.iter().map(move |c| (t, c))).collect();
-    let results: Mutex<Vec<Option<Result<Cell>>>> = Mutex::new((0..pairs.len()).map(|_| None).collect());
     let next = AtomicUsize::new(0);
-    std::thread::scope(|scope| {
-        for _ in 0..threads.clamp(1, pairs.len().max(1)) {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((task, controller)) = pairs.get(i) else { break };
-                    let cell = run_cell(&model, task, controller, episodes, seed, record);
-                    if let Ok(mut r) = results.lock() {
-                        r[i] = Some(cell);
+    let mut done: Vec<(usize, Result<Cell>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.clamp(1, pairs.len().max(1)))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut cells = vec![];
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some((task, controller)) = pairs.get(i) else { break cells };
+                        cells.push((i, run_cell(&model, task, controller, episodes, seed, record)));
                     }
-                }
-            });
-        }
+                })
+            })
+            .collect();
+        workers.into_iter().flat_map(|w| w.join().unwrap_or_default()).collect()
     });
-    let results = results.into_inner().map_err(|_| Error::Sim("an evaluation worker panicked".into()))?;
-    results.into_iter().map(|r| r.unwrap_or_else(|| Err(Error::Sim("an evaluation cell did not run".into())))).collect()
+    if done.len() != pairs.len() {
+        return Err(Error::Sim(format!("an evaluation worker panicked; {} of {} cells ran", done.len(), pairs.len())));
+    }
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, cell)| cell).collect()
 }
 
 fn run_cell(

@@ -98,6 +98,7 @@ fn rollout(
             poses: &poses,
             contacts: sim.contacts(),
             objects: sim.objects(),
+            max_limit_violation: sim.max_limit_violation(),
             dt,
         };
         let mut rewards = vec![f64::NAN; task.reward_terms().len()];
@@ -222,6 +223,7 @@ fn tracking_tasks_run_to_their_time_limit() {
         let m = run_episode(&mut sim, task.as_mut(), c.as_mut(), 0, None).unwrap();
         assert_eq!(m.outcome, Outcome::Truncated, "{name}");
         assert!(m.success && (m.sim_time_s - task.time_limit()).abs() < 1e-9, "{name}: {m:?}");
+        assert_eq!(m.time_to_success_s, None, "{name}: scored at the limit, no time to success");
     }
 }
 

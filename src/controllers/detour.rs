@@ -25,8 +25,12 @@ const MAX_WAYPOINTS: usize = 64;
 /// in a straight line. The inner controller then gets the next waypoint as its hand
 /// target, skipping ahead as soon as a later one is in clear view. It replans when the
 /// target moves by more than a cell or the way to the next waypoint gets blocked (a
-/// moving obstacle). Planning allocates nothing: the grid is sized at construction.
-/// Without obstacles, or without a hand target, it is the inner controller.
+/// moving obstacle); a search that found no path is not repeated until the target moves
+/// (the hand then heads straight for the target). Cells as close to an obstacle as the
+/// hand or the target already are stay open, so a hand the dampers let closer than
+/// `margin` can still leave. The grid is allocated at construction; only the search's
+/// open list may grow. Without obstacles, or without a hand target, it is the inner
+/// controller.
 #[derive(Debug)]
 pub struct Detour<C> {
     inner: C,
@@ -39,6 +43,8 @@ pub struct Detour<C> {
     waypoints: Vec<Vector3<f64>>,
     next: usize,
     planned_for: Option<Vector3<f64>>,
+    /// Whether the last search found no path (it is not repeated for the same target).
+    failed: bool,
 }
 
 impl<C: Controller> Detour<C> {
@@ -53,6 +59,7 @@ impl<C: Controller> Detour<C> {
             waypoints: Vec::with_capacity(MAX_WAYPOINTS),
             next: 0,
             planned_for: None,
+            failed: false,
         })
     }
 
@@ -65,11 +72,15 @@ impl<C: Controller> Detour<C> {
         self.waypoints.clear();
         self.next = 0;
         self.planned_for = Some(target);
+        self.failed = false;
         if clear(&from, &target, obstacles, self.margin, self.cell) {
             self.waypoints.push(target);
             return;
         }
-        if self.grid.search(from, target, obstacles, self.margin, self.cell) {
+        // Cells as close as the hand or the target already are stay open.
+        let margin = self.margin.min(clearance(&from, obstacles)).min(clearance(&target, obstacles));
+        self.failed = !self.grid.search(from, target, obstacles, margin, self.cell);
+        if !self.failed {
             // String pulling: from each kept point, jump to the farthest path point in view.
             let path = &self.grid.path;
             let mut at = from;
@@ -94,10 +105,14 @@ impl<C: Controller> Detour<C> {
 /// Whether the segment a→b keeps `margin` from every obstacle, sampled every half cell.
 /// Points may come as close as a or b already are (leaving a tight spot is allowed).
 fn clear(a: &Vector3<f64>, b: &Vector3<f64>, obstacles: &[Obstacle], margin: f64, cell: f64) -> bool {
-    let clearance = |p: &Vector3<f64>| obstacles.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min);
-    let needed = margin.min(clearance(a)).min(clearance(b)) - 1e-9;
+    let needed = margin.min(clearance(a, obstacles)).min(clearance(b, obstacles)) - 1e-9;
     let steps = ((b - a).norm() / (0.5 * cell)).ceil().max(1.0) as usize;
-    (1..steps).all(|k| clearance(&a.lerp(b, k as f64 / steps as f64)) >= needed)
+    (1..steps).all(|k| clearance(&a.lerp(b, k as f64 / steps as f64), obstacles) >= needed)
+}
+
+/// Distance from a point to the nearest obstacle (m; +∞ without obstacles).
+fn clearance(p: &Vector3<f64>, obstacles: &[Obstacle]) -> f64 {
+    obstacles.iter().map(|o| o.distance(p)).fold(f64::INFINITY, f64::min)
 }
 
 /// The A* grid, allocated once.
@@ -192,7 +207,7 @@ impl Grid {
                         let next = nx as usize + self.side[0] * (ny as usize + self.side[1] * nz as usize);
                         let there = self.centre(next);
                         if self.occupancy[next] == 0 {
-                            let free = obstacles.iter().all(|o| o.distance(&there) >= margin);
+                            let free = clearance(&there, obstacles) >= margin;
                             self.occupancy[next] = if free || next == goal { 1 } else { 2 };
                         }
                         if self.occupancy[next] == 2 {
@@ -246,6 +261,7 @@ impl<C: Controller> Controller for Detour<C> {
         self.waypoints.clear();
         self.next = 0;
         self.planned_for = None;
+        self.failed = false;
         self.inner.reset();
     }
 
@@ -256,7 +272,7 @@ impl<C: Controller> Controller for Detour<C> {
         };
         let hand = input.poses.get(self.hand).translation.vector;
         let stale = self.planned_for.is_none_or(|p| (p - target).norm() > self.cell);
-        let blocked = || !clear(&hand, &self.waypoints[self.next], obstacles, self.margin, self.cell);
+        let blocked = || !self.failed && !clear(&hand, &self.waypoints[self.next], obstacles, self.margin, self.cell);
         if stale || self.waypoints.is_empty() || blocked() {
             self.plan(hand, target, obstacles);
         }

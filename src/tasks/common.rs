@@ -135,6 +135,28 @@ impl Hold {
     }
 }
 
+/// The RMS of a signal sampled from a settle time on (tracking tasks score this).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Rms {
+    sum: f64,
+    count: usize,
+}
+
+impl Rms {
+    /// Adds `value` sampled at `time` (s) if `time` ≥ `settle` (s).
+    pub fn add(&mut self, time: f64, settle: f64, value: f64) {
+        if time >= settle - 1e-9 {
+            self.sum += value * value;
+            self.count += 1;
+        }
+    }
+
+    /// The RMS of the samples so far; `None` before the first.
+    pub fn value(&self) -> Option<f64> {
+        (self.count > 0).then(|| (self.sum / self.count as f64).sqrt())
+    }
+}
+
 /// `Terminated { success: true }` on success, `Truncated` at the time limit, else running.
 pub fn reach_outcome(success: bool, time: f64, time_limit: f64) -> Outcome {
     if success {
@@ -284,4 +306,16 @@ pub fn hand_ik(
         }
     }
     Ok(best)
+}
+
+/// A config's fields as (name, value) pairs, each value in JSON (strings bare).
+pub fn params_of(config: &impl serde::Serialize) -> Vec<(String, String)> {
+    let text = |v: serde_json::Value| match v {
+        serde_json::Value::String(s) => s,
+        other => other.to_string(),
+    };
+    match serde_json::to_value(config) {
+        Ok(serde_json::Value::Object(fields)) => fields.into_iter().map(|(k, v)| (k, text(v))).collect(),
+        _ => Vec::new(),
+    }
 }

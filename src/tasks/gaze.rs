@@ -7,9 +7,10 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::Vector3;
+use serde::Serialize;
 
 /// Settings of the gaze task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GazeConfig {
     /// RMS gaze angle over the scored part of the episode for success (rad). Default 0.05.
     pub tolerance: f64,
@@ -67,8 +68,7 @@ pub struct GazeTask {
     phase: [f64; 2],
     goal: Goal,
     angle: f64,
-    squared_sum: f64,
-    scored_steps: usize,
+    rms: common::Rms,
 }
 
 impl GazeTask {
@@ -99,8 +99,7 @@ impl GazeTask {
             phase: [0.0; 2],
             goal: Goal::default(),
             angle: f64::NAN,
-            squared_sum: 0.0,
-            scored_steps: 0,
+            rms: common::Rms::default(),
         })
     }
 
@@ -113,11 +112,6 @@ impl GazeTask {
     fn target(&self) -> Vector3<f64> {
         self.goal.gaze_point.unwrap_or(self.centre)
     }
-
-    /// RMS gaze angle over the scored steps so far (rad; ∞ before scoring starts).
-    fn rms(&self) -> f64 {
-        if self.scored_steps == 0 { f64::INFINITY } else { (self.squared_sum / self.scored_steps as f64).sqrt() }
-    }
 }
 
 impl Task for GazeTask {
@@ -129,19 +123,8 @@ impl Task for GazeTask {
         "follow a moving target with the eyes: RMS gaze angle ≤ 0.05 rad after 1 s"
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        vec![
-            ("tolerance_rad", c.tolerance.to_string()),
-            ("settle_time_s", c.settle_time.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-            ("distance_m", format!("{:?}", c.distance)),
-            ("lateral_m", format!("{:?}", c.lateral)),
-            ("height_m", format!("{:?}", c.height)),
-            ("amplitude_m", format!("{:?}", c.amplitude)),
-            ("frequency_hz", format!("{:?}", c.frequency)),
-            ("start_noise_rad", c.start_noise.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {
@@ -173,8 +156,7 @@ impl Task for GazeTask {
         }
         self.goal = Goal { gaze_point: Some(self.target_at(0.0)), ..Goal::default() };
         self.angle = common::gaze_angle(&model.link_poses(q0)?, self.gaze, &self.target());
-        self.squared_sum = 0.0;
-        self.scored_steps = 0;
+        self.rms = common::Rms::default();
         common::standard_scene(sim)?;
         sim.add_object(marker("target", self.target(), 0.03, TARGET_RGBA))
     }
@@ -193,17 +175,14 @@ impl Task for GazeTask {
         // Scored against where the target is at the end of the step.
         let target = self.target_at(view.time);
         self.angle = common::gaze_angle(view.poses, self.gaze, &target);
-        if view.time >= self.config.settle_time - 1e-9 {
-            self.squared_sum += self.angle * self.angle;
-            self.scored_steps += 1;
-        }
+        self.rms.add(view.time, self.config.settle_time, self.angle);
         common::write(rewards, &[-self.angle, common::effort(0.001, view.command)]);
-        if view.time >= self.config.time_limit - 1e-9 { Outcome::Truncated } else { Outcome::Running }
+        common::reach_outcome(false, view.time, self.config.time_limit)
     }
 
     /// The RMS gaze angle since `settle_time` (rad); before that, the current angle.
     fn error(&self) -> f64 {
-        if self.scored_steps == 0 { self.angle } else { self.rms() }
+        self.rms.value().unwrap_or(self.angle)
     }
 
     fn error_unit(&self) -> &'static str {
@@ -211,7 +190,7 @@ impl Task for GazeTask {
     }
 
     fn success(&self) -> bool {
-        self.rms() <= self.config.tolerance
+        self.rms.value().is_some_and(|r| r <= self.config.tolerance)
     }
 
     fn observe(&self, out: &mut [f64]) {

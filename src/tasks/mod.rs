@@ -49,6 +49,9 @@ pub struct TaskView<'a> {
     pub contacts: ContactSummary,
     /// The scene at the end of the step (current poses of moving objects).
     pub objects: &'a [SceneObject],
+    /// Worst joint-limit violation at any physics step since reset (rad), from
+    /// [`Sim::max_limit_violation`].
+    pub max_limit_violation: f64,
     /// Control period (s).
     pub dt: f64,
 }
@@ -79,10 +82,12 @@ impl Outcome {
 pub trait Task: Send {
     /// Registry name (as in `--task NAME`).
     fn name(&self) -> &'static str;
-    /// One line: what the robot must do and when that counts as success.
+    /// One line: what the robot must do and when that counts as success (with the
+    /// default settings; the config's fields give the values in force).
     fn description(&self) -> &'static str;
-    /// Parameters with their values (recorded in metadata, listed by `reachlab list`).
-    fn params(&self) -> Vec<(&'static str, String)>;
+    /// The config's fields with their values in JSON (recorded in the episode header,
+    /// listed by `reachlab list`; units are in the config's field docs).
+    fn params(&self) -> Vec<(String, String)>;
     /// Episode time limit (s).
     fn time_limit(&self) -> f64;
     /// Names of the reward terms, in the order [`Task::evaluate`] writes them.

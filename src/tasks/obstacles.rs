@@ -9,10 +9,11 @@ use crate::env::{Body, SceneObject, Sim};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
+use serde::Serialize;
 use std::sync::Arc;
 
 /// Where the obstacles stand.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Layout {
     /// The hand crosses in front of the body from right to left; a wall 0.4 m deep and
     /// 0.16 m tall stands across the straight path at its middle, its top 3 cm above the
@@ -22,7 +23,7 @@ pub enum Layout {
     /// to 1.45 m standing 3–7 cm beyond the middle of the straight path (away from the body).
     Pole,
     /// A forward reach through a 0.2 × 0.2 m opening in a wall 0.45 m ahead; the target is
-    /// 0.1–0.15 m behind the opening and the hand starts below and beside it.
+    /// 0.08–0.16 m behind the opening and the hand starts below and beside it.
     Window,
     /// The crossing of `Wall`, with a ball (radius 5 cm) falling through the middle of
     /// the path at 0.5 m/s, timed to meet a hand that goes straight (0.25–0.45 s after the start).
@@ -30,7 +31,7 @@ pub enum Layout {
 }
 
 /// Settings of an obstacle task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ObstacleConfig {
     /// Registry name of the preset.
     pub name: &'static str,
@@ -68,13 +69,13 @@ const BALL_RADIUS: f64 = 0.05;
 
 /// Reach past obstacles: the hand must come within `tolerance` of the target and stay
 /// for `hold_time` without any robot link ever touching a scene object (obstacle, table
-/// or ground). The start posture is solved by IK for a seeded start point of the hand and
+/// or ground); the first contact ends the episode as a failure. The start posture is solved by IK for a seeded start point of the hand and
 /// rejected unless every link starts at least 3 cm from every obstacle.
 ///
 /// Rewards: `distance` = −‖p_hand − p*‖ (m), `collision` = −1 on every step with a
 /// robot–scene contact, `control_effort` = −w Σ q̇ᵢ², `success`. Outcome: `Terminated
-/// { success: true }` when the hold completes without a contact so far, `Truncated` at
-/// the time limit. Goal: hand position and gaze point = target, obstacles = the
+/// { success: true }` when the hold completes, `Terminated { success: false }` at the
+/// first contact, `Truncated` at the time limit. Goal: hand position and gaze point = target, obstacles = the
 /// obstacles and the table (with the ball's velocity for `obstacle_moving`).
 /// Observation: target − hand (m), signed distance from the hand frame's origin to the
 /// nearest obstacle (m), that obstacle's centre − hand (m).
@@ -179,7 +180,9 @@ impl ObstacleReach {
                 let middle = 0.5 * (start + target);
                 let object = match layout {
                     Layout::Wall => {
-                        let at = jitter(middle) - Vector3::new(0.0, 0.0, 0.05);
+                        // Jittered sideways only, so its top is always 3 cm above the path.
+                        let mut at = jitter(middle);
+                        at.z = middle.z - 0.05;
                         solid("wall", slab(0.2, 0.01, 0.08), at, Body::Fixed)
                     }
                     Layout::Pole => {
@@ -207,7 +210,7 @@ impl ObstacleReach {
     fn obstacle_goal(objects: &[SceneObject], ball_velocity: Vector3<f64>) -> Arc<[Obstacle]> {
         objects
             .iter()
-            .filter(|o| o.body.collides() && o.id != "ground")
+            .filter(|o| o.body.collides())
             .map(|o| Obstacle {
                 geometry: o.geometry.clone(),
                 pose: o.pose,
@@ -251,16 +254,8 @@ impl Task for ObstacleReach {
         }
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        vec![
-            ("layout", format!("{:?}", c.layout)),
-            ("tolerance_m", c.tolerance.to_string()),
-            ("hold_time_s", c.hold_time.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-            ("jitter_m", c.jitter.to_string()),
-            ("effort_weight", c.effort_weight.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {
@@ -308,6 +303,13 @@ impl Task for ObstacleReach {
             if !distances.rows(&input).is_empty() {
                 continue; // a link starts within 3 cm of an obstacle
             }
+            if q0.len() != q.len() {
+                return Err(crate::Error::Dimension {
+                    what: "initial configuration buffer".into(),
+                    got: q0.len(),
+                    expected: q.len(),
+                });
+            }
             q0.copy_from_slice(&q);
             self.target = target;
             self.goal = goal;
@@ -335,10 +337,10 @@ impl Task for ObstacleReach {
         // it is now and how fast it falls.
         let now = self.ball_at(time);
         let next = self.ball_at(time + sim.config().control_dt());
-        if let Some(obstacles) = Arc::get_mut(&mut self.goal.obstacles) {
-            if let Some(ball) = obstacles.iter_mut().find(|o| o.velocity != Vector3::zeros()) {
-                ball.pose = Isometry3::translation(now.x, now.y, now.z);
-            }
+        // Copies the obstacle list only if a controller still holds the previous one.
+        let obstacles = Arc::make_mut(&mut self.goal.obstacles);
+        if let Some(ball) = obstacles.iter_mut().find(|o| o.velocity != Vector3::zeros()) {
+            ball.pose = Isometry3::translation(now.x, now.y, now.z);
         }
         sim.set_object_pose("ball", Isometry3::translation(next.x, next.y, next.z))
     }
@@ -362,7 +364,11 @@ impl Task for ObstacleReach {
                 f64::from(u8::from(success)),
             ],
         );
-        common::reach_outcome(success, view.time, c.time_limit)
+        if touching {
+            Outcome::Terminated { success: false }
+        } else {
+            common::reach_outcome(success, view.time, c.time_limit)
+        }
     }
 
     fn error(&self) -> f64 {

@@ -8,6 +8,7 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
+use serde::Serialize;
 
 /// Time constant of the low-pass filter on the measured contact force (s).
 pub const FORCE_FILTER_S: f64 = 0.1;
@@ -19,7 +20,7 @@ pub const REGAIN_SPEED: f64 = 0.02;
 pub const MIN_CONTACT_FORCE: f64 = 1.0;
 
 /// Which contact task.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub enum Contact {
     /// Press a point and hold the force.
     Press,
@@ -28,7 +29,7 @@ pub enum Contact {
 }
 
 /// Settings of the contact tasks.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PressConfig {
     /// Registry name of the preset.
     pub name: &'static str,
@@ -42,9 +43,9 @@ pub struct PressConfig {
     pub tolerance: f64,
     /// Press: how long the force must stay within tolerance (s). Default 0.5.
     pub hold_time: f64,
-    /// Slide: length of the line (m) and speed along it (m/s). Defaults 0.2 m, 0.1 m/s.
+    /// Slide: length of the line (m). Default 0.2.
     pub slide_length: f64,
-    /// Slide speed (m/s).
+    /// Slide: speed of the reference along the line (m/s). Default 0.1.
     pub slide_speed: f64,
     /// Slide: fraction of the sliding steps that must be in contact (filtered force ≥ 1 N)
     /// within twice `tolerance` of the moving reference. Default 0.9.
@@ -96,11 +97,12 @@ impl PressConfig {
 ///
 /// `press` success: |F − F*| ≤ `force_tolerance` and the hand within `tolerance` of the
 /// point horizontally, held for `hold_time`. `slide` success: after first contact the
-/// reference moves along a 0.2 m line at 0.1 m/s; at the end the hand is within
-/// `tolerance` of the line's end, and during the slide the hand touched the table (filtered
+/// reference moves along a 0.2 m line at 0.1 m/s; once it has arrived, the hand comes
+/// within `tolerance` of the line's end before the time limit, and during the slide the hand touched the table (filtered
 /// force ≥ 1 N) within 2 × `tolerance` of the moving reference on at least
 /// `contact_fraction` of the steps. Rewards: `force` = −|F − F*|/F*, `position` =
-/// −horizontal distance (m), `success`. Goal: as above, gaze point = the point.
+/// −horizontal distance (m), `success`. Error: |F − F*| (N) for `press`, the horizontal
+/// distance to the reference (m) for `slide`. Goal: as above, gaze point = the point.
 /// Observation: measured force (N), target force (N), hand − reference (m).
 #[derive(Debug, Clone)]
 pub struct Press {
@@ -187,19 +189,8 @@ impl Task for Press {
         }
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        vec![
-            ("force_n", format!("{:?}", c.force)),
-            ("force_tolerance_n", c.force_tolerance.to_string()),
-            ("tolerance_m", c.tolerance.to_string()),
-            ("hold_time_s", c.hold_time.to_string()),
-            ("slide_length_m", c.slide_length.to_string()),
-            ("slide_speed_m_s", c.slide_speed.to_string()),
-            ("contact_fraction", c.contact_fraction.to_string()),
-            ("force_gain_m_per_s_n", c.force_gain.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {
@@ -326,11 +317,17 @@ impl Task for Press {
     }
 
     fn error(&self) -> f64 {
-        (self.force - self.target_force).abs()
+        match self.config.kind {
+            Contact::Press => (self.force - self.target_force).abs(),
+            Contact::Slide => self.offset.xy().norm(),
+        }
     }
 
     fn error_unit(&self) -> &'static str {
-        "N"
+        match self.config.kind {
+            Contact::Press => "N",
+            Contact::Slide => "m",
+        }
     }
 
     fn success(&self) -> bool {

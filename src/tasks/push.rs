@@ -8,9 +8,10 @@ use crate::env::{Body, SceneObject, Sim};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
+use serde::Serialize;
 
 /// Settings of the push task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PushConfig {
     /// Half edge of the cube (m). Default 0.03.
     pub half_size: f64,
@@ -141,7 +142,8 @@ impl Push {
         }
     }
 
-    fn error(&self) -> f64 {
+    /// Horizontal distance from the cube's centre to the goal's (m).
+    fn cube_error(&self) -> f64 {
         (self.goal_centre - self.cube).xy().norm()
     }
 }
@@ -155,16 +157,8 @@ impl Task for Push {
         "push a free cube 0.1–0.15 m across the table into a 3 cm goal region"
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        vec![
-            ("half_size_m", c.half_size.to_string()),
-            ("mass_kg", c.mass.to_string()),
-            ("distance_m", format!("{:?}", c.distance)),
-            ("tolerance_m", c.tolerance.to_string()),
-            ("hold_time_s", c.hold_time.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {
@@ -232,14 +226,14 @@ impl Task for Push {
             self.cube = cube.pose.translation.vector;
         }
         self.hand_at = common::position(view.poses, self.hand);
-        let error = self.error();
+        let error = self.cube_error();
         let success = self.hold.update(view.time, error <= self.config.tolerance, self.config.hold_time);
         common::write(rewards, &[-error, -(self.hand_at - self.cube).norm(), f64::from(u8::from(success))]);
         common::reach_outcome(success, view.time, self.config.time_limit)
     }
 
     fn error(&self) -> f64 {
-        Push::error(self)
+        self.cube_error()
     }
 
     fn success(&self) -> bool {

@@ -9,10 +9,11 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::{UnitQuaternion, Vector3};
+use serde::Serialize;
 
 /// Settings of a reach task (the presets: [`ReachConfig::reach`], [`ReachConfig::pose`],
 /// [`ReachConfig::gaze`], [`ReachConfig::singular_start`]).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ReachConfig {
     /// Registry name of the preset.
     pub name: &'static str,
@@ -42,7 +43,7 @@ pub struct ReachConfig {
     pub start_posture: &'static [(&'static str, f64)],
     /// If set, the hand's orientation must also come within this angle of the target's
     /// (rad), and targets are hand poses of random postures (home + U(±`posture_noise`) on
-    /// the arm joints) instead of points of the sector. Default none.
+    /// the torso and right-arm joints) instead of points of the sector. Default none.
     pub orientation_tolerance: Option<f64>,
     /// Posture noise for pose targets (rad). Default 0.6.
     pub posture_noise: f64,
@@ -146,7 +147,8 @@ const POSE_OBSERVATION: [&str; 10] = [
 /// there for `hold_time` (with the orientation and gaze conditions of the preset).
 /// Position targets are drawn uniformly in a spherical sector about the right shoulder
 /// (radius, azimuth, elevation; above `min_height`); pose targets are the hand poses of
-/// random postures, so every target is reachable.
+/// random postures, so every target is kinematically reachable (collisions with the body
+/// or the table are not checked).
 ///
 /// Rewards (after each physics step): `distance` = −‖p_hand − p*‖ (m), `orientation`
 /// = −angle(R* R(q)ᵀ) (rad; `reach_pose` only), `gaze` = −angle between the line of
@@ -242,25 +244,8 @@ impl Task for Reach {
         }
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        let opt = |t: Option<f64>| t.map_or("none".to_string(), |t| t.to_string());
-        vec![
-            ("tolerance_m", c.tolerance.to_string()),
-            ("hold_time_s", c.hold_time.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-            ("radius_m", format!("{:?}", c.radius)),
-            ("azimuth_rad", format!("{:?}", c.azimuth)),
-            ("elevation_rad", format!("{:?}", c.elevation)),
-            ("min_height_m", c.min_height.to_string()),
-            ("min_travel_m", c.min_travel.to_string()),
-            ("start_noise_rad", c.start_noise.to_string()),
-            ("start_posture_rad", format!("{:?}", c.start_posture)),
-            ("orientation_tolerance_rad", opt(c.orientation_tolerance)),
-            ("posture_noise_rad", c.posture_noise.to_string()),
-            ("gaze_tolerance_rad", opt(c.gaze_tolerance)),
-            ("effort_weight", c.effort_weight.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {

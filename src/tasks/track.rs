@@ -8,9 +8,10 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
+use serde::Serialize;
 
 /// Settings of the tracking task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrackConfig {
     /// RMS tracking error over the scored part for success (m). Default 0.01.
     pub tolerance: f64,
@@ -63,8 +64,7 @@ pub struct Track {
     goal: Goal,
     error: f64,
     offset: Vector3<f64>,
-    squared_sum: f64,
-    scored_steps: usize,
+    rms: common::Rms,
 }
 
 impl Track {
@@ -93,8 +93,7 @@ impl Track {
             goal: Goal::default(),
             error: 0.0,
             offset: Vector3::zeros(),
-            squared_sum: 0.0,
-            scored_steps: 0,
+            rms: common::Rms::default(),
         })
     }
 
@@ -120,17 +119,8 @@ impl Task for Track {
         "follow a moving hand reference: RMS tracking error ≤ 1 cm after 0.5 s"
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        vec![
-            ("tolerance_m", c.tolerance.to_string()),
-            ("settle_time_s", c.settle_time.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-            ("amplitude_x_m", format!("{:?}", c.amplitude_x)),
-            ("amplitude_yz_m", format!("{:?}", c.amplitude_yz)),
-            ("frequency_hz", format!("{:?}", c.frequency)),
-            ("start_noise_rad", c.start_noise.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {
@@ -166,8 +156,7 @@ impl Task for Track {
         self.set_goal(0.0);
         self.error = 0.0;
         self.offset = Vector3::zeros();
-        self.squared_sum = 0.0;
-        self.scored_steps = 0;
+        self.rms = common::Rms::default();
         common::standard_scene(sim)?;
         sim.add_object(marker("reference", self.origin, 0.01, TARGET_RGBA))
     }
@@ -186,21 +175,18 @@ impl Task for Track {
         let (p, _) = self.reference(view.time);
         self.offset = p - common::position(view.poses, self.hand);
         self.error = self.offset.norm();
-        if view.time >= self.config.settle_time - 1e-9 {
-            self.squared_sum += self.error * self.error;
-            self.scored_steps += 1;
-        }
+        self.rms.add(view.time, self.config.settle_time, self.error);
         common::write(rewards, &[-self.error, common::effort(0.001, view.command)]);
-        if view.time >= self.config.time_limit - 1e-9 { Outcome::Truncated } else { Outcome::Running }
+        common::reach_outcome(false, view.time, self.config.time_limit)
     }
 
     /// The RMS tracking error since `settle_time` (m); before that, the current error.
     fn error(&self) -> f64 {
-        if self.scored_steps == 0 { self.error } else { (self.squared_sum / self.scored_steps as f64).sqrt() }
+        self.rms.value().unwrap_or(self.error)
     }
 
     fn success(&self) -> bool {
-        self.scored_steps > 0 && self.error() <= self.config.tolerance
+        self.rms.value().is_some_and(|r| r <= self.config.tolerance)
     }
 
     fn observe(&self, out: &mut [f64]) {

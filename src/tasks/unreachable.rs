@@ -10,9 +10,10 @@ use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::Vector3;
 use rand::RngExt;
+use serde::Serialize;
 
 /// Settings of the unreachable task.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct UnreachableConfig {
     /// How far beyond the true closest approach the hand may stay (m). Default 0.02.
     pub tolerance: f64,
@@ -128,20 +129,8 @@ impl Task for Unreachable {
         "target out of reach: settle within 2 cm of the true closest approach, no limit violation"
     }
 
-    fn params(&self) -> Vec<(&'static str, String)> {
-        let c = &self.config;
-        vec![
-            ("tolerance_m", c.tolerance.to_string()),
-            ("hold_time_s", c.hold_time.to_string()),
-            ("settle_speed_rad_s", c.settle_speed.to_string()),
-            ("max_limit_violation_rad", c.max_limit_violation.to_string()),
-            ("time_limit_s", c.time_limit.to_string()),
-            ("radius_m", format!("{:?}", c.radius)),
-            ("azimuth_rad", format!("{:?}", c.azimuth)),
-            ("elevation_rad", format!("{:?}", c.elevation)),
-            ("min_gap_m", c.min_gap.to_string()),
-            ("start_noise_rad", c.start_noise.to_string()),
-        ]
+    fn params(&self) -> Vec<(String, String)> {
+        common::params_of(&self.config)
     }
 
     fn time_limit(&self) -> f64 {
@@ -162,7 +151,11 @@ impl Task for Unreachable {
         let c = &self.config;
         let mut starts = vec![self.start.home.clone()];
         for _ in 0..8 {
-            let q: Vec<f64> = model.limits().map(|l| l.clamp_position(rng.random_range(l.lower..=l.upper))).collect();
+            // Continuous joints (infinite limits) draw from one turn.
+            let q: Vec<f64> = model
+                .limits()
+                .map(|l| rng.random_range(l.lower.max(-std::f64::consts::PI)..=l.upper.min(std::f64::consts::PI)))
+                .collect();
             starts.push(q);
         }
         let mut found = None;
@@ -196,9 +189,7 @@ impl Task for Unreachable {
 
     fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome {
         self.offset = self.target - common::position(view.poses, self.hand);
-        for (&q, lim) in view.q.iter().zip(view.model.limits()) {
-            self.violation = self.violation.max(lim.violation(q));
-        }
+        self.violation = view.max_limit_violation;
         let speed = (view.qd.iter().map(|v| v * v).sum::<f64>() / view.qd.len().max(1) as f64).sqrt();
         let c = &self.config;
         let inside = self.error() <= c.tolerance && speed <= c.settle_speed && self.violation <= c.max_limit_violation;
