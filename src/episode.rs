@@ -75,8 +75,14 @@ impl EpisodeMetrics {
     }
 }
 
-/// The header recorded with every episode: everything needed to rebuild it.
-pub fn episode_header(sim: &Sim, task: &dyn Task, controller: &dyn Controller, seed: u64) -> BTreeMap<String, String> {
+/// The header recorded with every episode: everything needed to rebuild it. `controller`
+/// is `None` when actions come straight from a policy (gym `joint_velocity`).
+pub fn episode_header(
+    sim: &Sim,
+    task: &dyn Task,
+    controller: Option<&dyn Controller>,
+    seed: u64,
+) -> BTreeMap<String, String> {
     let mut h = BTreeMap::new();
     h.insert("reachlab_version".into(), env!("CARGO_PKG_VERSION").into());
     h.insert("robot".into(), sim.model().name().into());
@@ -84,12 +90,14 @@ pub fn episode_header(sim: &Sim, task: &dyn Task, controller: &dyn Controller, s
     for (k, v) in task.params() {
         h.insert(format!("task.{k}"), v);
     }
-    h.insert("controller".into(), controller.name().into());
-    if let Some(inner) = controller.inner() {
-        h.insert("controller.inner".into(), inner.into());
-    }
-    for p in controller.params() {
-        h.insert(format!("controller.{}", p.name), p.value.to_string());
+    h.insert("controller".into(), controller.map_or("none", |c| c.name()).into());
+    if let Some(c) = controller {
+        if let Some(inner) = c.inner() {
+            h.insert("controller.inner".into(), inner.into());
+        }
+        for p in c.params() {
+            h.insert(format!("controller.{}", p.name), p.value.to_string());
+        }
     }
     h.insert("seed".into(), seed.to_string());
     if let Ok(serde_json::Value::Object(o)) = serde_json::to_value(sim.config()) {
@@ -118,9 +126,12 @@ pub fn run_episode(
     sim.reset(&q)?;
     controller.reset();
     let mut recorder = match record {
-        Some(path) => {
-            Some(Recorder::create(path, sim.model(), controller.name(), &episode_header(sim, task, controller, seed))?)
-        }
+        Some(path) => Some(Recorder::create(
+            path,
+            sim.model(),
+            controller.name(),
+            &episode_header(sim, task, Some(controller), seed),
+        )?),
         None => None,
     };
     if let Some(r) = &mut recorder {

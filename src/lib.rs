@@ -10,5 +10,7 @@ pub mod model;
 pub mod record;
 pub mod tasks;
 
+pub use env::gym::make;
+
 pub use error::{Error, Result};
 pub use model::{JointId, LinkId, RobotModel};

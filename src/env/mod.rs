@@ -1,6 +1,7 @@
 //! The simulated world: Rapier physics for the robot and the scene.
 
 mod config;
+pub mod gym;
 mod rapier_robot;
 mod scene;
 mod sim;

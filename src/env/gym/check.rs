@@ -1,0 +1,122 @@
+//! A Rust counterpart of Gymnasium's `check_env`.
+
+use super::Env;
+use crate::error::{Error, Result};
+use rand::SeedableRng;
+
+fn fail(why: String) -> Error {
+    Error::InvalidValue { what: "check_env".into(), why }
+}
+
+/// Checks an env against the gym contract, as Gymnasium's `check_env` does, and
+/// leaves it closed:
+/// - the spaces are valid (finite action bounds, one name per observation entry);
+/// - `reset(seed)` twice gives identical observations and generator states; another seed
+///   a different observation;
+/// - the same seed and actions give identical observations, rewards, flags and infos;
+/// - every observation lies in the observation space; the reward is the sum of its terms;
+/// - returned observations are fresh buffers (changing one changes nothing else);
+/// - wrong-length and non-finite actions are errors, out-of-range ones are clipped and
+///   counted; `close` twice is safe and a closed env refuses to step.
+///
+/// Returns the first violation as an error naming it.
+pub fn check_env(env: &mut dyn Env, seed: u64, steps: usize) -> Result<()> {
+    let (obs_space, act_space) = (env.observation_space().clone(), env.action_space().clone());
+    if obs_space.dim() == 0 || act_space.dim() == 0 {
+        return Err(fail("empty observation or action space".into()));
+    }
+    if env.observation_names().len() != obs_space.dim() {
+        return Err(fail(format!(
+            "{} observation names for {} entries",
+            env.observation_names().len(),
+            obs_space.dim()
+        )));
+    }
+    if act_space.low.iter().chain(&act_space.high).any(|b| !b.is_finite()) {
+        return Err(fail("the action space must be bounded".into()));
+    }
+    let (a, info_a) = env.reset(Some(seed))?;
+    let state = |r: &crate::tasks::TaskRng| (r.get_seed(), r.get_stream(), r.get_word_pos());
+    let rng_a = state(env.rng());
+    let (b, _) = env.reset(Some(seed))?;
+    if a != b || state(env.rng()) != rng_a {
+        return Err(fail(format!("reset({seed}) twice gave different observations or generator states")));
+    }
+    if info_a.seed != Some(seed) {
+        return Err(fail(format!("reset({seed}) reported seed {:?}", info_a.seed)));
+    }
+    if env.reset(Some(seed.wrapping_add(1)))?.0 == a {
+        return Err(fail(format!("seeds {seed} and {} gave the same first observation", seed.wrapping_add(1))));
+    }
+    let first = rollout(env, seed, steps, &obs_space)?;
+    let second = rollout(env, seed, steps, &obs_space)?;
+    if first != second {
+        return Err(fail(format!("two rollouts from seed {seed} with the same actions differ")));
+    }
+    // Fresh buffers: scribbling on a returned observation changes nothing that follows.
+    let (mut obs, _) = env.reset(Some(seed))?;
+    let action = vec![0.0; act_space.dim()];
+    let step = env.step(&action)?;
+    obs.fill(f32::NAN);
+    let again = env.reset(Some(seed))?.0;
+    if again.iter().any(|v| v.is_nan()) || env.step(&action)?.obs != step.obs {
+        return Err(fail("observations share a buffer with the env".into()));
+    }
+    // Invalid actions.
+    if env.step(&vec![0.0; act_space.dim() + 1]).is_ok() {
+        return Err(fail("an action of the wrong length was accepted".into()));
+    }
+    let mut bad = action.clone();
+    bad[0] = f32::NAN;
+    if env.step(&bad).is_ok() {
+        return Err(fail("a NaN action was accepted".into()));
+    }
+    bad[0] = f32::INFINITY;
+    if env.step(&bad).is_ok() {
+        return Err(fail("an infinite action was accepted".into()));
+    }
+    bad[0] = 3.0;
+    let clipped = env.step(&bad)?;
+    if clipped.info.clipped != 1 {
+        return Err(fail(format!("an action of 3.0 reported {} clipped entries, not 1", clipped.info.clipped)));
+    }
+    env.close()?;
+    env.close()?;
+    if env.step(&action).is_ok() || env.reset(Some(seed)).is_ok() {
+        return Err(fail("a closed env still steps or resets".into()));
+    }
+    Ok(())
+}
+
+/// One rollout of up to `steps` seeded random actions: every observation, reward, flag pair
+/// and info, checking the space and the reward sum on the way.
+type Trace = Vec<(Vec<f32>, f64, bool, bool, super::Info)>;
+
+fn rollout(env: &mut dyn Env, seed: u64, steps: usize, space: &super::BoxSpace) -> Result<Trace> {
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+    let (obs, _) = env.reset(Some(seed))?;
+    if !space.contains(&obs) {
+        return Err(fail("the first observation is outside the observation space".into()));
+    }
+    let mut trace = Trace::new();
+    for k in 0..steps {
+        let action = env.action_space().sample(&mut rng);
+        let s = env.step(&action)?;
+        if !space.contains(&s.obs) {
+            let names = env.observation_names();
+            let (i, v) = s.obs.iter().enumerate().find(|(i, v)| !(space.low[*i]..=space.high[*i]).contains(v)).unzip();
+            let name = i.and_then(|i| names.get(i)).map_or("?", String::as_str);
+            return Err(fail(format!("step {k}: observation {name} = {v:?} is outside the space")));
+        }
+        let sum: f64 = s.info.reward_terms.iter().map(|(_, r)| r).sum();
+        if !s.reward.is_finite() || (s.reward - sum).abs() > 1e-9 * (1.0 + sum.abs()) {
+            return Err(fail(format!("step {k}: reward {} is not the sum of its terms ({sum})", s.reward)));
+        }
+        let done = s.terminated || s.truncated;
+        trace.push((s.obs, s.reward, s.terminated, s.truncated, s.info));
+        if done {
+            break;
+        }
+    }
+    Ok(trace)
+}

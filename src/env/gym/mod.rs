@@ -1,0 +1,143 @@
+//! The gym interface: the task episodes behind the API learning code knows from
+//! Gymnasium — `reset(seed)`, `step(action)`, `Box` spaces, vector envs, a checker.
+//!
+//! Buffers: [`Env::reset`] and [`Env::step`] return a fresh `Vec` every call, so no two
+//! observations alias. [`Env::reset_into`] and [`Env::step_into`] write into a buffer the
+//! caller owns (allocation-free; what [`VecEnv`] uses), so aliasing is impossible there by
+//! construction as well.
+
+mod action;
+mod check;
+mod space;
+mod task_env;
+mod vec_env;
+
+pub use action::ActionMode;
+pub use check::check_env;
+pub use space::BoxSpace;
+pub use task_env::{EnvConfig, TaskEnv, make};
+pub use vec_env::{Autoreset, VecEnv, VecStep};
+
+use crate::controllers::ControlStatus;
+use crate::error::Result;
+use crate::tasks::TaskRng;
+
+/// Names accepted by [`make`]: one env per task.
+pub const ENVS: &[&str] = crate::tasks::TASKS;
+
+/// What one step did, besides the observation (allocation-free; see [`Info`] for the
+/// full record).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    /// Sum of the task's reward terms after the physics step.
+    pub reward: f64,
+    /// The task reached a terminal state (success, or failure such as a collision).
+    pub terminated: bool,
+    /// The time limit ran out.
+    pub truncated: bool,
+    /// Whether the episode so far counts as a success.
+    pub success: bool,
+    /// Action entries clipped into [−1, 1] at this step.
+    pub clipped: usize,
+    /// Simulated time after the step (s).
+    pub time_s: f64,
+    /// The executing controller's status (`None` for `joint_velocity`).
+    pub status: Option<ControlStatus>,
+}
+
+/// The information of a reset or a step (Gymnasium's `info` dict).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Info {
+    /// The seed the env was (re)seeded with at this reset: the caller's, or one drawn
+    /// from entropy at the first reset without a seed. `None` when the random stream
+    /// simply continued, and on steps.
+    pub seed: Option<u64>,
+    /// The reward terms by name (after the physics step; all zero at a reset).
+    pub reward_terms: Vec<(&'static str, f64)>,
+    /// Whether the episode so far counts as a success.
+    pub success: bool,
+    /// Action entries clipped into [−1, 1] at this step.
+    pub clipped: usize,
+    /// Action entries clipped since the reset.
+    pub clipped_total: usize,
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// The executing controller's status (`None` for `joint_velocity` and at a reset).
+    pub status: Option<ControlStatus>,
+}
+
+/// The result of [`Env::step`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// The observation after the step (a fresh buffer).
+    pub obs: Vec<f32>,
+    /// Sum of the reward terms.
+    pub reward: f64,
+    /// Terminal state reached (Gymnasium `terminated`).
+    pub terminated: bool,
+    /// Time limit (Gymnasium `truncated`).
+    pub truncated: bool,
+    /// The rest.
+    pub info: Info,
+}
+
+/// A reinforcement-learning environment (Gymnasium 1.x semantics).
+pub trait Env: Send {
+    /// Starts an episode, writing the first observation into `obs`. Re-seeds the
+    /// episode generator only when given a seed; the first reset without one seeds from
+    /// entropy. Returns the seed used when it (re)seeded.
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>>;
+    /// Applies `action` for one control period and writes the next observation into
+    /// `obs`. Fails on a wrong length, a non-finite entry, a closed env, or a step after
+    /// the episode ended without a reset.
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome>;
+    /// The observation space.
+    fn observation_space(&self) -> &BoxSpace;
+    /// The action space.
+    fn action_space(&self) -> &BoxSpace;
+    /// What each observation entry is, with its unit (`q.r_elbow_rad`, `target_x_m`, …).
+    fn observation_names(&self) -> &[String];
+    /// Reward term names and their values at the last step.
+    fn reward_terms(&self) -> (&[&'static str], &[f64]);
+    /// Action entries clipped since the last reset.
+    fn clipped_total(&self) -> usize;
+    /// The episode generator's state (equal states draw equal episodes).
+    fn rng(&self) -> &TaskRng;
+    /// Finishes any recording and releases the env; later resets and steps fail. Safe to
+    /// call twice.
+    fn close(&mut self) -> Result<()>;
+
+    /// [`Env::reset_into`] into a fresh buffer, with the info.
+    fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, Info)> {
+        let mut obs = vec![0.0; self.observation_space().dim()];
+        let used = self.reset_into(seed, &mut obs)?;
+        let (names, _) = self.reward_terms();
+        let info = Info {
+            seed: used,
+            reward_terms: names.iter().map(|n| (*n, 0.0)).collect(),
+            success: false,
+            clipped: 0,
+            clipped_total: 0,
+            time_s: 0.0,
+            status: None,
+        };
+        Ok((obs, info))
+    }
+
+    /// [`Env::step_into`] into a fresh buffer, with the info.
+    fn step(&mut self, action: &[f32]) -> Result<Step> {
+        let mut obs = vec![0.0; self.observation_space().dim()];
+        let out = self.step_into(action, &mut obs)?;
+        let (names, values) = self.reward_terms();
+        let info = Info {
+            seed: None,
+            reward_terms: names.iter().copied().zip(values.iter().copied()).collect(),
+            success: out.success,
+            clipped: out.clipped,
+            clipped_total: self.clipped_total(),
+            time_s: out.time_s,
+            status: out.status,
+        };
+        Ok(Step { obs, reward: out.reward, terminated: out.terminated, truncated: out.truncated, info })
+    }
+}

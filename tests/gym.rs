@@ -1,0 +1,243 @@
+//! The gym interface: the checker over every registered env, the action modes, seeding,
+//! invalid actions, the vector env against envs stepped one by one, recording, and the
+//! learning example.
+
+use reachlab::env::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepOutcome, TaskEnv, VecEnv, check_env};
+
+#[path = "../examples/learn_reach.rs"]
+#[allow(dead_code)]
+mod learn_reach;
+
+fn env(name: &str, action: ActionMode) -> TaskEnv {
+    reachlab::make(name, EnvConfig { action, ..EnvConfig::default() }).unwrap()
+}
+
+#[test]
+fn every_registered_env_passes_check_env() {
+    for &name in ENVS {
+        let mut e = env(name, ActionMode::JointVelocity);
+        check_env(&mut e, 3, 20).unwrap_or_else(|err| panic!("{name}: {err}"));
+    }
+    for mode in [ActionMode::hand_velocity(), ActionMode::residual()] {
+        let mut e = env("obstacle_pole", mode.clone());
+        check_env(&mut e, 3, 20).unwrap_or_else(|err| panic!("{}: {err}", mode.name()));
+    }
+}
+
+#[test]
+fn spaces_and_observation_layout_are_as_documented() {
+    let e = env("reach", ActionMode::JointVelocity);
+    let names = e.observation_names();
+    assert_eq!(e.observation_space().dim(), 13 + 13 + 7 + 7);
+    assert_eq!((names[0].as_str(), names[13].as_str()), ("q.torso_yaw_rad", "qd.torso_yaw_rad_s"));
+    assert_eq!(&names[26..33], ["hand_x_m", "hand_y_m", "hand_z_m", "hand_qx", "hand_qy", "hand_qz", "hand_qw"]);
+    assert_eq!(names[33], "target_x_m");
+    assert_eq!(e.action_space().shape(), [13]);
+    assert_eq!(e.action_space().dtype(), "float32");
+    assert_eq!(env("reach", ActionMode::hand_velocity()).action_space().shape(), [3]);
+}
+
+#[test]
+fn seeding_follows_gymnasium() {
+    let mut e = env("reach", ActionMode::JointVelocity);
+    let (first, info) = e.reset(None).unwrap();
+    let drawn = info.seed.expect("the first reset without a seed says which seed it drew");
+    let (second, info) = e.reset(None).unwrap();
+    assert_eq!(info.seed, None, "a later reset without a seed continues the stream");
+    assert_ne!(first, second);
+    let (again, info) = e.reset(Some(drawn)).unwrap();
+    assert_eq!((again, info.seed), (first, Some(drawn)));
+    assert_eq!(e.reset(None).unwrap().0, second, "re-seeding replays the stream");
+}
+
+#[test]
+fn invalid_actions_are_errors_that_say_what_is_valid_and_clipping_is_counted() {
+    let mut e = env("reach", ActionMode::JointVelocity);
+    let zero = vec![0.0; 13];
+    assert!(e.step(&zero).unwrap_err().to_string().contains("reset"), "a step before reset");
+    e.reset(Some(0)).unwrap();
+    let err = e.step(&zero[..5]).unwrap_err().to_string();
+    assert!(err.contains("joint_velocity action") && err.contains('5') && err.contains("13"), "{err}");
+    let mut bad = zero.clone();
+    bad[4] = f32::NAN;
+    let err = e.step(&bad).unwrap_err().to_string();
+    assert!(err.contains("action[4]") && err.contains("[-1, 1]"), "{err}");
+    bad[4] = 2.0;
+    bad[7] = -5.0;
+    let s = e.step(&bad).unwrap();
+    assert_eq!((s.info.clipped, s.info.clipped_total), (2, 2));
+    assert_eq!(e.step(&bad).unwrap().info.clipped_total, 4);
+    // A clipped action is the same as the clipped one.
+    let mut a = env("reach", ActionMode::JointVelocity);
+    let mut b = env("reach", ActionMode::JointVelocity);
+    a.reset(Some(1)).unwrap();
+    b.reset(Some(1)).unwrap();
+    let mut clipped = bad.clone();
+    clipped.iter_mut().for_each(|v| *v = v.clamp(-1.0, 1.0));
+    assert_eq!(a.step(&bad).unwrap().obs, b.step(&clipped).unwrap().obs);
+}
+
+#[test]
+fn joint_velocity_actions_move_the_joints_at_the_scaled_limit() {
+    let mut e = env("reach", ActionMode::JointVelocity);
+    let (obs, _) = e.reset(Some(2)).unwrap();
+    let mut action = vec![0.0; 13];
+    action[5] = 0.5; // the elbow, limit 3 rad/s
+    let mut last = obs;
+    for _ in 0..5 {
+        last = e.step(&action).unwrap().obs;
+    }
+    let speed = last[13 + 5];
+    assert!((speed - 1.5).abs() < 0.05, "elbow at {speed} rad/s, commanded 1.5");
+}
+
+#[test]
+fn hand_velocity_moves_the_hand_and_residual_zero_is_the_controller() {
+    let mut e = env("reach", ActionMode::hand_velocity());
+    let (obs, _) = e.reset(Some(2)).unwrap();
+    let mut last = obs.clone();
+    for _ in 0..10 {
+        last = e.step(&[0.0, 0.0, 0.4]).unwrap().obs; // 0.2 m/s up
+    }
+    let rise = last[28] - obs[28];
+    assert!((rise - 0.2 * 0.2).abs() < 0.01, "the hand rose {rise} m in 0.2 s at 0.2 m/s");
+    // Residual 0 reproduces the base controller's own episode.
+    let mut r = env("reach", ActionMode::residual());
+    r.reset(Some(4)).unwrap();
+    let mut steps = 0;
+    let success = loop {
+        let s = r.step(&[0.0; 13]).unwrap();
+        steps += 1;
+        if s.terminated || s.truncated {
+            break s.info.success;
+        }
+    };
+    let model = reachlab::RobotModel::humanoid().unwrap();
+    let mut sim = reachlab::env::Sim::new(&model, Default::default()).unwrap();
+    let mut task = reachlab::tasks::make_task("reach", &model).unwrap();
+    let mut dls = reachlab::controllers::make_controller("dls", &model).unwrap();
+    let m = reachlab::episode::run_episode(&mut sim, task.as_mut(), dls.as_mut(), 4, None).unwrap();
+    assert_eq!((steps, success), (m.steps, m.success));
+}
+
+/// What a reference loop over independent envs gives, with autoreset done by hand.
+fn reference(n: usize, steps: usize, mode: Autoreset, actions: &dyn Fn(usize, usize) -> Vec<f32>) -> Vec<Vec<f32>> {
+    let mut envs: Vec<TaskEnv> = (0..n).map(|_| env("gaze", ActionMode::JointVelocity)).collect();
+    let mut pending = vec![false; n];
+    let mut out = vec![];
+    for (i, e) in envs.iter_mut().enumerate() {
+        out.push(e.reset(Some(10 + i as u64)).unwrap().0);
+    }
+    for t in 0..steps {
+        for (i, e) in envs.iter_mut().enumerate() {
+            let obs = if pending[i] {
+                pending[i] = false;
+                e.reset(None).unwrap().0
+            } else {
+                let s = e.step(&actions(t, i)).unwrap();
+                let done = s.terminated || s.truncated;
+                match (done, mode) {
+                    (true, Autoreset::NextStep) => {
+                        pending[i] = true;
+                        s.obs
+                    }
+                    (true, Autoreset::SameStep) => e.reset(None).unwrap().0,
+                    _ => s.obs,
+                }
+            };
+            out.push(obs);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes() {
+    let (n, steps) = (3, 210); // gaze episodes last 200 steps: every env resets once
+    let actions = |t: usize, i: usize| (0..13).map(|j| (((t * 7 + i * 3 + j) % 11) as f32 / 5.0) - 1.0).collect();
+    for mode in [Autoreset::NextStep, Autoreset::SameStep] {
+        let want = reference(n, steps, mode, &actions);
+        let mut vec = VecEnv::make("gaze", n, EnvConfig::default(), mode).unwrap();
+        let dim = vec.obs_dim();
+        let mut got: Vec<Vec<f32>> = vec.reset(Some(10)).unwrap().chunks(dim).map(<[f32]>::to_vec).collect();
+        let (mut finals, mut idle, mut was_done) = (0, 0, vec![false; n]);
+        for t in 0..steps {
+            let flat: Vec<f32> = (0..n).flat_map(|i| actions(t, i)).collect();
+            let s = vec.step(&flat).unwrap();
+            got.extend(s.obs.chunks(s.obs.len() / n).map(<[f32]>::to_vec));
+            for (i, o) in s.outcomes.iter().enumerate() {
+                let done = o.terminated || o.truncated;
+                assert_eq!(s.has_final[i], mode == Autoreset::SameStep && done);
+                finals += usize::from(s.has_final[i]);
+                if mode == Autoreset::NextStep && was_done[i] {
+                    let blank = StepOutcome { reward: 0.0, terminated: false, truncated: false, ..*o };
+                    assert_eq!(*o, blank, "the step after the end only resets");
+                    idle += 1;
+                }
+                was_done[i] = done;
+            }
+        }
+        assert_eq!(got, want, "{mode:?}");
+        match mode {
+            Autoreset::SameStep => assert_eq!(finals, n, "each env ended once and kept its final observation"),
+            Autoreset::NextStep => assert_eq!(idle, n, "each env spent one step resetting"),
+        }
+    }
+}
+
+#[test]
+fn reset_mask_resets_only_the_masked_envs() {
+    let mut vec = VecEnv::make("reach", 2, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    vec.reset(Some(0)).unwrap();
+    let before = vec.step(&[0.5; 26]).unwrap().obs.to_vec();
+    let after = vec.reset_mask(&[false, true], Some(0)).unwrap().to_vec();
+    let dim = vec.obs_dim();
+    assert_eq!(after[..dim], before[..dim], "env 0 untouched");
+    let fresh = env("reach", ActionMode::JointVelocity).reset(Some(1)).unwrap().0;
+    assert_eq!(after[dim..], fresh[..], "env 1 reset with seed 0 + 1");
+    assert!(vec.reset_mask(&[true], None).is_err());
+}
+
+#[test]
+fn gym_episodes_can_be_recorded() {
+    let dir = std::env::temp_dir().join(format!("reachlab-gym-{}", std::process::id()));
+    let config = EnvConfig { record: Some(dir.clone()), action: ActionMode::residual(), ..EnvConfig::default() };
+    let mut e = reachlab::make("reach", config).unwrap();
+    for seed in 0..2 {
+        e.reset(Some(seed)).unwrap();
+        while let Ok(s) = e.step(&[0.0; 13]) {
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+    }
+    e.close().unwrap();
+    for k in 0..2 {
+        let info = reachlab::record::inspect(&dir.join(format!("reach_residual_ep{k}.mcap"))).unwrap();
+        assert!(info.complete && info.count("/joint_states") > 10, "{info:?}");
+        let header = info.header().unwrap();
+        assert_eq!(header.get("gym.action_mode").map(String::as_str), Some("residual"));
+        assert_eq!(header.get("seed").map(String::as_str), Some(k.to_string().as_str()));
+        assert_eq!(info.summary().and_then(|s| s.get("success")).map(String::as_str), Some("true"));
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn the_learned_reaching_policy_beats_random_actions_on_held_out_seeds() {
+    let budget = learn_reach::Budget {
+        iterations: 2,
+        population: 4,
+        elite: 2,
+        episodes: 4,
+        test_episodes: 8,
+        explore_steps: 25,
+    };
+    let r = learn_reach::train(budget, 1);
+    assert!(
+        r.learned_success >= 0.75 && r.random_success <= 0.125,
+        "learned {} vs random {}",
+        r.learned_success,
+        r.random_success
+    );
+}
