@@ -19,14 +19,15 @@ fn main() -> reachlab::Result<()> {
     );
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
     for episode in 0..episodes {
-        let (mut obs, info) = env.reset(Some(episode))?;
+        let (obs, info) = env.reset(Some(episode))?;
+        assert!(env.observation_space().contains(&obs));
         let (mut total, mut steps) = (0.0, 0);
         loop {
             let action = env.action_space().sample(&mut rng);
             let step = env.step(&action)?;
             total += step.reward;
             steps += 1;
-            obs = step.obs;
+            assert!(env.observation_space().contains(&step.obs));
             if step.terminated || step.truncated {
                 let how = if step.terminated { "terminated" } else { "truncated" };
                 println!(
@@ -36,7 +37,6 @@ fn main() -> reachlab::Result<()> {
                 break;
             }
         }
-        assert_eq!(obs.len(), env.observation_space().dim());
     }
     env.close()
 }
