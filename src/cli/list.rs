@@ -1,6 +1,7 @@
 //! `reachlab list`: every task and controller with parameters, defaults and units.
 
 use reachlab::controllers::{CONTROLLERS, make_controller};
+use reachlab::env::gym::{ActionMode, ENVS, Env, EnvConfig};
 use reachlab::tasks::{TASKS, make_task};
 use reachlab::{Result, RobotModel};
 
@@ -25,5 +26,13 @@ pub fn run() -> Result<()> {
             println!("    {k} = {v}");
         }
     }
+    println!("gym envs (reachlab::make(NAME, config)): one per task");
+    for name in ENVS {
+        let env = reachlab::make(name, EnvConfig::default())?;
+        println!("  {name}: observation [{}] float32", env.observation_space().dim());
+    }
+    let modes = [ActionMode::JointVelocity, ActionMode::hand_velocity(), ActionMode::residual()];
+    let modes: Vec<String> = modes.iter().map(|m| format!("{} [{}]", m.name(), m.dim(13))).collect();
+    println!("  action modes: {}", modes.join(", "));
     Ok(())
 }
