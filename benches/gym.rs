@@ -1,5 +1,6 @@
 //! Env steps per second: one `reach` env with `joint_velocity` actions on one thread,
-//! and a `VecEnv` of 2 and 8 envs on the rayon pool (all cores). Actions are
+//! a `VecEnv` of 2 and 8 envs on the rayon pool (all cores), and two envs on two plain
+//! threads for 100 steps at a time. Actions are
 //! pre-generated uniform samples, as in the MuJoCo anchor; finished episodes reset.
 //!
 //! `cargo bench --bench gym`
@@ -39,6 +40,31 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The same two envs on two plain threads, 100 steps each per iteration: what the
+    // cores give when nothing has to wake a sleeping thread every step.
+    let mut pair: Vec<_> = (0..2).map(|_| reachlab::make("reach", EnvConfig::default()).unwrap()).collect();
+    for e in &mut pair {
+        e.reset_into(Some(0), &mut obs).unwrap();
+    }
+    group.throughput(Throughput::Elements(200));
+    group.bench_function("reach_2_plain_threads_x100", |b| {
+        b.iter(|| {
+            std::thread::scope(|scope| {
+                for e in pair.iter_mut() {
+                    let actions = &actions;
+                    scope.spawn(move || {
+                        let mut obs = vec![0.0; e.observation_space().dim()];
+                        for a in actions.iter().take(100) {
+                            let s = e.step_into(a, &mut obs).unwrap();
+                            if s.terminated || s.truncated {
+                                e.reset_into(None, &mut obs).unwrap();
+                            }
+                        }
+                    });
+                }
+            })
+        })
+    });
     group.finish();
 }
 

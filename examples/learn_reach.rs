@@ -114,7 +114,7 @@ pub fn train(budget: Budget, seed: u64) -> Report {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
     let model = explore(&mut train_env, budget.explore_steps, &mut rng);
     let dim = DRIVEN * FEATURES;
-    // W₀ = s Ĵᵀ with s chosen so that a 10 cm offset asks for about half speed.
+    // W₀ = Ĵᵀ / ‖Ĵ‖ (Frobenius): the model's transpose, with entries of order one.
     let norm = model.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-9);
     let mut mean: Vec<f64> = (0..dim).map(|i| model[(i % FEATURES) * DRIVEN + i / FEATURES] / norm).collect();
     let mut std = vec![0.3; dim];

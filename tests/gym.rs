@@ -100,7 +100,7 @@ fn hand_velocity_moves_the_hand_and_residual_zero_is_the_controller() {
         last = e.step(&[0.0, 0.0, 0.4]).unwrap().obs; // 0.2 m/s up
     }
     let rise = last[28] - obs[28];
-    assert!((rise - 0.2 * 0.2).abs() < 0.01, "the hand rose {rise} m in 0.2 s at 0.2 m/s");
+    assert!((rise - 0.2 * 0.2).abs() < 0.002, "the hand rose {rise} m in 0.2 s at 0.2 m/s");
     // Residual 0 reproduces the base controller's own episode.
     let mut r = env("reach", ActionMode::residual());
     r.reset(Some(4)).unwrap();
@@ -205,7 +205,8 @@ fn gym_episodes_can_be_recorded() {
     let mut e = reachlab::make("reach", config).unwrap();
     for seed in 0..2 {
         e.reset(Some(seed)).unwrap();
-        while let Ok(s) = e.step(&[0.0; 13]) {
+        loop {
+            let s = e.step(&[0.0; 13]).unwrap();
             if s.terminated || s.truncated {
                 break;
             }
@@ -219,6 +220,28 @@ fn gym_episodes_can_be_recorded() {
         assert_eq!(header.get("gym.action_mode").map(String::as_str), Some("residual"));
         assert_eq!(header.get("seed").map(String::as_str), Some(k.to_string().as_str()));
         assert_eq!(info.summary().and_then(|s| s.get("success")).map(String::as_str), Some("true"));
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn a_recording_vector_env_gives_each_env_its_folder_and_reports_entropy_seeds() {
+    let dir = std::env::temp_dir().join(format!("reachlab-vec-{}", std::process::id()));
+    let config = EnvConfig { record: Some(dir.clone()), ..EnvConfig::default() };
+    let mut vec = VecEnv::make("gaze", 2, config, Autoreset::NextStep).unwrap();
+    vec.reset(None).unwrap();
+    let seeds = vec.seeds().to_vec();
+    assert!(seeds.iter().all(Option::is_some) && seeds[0] != seeds[1], "{seeds:?}");
+    for _ in 0..3 {
+        vec.step(&[0.0; 26]).unwrap();
+    }
+    vec.close().unwrap();
+    for (i, seed) in seeds.iter().enumerate() {
+        let info = reachlab::record::inspect(&dir.join(format!("env{i}/gaze_joint_velocity_ep0.mcap"))).unwrap();
+        assert!(info.complete && info.count("/joint_states") == 4, "{info:?}");
+        let header = info.header().unwrap();
+        assert_eq!(header.get("seed").and_then(|s| s.parse().ok()), *seed);
+        assert!(info.count("/scene") > 1, "the moving gaze target is republished");
     }
     std::fs::remove_dir_all(dir).ok();
 }

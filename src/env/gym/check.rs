@@ -11,8 +11,9 @@ fn fail(why: String) -> Error {
 /// Checks an env against the gym contract, as Gymnasium's `check_env` does, and
 /// leaves it closed:
 /// - the spaces are valid (finite action bounds, one name per observation entry);
-/// - `reset(seed)` twice gives identical observations and generator states; another seed
-///   a different observation;
+/// - `reset(seed)` twice gives identical observations and generator states; `reset()`
+///   after it continues the stream (no reseed); another seed gives a different
+///   observation and generator state;
 /// - the same seed and actions give identical observations, rewards, flags and infos;
 /// - every observation lies in the observation space; the reward is the sum of its terms;
 /// - returned observations are fresh buffers (changing one changes nothing else);
@@ -45,7 +46,14 @@ pub fn check_env(env: &mut dyn Env, seed: u64, steps: usize) -> Result<()> {
     if info_a.seed != Some(seed) {
         return Err(fail(format!("reset({seed}) reported seed {:?}", info_a.seed)));
     }
-    if env.reset(Some(seed.wrapping_add(1)))?.0 == a {
+    // Without a seed the stream continues: the same two episodes after the same seed.
+    let next = env.reset(None)?;
+    env.reset(Some(seed))?;
+    if next.1.seed.is_some() || env.reset(None)?.0 != next.0 {
+        return Err(fail(format!("reset() after reset({seed}) did not continue the seeded stream")));
+    }
+    let other = env.reset(Some(seed.wrapping_add(1)))?.0;
+    if other == a || state(env.rng()) == rng_a {
         return Err(fail(format!("seeds {seed} and {} gave the same first observation", seed.wrapping_add(1))));
     }
     let first = rollout(env, seed, steps, &obs_space)?;
@@ -95,6 +103,9 @@ type Trace = Vec<(Vec<f32>, f64, bool, bool, super::Info)>;
 fn rollout(env: &mut dyn Env, seed: u64, steps: usize, space: &super::BoxSpace) -> Result<Trace> {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let (obs, _) = env.reset(Some(seed))?;
+    if obs.len() != space.dim() {
+        return Err(fail(format!("reset returned {} entries for a space of {}", obs.len(), space.dim())));
+    }
     if !space.contains(&obs) {
         return Err(fail("the first observation is outside the observation space".into()));
     }
@@ -102,6 +113,9 @@ fn rollout(env: &mut dyn Env, seed: u64, steps: usize, space: &super::BoxSpace) 
     for k in 0..steps {
         let action = env.action_space().sample(&mut rng);
         let s = env.step(&action)?;
+        if s.obs.len() != space.dim() {
+            return Err(fail(format!("step {k} returned {} entries for a space of {}", s.obs.len(), space.dim())));
+        }
         if !space.contains(&s.obs) {
             let names = env.observation_names();
             let (i, v) = s.obs.iter().enumerate().find(|(i, v)| !(space.low[*i]..=space.high[*i]).contains(v)).unzip();

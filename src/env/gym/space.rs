@@ -14,10 +14,11 @@ pub struct BoxSpace {
 }
 
 impl BoxSpace {
-    /// A box from its bounds; fails unless both have the same length, no bound is NaN
-    /// and low ≤ high everywhere.
+    /// A box from its bounds; fails unless both have the same length, no bound is NaN,
+    /// low ≤ high everywhere and no entry is pinned at ±∞.
     pub fn new(low: Vec<f32>, high: Vec<f32>) -> Result<Self> {
-        let bad = low.len() != high.len() || low.iter().zip(&high).any(|(l, h)| l.is_nan() || h.is_nan() || l > h);
+        let bad = low.len() != high.len()
+            || low.iter().zip(&high).any(|(l, h)| l.is_nan() || h.is_nan() || l > h || (l == h && l.is_infinite()));
         if bad {
             return Err(Error::InvalidValue {
                 what: "box space".into(),
@@ -52,14 +53,15 @@ impl BoxSpace {
         x.len() == self.dim() && x.iter().zip(self.low.iter().zip(&self.high)).all(|(v, (l, h))| *l <= *v && *v <= *h)
     }
 
-    /// A uniform sample (entries with an infinite bound are drawn from a standard normal
-    /// shifted to the finite bound, or from N(0, 1) when both are infinite).
+    /// A uniform sample (an entry with one infinite bound is the finite bound plus or
+    /// minus a half-normal draw; one with both infinite is N(0, 1)).
     pub fn sample(&self, rng: &mut impl Rng) -> Vec<f32> {
         self.low
             .iter()
             .zip(&self.high)
             .map(|(&l, &h)| match (l.is_finite(), h.is_finite()) {
-                (true, true) if l < h => rng.random_range(l..=h),
+                // In f64: h − l may overflow f32.
+                (true, true) if l < h => rng.random_range(f64::from(l)..=f64::from(h)) as f32,
                 (true, true) => l,
                 (true, false) => l + normal(rng).abs(),
                 (false, true) => h - normal(rng).abs(),

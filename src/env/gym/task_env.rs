@@ -19,7 +19,8 @@ pub struct EnvConfig {
     pub sim: SimConfig,
     /// What an action means.
     pub action: ActionMode,
-    /// Record every episode to `DIR/TASK_MODE_epK.mcap` (the same recorder as `run`).
+    /// Record every episode to `DIR/TASK_MODE_epK.mcap` (the same recorder and channels
+    /// as `run`; a [`VecEnv`](super::VecEnv) gives env i the folder `DIR/envI`).
     pub record: Option<PathBuf>,
 }
 
@@ -62,6 +63,7 @@ pub struct TaskEnv {
     record: Option<PathBuf>,
     recorder: Option<Recorder>,
     episodes_recorded: u64,
+    scene_recorded: u64,
 }
 
 /// Builds the env for a registered task name ([`super::ENVS`]) on the humanoid.
@@ -72,8 +74,8 @@ pub fn make(name: &str, config: EnvConfig) -> Result<TaskEnv> {
 }
 
 impl TaskEnv {
-    /// An env for any task on any model (typed constructor: pass a configured task,
-    /// such as `Box::new(Reach::new(&model, ReachConfig::pose())?)`).
+    /// An env for any task on any model with a `hand` frame (typed constructor: pass a
+    /// configured task, such as `Box::new(Reach::new(&model, ReachConfig::pose())?)`).
     pub fn new(model: RobotModel, task: Box<dyn Task>, config: EnvConfig) -> Result<Self> {
         let n = model.dof();
         let controller = match config.action.controller() {
@@ -129,6 +131,7 @@ impl TaskEnv {
             record: config.record,
             recorder: None,
             episodes_recorded: 0,
+            scene_recorded: 0,
             mode: config.action,
             controller,
             task,
@@ -183,8 +186,9 @@ impl TaskEnv {
         debug_assert_eq!(obs.len(), 2 * n + 7 + self.task_obs.len());
     }
 
-    /// Turns the clipped action into the joint command; returns the controller's status.
-    fn command_from_action(&mut self) -> Option<ControlStatus> {
+    /// Turns the clipped action into the joint command; returns the executing
+    /// controller's report (`None` for `joint_velocity`).
+    fn command_from_action(&mut self) -> Option<ControlReport> {
         let dt = self.sim.config().control_dt();
         let input = ControlInput {
             model: &self.model,
@@ -196,22 +200,24 @@ impl TaskEnv {
         };
         match (&self.mode, self.controller.as_mut()) {
             (ActionMode::HandVelocity { max_speed, .. }, Some(c)) => {
+                // The target is the hand itself (no position error), so the command is the
+                // feed-forward alone: q̇ = J* v.
                 let v = nalgebra::Vector3::from_fn(|i, _| self.clipped_action[i] * max_speed);
                 let hand = self.poses.get(self.hand).translation.vector;
                 let goal = crate::controllers::Goal {
-                    hand_position: Some(hand + v * dt),
+                    hand_position: Some(hand),
                     hand_velocity: Some(v),
                     ..self.task.goal().clone()
                 };
-                Some(c.command(&ControlInput { goal: &goal, ..input }, &mut self.command).status)
+                Some(c.command(&ControlInput { goal: &goal, ..input }, &mut self.command))
             }
             (ActionMode::Residual { scale, .. }, Some(c)) => {
-                let status = c.command(&input, &mut self.command).status;
+                let report = c.command(&input, &mut self.command);
                 for ((cmd, a), lim) in self.command.iter_mut().zip(&self.clipped_action).zip(self.model.limits()) {
                     *cmd += a * scale * lim.velocity;
                 }
                 clamp_to_limits(&self.model, &self.q, dt, &mut self.command);
-                Some(status)
+                Some(report)
             }
             _ => {
                 for ((cmd, a), lim) in self.command.iter_mut().zip(&self.clipped_action).zip(self.model.limits()) {
@@ -224,6 +230,8 @@ impl TaskEnv {
 
     fn finish_recording(&mut self, success: bool) -> Result<()> {
         if let Some(r) = self.recorder.take() {
+            let line = if success { "success" } else { "no success" };
+            r.log(self.sim.time(), !success, &format!("episode end: {line} after {} steps", self.steps));
             let mut summary = BTreeMap::new();
             summary.insert("steps".to_string(), self.steps.to_string());
             summary.insert("success".to_string(), success.to_string());
@@ -245,6 +253,12 @@ impl TaskEnv {
         let name = controller.map_or(self.mode.name(), |c| c.name());
         let mut r = Recorder::create(&path, &self.model, name, &header)?;
         r.scene(0.0, self.sim.objects());
+        self.scene_recorded = self.sim.scene_revision();
+        r.log(
+            0.0,
+            false,
+            &format!("episode start: task {} actions {} seed {:?}", self.task.name(), self.mode.name(), self.seed),
+        );
         r.state(0.0, &self.q, &self.qd, self.sim.command())?;
         r.flush()?;
         self.recorder = Some(r);
@@ -252,12 +266,24 @@ impl TaskEnv {
     }
 }
 
+/// Dropping an env mid-episode still finishes its recording (with the summary so far).
+impl Drop for TaskEnv {
+    fn drop(&mut self) {
+        let success = self.task.success();
+        let _ = self.finish_recording(success);
+    }
+}
+
 impl Env for TaskEnv {
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>> {
         self.check_open()?;
         self.check_obs(obs)?;
+        // Not steppable until the reset has fully succeeded.
+        let was_running = std::mem::replace(&mut self.running, false);
         let success = self.task.success();
-        self.finish_recording(success)?;
+        if was_running || self.recorder.is_some() {
+            self.finish_recording(success)?;
+        }
         let used = match (seed, self.seed) {
             (Some(s), _) => Some(s),
             (None, None) => Some(rand::rng().random::<u64>()),
@@ -316,7 +342,7 @@ impl Env for TaskEnv {
         }
         self.clipped_total += clipped;
         self.task.update(self.sim.time(), &mut self.sim)?;
-        let status = self.command_from_action();
+        let report = self.command_from_action();
         self.sim.apply(&self.command)?;
         self.sim.step()?;
         self.sim.observe(&mut self.q, &mut self.qd)?;
@@ -340,12 +366,17 @@ impl Env for TaskEnv {
         }
         let success = self.task.success();
         if let Some(r) = self.recorder.as_mut() {
-            let report = ControlReport {
-                status: status.unwrap_or(ControlStatus::Ok),
+            if self.sim.scene_revision() != self.scene_recorded {
+                r.scene(self.sim.time(), self.sim.objects());
+                self.scene_recorded = self.sim.scene_revision();
+            }
+            // Actions straight to the joints: the task's error, the command as sent.
+            let report = report.unwrap_or(ControlReport {
+                status: ControlStatus::Ok,
                 error_norm: self.task.error(),
                 manipulability: f64::NAN,
                 unclamped_norm: self.command.iter().map(|v| v * v).sum::<f64>().sqrt(),
-            };
+            });
             r.step(&StepFrame {
                 time: self.sim.time(),
                 q: &self.q,
@@ -368,7 +399,7 @@ impl Env for TaskEnv {
             success,
             clipped,
             time_s: self.sim.time(),
-            status,
+            status: report.map(|r| r.status),
         })
     }
 

@@ -33,8 +33,10 @@ pub struct VecStep<'a> {
 
 /// N environments of the same spaces; observations live in one contiguous
 /// `[N × obs_dim]` buffer. `reset(Some(s))` seeds env i with s + i. Steps run in parallel
-/// on rayon's pool; each env is seeded and independent, so the results equal N envs
-/// stepped one by one.
+/// on rayon's pool; each env is seeded and independent, so observations and outcomes
+/// equal N envs stepped one by one. With `SameStep`, the per-term rewards of a final
+/// step are gone once the env has reset (their sum is in the outcome). An error in one
+/// env (a bad action row) leaves the others stepped; reset before going on.
 pub struct VecEnv<E: Env> {
     envs: Vec<E>,
     mode: Autoreset,
@@ -44,6 +46,8 @@ pub struct VecEnv<E: Env> {
     outcomes: Vec<StepOutcome>,
     /// Env i ended its episode at the last step and resets at the next (`NextStep`).
     pending: Vec<bool>,
+    /// The seed each env was last (re)seeded with (drawn from entropy when none was given).
+    seeds: Vec<Option<u64>>,
     obs_dim: usize,
     act_dim: usize,
 }
@@ -59,9 +63,14 @@ const IDLE: StepOutcome = StepOutcome {
 };
 
 impl VecEnv<TaskEnv> {
-    /// `n` copies of a registered env.
+    /// `n` copies of a registered env; with recording, env i records into `DIR/envI`.
     pub fn make(name: &str, n: usize, config: EnvConfig, mode: Autoreset) -> Result<Self> {
-        let envs = (0..n).map(|_| make(name, config.clone())).collect::<Result<Vec<_>>>()?;
+        let envs = (0..n)
+            .map(|i| {
+                let record = config.record.as_ref().map(|dir| dir.join(format!("env{i}")));
+                make(name, EnvConfig { record, ..config.clone() })
+            })
+            .collect::<Result<Vec<_>>>()?;
         Self::new(envs, mode)
     }
 }
@@ -89,6 +98,7 @@ impl<E: Env> VecEnv<E> {
             has_final: vec![false; n],
             outcomes: vec![IDLE; n],
             pending: vec![false; n],
+            seeds: vec![None; n],
             obs_dim,
             act_dim,
         })
@@ -107,6 +117,12 @@ impl<E: Env> VecEnv<E> {
     /// The sub-envs.
     pub fn envs(&self) -> &[E] {
         &self.envs
+    }
+
+    /// The seed env i was last seeded with: the caller's seed + i, or the one it drew
+    /// from entropy at its first reset without a seed.
+    pub fn seeds(&self) -> &[Option<u64>] {
+        &self.seeds
     }
 
     /// Observation entries per env.
@@ -134,12 +150,15 @@ impl<E: Env> VecEnv<E> {
         self.envs
             .par_iter_mut()
             .zip(self.obs.par_chunks_mut(self.obs_dim))
-            .zip(self.pending.par_iter_mut())
+            .zip(self.pending.par_iter_mut().zip(self.seeds.par_iter_mut()))
             .enumerate()
             .filter(|(i, _)| mask[*i])
-            .try_for_each(|(i, ((env, obs), pending))| {
+            .try_for_each(|(i, ((env, obs), (pending, used)))| {
                 *pending = false;
-                env.reset_into(seed.map(|s| s.wrapping_add(i as u64)), obs).map(|_| ())
+                if let Some(s) = env.reset_into(seed.map(|s| s.wrapping_add(i as u64)), obs)? {
+                    *used = Some(s);
+                }
+                Ok::<(), Error>(())
             })?;
         Ok(&self.obs)
     }
@@ -185,8 +204,9 @@ impl<E: Env> VecEnv<E> {
         Ok(VecStep { obs: &self.obs, outcomes: &self.outcomes, final_obs: &self.final_obs, has_final: &self.has_final })
     }
 
-    /// Closes every env.
+    /// Closes every env (all of them, even if one fails; the first error is returned).
     pub fn close(&mut self) -> Result<()> {
-        self.envs.iter_mut().try_for_each(|e| e.close())
+        let results: Vec<Result<()>> = self.envs.iter_mut().map(|e| e.close()).collect();
+        results.into_iter().collect()
     }
 }
