@@ -18,6 +18,8 @@ enum Command {
     Run(cli::run::RunArgs),
     /// Every controller on every task over the same seeds: success, time, error, contacts.
     Eval(cli::eval::EvalArgs),
+    /// Re-simulate a recording from the file alone and compare every state bit for bit.
+    Replay(cli::replay::ReplayArgs),
     /// Show channels, message counts, metadata and the episode summary of a recording.
     Inspect(cli::inspect::InspectArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cli::run::run(args),
         Command::Eval(args) => cli::eval::run(args),
         Command::Inspect(args) => cli::inspect::run(args),
+        Command::Replay(args) => cli::replay::run(args),
         Command::Kin(args) => cli::kin::run(args),
         Command::List => cli::list::run(),
     };

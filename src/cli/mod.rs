@@ -4,5 +4,6 @@ pub mod eval;
 pub mod inspect;
 pub mod kin;
 pub mod list;
+pub mod replay;
 pub mod run;
 pub mod settings;

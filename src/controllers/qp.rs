@@ -111,6 +111,12 @@ impl Controller for Qp {
                 unit: "m/s",
                 doc: "ξ in ḋ ≥ −ξ(d − d_s)/(d_i − d_s)",
             },
+            Param {
+                name: "active_set",
+                value: f64::from(u8::from(self.active_set)),
+                unit: "",
+                doc: "solver: 1 = dense active set, 0 = Clarabel interior point",
+            },
         ]
     }
 

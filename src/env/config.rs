@@ -1,11 +1,11 @@
 //! Simulator settings, with every default in one place.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How the physics runs. Defaults come from measurements on the 13-DoF humanoid
 /// (DESIGN.md): cost per physics step hardly depends on dt, so a moderate dt with few
 /// outer solver iterations and more internal sweeps buys tracking cheaply.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {
     /// Physics step (s). Default 0.01.
     pub dt: f64,

@@ -7,11 +7,13 @@
 //! target, obstacles; complete at every publication), `/joint_states`, `/controller`,
 //! `/reward` (reachlab protobuf messages, see [`messages`]) and `/log`
 //! (`foxglove.Log`). Log time is simulated time from 0. Metadata records `reachlab`
-//! (header) and `episode_summary`; attachment `robot.urdf`.
+//! (header) and `episode_summary`; attachment `robot.urdf`. [`replay`] re-simulates a
+//! recording from the file alone and checks it bit for bit.
 
 mod convert;
 pub mod messages;
 mod reader;
+pub mod replay;
 mod writer;
 
 pub use reader::{ChannelInfo, RecordingInfo, inspect};

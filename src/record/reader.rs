@@ -129,6 +129,48 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
     })
 }
 
+/// One topic's messages and one attachment, as [`read_topic`] finds them.
+pub(crate) struct TopicData {
+    /// (log time in ns, payload), in file order.
+    pub messages: Vec<(u64, Vec<u8>)>,
+    /// The attachment's content, if the file has it.
+    pub attachment: Option<Vec<u8>>,
+}
+
+/// The messages of one topic and the attachment named `attachment`. Reads up to the
+/// first damaged record and says in the error what was damaged.
+pub(crate) fn read_topic(path: &Path, topic: &str, attachment: &str) -> Result<TopicData> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        action: "cannot read recording",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
+        return Err(Error::Recording { path: path.to_path_buf(), why: "not an MCAP file".into() });
+    }
+    let mut channel = None;
+    let mut messages = Vec::new();
+    let mut attached = None;
+    let read = for_each_record(&bytes, |record| match record {
+        Record::Channel(c) if c.topic == topic => channel = Some(c.id),
+        Record::Message { header, data } if Some(header.channel_id) == channel => {
+            messages.push((header.log_time, data.into_owned()))
+        }
+        Record::Attachment { header, data, .. } if header.name == attachment => attached = Some(data.into_owned()),
+        _ => {}
+    });
+    if let Err(e) = read {
+        return Err(Error::Recording {
+            path: path.to_path_buf(),
+            why: format!(
+                "damaged after {} {topic} messages: {e} (`reachlab inspect` shows what is readable)",
+                messages.len()
+            ),
+        });
+    }
+    Ok(TopicData { messages, attachment: attached })
+}
+
 /// Largest record (or decompressed chunk) the reader accepts: a corrupt length field
 /// must not make it allocate without bound.
 const RECORD_LIMIT: usize = 256 << 20;

@@ -7,10 +7,10 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Settings of the gaze task.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GazeConfig {
     /// RMS gaze angle over the scored part of the episode for success (rad). Default 0.05.
     pub tolerance: f64,

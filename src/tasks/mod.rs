@@ -143,27 +143,53 @@ pub const TASKS: &[&str] = &[
 
 /// Builds a task by registry name for `model` with its default settings.
 pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
-    Ok(match name {
-        "reach" => Box::new(Reach::new(model, ReachConfig::reach())?),
-        "reach_pose" => Box::new(Reach::new(model, ReachConfig::pose())?),
-        "reach_gaze" => Box::new(Reach::new(model, ReachConfig::gaze())?),
-        "singular_start" => Box::new(Reach::new(model, ReachConfig::singular_start())?),
-        "gaze" => Box::new(GazeTask::new(model, GazeConfig::default())?),
-        "obstacle_wall" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Wall))?),
-        "obstacle_pole" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Pole))?),
-        "obstacle_window" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Window))?),
-        "obstacle_moving" => Box::new(ObstacleReach::new(model, ObstacleConfig::new(Layout::Moving))?),
-        "push" => Box::new(Push::new(model, PushConfig::default())?),
-        "press" => Box::new(Press::new(model, PressConfig::press())?),
-        "slide" => Box::new(Press::new(model, PressConfig::slide())?),
-        "track" => Box::new(Track::new(model, TrackConfig::default())?),
-        "unreachable" => Box::new(Unreachable::new(model, UnreachableConfig::default())?),
-        _ => {
-            return Err(Error::UnknownName {
-                kind: "task",
-                name: name.to_string(),
-                valid: join_names(TASKS.iter().copied()),
-            });
+    make_task_with(name, model, &std::collections::BTreeMap::new())
+}
+
+/// Builds a task by registry name with some config fields replaced: `params` maps field
+/// names to JSON values, as [`Task::params`] gives them (so a recorded header rebuilds
+/// its task). Unknown fields and ill-typed values are errors.
+pub fn make_task_with(
+    name: &str,
+    model: &RobotModel,
+    params: &std::collections::BTreeMap<String, String>,
+) -> Result<Box<dyn Task>> {
+    use common::config_from;
+    let reach = |preset: ReachConfig| -> Result<Box<dyn Task>> {
+        let c = ReachConfig {
+            name: preset.name,
+            start_posture: preset.start_posture,
+            ..config_from(name, &preset, params)?
+        };
+        Ok(Box::new(Reach::new(model, c)?))
+    };
+    let obstacles = |layout: Layout| -> Result<Box<dyn Task>> {
+        let preset = ObstacleConfig::new(layout);
+        Ok(Box::new(ObstacleReach::new(
+            model,
+            ObstacleConfig { name: preset.name, ..config_from(name, &preset, params)? },
+        )?))
+    };
+    let press = |preset: PressConfig| -> Result<Box<dyn Task>> {
+        Ok(Box::new(Press::new(model, PressConfig { name: preset.name, ..config_from(name, &preset, params)? })?))
+    };
+    match name {
+        "reach" => reach(ReachConfig::reach()),
+        "reach_pose" => reach(ReachConfig::pose()),
+        "reach_gaze" => reach(ReachConfig::gaze()),
+        "singular_start" => reach(ReachConfig::singular_start()),
+        "gaze" => Ok(Box::new(GazeTask::new(model, config_from(name, &GazeConfig::default(), params)?)?)),
+        "obstacle_wall" => obstacles(Layout::Wall),
+        "obstacle_pole" => obstacles(Layout::Pole),
+        "obstacle_window" => obstacles(Layout::Window),
+        "obstacle_moving" => obstacles(Layout::Moving),
+        "push" => Ok(Box::new(Push::new(model, config_from(name, &PushConfig::default(), params)?)?)),
+        "press" => press(PressConfig::press()),
+        "slide" => press(PressConfig::slide()),
+        "track" => Ok(Box::new(Track::new(model, config_from(name, &TrackConfig::default(), params)?)?)),
+        "unreachable" => {
+            Ok(Box::new(Unreachable::new(model, config_from(name, &UnreachableConfig::default(), params)?)?))
         }
-    })
+        _ => Err(Error::UnknownName { kind: "task", name: name.to_string(), valid: join_names(TASKS.iter().copied()) }),
+    }
 }

@@ -9,11 +9,11 @@ use crate::env::{Body, SceneObject, Sim};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Where the obstacles stand.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Layout {
     /// The hand crosses in front of the body from right to left; a wall 0.4 m deep and
     /// 0.16 m tall stands across the straight path at its middle, its top 3 cm above the
@@ -31,9 +31,10 @@ pub enum Layout {
 }
 
 /// Settings of an obstacle task.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObstacleConfig {
-    /// Registry name of the preset.
+    /// Registry name of the preset (not read back from a recording: the preset gives it).
+    #[serde(skip_deserializing)]
     pub name: &'static str,
     /// Where the obstacles stand.
     pub layout: Layout,

@@ -8,7 +8,7 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Time constant of the low-pass filter on the measured contact force (s).
 pub const FORCE_FILTER_S: f64 = 0.1;
@@ -20,7 +20,7 @@ pub const REGAIN_SPEED: f64 = 0.02;
 pub const MIN_CONTACT_FORCE: f64 = 1.0;
 
 /// Which contact task.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Contact {
     /// Press a point and hold the force.
     Press,
@@ -29,9 +29,10 @@ pub enum Contact {
 }
 
 /// Settings of the contact tasks.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PressConfig {
-    /// Registry name of the preset.
+    /// Registry name of the preset (not read back from a recording: the preset gives it).
+    #[serde(skip_deserializing)]
     pub name: &'static str,
     /// Press or slide.
     pub kind: Contact,

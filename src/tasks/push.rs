@@ -8,10 +8,10 @@ use crate::env::{Body, SceneObject, Sim};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Settings of the push task.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PushConfig {
     /// Half edge of the cube (m). Default 0.03.
     pub half_size: f64,

@@ -9,13 +9,14 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::{UnitQuaternion, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Settings of a reach task (the presets: [`ReachConfig::reach`], [`ReachConfig::pose`],
 /// [`ReachConfig::gaze`], [`ReachConfig::singular_start`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReachConfig {
-    /// Registry name of the preset.
+    /// Registry name of the preset (not read back from a recording: the preset gives it).
+    #[serde(skip_deserializing)]
     pub name: &'static str,
     /// Success radius around the target (m). Default 0.02.
     pub tolerance: f64,
@@ -40,6 +41,7 @@ pub struct ReachConfig {
     pub start_noise: f64,
     /// Joints set away from [`HOME`](super::HOME) at the start, and kept free of noise
     /// (rad). Default none.
+    #[serde(skip_deserializing)]
     pub start_posture: &'static [(&'static str, f64)],
     /// If set, the hand's orientation must also come within this angle of the target's
     /// (rad), and targets are hand poses of random postures (home + U(±`posture_noise`) on

@@ -8,10 +8,10 @@ use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::{Isometry3, Vector3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Settings of the tracking task.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackConfig {
     /// RMS tracking error over the scored part for success (m). Default 0.01.
     pub tolerance: f64,

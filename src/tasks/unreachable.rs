@@ -10,10 +10,10 @@ use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::Vector3;
 use rand::RngExt;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Settings of the unreachable task.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct UnreachableConfig {
     /// How far beyond the true closest approach the hand may stay (m). Default 0.02.
     pub tolerance: f64,

@@ -1,0 +1,150 @@
+//! Re-simulation from the file alone: every controller's recording replays bit for bit,
+//! as do gym episodes; a changed header is found at the step it changes; a file from
+//! another version or a damaged one says so.
+
+use reachlab::RobotModel;
+use reachlab::controllers::{CONTROLLERS, Controller, MinJerk, Qp, make_controller};
+use reachlab::env::gym::{ActionMode, Env, EnvConfig};
+use reachlab::env::{Sim, SimConfig};
+use reachlab::episode::run_episode;
+use reachlab::record::replay::{Verdict, verify};
+use reachlab::tasks::make_task;
+use std::path::{Path, PathBuf};
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn record(task: &str, mut controller: Box<dyn Controller>, seed: u64, path: &Path) -> usize {
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut t = make_task(task, &model).unwrap();
+    run_episode(&mut sim, t.as_mut(), controller.as_mut(), seed, Some(path)).unwrap().steps
+}
+
+fn identical(path: &Path, steps: usize) {
+    assert_eq!(verify(path).unwrap(), Verdict::Identical { steps }, "{}", path.display());
+}
+
+#[test]
+fn every_controller_replays_bit_for_bit() {
+    let out = dir("replay_controllers");
+    let model = RobotModel::humanoid().unwrap();
+    for &name in CONTROLLERS {
+        let mut c = make_controller(name, &model).unwrap();
+        // A non-default value of every parameter, so a parameter the header forgets shows.
+        for p in c.params() {
+            let value = if p.name == "active_set" { 0.0 } else { p.value * 1.1 + 1e-3 };
+            c.set_param(p.name, value).unwrap();
+        }
+        let path = out.join(format!("{name}.mcap"));
+        let steps = record("obstacle_pole", c, 2, &path);
+        identical(&path, steps);
+    }
+    // A minimum-jerk wrapper around another controller, and a moving, contact-rich scene.
+    let path = out.join("minjerk_qp.mcap");
+    let steps = record("push", Box::new(MinJerk::new(Qp::new(&model).unwrap(), &model).unwrap()), 1, &path);
+    identical(&path, steps);
+    let path = out.join("moving.mcap");
+    let steps = record("obstacle_moving", make_controller("detour", &model).unwrap(), 0, &path);
+    identical(&path, steps);
+}
+
+#[test]
+fn gym_episodes_replay_from_their_recorded_commands_including_later_ones_of_a_stream() {
+    let out = dir("replay_gym");
+    for mode in [ActionMode::JointVelocity, ActionMode::residual()] {
+        let config = EnvConfig { record: Some(out.clone()), action: mode.clone(), ..EnvConfig::default() };
+        let mut env = reachlab::make("gaze", config).unwrap();
+        let mut steps = vec![];
+        for episode in 0..2 {
+            env.reset(if episode == 0 { Some(5) } else { None }).unwrap();
+            let mut k = 0;
+            for i in 0..30 {
+                let a: Vec<f32> = (0..13).map(|j| ((i * 13 + j) % 7) as f32 / 3.0 - 1.0).collect();
+                k += 1;
+                let s = env.step(&a).unwrap();
+                if s.terminated || s.truncated {
+                    break;
+                }
+            }
+            steps.push(k);
+        }
+        env.close().unwrap();
+        for (episode, k) in steps.into_iter().enumerate() {
+            identical(&out.join(format!("gaze_{}_ep{episode}.mcap", mode.name())), k);
+        }
+    }
+}
+
+/// Replaces `from` by `to` (same length) once in a file.
+fn patch(path: &Path, from: &[u8], to: &[u8]) {
+    let mut bytes = std::fs::read(path).unwrap();
+    let at = bytes.windows(from.len()).position(|w| w == from).expect("pattern in the file");
+    bytes[at..at + to.len()].copy_from_slice(to);
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn a_changed_header_another_version_and_damage_are_reported() {
+    let out = dir("replay_bad");
+    let model = RobotModel::humanoid().unwrap();
+    let path = out.join("reach.mcap");
+    record("reach", make_controller("dls", &model).unwrap(), 1, &path);
+    // Another seed in the header: the start already differs.
+    let seeded = out.join("seed.mcap");
+    std::fs::copy(&path, &seeded).unwrap();
+    patch(&seeded, b"seed\x01\x00\x00\x001", b"seed\x01\x00\x00\x002");
+    match verify(&seeded).unwrap() {
+        Verdict::Diverged(d) => assert_eq!((d.step, d.channel), (0, "/joint_states"), "{d:?}"),
+        v => panic!("a changed seed replayed as {v:?}"),
+    }
+    // A changed controller gain: the first step differs.
+    let gain = out.join("gain.mcap");
+    std::fs::copy(&path, &gain).unwrap();
+    patch(&gain, b"controller.gain\x01\x00\x00\x005", b"controller.gain\x01\x00\x00\x006");
+    match verify(&gain).unwrap() {
+        Verdict::Diverged(d) => assert!(d.step == 1 && d.field.starts_with("position"), "{d:?}"),
+        v => panic!("a changed gain replayed as {v:?}"),
+    }
+    // Another version.
+    let old = out.join("old.mcap");
+    std::fs::copy(&path, &old).unwrap();
+    let version = env!("CARGO_PKG_VERSION").as_bytes();
+    let mut other = version.to_vec();
+    *other.last_mut().unwrap() = if *other.last().unwrap() == b'9' { b'8' } else { b'9' };
+    patch(&old, version, &other);
+    let e = verify(&old).unwrap_err().to_string();
+    assert!(e.contains("recorded by reachlab") && e.contains("same version"), "{e}");
+    // A truncated file: an error, not a panic.
+    let cut = out.join("cut.mcap");
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 3]).unwrap();
+    assert!(verify(&cut).is_err());
+}
+
+#[test]
+fn the_replay_command_says_identical_or_where_it_diverges() {
+    let out = dir("replay_cli");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_reachlab"))
+        .args(["run", "--task", "press", "--episodes", "1", "--controller", "pinv", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let file = out.join("press_pinv_seed0.mcap");
+    let run = |args: &[&str]| std::process::Command::new(env!("CARGO_BIN_EXE_reachlab")).args(args).output().unwrap();
+    let o = run(&["replay", file.to_str().unwrap(), "--verify"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && text.starts_with("identical: ") && text.contains("steps"), "{text}");
+    let again = out.join("again.mcap");
+    let o = run(&["replay", file.to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(run(&["replay", again.to_str().unwrap(), "--verify"]).status.success());
+    patch(&file, b"controller.gain\x01\x00\x00\x005", b"controller.gain\x01\x00\x00\x004");
+    let o = run(&["replay", file.to_str().unwrap()]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("diverges at step 1") && e.contains("/joint_states"), "{e}");
+}
