@@ -54,7 +54,7 @@ def check(path):
             elif topic == "/reward":
                 assert abs(msg.total - sum(t.value for t in msg.terms)) < 1e-9
             elif topic == "/scene":
-                assert {e.id for e in msg.entities} >= {"table", "target"}
+                assert {e.id for e in msg.entities} >= {"ground", "table"}
             elif topic == "/log":
                 assert msg.message
     steps = int(metadata["episode_summary"]["steps"])
