@@ -221,18 +221,7 @@ fn episode_loop(
         sim.step()?;
         sim.observe(q, &mut qd)?;
         model.forward_kinematics(q, &mut poses)?;
-        let view = TaskView {
-            model: &model,
-            time: sim.time(),
-            q,
-            qd: &qd,
-            command: sim.command(),
-            poses: &poses,
-            contacts: sim.contacts(),
-            objects: sim.objects(),
-            max_limit_violation: sim.max_limit_violation(),
-            dt,
-        };
+        let view = TaskView::after_step(&model, sim, q, &qd, &poses);
         m.contact_steps += usize::from(view.contacts.robot_scene_pairs > 0);
         m.self_contact_steps += usize::from(view.contacts.self_pairs > 0);
         m.max_penetration_m = m.max_penetration_m.max(view.contacts.max_penetration);

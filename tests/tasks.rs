@@ -89,18 +89,7 @@ fn rollout(
         sim.step().unwrap();
         sim.observe(&mut q, &mut qd).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
-        let view = TaskView {
-            model: &model,
-            time: sim.time(),
-            q: &q,
-            qd: &qd,
-            command: sim.command(),
-            poses: &poses,
-            contacts: sim.contacts(),
-            objects: sim.objects(),
-            max_limit_violation: sim.max_limit_violation(),
-            dt,
-        };
+        let view = TaskView::after_step(&model, sim, &q, &qd, &poses);
         let mut rewards = vec![f64::NAN; task.reward_terms().len()];
         out.outcome = task.evaluate(&view, &mut rewards);
         assert!(

@@ -2,7 +2,7 @@
 //! the waypoints. Pushing toward the goal stalls behind a wall (the task gradient points
 //! into it); a path does not.
 
-use super::{ControlInput, ControlReport, Controller, Goal, Obstacle, Param, positive, unknown_param};
+use super::{ControlInput, ControlReport, Controller, Goal, Obstacle, Param, positive, set_inner_param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::Vector3;
@@ -245,10 +245,10 @@ impl<C: Controller> Controller for Detour<C> {
         match name {
             "margin" => self.margin = positive(name, value, false)?,
             "cell" => self.cell = positive(name, value, false)?,
-            _ => self.inner.set_param(name, value).map_err(|e| match e {
-                crate::Error::UnknownName { .. } => unknown_param(&self.params(), name),
-                other => other,
-            })?,
+            _ => {
+                let all = self.params();
+                set_inner_param(&mut self.inner, &all, name, value)?
+            }
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! Minimum-jerk reference for the hand target (Flash & Hogan 1985).
 
-use super::{ControlInput, ControlReport, Controller, Goal, Param, positive, unknown_param};
+use super::{ControlInput, ControlReport, Controller, Goal, Param, positive, set_inner_param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use nalgebra::Vector3;
@@ -64,10 +64,10 @@ impl<C: Controller> Controller for MinJerk<C> {
     fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
         match name {
             "duration" => self.duration = positive(name, value, false)?,
-            _ => self.inner.set_param(name, value).map_err(|e| match e {
-                crate::Error::UnknownName { .. } => unknown_param(&self.params(), name),
-                other => other,
-            })?,
+            _ => {
+                let all = self.params();
+                set_inner_param(&mut self.inner, &all, name, value)?
+            }
         }
         Ok(())
     }

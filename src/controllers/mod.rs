@@ -232,6 +232,15 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
     }
 }
 
+/// Sets a parameter a wrapper (minjerk, detour) does not own on the controller it
+/// wraps; an unknown name is reported against `all`, the wrapper's full list.
+pub(crate) fn set_inner_param(inner: &mut dyn Controller, all: &[Param], name: &str, value: f64) -> Result<()> {
+    inner.set_param(name, value).map_err(|e| match e {
+        Error::UnknownName { .. } => unknown_param(all, name),
+        other => other,
+    })
+}
+
 /// The error for an unknown parameter name of a controller.
 pub(crate) fn unknown_param(params: &[Param], name: &str) -> Error {
     Error::UnknownName { kind: "parameter", name: name.to_string(), valid: join_names(params.iter().map(|p| p.name)) }

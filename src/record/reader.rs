@@ -63,17 +63,7 @@ impl RecordingInfo {
 /// at all is an error; a truncated or partly corrupt one is reported in
 /// [`RecordingInfo::damage`] with everything before the damage.
 pub fn inspect(path: &Path) -> Result<RecordingInfo> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        action: "cannot read recording",
-        path: path.to_path_buf(),
-        source,
-    })?;
-    if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
-        return Err(Error::Recording {
-            path: path.to_path_buf(),
-            why: format!("not an MCAP file (it does not start with the MCAP magic; {} bytes)", bytes.len()),
-        });
-    }
+    let bytes = read_mcap(path)?;
     let complete = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
     let mut damage = None;
     let mut topics: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `channels`
@@ -127,6 +117,22 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
         metadata,
         attachments,
     })
+}
+
+/// The bytes of an MCAP file; an error for a missing file or one without the MCAP magic.
+fn read_mcap(path: &Path) -> Result<Vec<u8>> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        action: "cannot read recording",
+        path: path.to_path_buf(),
+        source,
+    })?;
+    if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
+        return Err(Error::Recording {
+            path: path.to_path_buf(),
+            why: format!("not an MCAP file (it does not start with the MCAP magic; {} bytes)", bytes.len()),
+        });
+    }
+    Ok(bytes)
 }
 
 /// One topic's messages and one attachment, as [`read_topic`] finds them.

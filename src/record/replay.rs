@@ -285,18 +285,7 @@ pub fn verify(path: &Path) -> Result<Verdict> {
         sim.step()?;
         sim.observe(&mut q, &mut qd)?;
         model.forward_kinematics(&q, &mut poses)?;
-        let view = TaskView {
-            model: &model,
-            time: sim.time(),
-            q: &q,
-            qd: &qd,
-            command: sim.command(),
-            poses: &poses,
-            contacts: sim.contacts(),
-            objects: sim.objects(),
-            max_limit_violation: sim.max_limit_violation(),
-            dt,
-        };
+        let view = TaskView::after_step(&model, &sim, &q, &qd, &poses);
         let outcome = task.evaluate(&view, &mut rewards);
         if let Some(d) = compare(step, sample, &q, &qd, sim.command()) {
             return Ok(Verdict::Diverged(d));

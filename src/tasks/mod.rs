@@ -56,6 +56,26 @@ pub struct TaskView<'a> {
     pub dt: f64,
 }
 
+impl<'a> TaskView<'a> {
+    /// The view after a control step of `sim`: the robot state the caller read (`q`,
+    /// `qd`, link `poses`) with the command, contacts, scene and limit violation from
+    /// the simulator.
+    pub fn after_step(model: &'a RobotModel, sim: &'a Sim, q: &'a [f64], qd: &'a [f64], poses: &'a LinkPoses) -> Self {
+        TaskView {
+            model,
+            time: sim.time(),
+            q,
+            qd,
+            command: sim.command(),
+            poses,
+            contacts: sim.contacts(),
+            objects: sim.objects(),
+            max_limit_violation: sim.max_limit_violation(),
+            dt: sim.config().control_dt(),
+        }
+    }
+}
+
 /// Whether an episode goes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]

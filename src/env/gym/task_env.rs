@@ -347,18 +347,7 @@ impl Env for TaskEnv {
         self.sim.step()?;
         self.sim.observe(&mut self.q, &mut self.qd)?;
         self.model.forward_kinematics(&self.q, &mut self.poses)?;
-        let view = TaskView {
-            model: &self.model,
-            time: self.sim.time(),
-            q: &self.q,
-            qd: &self.qd,
-            command: self.sim.command(),
-            poses: &self.poses,
-            contacts: self.sim.contacts(),
-            objects: self.sim.objects(),
-            max_limit_violation: self.sim.max_limit_violation(),
-            dt: self.sim.config().control_dt(),
-        };
+        let view = TaskView::after_step(&self.model, &self.sim, &self.q, &self.qd, &self.poses);
         let mut outcome = self.task.evaluate(&view, &mut self.rewards);
         self.steps += 1;
         if self.steps >= self.max_steps && outcome == Outcome::Running {
