@@ -264,6 +264,7 @@ fn episode_loop(
                 report: &report,
                 reward_names: task.reward_terms(),
                 rewards: &rewards,
+                hand_target: task.goal().hand_position,
             })?;
         }
     }

@@ -3,7 +3,7 @@
 //! damaged files get clear errors instead of panics.
 
 use foxglove::Decode;
-use foxglove::messages::{FrameTransforms, Log, SceneUpdate};
+use foxglove::messages::{FrameTransforms, Log, PoseInFrame, PosesInFrame, SceneUpdate};
 use reachlab::RobotModel;
 use reachlab::controllers::make_controller;
 use reachlab::env::{Sim, SimConfig};
@@ -95,6 +95,14 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
     let metrics = record(3, &path);
     let model = RobotModel::humanoid().unwrap();
     let n = model.dof();
+    // The reach target of seed 3, drawn again.
+    let hand_target = {
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let mut task = make_task("reach", &model).unwrap();
+        let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(3);
+        task.reset(&mut rng, &mut sim, &mut vec![0.0; n]).unwrap();
+        task.goal().hand_position
+    };
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut last_time = 0;
     for (topic, time, data) in messages(&path) {
@@ -140,6 +148,24 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
                 let log = Log::decode(&data[..]).unwrap();
                 assert!(log.message.starts_with("episode") || log.message.starts_with("limit hit"), "{}", log.message);
             }
+            "/ee/path" => {
+                let path = PosesInFrame::decode(&data[..]).unwrap();
+                assert_eq!(path.frame_id, "world");
+                // One pose every two steps so far: complete at every publication.
+                assert_eq!(path.poses.len(), ((time as f64 * 1e-9 / 0.02).round() as usize).div_ceil(2));
+            }
+            "/ee/target" => {
+                let target = PoseInFrame::decode(&data[..]).unwrap().pose.unwrap().position.unwrap();
+                let want = hand_target.unwrap();
+                assert!((target.x - want.x).abs() + (target.y - want.y).abs() + (target.z - want.z).abs() < 1e-12);
+            }
+            "/ee/manipulability" => {
+                let update = SceneUpdate::decode(&data[..]).unwrap();
+                let e = &update.entities[0];
+                assert_eq!(e.id, "manipulability");
+                let size = e.spheres[0].size.as_ref().unwrap();
+                assert!(size.x > 0.0 && size.y > 0.0 && size.z > 0.0 && size.x.max(size.y).max(size.z) < 1.0);
+            }
             other => panic!("unexpected topic {other}"),
         }
     }
@@ -152,6 +178,9 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
         ("/joint_states", steps + 1),
         ("/controller", steps),
         ("/reward", steps),
+        ("/ee/path", steps / 5),
+        ("/ee/target", steps),
+        ("/ee/manipulability", steps),
     ]
     .into_iter()
     .map(|(t, c)| (t.to_string(), c))
@@ -233,4 +262,41 @@ fn damaged_files_get_clear_errors_and_keep_what_is_readable() {
         std::fs::write(&path, &damaged).unwrap();
         let _ = inspect(&path);
     }
+}
+
+#[test]
+fn the_manipulability_ellipsoid_has_the_singular_values_of_the_linear_jacobian_and_flattens_when_stretched() {
+    use reachlab::record::ellipsoid;
+    let mut j = nalgebra::DMatrix::<f64>::zeros(6, 4);
+    // Linear rows with singular values 0.3, 0.2, 0.1 along rotated axes.
+    let r = nalgebra::Rotation3::from_euler_angles(0.3, -0.5, 1.1);
+    let s = r.matrix() * nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(0.3, 0.2, 0.1));
+    j.view_mut((0, 0), (3, 3)).copy_from(&s);
+    let (axes, rotation) = ellipsoid(&j);
+    let mut sorted: Vec<f64> = axes.iter().copied().collect();
+    sorted.sort_by(f64::total_cmp);
+    for (a, b) in sorted.iter().zip([0.1, 0.2, 0.3]) {
+        assert!((a - b).abs() < 1e-12, "{axes:?}");
+    }
+    // Each axis direction is the matching left singular vector: R e_i ∥ U_i.
+    for i in 0..3 {
+        let u = rotation * nalgebra::Vector3::ith(i, 1.0);
+        let expected =
+            r * nalgebra::Vector3::ith([0.3, 0.2, 0.1].iter().position(|x| (x - axes[i]).abs() < 1e-12).unwrap(), 1.0);
+        assert!(u.dot(&expected).abs() > 1.0 - 1e-9, "axis {i}");
+    }
+    let model = RobotModel::humanoid().unwrap();
+    let hand = model.link_id("hand").unwrap();
+    let ratio = |q: &[f64]| {
+        let poses = model.link_poses(q).unwrap();
+        let mut j = model.new_jacobian();
+        model.jacobian_into(&poses, hand, &nalgebra::Vector3::zeros(), &mut j).unwrap();
+        let (a, _) = ellipsoid(&j);
+        a.min() / a.max()
+    };
+    let home = reachlab::controllers::rest_posture(&model);
+    let mut stretched = home.clone();
+    stretched[model.joint_id("r_elbow").unwrap().0] = 0.0;
+    stretched[model.joint_id("torso_pitch").unwrap().0] = 0.0;
+    assert!(ratio(&stretched) < 0.5 * ratio(&home), "{} vs {}", ratio(&stretched), ratio(&home));
 }

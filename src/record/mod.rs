@@ -5,16 +5,19 @@
 //! `/tf` (`foxglove.FrameTransforms`: world→root and one parent→child transform per
 //! URDF joint, every control step), `/scene` (`foxglove.SceneUpdate`: ground, table,
 //! target, obstacles; complete at every publication), `/joint_states`, `/controller`,
-//! `/reward` (reachlab protobuf messages, see [`messages`]) and `/log`
-//! (`foxglove.Log`). Log time is simulated time from 0. Metadata records `reachlab`
+//! `/reward` (reachlab protobuf messages, see [`messages`]), `/log`
+//! (`foxglove.Log`), and for robots with a `hand` frame `/ee/path`, `/ee/target` and
+//! `/ee/manipulability` (see [`ellipsoid`]). Log time is simulated time from 0. Metadata records `reachlab`
 //! (header) and `episode_summary`; attachment `robot.urdf`. [`replay`] re-simulates a
 //! recording from the file alone and checks it bit for bit.
 
 mod convert;
+mod hand;
 pub mod messages;
 mod reader;
 pub mod replay;
 mod writer;
 
+pub use hand::{ELLIPSOID_SCALE, ellipsoid};
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
 pub use writer::{HEADER_METADATA, Recorder, SUMMARY_METADATA, StepFrame, TOPICS, URDF_ATTACHMENT};

@@ -1,6 +1,7 @@
 //! Writing one episode to one MCAP file.
 
 use super::convert::{self, nanos, timestamp};
+use super::hand::HandChannels;
 use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
 use crate::controllers::ControlReport;
 use crate::env::SceneObject;
@@ -25,6 +26,9 @@ pub const TOPICS: &[(&str, &str)] = &[
     ("/controller", "controllerstate.ControllerState"),
     ("/reward", "rewardterms.RewardTerms"),
     ("/log", "foxglove.Log"),
+    ("/ee/path", "foxglove.PosesInFrame"),
+    ("/ee/target", "foxglove.PoseInFrame"),
+    ("/ee/manipulability", "foxglove.SceneUpdate"),
 ];
 
 /// Name of the metadata record holding the episode header (version, task, controller,
@@ -55,6 +59,8 @@ pub struct StepFrame<'a> {
     pub reward_names: &'a [&'static str],
     /// Reward values.
     pub rewards: &'a [f64],
+    /// The task's hand target, if it has one (m, world).
+    pub hand_target: Option<nalgebra::Vector3<f64>>,
 }
 
 /// Writes an episode to MCAP (zstd chunks, foxglove protobuf schemas). Log time is sim
@@ -70,6 +76,7 @@ pub struct Recorder {
     controller: Channel<ControllerState>,
     reward: Channel<RewardTerms>,
     log: Channel<Log>,
+    hand: Option<HandChannels>,
     model: RobotModel,
     tf_msg: FrameTransforms,
     joint_msg: JointStates,
@@ -154,6 +161,7 @@ impl Recorder {
             controller: context.channel_builder("/controller").build(),
             reward: context.channel_builder("/reward").build(),
             log: context.channel_builder("/log").build(),
+            hand: HandChannels::new(&context, model),
             _context: context,
             handle: Some(handle),
             model: model.clone(),
@@ -207,10 +215,14 @@ impl Recorder {
         Ok(())
     }
 
-    /// Records one control step: the state (see [`Recorder::state`]), `/controller` and
-    /// `/reward`, and flushes the file about once per simulated second.
+    /// Records one control step: the state (see [`Recorder::state`]), `/controller`,
+    /// `/reward` and the hand's channels, and flushes the file about once per simulated
+    /// second.
     pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
         self.state(frame.time, frame.q, frame.qd, frame.command)?;
+        if let Some(h) = &mut self.hand {
+            h.step(&self.model, frame.time, frame.q, frame.hand_target.as_ref());
+        }
         let (ns, stamp) = (nanos(frame.time), timestamp(frame.time));
         let c = &mut self.controller_msg;
         c.timestamp = stamp;

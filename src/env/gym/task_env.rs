@@ -374,6 +374,7 @@ impl Env for TaskEnv {
                 report: &report,
                 reward_names: self.task.reward_terms(),
                 rewards: &self.rewards,
+                hand_target: self.task.goal().hand_position,
             })?;
         }
         if outcome.is_done() {

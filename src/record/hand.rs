@@ -1,0 +1,111 @@
+//! The hand's own channels: its path, its target, and its manipulability ellipsoid.
+
+use super::convert::{self, nanos, timestamp};
+use crate::model::{LinkId, LinkPoses, RobotModel};
+use foxglove::messages::{Color, PoseInFrame, PosesInFrame, SceneEntity, SceneUpdate, SpherePrimitive};
+use foxglove::{Channel, Context};
+use nalgebra::{DMatrix, Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+/// A hand pose joins the path every this many steps (0.04 s at the default 50 Hz).
+const PATH_EVERY: usize = 2;
+/// The path is published every this many steps (complete each time, so seeking works).
+const PUBLISH_EVERY: usize = 5;
+/// Display scale of the ellipsoid's axes (s·rad): an axis σᵢ uᵢ (m per rad of joint
+/// motion) is drawn σᵢ × this long.
+pub const ELLIPSOID_SCALE: f64 = 0.2;
+
+/// `/ee/path` (foxglove.PosesInFrame: the hand frame's poses so far, every 0.04 s,
+/// published every 5 steps), `/ee/target` (foxglove.PoseInFrame: the task's hand target,
+/// every step it has one) and `/ee/manipulability` (foxglove.SceneUpdate: entity
+/// `manipulability`, an ellipsoid at the hand whose semi-axes are σᵢ uᵢ × 0.2 from the
+/// SVD J_v = U Σ Vᵀ of the hand's linear Jacobian, so it flattens as the arm nears a
+/// singularity).
+pub(crate) struct HandChannels {
+    path: Channel<PosesInFrame>,
+    target: Channel<PoseInFrame>,
+    mobility: Channel<SceneUpdate>,
+    hand: LinkId,
+    poses: LinkPoses,
+    jacobian: DMatrix<f64>,
+    path_msg: PosesInFrame,
+    mobility_msg: SceneUpdate,
+    steps: usize,
+}
+
+impl HandChannels {
+    /// The channels for a model with a `hand` frame (`None` otherwise).
+    pub fn new(context: &std::sync::Arc<Context>, model: &RobotModel) -> Option<Self> {
+        let hand = model.link_id("hand").ok()?;
+        let entity = SceneEntity {
+            frame_id: "world".into(),
+            id: "manipulability".into(),
+            spheres: vec![SpherePrimitive {
+                color: Some(Color { r: 0.2, g: 0.5, b: 1.0, a: 0.35 }),
+                ..Default::default()
+            }],
+            ..Default::default()
+        };
+        Some(Self {
+            path: context.channel_builder("/ee/path").build(),
+            target: context.channel_builder("/ee/target").build(),
+            mobility: context.channel_builder("/ee/manipulability").build(),
+            hand,
+            poses: model.new_link_poses(),
+            jacobian: model.new_jacobian(),
+            path_msg: PosesInFrame { frame_id: "world".into(), ..Default::default() },
+            mobility_msg: SceneUpdate { deletions: vec![], entities: vec![entity] },
+            steps: 0,
+        })
+    }
+
+    /// Records the hand at time `t` (s) after a control step, for configuration `q`.
+    pub fn step(&mut self, model: &RobotModel, t: f64, q: &[f64], target: Option<&Vector3<f64>>) {
+        if model.forward_kinematics(q, &mut self.poses).is_err()
+            || model.jacobian_into(&self.poses, self.hand, &Vector3::zeros(), &mut self.jacobian).is_err()
+        {
+            return;
+        }
+        let (ns, stamp) = (nanos(t), timestamp(t));
+        let hand = *self.poses.get(self.hand);
+        self.steps += 1;
+        if self.steps % PATH_EVERY == 1 || PATH_EVERY == 1 {
+            self.path_msg.poses.push(convert::pose(&hand));
+        }
+        if self.steps % PUBLISH_EVERY == 0 {
+            self.path_msg.timestamp = Some(stamp);
+            self.path.log_with_time(&self.path_msg, ns);
+        }
+        if let Some(p) = target {
+            let msg = PoseInFrame {
+                timestamp: Some(stamp),
+                frame_id: "world".into(),
+                pose: Some(convert::pose(&Isometry3::translation(p.x, p.y, p.z))),
+            };
+            self.target.log_with_time(&msg, ns);
+        }
+        let (axes, rotation) = ellipsoid(&self.jacobian);
+        let e = &mut self.mobility_msg.entities[0];
+        e.timestamp = Some(stamp);
+        if let Some(s) = e.spheres.first_mut() {
+            let pose = Isometry3::from_parts(hand.translation, rotation);
+            s.pose = Some(convert::pose(&pose));
+            s.size = Some(convert::vector(&(axes * 2.0 * ELLIPSOID_SCALE)));
+        }
+        self.mobility.log_with_time(&self.mobility_msg, ns);
+    }
+}
+
+/// Semi-axis lengths σᵢ (m/rad) and the orientation of the manipulability ellipsoid of
+/// the linear rows of `j` (6×n): eigen-decomposition J_v J_vᵀ = U Σ² Uᵀ, U made a proper
+/// rotation.
+pub fn ellipsoid(j: &DMatrix<f64>) -> (Vector3<f64>, UnitQuaternion<f64>) {
+    let jv = j.rows(0, 3);
+    let m: Matrix3<f64> = Matrix3::from_fn(|r, c| jv.row(r).dot(&jv.row(c)));
+    let eig = m.symmetric_eigen();
+    let mut u = eig.eigenvectors;
+    if u.determinant() < 0.0 {
+        u.column_mut(2).neg_mut();
+    }
+    let axes = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
+    (axes, UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(u)))
+}
