@@ -226,14 +226,16 @@ impl Sim {
         Ok(())
     }
 
-    /// Removes every scene object (a task's reset starts from an empty scene).
+    /// Removes every scene object from the scene and the Rapier world (a task's reset
+    /// starts from an empty scene). The robot's state is untouched.
     pub fn clear_scene(&mut self) -> Result<()> {
+        for handle in self.handles.drain(..) {
+            self.world.remove_scene_object(handle);
+        }
         self.scene.clear();
-        self.handles.clear();
         self.moving_scene = false;
         self.scene_revision += 1;
-        let q = self.q_now.clone();
-        self.reset(&q)
+        Ok(())
     }
 
     /// A counter that changes whenever a scene object is added, moved or removed, or a

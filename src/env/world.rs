@@ -137,6 +137,23 @@ impl World {
         Ok(SceneHandle { collider: Some(collider), body: Some(handle), frame })
     }
 
+    /// Takes a scene object's collider and body out of the world.
+    pub fn remove_scene_object(&mut self, handle: SceneHandle) {
+        if let Some(body) = handle.body {
+            self.bodies.remove(
+                body,
+                &mut self.islands,
+                &mut self.colliders,
+                &mut self.impulse_joints,
+                &mut self.multibody_joints,
+                &mut self.soft_bodies,
+                true,
+            );
+        } else if let Some(collider) = handle.collider {
+            self.colliders.remove(collider, &mut self.islands, &mut self.bodies, &mut self.soft_bodies, false);
+        }
+    }
+
     /// Moves a scene object: a fixed collider is teleported, a kinematic body moves there
     /// during the next step, a dynamic body is teleported and stopped.
     pub fn move_scene_object(&mut self, handle: SceneHandle, pose: &Isometry3<f64>) {
