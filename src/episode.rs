@@ -10,7 +10,23 @@ use rand::SeedableRng;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
+
+/// Set by [`request_stop`]: every running episode ends at its next control step.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Asks every running episode to end at its next control step with
+/// [`Error::Interrupted`](crate::Error::Interrupted), closing its recording properly
+/// (what a SIGINT or SIGTERM handler calls; safe from any thread).
+pub fn request_stop() {
+    STOP.store(true, Ordering::Relaxed);
+}
+
+/// Whether a stop was requested.
+pub fn stop_requested() -> bool {
+    STOP.load(Ordering::Relaxed)
+}
 
 /// What one episode did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -211,6 +227,9 @@ fn episode_loop(
     let mut hand_before = hand_at(&poses);
     let mut scene_recorded = sim.scene_revision();
     while !m.outcome.is_done() {
+        if stop_requested() {
+            return Err(crate::Error::Interrupted { time_s: sim.time() });
+        }
         task.update(sim.time(), sim)?;
         let input = ControlInput { model: &model, q, qd: &qd, poses: &poses, goal: task.goal(), dt };
         let report = controller.command(&input, &mut command);

@@ -69,6 +69,13 @@ pub enum Error {
     /// The physics simulation cannot be built or continued.
     #[error("simulation: {0}")]
     Sim(String),
+    /// A stop was requested (SIGINT or SIGTERM) while an episode ran; its recording was
+    /// closed properly with everything up to the stop.
+    #[error("interrupted at t = {time_s:.2} s of the episode; its recording was closed properly")]
+    Interrupted {
+        /// Simulated time reached (s).
+        time_s: f64,
+    },
     /// An MCAP recording cannot be written or read.
     #[error("recording '{path}': {why}")]
     Recording {

@@ -30,6 +30,14 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // SIGINT and SIGTERM end the running episode at its next step, close its recording
+    // properly and exit 130; a second signal exits at once.
+    let _ = ctrlc::set_handler(|| {
+        if reachlab::episode::stop_requested() {
+            std::process::exit(130);
+        }
+        reachlab::episode::request_stop();
+    });
     let result = match cli.command {
         Command::Run(args) => cli::run::run(args),
         Command::Eval(args) => cli::eval::run(args),
@@ -40,6 +48,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e @ reachlab::Error::Interrupted { .. }) => {
+            eprintln!("stopped: {e}");
+            ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::FAILURE

@@ -203,3 +203,47 @@ fn eval_formats_and_records_and_rejects_unknown_names() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("nope") && e.contains("obstacle_pole"), "{e}");
 }
+
+/// SIGINT and SIGTERM stop a run at the next control step and leave every recording,
+/// the interrupted one included, a complete MCAP file.
+#[cfg(unix)]
+#[test]
+fn a_signal_stops_the_run_and_closes_the_recording_properly() {
+    for signal in ["-INT", "-TERM"] {
+        let out = tmp(&format!("cli_signal{signal}"));
+        let child = Command::new(env!("CARGO_BIN_EXE_reachlab"))
+            .args([
+                "run",
+                "--task",
+                "track",
+                "--controller",
+                "dls",
+                "--episodes",
+                "500",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the first file exists, then a little into the episode after it.
+        let started = std::time::Instant::now();
+        while std::fs::read_dir(&out).unwrap().count() < 2 && started.elapsed().as_secs() < 60 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        let killed = Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+        assert!(killed.success());
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(130), "{signal}: {stderr}");
+        assert!(stderr.contains("stopped: interrupted"), "{stderr}");
+        let files: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().path()).collect();
+        assert!(files.len() >= 2 && files.len() < 500, "{} files", files.len());
+        for f in &files {
+            let info = reachlab::record::inspect(f).unwrap();
+            assert!(info.complete && info.damage.is_none(), "{signal}: {} is not a complete file", f.display());
+        }
+    }
+}
