@@ -146,14 +146,7 @@ pub(crate) struct TopicData {
 /// The messages of one topic and the attachment named `attachment`. Reads up to the
 /// first damaged record and says in the error what was damaged.
 pub(crate) fn read_topic(path: &Path, topic: &str, attachment: &str) -> Result<TopicData> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        action: "cannot read recording",
-        path: path.to_path_buf(),
-        source,
-    })?;
-    if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
-        return Err(Error::Recording { path: path.to_path_buf(), why: "not an MCAP file".into() });
-    }
+    let bytes = read_mcap(path)?;
     let mut channel = None;
     let mut messages = Vec::new();
     let mut attached = None;
