@@ -28,6 +28,7 @@ pub(crate) struct HandChannels {
     poses: LinkPoses,
     jacobian: DMatrix<f64>,
     path_msg: PosesInFrame,
+    target_msg: PoseInFrame,
     mobility_msg: SceneUpdate,
     steps: usize,
 }
@@ -53,6 +54,7 @@ impl HandChannels {
             poses: model.new_link_poses(),
             jacobian: model.new_jacobian(),
             path_msg: PosesInFrame { frame_id: "world".into(), ..Default::default() },
+            target_msg: PoseInFrame { frame_id: "world".into(), ..Default::default() },
             mobility_msg: SceneUpdate { deletions: vec![], entities: vec![entity] },
             steps: 0,
         })
@@ -76,12 +78,9 @@ impl HandChannels {
             self.path.log_with_time(&self.path_msg, ns);
         }
         if let Some(p) = target {
-            let msg = PoseInFrame {
-                timestamp: Some(stamp),
-                frame_id: "world".into(),
-                pose: Some(convert::pose(&Isometry3::translation(p.x, p.y, p.z))),
-            };
-            self.target.log_with_time(&msg, ns);
+            self.target_msg.timestamp = Some(stamp);
+            self.target_msg.pose = Some(convert::pose(&Isometry3::translation(p.x, p.y, p.z)));
+            self.target.log_with_time(&self.target_msg, ns);
         }
         let (axes, rotation) = ellipsoid(&self.jacobian);
         let e = &mut self.mobility_msg.entities[0];

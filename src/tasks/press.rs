@@ -114,7 +114,6 @@ pub struct Press {
     direction: Vector3<f64>,
     target_force: f64,
     force: f64,
-    touching: bool,
     touched_at: Option<f64>,
     hold: common::Hold,
     good_steps: usize,
@@ -150,7 +149,6 @@ impl Press {
             direction: Vector3::x(),
             target_force: 0.0,
             force: 0.0,
-            touching: false,
             touched_at: None,
             hold: common::Hold::default(),
             good_steps: 0,
@@ -220,7 +218,6 @@ impl Task for Press {
         self.direction = Vector3::new(heading.cos(), heading.sin(), 0.0);
         self.target_force = common::uniform(rng, self.config.force);
         self.force = 0.0;
-        self.touching = false;
         self.touched_at = None;
         self.hold = common::Hold::default();
         self.good_steps = 0;
@@ -285,8 +282,7 @@ impl Task for Press {
         // First-order low-pass (time constant FORCE_FILTER_S): the solver's per-step
         // contact impulse jitters between steps even under a steady push.
         self.force += (raw - self.force) * (view.dt / FORCE_FILTER_S).min(1.0);
-        self.touching = raw > 0.0;
-        if self.touched_at.is_none() && self.touching {
+        if self.touched_at.is_none() && raw > 0.0 {
             self.touched_at = Some(view.time);
         }
         let hand = common::position(view.poses, self.hand);

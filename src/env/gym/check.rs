@@ -16,7 +16,8 @@ fn fail(why: String) -> Error {
 ///   observation and generator state;
 /// - the same seed and actions give identical observations, rewards, flags and infos;
 /// - every observation lies in the observation space; the reward is the sum of its terms;
-/// - returned observations are fresh buffers (changing one changes nothing else);
+/// - the env does not read back the observation buffer it wrote into (changing it
+///   changes nothing that follows);
 /// - wrong-length and non-finite actions are errors, out-of-range ones are clipped and
 ///   counted; `close` twice is safe and a closed env refuses to step.
 ///
@@ -61,14 +62,19 @@ pub fn check_env(env: &mut dyn Env, seed: u64, steps: usize) -> Result<()> {
     if first != second {
         return Err(fail(format!("two rollouts from seed {seed} with the same actions differ")));
     }
-    // Fresh buffers: scribbling on a returned observation changes nothing that follows.
-    let (mut obs, _) = env.reset(Some(seed))?;
+    // The env keeps its own state: scribbling on the buffer it wrote an observation into
+    // changes nothing that follows (`reset`/`step` return owned `Vec`s, so the `_into`
+    // calls are where an env could get this wrong).
     let action = vec![0.0; act_space.dim()];
-    let step = env.step(&action)?;
+    let mut obs = vec![0.0; obs_space.dim()];
+    env.reset_into(Some(seed), &mut obs)?;
+    let clean = env.step(&action)?.obs;
+    env.reset_into(Some(seed), &mut obs)?;
     obs.fill(f32::NAN);
-    let again = env.reset(Some(seed))?.0;
-    if again.iter().any(|v| v.is_nan()) || env.step(&action)?.obs != step.obs {
-        return Err(fail("observations share a buffer with the env".into()));
+    let mut next = vec![0.0; obs_space.dim()];
+    env.step_into(&action, &mut next)?;
+    if next != clean {
+        return Err(fail("the env reads back the observation buffer it wrote".into()));
     }
     // Invalid actions.
     if env.step(&vec![0.0; act_space.dim() + 1]).is_ok() {
