@@ -22,6 +22,8 @@ enum Command {
     Replay(cli::replay::ReplayArgs),
     /// Show channels, message counts, metadata and the episode summary of a recording.
     Inspect(cli::inspect::InspectArgs),
+    /// Rewrite what a killed writer left (every completed chunk) as a valid, indexed file.
+    Recover(cli::recover::RecoverArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
     Kin(cli::kin::KinArgs),
     /// List the tasks and controllers with their parameters, defaults and units.
@@ -43,6 +45,7 @@ fn main() -> ExitCode {
         Command::Eval(args) => cli::eval::run(args),
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Replay(args) => cli::replay::run(args),
+        Command::Recover(args) => cli::recover::run(args),
         Command::Kin(args) => cli::kin::run(args),
         Command::List => cli::list::run(),
     };

@@ -4,6 +4,7 @@ pub mod eval;
 pub mod inspect;
 pub mod kin;
 pub mod list;
+pub mod recover;
 pub mod replay;
 pub mod run;
 pub mod settings;

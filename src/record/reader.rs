@@ -101,8 +101,8 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
         Record::Attachment { header, data, .. } => attachments.push((header.name, data.len() as u64)),
         _ => {}
     });
-    if let Err(e) = read {
-        damage = Some(format!("readable up to a damaged record: {e}"));
+    if let Err(d) = read {
+        damage = Some(d);
     }
     if !complete && damage.is_none() {
         damage = Some("no summary section: the writer did not close the file (killed or still running)".into());
@@ -120,7 +120,7 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
 }
 
 /// The bytes of an MCAP file; an error for a missing file or one without the MCAP magic.
-fn read_mcap(path: &Path) -> Result<Vec<u8>> {
+pub(super) fn read_mcap(path: &Path) -> Result<Vec<u8>> {
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         action: "cannot read recording",
         path: path.to_path_buf(),
@@ -158,13 +158,10 @@ pub(crate) fn read_topic(path: &Path, topic: &str, attachment: &str) -> Result<T
         Record::Attachment { header, data, .. } if header.name == attachment => attached = Some(data.into_owned()),
         _ => {}
     });
-    if let Err(e) = read {
+    if let Err(d) = read {
         return Err(Error::Recording {
             path: path.to_path_buf(),
-            why: format!(
-                "damaged after {} {topic} messages: {e} (`reachlab inspect` shows what is readable)",
-                messages.len()
-            ),
+            why: format!("damaged after {} {topic} messages: {d}", messages.len()),
         });
     }
     Ok(TopicData { messages, attachment: attached })
@@ -175,24 +172,46 @@ pub(crate) fn read_topic(path: &Path, topic: &str, attachment: &str) -> Result<T
 const RECORD_LIMIT: usize = 256 << 20;
 
 /// Calls `f` on every record of the data section in order, chunks decompressed, until
-/// the end or the first damaged record, whose error is returned.
-fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::result::Result<(), mcap::McapError> {
+/// the end or the first damaged record; then returns what is damaged and where.
+pub(super) fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::result::Result<(), String> {
     let options = mcap::sans_io::LinearReaderOptions::default()
         .with_skip_end_magic(true)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(RECORD_LIMIT);
     let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
     let mut rest = bytes;
-    while let Some(event) = reader.next_event() {
-        match event? {
-            mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
-                let n = need.min(rest.len());
-                reader.insert(n).copy_from_slice(&rest[..n]);
-                reader.notify_read(n);
-                rest = &rest[n..];
+    let mut read = || -> std::result::Result<(), mcap::McapError> {
+        while let Some(event) = reader.next_event() {
+            match event? {
+                mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
+                    let n = need.min(rest.len());
+                    reader.insert(n).copy_from_slice(&rest[..n]);
+                    reader.notify_read(n);
+                    rest = &rest[n..];
+                }
+                mcap::sans_io::LinearReadEvent::Record { data, opcode } => f(mcap::parse_record(opcode, data)?),
             }
-            mcap::sans_io::LinearReadEvent::Record { data, opcode } => f(mcap::parse_record(opcode, data)?),
         }
+        Ok(())
+    };
+    let result = read();
+    result.map_err(|e| describe_damage(&e, bytes.len() - rest.len(), bytes.len()))
+}
+
+/// What a reading error means for the user, with the byte where reading stopped.
+fn describe_damage(e: &mcap::McapError, at: usize, len: usize) -> String {
+    use mcap::McapError as E;
+    let hint = "records before it are readable (`reachlab recover` rewrites them as a valid file)";
+    match e {
+        E::UnexpectedEof | E::UnexpectedEoc => {
+            format!("truncated: the file ({len} bytes) ends inside a record; {hint}")
+        }
+        E::BadChunkCrc { .. } | E::DecompressionError(_) | E::BadAttachmentCrc { .. } => {
+            format!("corrupt chunk or attachment near byte {at} of {len} ({e}); {hint}")
+        }
+        E::RecordTooLarge { .. } | E::ChunkTooLarge(_) => {
+            format!("corrupt record length near byte {at} of {len} ({e}); {hint}")
+        }
+        _ => format!("corrupt record near byte {at} of {len} ({e}); {hint}"),
     }
-    Ok(())
 }

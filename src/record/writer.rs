@@ -40,7 +40,7 @@ pub const SUMMARY_METADATA: &str = "episode_summary";
 pub const URDF_ATTACHMENT: &str = "robot.urdf";
 
 /// How far apart flushes are in simulated time (s): a killed process loses at most this.
-const FLUSH_PERIOD: f64 = 1.0;
+pub const FLUSH_PERIOD_S: f64 = 1.0;
 
 /// One control step, as recorded.
 #[derive(Debug, Clone, Copy)]
@@ -247,7 +247,7 @@ impl Recorder {
         r.total = frame.rewards.iter().sum();
         self.reward.log_with_time(r, ns);
 
-        if frame.time - self.last_flush >= FLUSH_PERIOD - 1e-9 {
+        if frame.time - self.last_flush >= FLUSH_PERIOD_S - 1e-9 {
             self.last_flush = frame.time;
             self.flush()?;
         }
