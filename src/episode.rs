@@ -106,6 +106,7 @@ pub fn episode_header(
     for (k, v) in task.params() {
         h.insert(format!("task.{k}"), v);
     }
+    h.insert("task_error_unit".into(), task.error_unit().into());
     h.insert("controller".into(), controller.map_or("none", |c| c.name()).into());
     if let Some(c) = controller {
         if let Some(inner) = c.inner() {
@@ -284,6 +285,7 @@ fn episode_loop(
                 reward_names: task.reward_terms(),
                 rewards: &rewards,
                 hand_target: task.goal().hand_position,
+                task_error: task.error(),
             })?;
         }
     }

@@ -84,6 +84,14 @@ pub enum Error {
         /// What is wrong with it.
         why: String,
     },
+    /// A picture (`plot`, `snapshot`) cannot be drawn or written.
+    #[error("picture '{path}': {why}")]
+    Picture {
+        /// The image file.
+        path: PathBuf,
+        /// What went wrong.
+        why: String,
+    },
 }
 
 /// `Result` with the crate's [`Error`].

@@ -7,6 +7,7 @@ pub mod episode;
 pub mod error;
 pub mod eval;
 pub mod model;
+pub mod picture;
 pub mod record;
 pub mod tasks;
 

@@ -24,6 +24,11 @@ enum Command {
     Inspect(cli::inspect::InspectArgs),
     /// Rewrite what a killed writer left (every completed chunk) as a valid, indexed file.
     Recover(cli::recover::RecoverArgs),
+    /// Plot a recording: task error against tolerance, joints against limits,
+    /// commanded and achieved velocity, reward terms (PNG).
+    Plot(cli::plot::PlotArgs),
+    /// Draw the arm, target and obstacles at one moment of a recording (PNG).
+    Snapshot(cli::snapshot::SnapshotArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
     Kin(cli::kin::KinArgs),
     /// List the tasks and controllers with their parameters, defaults and units.
@@ -46,6 +51,8 @@ fn main() -> ExitCode {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Replay(args) => cli::replay::run(args),
         Command::Recover(args) => cli::recover::run(args),
+        Command::Plot(args) => cli::plot::run(args),
+        Command::Snapshot(args) => cli::snapshot::run(args),
         Command::Kin(args) => cli::kin::run(args),
         Command::List => cli::list::run(),
     };

@@ -17,6 +17,10 @@ pub struct JointStates {
     pub velocity: Vec<f64>,
     /// The command applied during the step that led here (rad/s or m/s).
     pub command: Vec<f64>,
+    /// Each position scaled to its joint's limits, (q − lower)/(upper − lower): 0 and 1
+    /// are the limits, so one plot shows every joint against them (NaN for a joint
+    /// without finite limits).
+    pub limit_fraction: Vec<f64>,
 }
 
 /// `/controller`: what the controller reported at this control tick.
@@ -54,4 +58,7 @@ pub struct RewardTerms {
     pub terms: Vec<RewardTerm>,
     /// Sum of the terms.
     pub total: f64,
+    /// The task's main error after the step, what its success is judged on (unit in the
+    /// header as `task_error_unit`: m for the hand distance to its target, rad for gaze).
+    pub error: f64,
 }

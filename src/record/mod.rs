@@ -14,12 +14,15 @@
 mod convert;
 mod hand;
 pub mod messages;
+mod protobuf;
 mod reader;
+mod recorded;
 mod recover;
 pub mod replay;
 mod writer;
 
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
+pub use recorded::{RecordedEpisode, RewardSample, Shape};
 pub use recover::{RECOVERED_METADATA, Recovery, recover, recovered_path};
 pub use writer::{FLUSH_PERIOD_S, HEADER_METADATA, Recorder, SUMMARY_METADATA, StepFrame, TOPICS, URDF_ATTACHMENT};

@@ -1,5 +1,6 @@
 //! Re-simulating a recorded episode from the file alone, and comparing every state.
 
+use super::protobuf::for_each_field;
 use super::reader::{inspect, read_topic};
 use super::writer::URDF_ATTACHMENT;
 use crate::controllers::{ControlInput, Controller, MinJerk, make_controller};
@@ -162,55 +163,15 @@ pub fn joint_states(path: &Path) -> Result<Vec<JointSample>> {
         .ok_or_else(|| damaged(path, "a /joint_states message does not decode".into()))
 }
 
-/// Fields 3, 4, 5 (packed or not) of a `JointStates` protobuf message.
-fn decode_joint_states(mut data: &[u8]) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
-    fn varint(data: &mut &[u8]) -> Option<u64> {
-        let mut value = 0u64;
-        for shift in (0..64).step_by(7) {
-            let (&b, rest) = data.split_first()?;
-            *data = rest;
-            value |= u64::from(b & 0x7f) << shift;
-            if b & 0x80 == 0 {
-                return Some(value);
-            }
-        }
-        None
-    }
-    fn take<'a>(data: &mut &'a [u8], n: usize) -> Option<&'a [u8]> {
-        let (head, rest) = (data.get(..n)?, data.get(n..)?);
-        *data = rest;
-        Some(head)
-    }
-    let double = |b: &[u8]| f64::from_le_bytes(b.try_into().unwrap_or([0; 8]));
-    let mut fields = [Vec::new(), Vec::new(), Vec::new()];
-    while !data.is_empty() {
-        let key = varint(&mut data)?;
-        let (field, wire) = (key >> 3, key & 7);
-        let slot = (3..=5).contains(&field).then(|| (field - 3) as usize);
-        match wire {
-            0 => {
-                varint(&mut data)?;
-            }
-            1 => {
-                let b = take(&mut data, 8)?;
-                if let Some(i) = slot {
-                    fields[i].push(double(b));
-                }
-            }
-            2 => {
-                let n = varint(&mut data)? as usize;
-                let b = take(&mut data, n)?;
-                if let Some(i) = slot {
-                    fields[i].extend(b.chunks_exact(8).map(double));
-                }
-            }
-            5 => {
-                take(&mut data, 4)?;
-            }
-            _ => return None,
-        }
-    }
-    let [p, v, c] = fields;
+/// Fields 3, 4, 5 (position, velocity, command) of a `JointStates` protobuf message.
+fn decode_joint_states(data: &[u8]) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let [mut p, mut v, mut c] = [Vec::new(), Vec::new(), Vec::new()];
+    for_each_field(data, |field, value| match field {
+        3 => value.doubles(&mut p),
+        4 => value.doubles(&mut v),
+        5 => value.doubles(&mut c),
+        _ => {}
+    })?;
     Some((p, v, c))
 }
 

@@ -61,6 +61,8 @@ pub struct StepFrame<'a> {
     pub rewards: &'a [f64],
     /// The task's hand target, if it has one (m, world).
     pub hand_target: Option<nalgebra::Vector3<f64>>,
+    /// The task's main error after the step (its `error_unit`).
+    pub task_error: f64,
 }
 
 /// Writes an episode to MCAP (zstd chunks, foxglove protobuf schemas). Log time is sim
@@ -211,6 +213,11 @@ impl Recorder {
         copy(&mut j.position, q);
         copy(&mut j.velocity, qd);
         copy(&mut j.command, command);
+        j.limit_fraction.clear();
+        j.limit_fraction.extend(q.iter().zip(self.model.limits()).map(|(q, l)| {
+            let range = l.upper - l.lower;
+            if range.is_finite() && range > 0.0 { (q - l.lower) / range } else { f64::NAN }
+        }));
         self.joints.log_with_time(j, ns);
         Ok(())
     }
@@ -245,6 +252,7 @@ impl Recorder {
             term.value = value;
         }
         r.total = frame.rewards.iter().sum();
+        r.error = frame.task_error;
         self.reward.log_with_time(r, ns);
 
         if frame.time - self.last_flush >= FLUSH_PERIOD_S - 1e-9 {

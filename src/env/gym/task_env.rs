@@ -375,6 +375,7 @@ impl Env for TaskEnv {
                 reward_names: self.task.reward_terms(),
                 rewards: &self.rewards,
                 hand_target: self.task.goal().hand_position,
+                task_error: self.task.error(),
             })?;
         }
         if outcome.is_done() {
