@@ -4,7 +4,7 @@
 use crate::controllers::{ControlInput, ControlStatus, Controller};
 use crate::env::Sim;
 use crate::error::Result;
-use crate::record::{Recorder, StepFrame};
+use crate::record::{LiveServer, Recorder, StepFrame};
 use crate::tasks::{Outcome, Task, TaskView};
 use rand::SeedableRng;
 use serde::Serialize;
@@ -136,20 +136,42 @@ pub fn run_episode(
     seed: u64,
     record: Option<&Path>,
 ) -> Result<EpisodeMetrics> {
+    run_episode_with(sim, task, controller, seed, record, None)
+}
+
+/// [`run_episode`] served live: the recording's channels also go to the clients of
+/// `live` (a Foxglove WebSocket server), and the episode runs in real time (one
+/// simulated second per wall second) so they can watch it.
+pub fn run_live_episode(
+    sim: &mut Sim,
+    task: &mut dyn Task,
+    controller: &mut dyn Controller,
+    seed: u64,
+    record: &Path,
+    live: &LiveServer,
+) -> Result<EpisodeMetrics> {
+    run_episode_with(sim, task, controller, seed, Some(record), Some(live))
+}
+
+fn run_episode_with(
+    sim: &mut Sim,
+    task: &mut dyn Task,
+    controller: &mut dyn Controller,
+    seed: u64,
+    record: Option<&Path>,
+    live: Option<&LiveServer>,
+) -> Result<EpisodeMetrics> {
     let started = Instant::now();
     let mut rng = crate::tasks::TaskRng::seed_from_u64(seed);
     let mut q = vec![0.0; sim.model().dof()];
     task.reset(&mut rng, sim, &mut q)?;
     sim.reset(&q)?;
     controller.reset();
-    let mut recorder = match record {
-        Some(path) => Some(Recorder::create(
-            path,
-            sim.model(),
-            controller.name(),
-            &episode_header(sim, task, Some(controller), seed),
-        )?),
-        None => None,
+    let header = || episode_header(sim, task, Some(controller), seed);
+    let mut recorder = match (record, live) {
+        (Some(path), Some(live)) => Some(Recorder::create_live(live, path, sim.model(), controller.name(), &header())?),
+        (Some(path), None) => Some(Recorder::create(path, sim.model(), controller.name(), &header())?),
+        (None, _) => None,
     };
     if let Some(r) = &mut recorder {
         r.scene(0.0, sim.objects());
@@ -157,7 +179,7 @@ pub fn run_episode(
         // The header and the scene reach the disk before the first step: a crash keeps them.
         r.flush()?;
     }
-    let result = episode_loop(sim, task, controller, recorder.as_mut(), &mut q, seed);
+    let result = episode_loop(sim, task, controller, recorder.as_mut(), live, &mut q, seed);
     let mut metrics = match result {
         Ok(m) => m,
         Err(e) => {
@@ -182,9 +204,11 @@ fn episode_loop(
     task: &mut dyn Task,
     controller: &mut dyn Controller,
     mut recorder: Option<&mut Recorder>,
+    live: Option<&LiveServer>,
     q: &mut [f64],
     seed: u64,
 ) -> Result<EpisodeMetrics> {
+    let started = Instant::now();
     let model = sim.model().clone();
     let n = model.dof();
     let dt = sim.config().control_dt();
@@ -287,6 +311,13 @@ fn episode_loop(
                 hand_target: task.goal().hand_position,
                 task_error: task.error(),
             })?;
+        }
+        if let Some(live) = live {
+            live.broadcast_time(sim.time());
+            let due = std::time::Duration::from_secs_f64(sim.time());
+            if let Some(wait) = due.checked_sub(started.elapsed()) {
+                std::thread::sleep(wait);
+            }
         }
     }
     m.success = task.success();

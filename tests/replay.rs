@@ -8,7 +8,8 @@ use reachlab::env::gym::{ActionMode, Env, EnvConfig};
 use reachlab::env::{Sim, SimConfig};
 use reachlab::episode::run_episode;
 use reachlab::record::replay::{Verdict, verify};
-use reachlab::tasks::make_task;
+use reachlab::tasks::{TASKS, make_task, make_task_with};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
@@ -27,6 +28,25 @@ fn record(task: &str, mut controller: Box<dyn Controller>, seed: u64, path: &Pat
 
 fn identical(path: &Path, steps: usize) {
     assert_eq!(verify(path).unwrap(), Verdict::Identical { steps }, "{}", path.display());
+}
+
+#[test]
+fn every_task_replays_bit_for_bit_with_its_recorded_parameters() {
+    let out = dir("replay_tasks");
+    let model = RobotModel::humanoid().unwrap();
+    for (i, &task) in TASKS.iter().enumerate() {
+        // A non-default time limit, so a task parameter the header forgets shows as a
+        // different episode length; controllers taken in turn.
+        let mut params: BTreeMap<String, String> = make_task(task, &model).unwrap().params().into_iter().collect();
+        let limit: f64 = params["time_limit"].parse().unwrap();
+        params.insert("time_limit".into(), format!("{}", (0.4 * limit).min(1.5)));
+        let mut t = make_task_with(task, &model, &params).unwrap();
+        let mut c = make_controller(CONTROLLERS[i % CONTROLLERS.len()], &model).unwrap();
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let path = out.join(format!("{task}.mcap"));
+        let steps = run_episode(&mut sim, t.as_mut(), c.as_mut(), i as u64, Some(&path)).unwrap().steps;
+        identical(&path, steps);
+    }
 }
 
 #[test]

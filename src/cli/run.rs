@@ -4,9 +4,10 @@ use super::settings::{RunFile, RunSettings, parse_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::env::{Sim, SimConfig};
-use reachlab::episode::{EpisodeMetrics, run_episode};
+use reachlab::episode::{EpisodeMetrics, run_episode, run_live_episode};
+use reachlab::record::LiveServer;
 use reachlab::tasks::make_task;
-use reachlab::{Result, RobotModel};
+use reachlab::{Error, Result, RobotModel};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -43,6 +44,14 @@ pub struct RunArgs {
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     json: bool,
+    /// Serve the episodes to the Foxglove app over its WebSocket protocol while they
+    /// run (in real time, after the first client connects), with the channels of the
+    /// recording.
+    #[arg(long)]
+    live: bool,
+    /// Address for `--live`: HOST:PORT (port 0 picks a free one).
+    #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:8765")]
+    live_address: String,
 }
 
 impl RunArgs {
@@ -89,6 +98,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         controller = Box::new(wrapped);
     }
     let mut sim = Sim::new(&model, SimConfig::default())?;
+    let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
     // A progress bar on a terminal, once the run has lasted a couple of seconds.
     let bar = indicatif::ProgressBar::with_draw_target(Some(s.episodes), indicatif::ProgressDrawTarget::hidden());
     bar.set_style(
@@ -101,7 +111,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     for i in 0..s.episodes {
         let seed = s.seed.wrapping_add(i);
         let file = s.record.then(|| s.out.join(format!("{}_{}_seed{seed}.mcap", s.task, s.controller)));
-        all.push(run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file.as_deref())?);
+        let metrics = match (&live, &file) {
+            (Some(live), Some(file)) => {
+                run_live_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file, live)
+            }
+            _ => run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file.as_deref()),
+        };
+        all.push(metrics?);
         bar.inc(1);
         if !shown && std::io::stderr().is_terminal() && started.elapsed().as_secs_f64() > 2.0 {
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
@@ -115,6 +131,30 @@ pub fn run(args: RunArgs) -> Result<()> {
         print_table(&s, &all);
     }
     Ok(())
+}
+
+/// Starts the live server and waits for the first client.
+fn start_live(address: &str, record: bool) -> Result<LiveServer> {
+    if !record {
+        return Err(Error::InvalidValue {
+            what: "--live".into(),
+            why: "it serves the channels of the recording: drop --no-record (or `record = false`)".into(),
+        });
+    }
+    let invalid = || Error::InvalidValue {
+        what: "--live-address".into(),
+        why: format!("'{address}' is not HOST:PORT (for example 127.0.0.1:8765; port 0 picks a free one)"),
+    };
+    let (host, port) = address.rsplit_once(':').ok_or_else(invalid)?;
+    let port: u16 = port.parse().map_err(|_| invalid())?;
+    let live = LiveServer::start(host, port)?;
+    eprintln!(
+        "live view on ws://{host}:{}: in Foxglove, Open connection → Foxglove WebSocket; waiting for a client…",
+        live.port()
+    );
+    live.wait_for_client()?;
+    eprintln!("client connected: running in real time");
+    Ok(live)
 }
 
 fn success_rate(all: &[EpisodeMetrics]) -> f64 {

@@ -13,6 +13,7 @@
 
 mod convert;
 mod hand;
+mod live;
 pub mod messages;
 mod protobuf;
 mod reader;
@@ -22,6 +23,7 @@ pub mod replay;
 mod writer;
 
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
+pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
 pub use recorded::{RecordedEpisode, RewardSample, Shape};
 pub use recover::{RECOVERED_METADATA, Recovery, recover, recovered_path};

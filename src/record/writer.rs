@@ -2,6 +2,7 @@
 
 use super::convert::{self, nanos, timestamp};
 use super::hand::HandChannels;
+use super::live::{DescriptionSubscribers, LiveServer};
 use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
 use crate::controllers::ControlReport;
 use crate::env::SceneObject;
@@ -85,6 +86,14 @@ pub struct Recorder {
     controller_msg: ControllerState,
     reward_msg: RewardTerms,
     last_flush: f64,
+    live: Option<LiveLink>,
+}
+
+/// What a recorder serving a live view needs to resend the URDF to late subscribers.
+struct LiveLink {
+    subscribers: DescriptionSubscribers,
+    description: Arc<RawChannel>,
+    payload: Vec<u8>,
 }
 
 fn recording_error(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -96,6 +105,29 @@ impl Recorder {
     /// the `reachlab` metadata record, the URDF as attachment and on
     /// `/robot_description` (ROS 2 `std_msgs/msg/String`, CDR) at t = 0.
     pub fn create(
+        path: &Path,
+        model: &RobotModel,
+        controller: &str,
+        header: &BTreeMap<String, String>,
+    ) -> Result<Self, Error> {
+        Self::create_on(Context::new(), None, path, model, controller, header)
+    }
+
+    /// [`Recorder::create`], also publishing every channel to the clients of `live`
+    /// (and resending the URDF to clients that subscribe to it later, at each flush).
+    pub fn create_live(
+        live: &LiveServer,
+        path: &Path,
+        model: &RobotModel,
+        controller: &str,
+        header: &BTreeMap<String, String>,
+    ) -> Result<Self, Error> {
+        Self::create_on(live.context().clone(), Some(live.subscribers().clone()), path, model, controller, header)
+    }
+
+    fn create_on(
+        context: Arc<Context>,
+        live: Option<DescriptionSubscribers>,
         path: &Path,
         model: &RobotModel,
         controller: &str,
@@ -113,7 +145,6 @@ impl Recorder {
             path: path.to_path_buf(),
             source,
         })?;
-        let context = Context::new();
         let options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
             .chunk_size(Some(512 * 1024))
@@ -138,7 +169,9 @@ impl Recorder {
             .schema(Schema::new("std_msgs/msg/String", "ros2msg", b"string data".to_vec()))
             .build_raw()
             .map_err(|e| recording_error(path, e))?;
-        description.log_with_meta(&convert::cdr_string(model.urdf()), PartialMetadata::with_log_time(0u64));
+        let payload = convert::cdr_string(model.urdf());
+        description.log_with_meta(&payload, PartialMetadata::with_log_time(0u64));
+        let live = live.map(|subscribers| LiveLink { subscribers, description, payload });
 
         let names: Vec<String> = model.joint_names().map(String::from).collect();
         let mut transforms = vec![FrameTransform {
@@ -172,6 +205,7 @@ impl Recorder {
             controller_msg: ControllerState { controller: controller.to_string(), ..Default::default() },
             reward_msg: RewardTerms::default(),
             last_flush: 0.0,
+            live,
         })
     }
 
@@ -262,8 +296,16 @@ impl Recorder {
         Ok(())
     }
 
-    /// Ends the current chunk and flushes it to disk, so a killed process keeps it.
+    /// Ends the current chunk and flushes it to disk, so a killed process keeps it. With a
+    /// live view, also resends the URDF to the clients subscribed to it.
     pub fn flush(&mut self) -> Result<(), Error> {
+        if let Some(live) = &self.live {
+            let sinks = live.subscribers.lock().map(|s| s.clone()).unwrap_or_default();
+            for sink in sinks {
+                let meta = PartialMetadata::with_log_time(nanos(self.last_flush));
+                live.description.log_with_meta_to_sink(&live.payload, meta, Some(sink));
+            }
+        }
         match &self.handle {
             Some(h) => h.flush().map_err(|e| recording_error(&self.path, e)),
             None => Ok(()),
