@@ -10,10 +10,30 @@ pub use plot::plot;
 pub use snapshot::{View, snapshot};
 
 use crate::error::{Error, Result};
+use crate::record::RecordedEpisode;
+use plotters::coord::Shift;
+use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, WHITE};
 use std::path::Path;
 
 /// Smallest and largest accepted image side (pixels).
 pub const SIDE_RANGE: [u32; 2] = [200, 8000];
+
+/// A white PNG canvas of `size` pixels at `out` (its folder created) with `title` on
+/// top: the drawing area below the title.
+fn canvas<'a>(out: &'a Path, size: (u32, u32), title: &str) -> Result<DrawingArea<BitMapBackend<'a>, Shift>> {
+    check_size(out, size)?;
+    create_parent(out)?;
+    register_font();
+    let root = BitMapBackend::new(out, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| drawing_error(out, e))?;
+    root.titled(title, ("sans-serif", 26)).map_err(|e| drawing_error(out, e))
+}
+
+/// "task · controller · seed N" from a recording's header.
+fn episode_title(episode: &RecordedEpisode) -> String {
+    let get = |key: &str| episode.header.get(key).map_or("?", String::as_str);
+    format!("{} · {} · seed {}", get("task"), get("controller"), get("seed"))
+}
 
 /// Checks an image size against [`SIDE_RANGE`].
 fn check_size(out: &Path, (w, h): (u32, u32)) -> Result<()> {

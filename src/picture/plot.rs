@@ -1,6 +1,6 @@
 //! `reachlab plot`: an episode's time series in four panels.
 
-use super::{check_size, create_parent, drawing_error, register_font};
+use super::{canvas, drawing_error, episode_title};
 use crate::error::Result;
 use crate::record::RecordedEpisode;
 use plotters::coord::Shift;
@@ -15,18 +15,7 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 /// 0 and 1 are the limits; commanded (dashed) and achieved (solid) joint velocities
 /// (rad/s); and the reward terms with their sum. Time (s, simulated) on every x axis.
 pub fn plot(episode: &RecordedEpisode, out: &Path, size: (u32, u32)) -> Result<()> {
-    check_size(out, size)?;
-    create_parent(out)?;
-    register_font();
-    let root = BitMapBackend::new(out, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| drawing_error(out, e))?;
-    let title = format!(
-        "{} · {} · seed {}",
-        episode.header.get("task").map_or("?", String::as_str),
-        episode.header.get("controller").map_or("?", String::as_str),
-        episode.header.get("seed").map_or("?", String::as_str),
-    );
-    let root = root.titled(&title, ("sans-serif", 28)).map_err(|e| drawing_error(out, e))?;
+    let root = canvas(out, size, &episode_title(episode))?;
     let panels = root.split_evenly((2, 2));
     let t_end = episode.duration_s().max(1e-3);
     let draw = || -> std::result::Result<(), Box<dyn std::error::Error + '_>> {

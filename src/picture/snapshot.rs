@@ -2,7 +2,7 @@
 //! orthographic views.
 
 use super::silhouette::{convex_hull, surface_points};
-use super::{check_size, create_parent, drawing_error, register_font};
+use super::{canvas, drawing_error, episode_title};
 use crate::error::{Error, Result};
 use crate::model::Geometry;
 use crate::record::RecordedEpisode;
@@ -54,7 +54,6 @@ struct Solid {
 /// hand's path so far (green) and the ground line. Fails if `t` is outside the
 /// recording.
 pub fn snapshot(episode: &RecordedEpisode, t: f64, out: &Path, size: (u32, u32)) -> Result<()> {
-    check_size(out, size)?;
     let end = episode.duration_s();
     if !(0.0..=end + 1e-9).contains(&t) {
         return Err(Error::InvalidValue {
@@ -89,18 +88,8 @@ pub fn snapshot(episode: &RecordedEpisode, t: f64, out: &Path, size: (u32, u32))
         }
     }
 
-    create_parent(out)?;
-    register_font();
-    let root = BitMapBackend::new(out, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| drawing_error(out, e))?;
-    let title = format!(
-        "{} · {} · seed {} · t = {:.2} s",
-        episode.header.get("task").map_or("?", String::as_str),
-        episode.header.get("controller").map_or("?", String::as_str),
-        episode.header.get("seed").map_or("?", String::as_str),
-        state.time_ns as f64 * 1e-9
-    );
-    let root = root.titled(&title, ("sans-serif", 26)).map_err(|e| drawing_error(out, e))?;
+    let title = format!("{} · t = {:.2} s", episode_title(episode), state.time_ns as f64 * 1e-9);
+    let root = canvas(out, size, &title)?;
     for (area, view) in root.split_evenly((1, 3)).iter().zip([View::Front, View::Side, View::Top]) {
         draw_view(area, view, &solids, &path).map_err(|e| drawing_error(out, e))?;
     }
