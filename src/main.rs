@@ -29,6 +29,8 @@ enum Command {
     Plot(cli::plot::PlotArgs),
     /// Draw the arm, target and obstacles at one moment of a recording (PNG).
     Snapshot(cli::snapshot::SnapshotArgs),
+    /// Batch inverse kinematics for a file of target poses (NR, GN, LM; restarts).
+    Ik(cli::ik::IkArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
     Kin(cli::kin::KinArgs),
     /// List the tasks and controllers with their parameters, defaults and units.
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Command::Recover(args) => cli::recover::run(args),
         Command::Plot(args) => cli::plot::run(args),
         Command::Snapshot(args) => cli::snapshot::run(args),
+        Command::Ik(args) => cli::ik::run(args),
         Command::Kin(args) => cli::kin::run(args),
         Command::List => cli::list::run(),
     };

@@ -1,5 +1,5 @@
-//! Controller ticks (all but the QP, whose solver allocates) and forward kinematics
-//! allocate nothing (counted by a global allocator in this test binary).
+//! Controller ticks (all but the QP, whose solver allocates), forward kinematics and
+//! batch IK iterations allocate nothing (counted by a global allocator in this test binary).
 
 use reachlab::RobotModel;
 use reachlab::controllers::{CONTROLLERS, ControlInput, make_controller};
@@ -59,4 +59,25 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     model.forward_kinematics(&q, &mut poses).unwrap();
     model.jacobian_into(&poses, hand, &nalgebra::Vector3::zeros(), &mut jacobian).unwrap();
     assert_eq!(ALLOCATIONS.load(Ordering::Relaxed) - before, 0, "FK or Jacobian allocated");
+
+    // Batch IK: every method, problems with and without given starts, random restarts.
+    use reachlab::ik::{Chain, IkOptions, IkResult, IkSolver, METHODS, Method};
+    let ur5 = RobotModel::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/ur5.urdf")).unwrap();
+    let chain = Chain::new(&ur5, "base_link", "ee_link").unwrap();
+    let targets: Vec<_> =
+        (0..20).map(|k| chain.pose(&[0.1 * k as f64, -1.0, 1.0, 0.3, -0.2 * k as f64, 0.5])).collect();
+    let starts = vec![vec![0.0; 6]; 3];
+    for name in METHODS {
+        let options = IkOptions { method: Method::parse(name, None).unwrap(), searches: 10, ..Default::default() };
+        let mut solver = IkSolver::new(chain.clone(), options).unwrap();
+        let mut result = IkResult::new(6);
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let mut iterations = 0;
+        for t in &targets {
+            solver.solve_into(t, &starts, &mut result).unwrap();
+            iterations += result.iterations;
+        }
+        let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        assert_eq!(count, 0, "{name}: {count} allocations in {iterations} IK iterations");
+    }
 }

@@ -1,6 +1,7 @@
 //! The subcommands of the `reachlab` binary.
 
 pub mod eval;
+pub mod ik;
 pub mod inspect;
 pub mod kin;
 pub mod list;
