@@ -159,3 +159,59 @@ fn bad_inputs_get_clear_errors() {
         assert!(results["summary"][key].is_number(), "{key}: {}", results["summary"]);
     }
 }
+
+#[test]
+fn the_srs_closed_form_finds_every_branch_and_agrees_with_the_numerical_solver() {
+    use reachlab::ik::SrsArm;
+    let model = RobotModel::humanoid().unwrap();
+    let arm = SrsArm::right_arm(&model).unwrap();
+    let chain = arm.chain().clone();
+    assert_eq!(chain.dof(), 7);
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(7);
+    let options = IkOptions { limits: true, tol: 1e-16, ..Default::default() };
+    let mut numerical = IkSolver::new(chain.clone(), options).unwrap();
+    let (mut found, mut cross_checked) = (0, 0);
+    for _ in 0..200 {
+        let q: Vec<f64> = chain.limits().iter().map(|l| rng.random_range(l.lower..=l.upper)).collect();
+        let target = chain.pose(&q);
+        // At q's own swivel angle, q is one of the branches, and every branch reaches the target.
+        let solutions = arm.solve(&target, arm.swivel(&q));
+        for s in &solutions {
+            assert!(energy(&chain, s, &target) < 1e-18, "a branch misses the target");
+            for (x, l) in s.iter().zip(chain.limits()) {
+                assert!(*x >= l.lower - 1e-12 && *x <= l.upper + 1e-12);
+            }
+        }
+        if solutions.iter().any(|s| s.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-7)) {
+            found += 1;
+        }
+        // A numerical solution, read back at its own swivel angle, is a closed-form branch.
+        // (Skipped when it sits on a limit, where the exact branch may lie a rounding error outside.)
+        let r = numerical.solve(&target, &[]).unwrap();
+        let on_limit =
+            r.q.iter().zip(chain.limits()).any(|(x, l)| (x - l.lower).abs() < 1e-6 || (x - l.upper).abs() < 1e-6);
+        if r.success && !on_limit {
+            let closed = arm.solve(&target, arm.swivel(&r.q));
+            let near = closed.iter().any(|s| s.iter().zip(&r.q).all(|(a, b)| (a - b).abs() < 1e-5));
+            assert!(near, "numerical {:?} is not among {closed:?}", r.q);
+            cross_checked += 1;
+        }
+    }
+    // q's elbow angle could be at a branch boundary (q₄ = 0) only with probability 0.
+    assert_eq!(found, 200, "the closed form missed the configuration it came from");
+    assert!(cross_checked >= 150, "{cross_checked}");
+    // Out of reach: no solution, no NaN.
+    let far = Isometry3::from_parts(Translation3::new(2.0, -0.2, 1.0), UnitQuaternion::identity());
+    assert!(arm.solve(&far, 0.0).is_empty());
+    // The UR5 is not S-R-S: a clear error.
+    let ur5 = ur5().0;
+    assert!(SrsArm::right_arm(&ur5).is_err());
+}
+
+#[path = "../examples/planar_2link.rs"]
+mod planar_2link;
+
+#[test]
+fn the_planar_two_link_example_matches_the_numerical_solver() {
+    planar_2link::main().unwrap();
+}

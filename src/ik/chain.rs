@@ -6,6 +6,9 @@ use crate::error::{Error, Result};
 use crate::model::{JointKind, JointLimits, RobotModel};
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
+/// The fixed transform before a joint and the joint's axis.
+pub(crate) type JointFrame = (Isometry3<f64>, Vector3<f64>);
+
 /// One moving joint of a chain.
 #[derive(Debug, Clone)]
 struct Segment {
@@ -113,6 +116,12 @@ impl Chain {
     /// Base and tip link names.
     pub fn ends(&self) -> (&str, &str) {
         (&self.base, &self.tip)
+    }
+
+    /// For each moving joint, the fixed transform before it and its axis; then the fixed
+    /// transform after the last joint (what a closed-form solver checks its layout on).
+    pub(crate) fn layout(&self) -> (Vec<JointFrame>, Isometry3<f64>) {
+        (self.segments.iter().map(|s| (s.before, s.axis.into_inner())).collect(), self.tip_offset)
     }
 
     fn motion(s: &Segment, q: f64) -> Isometry3<f64> {

@@ -7,13 +7,16 @@
 //! Levenberg–Marquardt with Wampler, Chan or Sugihara damping, and reachlab's
 //! LM-restart), search s starting from a given q0[s] or a seeded random valid q.
 //! Haviland & Corke (2023), Part I, §4, Table 1 is the protocol this reproduces.
+//! [`SrsArm`] is the closed form for the humanoid's S-R-S arm.
 
 mod chain;
 mod dense;
 mod method;
 mod solver;
+mod srs;
 
 pub use chain::Chain;
 pub use dense::MAX_DOF;
 pub use method::{METHODS, Method};
 pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, pose_error};
+pub use srs::SrsArm;
