@@ -9,10 +9,10 @@
 //! `--panda N` it also draws N Panda targets (FK of uniform q within the limits, seed
 //! 0) and 100 starts, and compares LM (Chan λ=0.1) with LM-restart, limits enforced.
 
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion};
+use nalgebra::Isometry3;
 use rand::{RngExt, SeedableRng};
 use reachlab::RobotModel;
-use reachlab::ik::{Chain, IkOptions, IkResult, IkSolver, Method};
+use reachlab::ik::{Chain, IkOptions, IkResult, IkSolver, Method, pose_from_rows};
 use serde_json::Value;
 use std::time::Instant;
 
@@ -108,11 +108,6 @@ fn numbers(v: &Value) -> Vec<f64> {
     v.as_array().map(|a| a.iter().filter_map(Value::as_f64).collect()).unwrap_or_default()
 }
 
-fn target(m: &[f64]) -> Isometry3<f64> {
-    let r = Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
-    Isometry3::from_parts(Translation3::new(m[3], m[7], m[11]), UnitQuaternion::from_matrix(&r))
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let panda_n =
@@ -124,7 +119,7 @@ fn main() {
     };
     let data: Value = serde_json::from_str(&std::fs::read_to_string(problems).unwrap()).unwrap();
     let targets: Vec<Isometry3<f64>> =
-        data["targets"].as_array().unwrap().iter().map(|t| target(&numbers(t))).collect();
+        data["targets"].as_array().unwrap().iter().map(|t| pose_from_rows("target", &numbers(t)).unwrap()).collect();
     let q0: Vec<Vec<f64>> = data["q0"].as_array().unwrap().iter().map(numbers).collect();
     let rtb: Vec<Value> = files
         .get(1)

@@ -1,7 +1,7 @@
 //! `reachlab ik`: batch inverse kinematics for a file of target poses.
 
 use clap::Args;
-use reachlab::ik::{Chain, IkOptions, IkResult, IkSolver, METHODS, Method};
+use reachlab::ik::{Chain, IkOptions, IkResult, IkSolver, METHODS, Method, pose_from_rows};
 use reachlab::{Error, Result, RobotModel};
 use serde::Deserialize;
 use serde_json::json;
@@ -57,25 +57,6 @@ struct Problems {
     q0: Vec<Vec<f64>>,
 }
 
-/// A row-major 4×4 homogeneous transform as an isometry: the rotation block must be
-/// orthonormal with determinant +1 (to 1e-6) and the last row 0 0 0 1.
-fn isometry(i: usize, m: &[f64]) -> Result<nalgebra::Isometry3<f64>> {
-    let bad = |why: String| Error::InvalidValue { what: format!("target {i}"), why };
-    if m.len() != 16 {
-        return Err(bad(format!("{} numbers; a target is 16 (row-major 4×4)", m.len())));
-    }
-    if m.iter().any(|x| !x.is_finite()) {
-        return Err(bad("non-finite entries".into()));
-    }
-    let r = nalgebra::Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
-    let orthonormal = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max() < 1e-6 && r.determinant() > 0.0;
-    if !orthonormal || (m[12], m[13], m[14], m[15]) != (0.0, 0.0, 0.0, 1.0) {
-        return Err(bad("not a rigid transform (orthonormal rotation, det +1, last row 0 0 0 1)".into()));
-    }
-    let rotation = nalgebra::UnitQuaternion::from_matrix(&r);
-    Ok(nalgebra::Isometry3::from_parts(nalgebra::Translation3::new(m[3], m[7], m[11]), rotation))
-}
-
 pub fn run(args: IkArgs) -> Result<()> {
     let model = match &args.urdf {
         Some(path) => RobotModel::from_urdf_file(path)?,
@@ -91,7 +72,12 @@ pub fn run(args: IkArgs) -> Result<()> {
         what: format!("problems file {}", args.problems.display()),
         why: format!("{e}; expected {{\"targets\": [[16 numbers], …], \"q0\": [[{} numbers], …]}}", chain.dof()),
     })?;
-    let targets = problems.targets.iter().enumerate().map(|(i, m)| isometry(i, m)).collect::<Result<Vec<_>>>()?;
+    let targets = problems
+        .targets
+        .iter()
+        .enumerate()
+        .map(|(i, m)| pose_from_rows(&format!("target {i}"), m))
+        .collect::<Result<Vec<_>>>()?;
     let options = IkOptions {
         method: Method::parse(&args.method, args.lambda)?,
         searches: args.searches,

@@ -18,5 +18,5 @@ mod srs;
 pub use chain::Chain;
 pub use dense::MAX_DOF;
 pub use method::{METHODS, Method};
-pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, pose_error};
+pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, pose_error, pose_from_rows};
 pub use srs::SrsArm;

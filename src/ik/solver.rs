@@ -89,6 +89,26 @@ impl IkResult {
     }
 }
 
+/// A row-major 4×4 homogeneous transform (16 numbers) as an isometry. The rotation
+/// block must be orthonormal with determinant +1 (to 1e-6) and the last row 0 0 0 1;
+/// `what` names the value in the error.
+pub fn pose_from_rows(what: &str, m: &[f64]) -> Result<Isometry3<f64>> {
+    let bad = |why: String| Error::InvalidValue { what: what.into(), why };
+    if m.len() != 16 {
+        return Err(bad(format!("{} numbers; a pose is 16 (row-major 4×4)", m.len())));
+    }
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(bad("non-finite entries".into()));
+    }
+    let r = Matrix3::new(m[0], m[1], m[2], m[4], m[5], m[6], m[8], m[9], m[10]);
+    let orthonormal = (r.transpose() * r - Matrix3::identity()).abs().max() < 1e-6 && r.determinant() > 0.0;
+    if !orthonormal || (m[12], m[13], m[14], m[15]) != (0.0, 0.0, 0.0, 1.0) {
+        return Err(bad("not a rigid transform (orthonormal rotation, det +1, last row 0 0 0 1)".into()));
+    }
+    let rotation = nalgebra::UnitQuaternion::from_matrix(&r);
+    Ok(Isometry3::from_parts(nalgebra::Translation3::new(m[3], m[7], m[11]), rotation))
+}
+
 /// e = [t* − t; angle-axis of R* Rᵀ] in base axes (Robotics Toolbox `angle_axis`,
 /// including its handling of R* Rᵀ symmetric: zero for a trace > 0, else π/2 (diag + 1)).
 pub fn pose_error(t: &Isometry3<f64>, target: &Isometry3<f64>) -> [f64; 6] {
