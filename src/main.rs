@@ -31,6 +31,8 @@ enum Command {
     Snapshot(cli::snapshot::SnapshotArgs),
     /// Batch inverse kinematics for a file of target poses (NR, GN, LM; restarts).
     Ik(cli::ik::IkArgs),
+    /// Speed figures of this machine: env steps/s, physics step, control ticks, VecEnv.
+    Bench(cli::bench::BenchArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
     Kin(cli::kin::KinArgs),
     /// List the tasks and controllers with their parameters, defaults and units.
@@ -56,6 +58,7 @@ fn main() -> ExitCode {
         Command::Plot(args) => cli::plot::run(args),
         Command::Snapshot(args) => cli::snapshot::run(args),
         Command::Ik(args) => cli::ik::run(args),
+        Command::Bench(args) => cli::bench::run(args),
         Command::Kin(args) => cli::kin::run(args),
         Command::List => cli::list::run(),
     };

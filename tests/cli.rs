@@ -247,3 +247,23 @@ fn a_signal_stops_the_run_and_closes_the_recording_properly() {
         }
     }
 }
+
+#[test]
+fn bench_prints_the_documented_json_keys() {
+    let out = reachlab(&["bench", "--json", "--steps", "100", "--repeats", "1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in
+        ["env_steps_per_s", "physics_step_us", "sim_ms_per_sim_s", "vec_env_steps_per_s", "env_steps_per_s_at_0_05_s"]
+    {
+        let x = v[key].as_f64().unwrap_or_else(|| panic!("{key} missing: {v}"));
+        assert!(x.is_finite() && x > 0.0, "{key} = {x}");
+    }
+    // ms per simulated second is the inverse of the step rate at the control period.
+    let eps = v["env_steps_per_s"].as_f64().unwrap();
+    assert!((v["sim_ms_per_sim_s"].as_f64().unwrap() - 1e3 / (eps * 0.02)).abs() < 1e-6);
+    let ticks = v["control_tick_us"].as_object().unwrap();
+    for name in reachlab::controllers::CONTROLLERS {
+        assert!(ticks[*name].as_f64().unwrap() > 0.0, "{name}");
+    }
+}

@@ -40,7 +40,7 @@ fn a_foxglove_client_sees_the_recording_channels_while_the_episode_runs() {
     let mut channels: BTreeMap<String, u64> = BTreeMap::new();
     let mut server_info = None;
     let (mut joint_messages, mut times, mut urdf) = (0, 0, false);
-    let mut subscribed = false;
+    let mut subscribed = 0;
     let deadline = Instant::now() + Duration::from_secs(20);
     while Instant::now() < deadline && !(joint_messages >= 20 && times >= 20 && urdf) {
         match socket.read().unwrap() {
@@ -69,13 +69,21 @@ fn a_foxglove_client_sees_the_recording_channels_while_the_episode_runs() {
             Message::Binary(b) if b[0] == 2 => times += 1,
             _ => {}
         }
-        if !subscribed && channels.contains_key("/joint_states") && channels.contains_key("/robot_description") {
+        // Joint states at once; the URDF only after 10 of them (0.2 s in), long after it
+        // was published at t = 0, so it must come from the resend at the next flush.
+        if subscribed == 0 && channels.contains_key("/joint_states") {
             let subscribe = serde_json::json!({"op": "subscribe", "subscriptions": [
                 {"id": 1, "channelId": channels["/joint_states"]},
+            ]});
+            socket.send(Message::text(subscribe.to_string())).unwrap();
+            subscribed = 1;
+        }
+        if subscribed == 1 && joint_messages >= 10 && channels.contains_key("/robot_description") {
+            let subscribe = serde_json::json!({"op": "subscribe", "subscriptions": [
                 {"id": 2, "channelId": channels["/robot_description"]},
             ]});
             socket.send(Message::text(subscribe.to_string())).unwrap();
-            subscribed = true;
+            subscribed = 2;
         }
     }
     let info = server_info.expect("no serverInfo");

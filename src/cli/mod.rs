@@ -1,5 +1,6 @@
 //! The subcommands of the `reachlab` binary.
 
+pub mod bench;
 pub mod eval;
 pub mod ik;
 pub mod inspect;
