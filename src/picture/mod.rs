@@ -7,7 +7,7 @@ mod silhouette;
 mod snapshot;
 
 pub use plot::plot;
-pub use snapshot::{View, snapshot};
+pub use snapshot::snapshot;
 
 use crate::error::{Error, Result};
 use crate::record::RecordedEpisode;

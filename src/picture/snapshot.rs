@@ -12,7 +12,7 @@ use std::path::Path;
 
 /// A direction the scene is seen from (orthographic, z up in the side views).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum View {
+enum View {
     /// From in front of the robot (+x), looking back at it.
     Front,
     /// From the robot's right (−y).
