@@ -300,3 +300,33 @@ fn the_manipulability_ellipsoid_has_the_singular_values_of_the_linear_jacobian_a
     stretched[model.joint_id("torso_pitch").unwrap().0] = 0.0;
     assert!(ratio(&stretched) < 0.5 * ratio(&home), "{} vs {}", ratio(&stretched), ratio(&home));
 }
+
+#[test]
+fn a_long_episode_keeps_only_the_newest_500_hand_poses_on_the_path() {
+    use reachlab::controllers::{ControlReport, ControlStatus};
+    use reachlab::record::{Recorder, StepFrame};
+    let model = RobotModel::humanoid().unwrap();
+    let path = dir("long_path").join("long.mcap");
+    let mut recorder = Recorder::create(&path, &model, "none", &std::collections::BTreeMap::new()).unwrap();
+    let q = model.mid_configuration();
+    let zeros = vec![0.0; model.dof()];
+    let report = ControlReport { status: ControlStatus::Ok, error_norm: 0.0, manipulability: 0.0, unclamped_norm: 0.0 };
+    for k in 1..=1500 {
+        let frame = StepFrame {
+            time: 0.02 * k as f64,
+            q: &q,
+            qd: &zeros,
+            command: &zeros,
+            report: &report,
+            reward_names: &[],
+            rewards: &[],
+            hand_target: None,
+            task_error: 0.0,
+        };
+        recorder.step(&frame).unwrap();
+    }
+    recorder.finish(&std::collections::BTreeMap::new()).unwrap();
+    let last = messages(&path).into_iter().filter(|(topic, _, _)| topic == "/ee/path").last().unwrap();
+    let poses = PosesInFrame::decode(&last.2[..]).unwrap().poses.len();
+    assert_eq!(poses, 500, "30 s of steps should keep the newest 500 poses");
+}

@@ -32,7 +32,8 @@ pub struct IkArgs {
     /// Most searches per problem.
     #[arg(long, default_value_t = 100)]
     searches: usize,
-    /// Most iterations per search.
+    /// Most steps per search (E is evaluated at the start and after each step; every
+    /// evaluation counts as an iteration, so a search counts at most ITERS + 1).
     #[arg(long, default_value_t = 30)]
     iters: usize,
     /// Success when E = ½ eᵀe < tol.

@@ -10,12 +10,15 @@ use nalgebra::{DMatrix, Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 const PATH_EVERY: usize = 2;
 /// The path is published every this many steps (complete each time, so seeking works).
 const PUBLISH_EVERY: usize = 5;
+/// Poses the published path keeps (the newest; 20 s at the default rate), so the cost
+/// of a publication stays bounded in long episodes.
+const PATH_POSES: usize = 500;
 /// Display scale of the ellipsoid's axes (s·rad): an axis σᵢ uᵢ (m per rad of joint
 /// motion) is drawn σᵢ × this long.
 pub const ELLIPSOID_SCALE: f64 = 0.2;
 
-/// `/ee/path` (foxglove.PosesInFrame: the hand frame's poses so far, every 0.04 s,
-/// published every 5 steps), `/ee/target` (foxglove.PoseInFrame: the task's hand target,
+/// `/ee/path` (foxglove.PosesInFrame: the hand frame's poses so far, every 0.04 s, the
+/// newest 500 of them, published every 5 steps), `/ee/target` (foxglove.PoseInFrame: the task's hand target,
 /// every step it has one) and `/ee/manipulability` (foxglove.SceneUpdate: entity
 /// `manipulability`, an ellipsoid at the hand whose semi-axes are σᵢ uᵢ × 0.2 from the
 /// SVD J_v = U Σ Vᵀ of the hand's linear Jacobian, so it flattens as the arm nears a
@@ -71,7 +74,11 @@ impl HandChannels {
         let hand = *self.poses.get(self.hand);
         self.steps += 1;
         if self.steps % PATH_EVERY == 1 || PATH_EVERY == 1 {
-            self.path_msg.poses.push(convert::pose(&hand));
+            let poses = &mut self.path_msg.poses;
+            if poses.len() == PATH_POSES {
+                poses.remove(0);
+            }
+            poses.push(convert::pose(&hand));
         }
         if self.steps % PUBLISH_EVERY == 0 {
             self.path_msg.timestamp = Some(stamp);
