@@ -326,7 +326,7 @@ fn a_long_episode_keeps_only_the_newest_500_hand_poses_on_the_path() {
         recorder.step(&frame).unwrap();
     }
     recorder.finish(&std::collections::BTreeMap::new()).unwrap();
-    let last = messages(&path).into_iter().filter(|(topic, _, _)| topic == "/ee/path").last().unwrap();
+    let last = messages(&path).into_iter().rfind(|(topic, _, _)| topic == "/ee/path").unwrap();
     let poses = PosesInFrame::decode(&last.2[..]).unwrap().poses.len();
     assert_eq!(poses, 500, "30 s of steps should keep the newest 500 poses");
 }
