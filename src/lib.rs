@@ -6,6 +6,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod eval;
+mod files;
 pub mod ik;
 pub mod model;
 pub mod picture;

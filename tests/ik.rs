@@ -17,9 +17,7 @@ fn ur5() -> (RobotModel, Chain) {
 
 fn panda() -> Chain {
     let model = RobotModel::from_urdf_file(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/panda.urdf")).unwrap();
-    let names: Vec<String> = model.links().iter().map(|l| l.name.clone()).collect();
-    let tip = ["panda_hand_tcp", "panda_hand", "panda_link8"].into_iter().find(|t| names.iter().any(|n| n == t));
-    Chain::new(&model, "panda_link0", tip.unwrap()).unwrap()
+    Chain::new(&model, "panda_link0", "panda_hand").unwrap()
 }
 
 fn random_q(chain: &Chain, rng: &mut rand::rngs::ChaCha8Rng) -> Vec<f64> {

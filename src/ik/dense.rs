@@ -5,7 +5,8 @@
 pub const MAX_DOF: usize = 16;
 
 /// Solves A x = b in place (b becomes x) for a symmetric positive definite n×n `a`
-/// (row-major, overwritten by its Cholesky factor). False if A is not positive definite.
+/// (row-major, overwritten by its Cholesky factor). False if A is not positive definite,
+/// and then `b` is left unchanged.
 pub fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     for j in 0..n {
         let mut d = a[j * n + j];
@@ -126,7 +127,7 @@ pub fn sym_pinv_solve(a: &mut [f64], n: usize, b: &mut [f64], v: &mut [f64]) {
     }
     let lmax = (0..n).map(|i| a[i * n + i].abs()).fold(0.0, f64::max);
     let cut = lmax * n as f64 * f64::EPSILON;
-    // y = Vᵀ b, scaled by Λ⁺, then x = V y (kept in the diagonal-free part of `a`'s first row).
+    // y = Λ⁺ Vᵀ b, then x = V y.
     let mut y = [0.0; MAX_DOF];
     for (k, yk) in y.iter_mut().enumerate().take(n) {
         let lambda = a[k * n + k];

@@ -292,9 +292,8 @@ impl IkSolver {
                     if pinv {
                         // The pseudoinverse equals the inverse while JᵀWJ is positive
                         // definite: Cholesky first, the eigen decomposition when it fails.
-                        let rhs = g;
+                        // (A failed factorisation leaves g as it was.)
                         if !cholesky_solve(&mut a[..n * n], n, &mut g[..n]) {
-                            g = rhs;
                             normal_matrix(&j, n, w, &mut a);
                             sym_pinv_solve(&mut a[..n * n], n, &mut g[..n], &mut v[..n * n]);
                         }

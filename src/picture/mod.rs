@@ -22,7 +22,7 @@ pub const SIDE_RANGE: [u32; 2] = [200, 8000];
 /// top: the drawing area below the title.
 fn canvas<'a>(out: &'a Path, size: (u32, u32), title: &str) -> Result<DrawingArea<BitMapBackend<'a>, Shift>> {
     check_size(out, size)?;
-    create_parent(out)?;
+    crate::files::create_parent(out)?;
     register_font();
     let root = BitMapBackend::new(out, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| drawing_error(out, e))?;
@@ -59,16 +59,4 @@ fn register_font() {
 /// A plotters error as ours.
 fn drawing_error(out: &Path, e: impl std::fmt::Display) -> Error {
     Error::Picture { path: out.to_path_buf(), why: e.to_string() }
-}
-
-/// Creates the folder `out` goes in.
-fn create_parent(out: &Path) -> Result<()> {
-    match out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        Some(dir) => std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-            action: "cannot create folder",
-            path: dir.to_path_buf(),
-            source,
-        }),
-        None => Ok(()),
-    }
 }

@@ -1,7 +1,7 @@
 //! Reading a recording back: channels, counts, metadata and damage, without panicking
 //! on truncated or corrupt files.
 
-use super::writer::{HEADER_METADATA, SUMMARY_METADATA};
+use super::writer::{HEADER_METADATA, SUMMARY_METADATA, URDF_ATTACHMENT};
 use crate::error::{Error, Result};
 use mcap::records::Record;
 use serde::Serialize;
@@ -135,36 +135,43 @@ pub(super) fn read_mcap(path: &Path) -> Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// One topic's messages and one attachment, as [`read_topic`] finds them.
+/// What [`read_topics`] finds.
 pub(crate) struct TopicData {
-    /// (log time in ns, payload), in file order.
-    pub messages: Vec<(u64, Vec<u8>)>,
-    /// The attachment's content, if the file has it.
-    pub attachment: Option<Vec<u8>>,
+    /// Per topic asked for, in that order: (log time in ns, payload), in file order.
+    pub messages: Vec<Vec<(u64, Vec<u8>)>>,
+    /// The robot's URDF attachment, if the file has it.
+    pub urdf: Option<Vec<u8>>,
 }
 
-/// The messages of one topic and the attachment named `attachment`. Reads up to the
-/// first damaged record and says in the error what was damaged.
-pub(crate) fn read_topic(path: &Path, topic: &str, attachment: &str) -> Result<TopicData> {
+/// The messages of `topics` and the URDF attachment, in one pass over the file. Reads
+/// up to the first damaged record and says in the error what was damaged.
+pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
     let bytes = read_mcap(path)?;
-    let mut channel = None;
-    let mut messages = Vec::new();
-    let mut attached = None;
+    let mut slot: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `topics`
+    let mut messages = vec![Vec::new(); topics.len()];
+    let mut urdf = None;
     let read = for_each_record(&bytes, |record| match record {
-        Record::Channel(c) if c.topic == topic => channel = Some(c.id),
-        Record::Message { header, data } if Some(header.channel_id) == channel => {
-            messages.push((header.log_time, data.into_owned()))
+        Record::Channel(c) => {
+            if let Some(i) = topics.iter().position(|t| *t == c.topic) {
+                slot.insert(c.id, i);
+            }
         }
-        Record::Attachment { header, data, .. } if header.name == attachment => attached = Some(data.into_owned()),
+        Record::Message { header, data } => {
+            if let Some(&i) = slot.get(&header.channel_id) {
+                messages[i].push((header.log_time, data.into_owned()));
+            }
+        }
+        Record::Attachment { header, data, .. } if header.name == URDF_ATTACHMENT => urdf = Some(data.into_owned()),
         _ => {}
     });
     if let Err(d) = read {
+        let read: usize = messages.iter().map(Vec::len).sum();
         return Err(Error::Recording {
             path: path.to_path_buf(),
-            why: format!("damaged after {} {topic} messages: {d}", messages.len()),
+            why: format!("damaged after {read} messages on {}: {d}", topics.join(", ")),
         });
     }
-    Ok(TopicData { messages, attachment: attached })
+    Ok(TopicData { messages, urdf })
 }
 
 /// Largest record (or decompressed chunk) the reader accepts: a corrupt length field

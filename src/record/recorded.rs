@@ -1,10 +1,10 @@
 //! An episode read back from its recording: the robot, the header, and per step the
 //! joint state, rewards, task error and scene. Behind `reachlab plot` and `snapshot`.
 
+use super::protobuf::Value;
 use super::protobuf::for_each_field;
-use super::reader::{inspect, read_topic};
-use super::replay::{JointSample, joint_states};
-use super::writer::URDF_ATTACHMENT;
+use super::reader::{inspect, read_topics};
+use super::replay::{JointSample, attached_model, decode_joint_samples};
 use crate::error::{Error, Result};
 use crate::model::{Geometry, RobotModel};
 use foxglove::Decode;
@@ -62,19 +62,20 @@ impl RecordedEpisode {
     pub fn load(path: &Path) -> Result<Self> {
         let damaged = |why: String| Error::Recording { path: path.to_path_buf(), why };
         let header = inspect(path)?.header().cloned().unwrap_or_default();
-        let joints = joint_states(path)?;
-        let urdf = read_topic(path, "/robot_description", URDF_ATTACHMENT)?.attachment;
-        let urdf = urdf.ok_or_else(|| damaged(format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
-        let model = RobotModel::from_urdf_str(&String::from_utf8_lossy(&urdf))?;
+        let data = read_topics(path, &["/joint_states", "/reward", "/scene"])?;
+        let [joint_messages, reward_messages, scene_messages]: [Vec<_>; 3] =
+            data.messages.try_into().unwrap_or_default();
+        let joints = decode_joint_samples(path, joint_messages)?;
+        let model = attached_model(path, data.urdf)?;
         let mut reward_names = Vec::new();
         let mut rewards = Vec::new();
-        for (ns, data) in read_topic(path, "/reward", URDF_ATTACHMENT)?.messages {
+        for (ns, data) in reward_messages {
             let sample = decode_reward(&data, ns, &mut reward_names)
                 .ok_or_else(|| damaged("a /reward message does not decode".into()))?;
             rewards.push(sample);
         }
         let mut scene = Vec::new();
-        for (ns, data) in read_topic(path, "/scene", URDF_ATTACHMENT)?.messages {
+        for (ns, data) in scene_messages {
             let update = SceneUpdate::decode(data.as_slice())
                 .map_err(|e| damaged(format!("a /scene message does not decode: {e}")))?;
             scene.push((ns as f64 * 1e-9, shapes(&update)));
@@ -105,10 +106,10 @@ fn decode_reward(data: &[u8], ns: u64, names: &mut Vec<String>) -> Option<Reward
     let mut sample = RewardSample { time_s: ns as f64 * 1e-9, values: Vec::new(), total: 0.0, error: 0.0 };
     let mut term_ok = true;
     for_each_field(data, |field, value| match (field, value) {
-        (2, super::protobuf::Value::Bytes(term)) => {
+        (2, Value::Bytes(term)) => {
             let (mut name, mut v) = (String::new(), 0.0);
             term_ok &= for_each_field(term, |f, x| match (f, x) {
-                (1, super::protobuf::Value::Bytes(b)) => name = String::from_utf8_lossy(b).into_owned(),
+                (1, Value::Bytes(b)) => name = String::from_utf8_lossy(b).into_owned(),
                 (2, x) => v = x.double(),
                 _ => {}
             })

@@ -1,7 +1,7 @@
 //! Re-simulating a recorded episode from the file alone, and comparing every state.
 
 use super::protobuf::for_each_field;
-use super::reader::{inspect, read_topic};
+use super::reader::{inspect, read_topics};
 use super::writer::URDF_ATTACHMENT;
 use crate::controllers::{ControlInput, Controller, MinJerk, make_controller};
 use crate::env::{Sim, SimConfig};
@@ -95,9 +95,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
             ),
         ));
     }
-    let urdf = read_topic(path, "/robot_description", URDF_ATTACHMENT)?.attachment;
-    let urdf = urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
-    let model = RobotModel::from_urdf_str(&String::from_utf8_lossy(&urdf))?;
+    let model = attached_model(path, read_topics(path, &[])?.urdf)?;
     if get("robot")? != model.name() {
         return Err(damaged(
             path,
@@ -146,10 +144,21 @@ fn controller_from(model: &RobotModel, name: &str, params: &BTreeMap<String, Str
     Ok(c)
 }
 
+/// The robot of a recording, from its URDF attachment (as [`read_topics`] returns it).
+pub(crate) fn attached_model(path: &Path, urdf: Option<Vec<u8>>) -> Result<RobotModel> {
+    let urdf = urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
+    RobotModel::from_urdf_str(&String::from_utf8_lossy(&urdf))
+}
+
 /// The `/joint_states` messages of a recording, decoded.
 pub fn joint_states(path: &Path) -> Result<Vec<JointSample>> {
-    read_topic(path, "/joint_states", URDF_ATTACHMENT)?
-        .messages
+    let mut data = read_topics(path, &["/joint_states"])?;
+    decode_joint_samples(path, std::mem::take(&mut data.messages[0]))
+}
+
+/// `/joint_states` messages (log time, payload) decoded; `path` names the file in the error.
+pub(crate) fn decode_joint_samples(path: &Path, messages: Vec<(u64, Vec<u8>)>) -> Result<Vec<JointSample>> {
+    messages
         .into_iter()
         .map(|(time_ns, data)| {
             decode_joint_states(&data).map(|(position, velocity, command)| JointSample {

@@ -133,13 +133,7 @@ impl Recorder {
         controller: &str,
         header: &BTreeMap<String, String>,
     ) -> Result<Self, Error> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| Error::Io {
-                action: "cannot create folder",
-                path: dir.to_path_buf(),
-                source,
-            })?;
-        }
+        crate::files::create_parent(path)?;
         let file = File::create(path).map_err(|source| Error::Io {
             action: "cannot create recording",
             path: path.to_path_buf(),
