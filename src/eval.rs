@@ -77,19 +77,22 @@ fn median(v: &mut [f64]) -> Option<f64> {
     Some(if v.len() % 2 == 1 { v[mid] } else { 0.5 * (v[mid - 1] + v[mid]) })
 }
 
-/// Runs `episodes` episodes (seeds `seed` …) of every task under every controller, on
+/// Runs `episodes` episodes (seeds `seed` …) of every task under every controller with
+/// the physics settings `sim` (checked before any work starts), on
 /// up to `threads` worker threads (each cell is independent and seeded, so the result
 /// does not depend on the thread count). With `record`, episode files go to
 /// `record/TASK/CONTROLLER_seedS.mcap`. Cells come back in task-major order.
 pub fn evaluate(
     tasks: &[String],
     controllers: &[String],
+    sim: &SimConfig,
     episodes: u64,
     seed: u64,
     record: Option<&Path>,
     threads: usize,
 ) -> Result<Vec<Cell>> {
     let model = RobotModel::humanoid()?;
+    Sim::new(&model, *sim)?;
     // Fail on a bad name before any work starts.
     for t in tasks {
         make_task(t, &model)?;
@@ -107,7 +110,7 @@ pub fn evaluate(
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some((task, controller)) = pairs.get(i) else { break cells };
-                        cells.push((i, run_cell(&model, task, controller, episodes, seed, record)));
+                        cells.push((i, run_cell(&model, task, controller, sim, episodes, seed, record)));
                     }
                 })
             })
@@ -125,11 +128,12 @@ fn run_cell(
     model: &RobotModel,
     task: &str,
     controller: &str,
+    sim: &SimConfig,
     episodes: u64,
     seed: u64,
     record: Option<&Path>,
 ) -> Result<Cell> {
-    let mut sim = Sim::new(model, SimConfig::default())?;
+    let mut sim = Sim::new(model, *sim)?;
     let mut t = make_task(task, model)?;
     let mut c = make_controller(controller, model)?;
     let mut all = Vec::with_capacity(episodes as usize);

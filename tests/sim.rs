@@ -2,7 +2,7 @@
 
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use reachlab::env::{Sim, SimConfig};
+use reachlab::env::{Sim, SimConfig, accuracy};
 use reachlab::{LinkId, RobotModel};
 
 fn humanoid() -> RobotModel {
@@ -95,67 +95,18 @@ fn robots_with_more_bodies_than_collision_groups_still_build() {
     sim.step().unwrap();
 }
 
-/// RMS of (achieved − commanded) over RMS of the command, under sinusoidal velocity
-/// commands on every joint, and the worst joint-limit overshoot.
-fn tracking(model: &RobotModel, config: SimConfig, seconds: f64) -> f64 {
-    let mut sim = Sim::new(model, config).unwrap();
-    let mid = model.mid_configuration();
-    sim.reset(&mid).unwrap();
-    let n = model.dof();
-    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-    let (mut err2, mut cmd2) = (0.0, 0.0);
-    let steps = (seconds / config.control_dt()) as usize;
-    let mut command = vec![0.0; n];
-    for k in 0..steps {
-        let t = k as f64 * config.control_dt();
-        for (i, (c, lim)) in command.iter_mut().zip(model.limits()).enumerate() {
-            // A different frequency per joint; the swing stays within the middle half of
-            // the range, the speed within half the velocity limit.
-            let w = 2.0 * std::f64::consts::PI * (0.3 + 0.1 * i as f64);
-            let amplitude = (0.25 * (lim.upper - lim.lower) * w).min(0.5 * lim.velocity);
-            *c = amplitude * (w * t).cos();
-        }
-        sim.apply(&command).unwrap();
-        sim.step().unwrap();
-        sim.observe(&mut q, &mut qd).unwrap();
-        for i in 0..n {
-            err2 += (qd[i] - command[i]).powi(2);
-            cmd2 += command[i].powi(2);
-        }
-    }
-    (err2 / cmd2).sqrt()
-}
-
 #[test]
 fn motors_track_sinusoidal_velocity_commands() {
     let model = humanoid();
-    let rms = tracking(&model, SimConfig::default(), 6.0);
+    let rms = accuracy::velocity_tracking_error(&model, SimConfig::default(), 6.0).unwrap();
     eprintln!("humanoid RMS velocity tracking error: {:.3} %", rms * 100.0);
     assert!(rms < 0.005, "tracking error {:.2} % ≥ 0.5 %", rms * 100.0);
 }
 
 #[test]
 fn joint_limits_hold_under_commands_that_push_past_them() {
-    let model = humanoid();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    sim.reset(&model.mid_configuration()).unwrap();
-    let n = model.dof();
-    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
-    let mut worst = 0.0f64;
-    for phase in [1.0, -1.0] {
-        // Full speed toward one end of every joint for 3 s.
-        let command: Vec<f64> = model.limits().map(|l| phase * l.velocity).collect();
-        for _ in 0..150 {
-            sim.apply(&command).unwrap();
-            sim.step().unwrap();
-            sim.observe(&mut q, &mut qd).unwrap();
-            for (i, lim) in model.limits().enumerate() {
-                worst = worst.max(lim.violation(q[i]));
-            }
-        }
-        // Between control steps too.
-        worst = worst.max(sim.max_limit_violation());
-    }
+    // Full speed toward one end of every joint for 3 s, then toward the other.
+    let worst = accuracy::limit_overshoot(&humanoid(), SimConfig::default(), 3.0).unwrap();
     eprintln!("worst limit overshoot: {worst:.2e} rad");
     assert!(worst <= 2e-3, "limit exceeded by {worst} rad");
 }
@@ -224,4 +175,26 @@ fn the_arm_cannot_pass_through_the_chest() {
     assert!(touched, "no self-contact reported");
     // The upper arm (r 0.045) meets the chest (half width 0.15) well before the roll limit.
     assert!(qo[roll] > -0.2, "the arm went {} rad into the chest", qo[roll]);
+}
+
+#[test]
+fn generated_arms_have_the_asked_joints_and_simulate() {
+    for dof in [1, 7, 32] {
+        let model = RobotModel::serial_arm(dof).unwrap();
+        assert_eq!(model.dof(), dof);
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        sim.reset(&model.mid_configuration()).unwrap();
+        sim.apply(&vec![0.5; dof]).unwrap();
+        sim.step().unwrap();
+        let (mut q, mut qd) = (vec![0.0; dof], vec![0.0; dof]);
+        sim.observe(&mut q, &mut qd).unwrap();
+        assert!(q.iter().chain(&qd).all(|x| x.is_finite()), "{dof} DoF: {q:?} {qd:?}");
+        // A short arm tracks at once; 32 links need more torque than their 200 N·m
+        // to reach 0.5 rad/s in one step, so the base joints lag.
+        if dof <= 7 {
+            assert!(qd.iter().all(|v| (v - 0.5).abs() < 0.05), "{dof} DoF: {qd:?}");
+        }
+    }
+    let err = RobotModel::serial_arm(0).unwrap_err().to_string();
+    assert!(err.contains("1–64"), "{err}");
 }

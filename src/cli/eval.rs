@@ -3,6 +3,7 @@
 use clap::{Args, ValueEnum};
 use reachlab::Result;
 use reachlab::controllers::CONTROLLERS;
+use reachlab::env::SimConfig;
 use reachlab::eval::{csv, evaluate, markdown, success_grid};
 use reachlab::tasks::TASKS;
 use std::path::PathBuf;
@@ -40,6 +41,13 @@ pub struct EvalArgs {
     /// Folder for `--record` [default: logs/eval].
     #[arg(long, default_value = "logs/eval")]
     out: PathBuf,
+    /// Physics step (s) [default: the simulator's, 0.01].
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Physics steps per control step [default: the simulator's, 2]; the control
+    /// period is dt × substeps.
+    #[arg(long)]
+    substeps: Option<u32>,
     /// Worker threads [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -59,7 +67,10 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
-    let cells = evaluate(&tasks, &controllers, args.episodes, args.seed, record, threads)?;
+    let default = SimConfig::default();
+    let sim =
+        SimConfig { dt: args.dt.unwrap_or(default.dt), substeps: args.substeps.unwrap_or(default.substeps), ..default };
+    let cells = evaluate(&tasks, &controllers, &sim, args.episodes, args.seed, record, threads)?;
     match args.format {
         Format::Md => print!("{}", markdown(&cells)),
         Format::Grid => print!("{}", success_grid(&cells)),

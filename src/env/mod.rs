@@ -1,5 +1,6 @@
 //! The simulated world: Rapier physics for the robot and the scene.
 
+pub mod accuracy;
 mod config;
 pub mod gym;
 mod rapier_robot;
