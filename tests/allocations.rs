@@ -41,8 +41,7 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     let mut jacobian = model.new_jacobian();
     let mut qdot = vec![0.0; model.dof()];
     let hand = model.link_id("hand").unwrap();
-    // The QP hands its matrices to Clarabel, which allocates its own workspace per solve
-    // (detour wraps the QP).
+    // The QP and detour (which wraps it) are checked below, on their active-set path.
     for name in CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n)) {
         let mut controller = make_controller(name, &model).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
@@ -54,6 +53,22 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
         }
         let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
         assert_eq!(count, 0, "{name}: {count} allocations in 10 ticks");
+    }
+    // The QP's active-set path (q̇ = 0 feasible) allocates nothing either, obstacles
+    // and dampers included; only its Clarabel fallback does.
+    for name in ["reach", "obstacle_pole", "obstacle_window"] {
+        let mut task = make_task(name, &model).unwrap();
+        task.reset(&mut rng, &mut sim, &mut q).unwrap();
+        model.forward_kinematics(&q, &mut poses).unwrap();
+        let mut qp = make_controller("qp", &model).unwrap();
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+        qp.command(&input, &mut qdot);
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..10 {
+            qp.command(&input, &mut qdot);
+        }
+        let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        assert_eq!(count, 0, "qp on {name}: {count} allocations in 10 ticks");
     }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     model.forward_kinematics(&q, &mut poses).unwrap();

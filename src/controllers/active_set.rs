@@ -6,8 +6,11 @@
 //! p = −P⁻¹ (g + A_Wᵀ λ) with (A_W P⁻¹ A_Wᵀ) λ = −A_W P⁻¹ g, g = P x + c. A zero step
 //! with λ ≥ 0 is optimal; otherwise the most negative multiplier leaves W, or the step
 //! is cut at the first blocking constraint, which joins W (Nocedal & Wright, alg. 16.3).
+//! P⁻¹ and P⁻¹ aᵢᵀ for every row are formed once per solve, so an iteration costs one
+//! k×k Cholesky of the working set's Schur complement; nothing is allocated.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use crate::ik::dense::{cholesky_factor, cholesky_solve, cholesky_substitute};
+use nalgebra::{DMatrix, DVector};
 
 /// Why the active-set solver stopped without a solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -20,63 +23,183 @@ pub enum ActiveSetFailure {
     Degenerate,
     /// No convergence within the iteration limit.
     IterationLimit,
+    /// The problem is larger than the workspace (n variables, m rows) was made for.
+    TooLarge,
 }
 
-/// Solves the QP from the feasible start `x` (overwritten with the solution). Uses the
-/// first `m` rows of `a` and `b`. Returns the number of iterations.
-pub fn solve(
-    p: &DMatrix<f64>,
-    c: &DVector<f64>,
-    a: &DMatrix<f64>,
-    b: &DVector<f64>,
-    m: usize,
-    x: &mut DVector<f64>,
-) -> Result<usize, ActiveSetFailure> {
-    const TOL: f64 = 1e-10;
-    let n = p.nrows();
-    let chol: Cholesky<f64, Dyn> = Cholesky::new(p.clone()).ok_or(ActiveSetFailure::NotConvex)?;
-    if (0..m).any(|i| a.row(i).dot(&x.transpose()) > b[i] + 1e-9) {
-        return Err(ActiveSetFailure::InfeasibleStart);
-    }
-    let mut working: Vec<usize> = (0..m).filter(|&i| (a.row(i).dot(&x.transpose()) - b[i]).abs() <= 1e-12).collect();
-    for iteration in 0..(4 * (n + m)).max(50) {
-        let g = p * &*x + c;
-        let k = working.len();
-        let pinv_g = chol.solve(&g);
-        let (step, lambda) = if k == 0 {
-            (-pinv_g, DVector::zeros(0))
-        } else {
-            let aw = DMatrix::from_fn(k, n, |r, col| a[(working[r], col)]);
-            let pinv_awt = chol.solve(&aw.transpose());
-            let schur = &aw * &pinv_awt;
-            let lambda = Cholesky::new(schur).ok_or(ActiveSetFailure::Degenerate)?.solve(&(-(&aw * &pinv_g)));
-            (-(pinv_g + &pinv_awt * &lambda), lambda)
-        };
-        if step.norm() <= TOL * (1.0 + x.norm()) {
-            match lambda.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
-                Some((i, &l)) if l < -TOL => {
-                    working.remove(i);
-                }
-                _ => return Ok(iteration + 1),
-            }
-            continue;
-        }
-        let mut alpha = 1.0;
-        let mut blocking = None;
-        for i in (0..m).filter(|i| !working.contains(i)) {
-            let ap = a.row(i).dot(&step.transpose());
-            if ap > TOL {
-                let room = (b[i] - a.row(i).dot(&x.transpose())) / ap;
-                if room < alpha {
-                    alpha = room.max(0.0);
-                    blocking = Some(i);
-                }
-            }
-        }
-        *x += &step * alpha;
-        if let Some(i) = blocking {
-            working.push(i);
+/// The solver's workspace for up to `n` variables and `rows` constraint rows.
+#[derive(Debug, Clone)]
+pub struct ActiveSet {
+    n: usize,
+    rows: usize,
+    /// P⁻¹ (n×n, row-major).
+    p_inv: Vec<f64>,
+    /// Row i: (P⁻¹ aᵢᵀ)ᵀ (rows×n, row-major).
+    h: Vec<f64>,
+    /// The rows of A (rows×n, row-major).
+    a_rows: Vec<f64>,
+    /// bᵢ − aᵢ x, kept up to date along the steps.
+    slack: Vec<f64>,
+    /// aᵢ p for the current step p.
+    a_step: Vec<f64>,
+    /// Scratch n×n (the Cholesky factor of P), then k×k (the Schur complement).
+    scratch: Vec<f64>,
+    working: Vec<usize>,
+    in_working: Vec<bool>,
+    g: Vec<f64>,
+    p_inv_g: Vec<f64>,
+    step: Vec<f64>,
+    lambda: Vec<f64>,
+}
+
+impl ActiveSet {
+    /// A workspace for QPs of `n` variables and at most `rows` constraint rows.
+    pub fn new(n: usize, rows: usize) -> Self {
+        Self {
+            n,
+            rows,
+            p_inv: vec![0.0; n * n],
+            h: vec![0.0; rows * n],
+            a_rows: vec![0.0; rows * n],
+            slack: vec![0.0; rows],
+            a_step: vec![0.0; rows],
+            scratch: vec![0.0; n * n],
+            working: Vec::with_capacity(rows),
+            in_working: vec![false; rows],
+            g: vec![0.0; n],
+            p_inv_g: vec![0.0; n],
+            step: vec![0.0; n],
+            lambda: vec![0.0; n],
         }
     }
-    Err(ActiveSetFailure::IterationLimit)
+
+    /// Solves the QP from the feasible start `x` (overwritten with the solution). Uses the
+    /// first `m` rows of `a` and `b`. Returns the number of iterations.
+    pub fn solve(
+        &mut self,
+        p: &DMatrix<f64>,
+        c: &DVector<f64>,
+        a: &DMatrix<f64>,
+        b: &DVector<f64>,
+        m: usize,
+        x: &mut DVector<f64>,
+    ) -> Result<usize, ActiveSetFailure> {
+        const TOL: f64 = 1e-10;
+        let n = self.n;
+        if p.nrows() != n || p.ncols() != n || x.len() != n || a.ncols() != n || m > self.rows.min(a.nrows()) {
+            return Err(ActiveSetFailure::TooLarge);
+        }
+        for i in 0..m {
+            for j in 0..n {
+                self.a_rows[i * n + j] = a[(i, j)];
+            }
+            self.slack[i] = b[i] - dot(&self.a_rows[i * n..(i + 1) * n], x.as_slice());
+        }
+        if self.slack[..m].iter().any(|&s| s < -1e-9) {
+            return Err(ActiveSetFailure::InfeasibleStart);
+        }
+        self.invert(p)?;
+        for i in 0..m {
+            let row = &self.a_rows[i * n..(i + 1) * n];
+            for r in 0..n {
+                self.h[i * n + r] = dot(&self.p_inv[r * n..(r + 1) * n], row);
+            }
+        }
+        self.working.clear();
+        for i in 0..m {
+            self.in_working[i] = self.slack[i].abs() <= 1e-12;
+            if self.in_working[i] {
+                self.working.push(i);
+            }
+        }
+        // P is symmetric, so its column r (contiguous in nalgebra's storage) is its row r.
+        let p_rows = p.as_slice();
+        for iteration in 0..(4 * (n + m)).max(50) {
+            for r in 0..n {
+                self.g[r] = dot(&p_rows[r * n..(r + 1) * n], x.as_slice()) + c[r];
+            }
+            for r in 0..n {
+                self.p_inv_g[r] = dot(&self.p_inv[r * n..(r + 1) * n], &self.g);
+            }
+            let k = self.working.len();
+            if k > n {
+                return Err(ActiveSetFailure::Degenerate);
+            }
+            // Schur complement S = A_W P⁻¹ A_Wᵀ and λ = −S⁻¹ A_W P⁻¹ g.
+            for (r, &wr) in self.working.iter().enumerate() {
+                let row = &self.a_rows[wr * n..(wr + 1) * n];
+                for (s, &ws) in self.working.iter().enumerate() {
+                    self.scratch[r * k + s] = dot(row, &self.h[ws * n..(ws + 1) * n]);
+                }
+                self.lambda[r] = -dot(row, &self.p_inv_g);
+            }
+            if k > 0 && !cholesky_solve(&mut self.scratch[..k * k], k, &mut self.lambda[..k]) {
+                return Err(ActiveSetFailure::Degenerate);
+            }
+            self.step.iter_mut().zip(&self.p_inv_g).for_each(|(s, pg)| *s = -pg);
+            for (&w, &l) in self.working.iter().zip(&self.lambda[..k]) {
+                self.step.iter_mut().zip(&self.h[w * n..(w + 1) * n]).for_each(|(s, h)| *s -= l * h);
+            }
+            if dot(&self.step, &self.step).sqrt() <= TOL * (1.0 + x.norm()) {
+                match self.lambda[..k].iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
+                    Some((w, &l)) if l < -TOL => {
+                        let leaving = self.working.remove(w);
+                        self.in_working[leaving] = false;
+                    }
+                    _ => return Ok(iteration + 1),
+                }
+                continue;
+            }
+            let mut alpha = 1.0;
+            let mut blocking = None;
+            for i in 0..m {
+                let ap = dot(&self.a_rows[i * n..(i + 1) * n], &self.step);
+                self.a_step[i] = ap;
+                if !self.in_working[i] && ap > TOL {
+                    let room = self.slack[i] / ap;
+                    if room < alpha {
+                        alpha = room.max(0.0);
+                        blocking = Some(i);
+                    }
+                }
+            }
+            for (xi, s) in x.iter_mut().zip(&self.step) {
+                *xi += alpha * s;
+            }
+            for (slack, ap) in self.slack[..m].iter_mut().zip(&self.a_step) {
+                *slack -= alpha * ap;
+            }
+            if let Some(i) = blocking {
+                self.working.push(i);
+                self.in_working[i] = true;
+            }
+        }
+        Err(ActiveSetFailure::IterationLimit)
+    }
+
+    /// P⁻¹ into `p_inv`, from one Cholesky factor and n substitutions.
+    fn invert(&mut self, p: &DMatrix<f64>) -> Result<(), ActiveSetFailure> {
+        let n = self.n;
+        for r in 0..n {
+            for j in 0..n {
+                self.scratch[r * n + j] = p[(r, j)];
+            }
+        }
+        if !cholesky_factor(&mut self.scratch[..n * n], n) {
+            return Err(ActiveSetFailure::NotConvex);
+        }
+        for col in 0..n {
+            self.step.fill(0.0);
+            self.step[col] = 1.0;
+            cholesky_substitute(&self.scratch[..n * n], n, &mut self.step);
+            for r in 0..n {
+                self.p_inv[r * n + col] = self.step[r];
+            }
+        }
+        Ok(())
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

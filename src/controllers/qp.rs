@@ -1,6 +1,6 @@
 //! Differential IK as a constrained convex QP (NEO / HARMONIOUS style).
 
-use super::active_set::{self, ActiveSetFailure};
+use super::active_set::{ActiveSet, ActiveSetFailure};
 use super::clik::{Clik, norm};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, ObstacleDistance, Param};
 use super::{positive, unknown_param};
@@ -53,6 +53,8 @@ pub struct Qp {
     a: DMatrix<f64>,
     b: DVector<f64>,
     x: DVector<f64>,
+    /// The active-set workspace.
+    solver: ActiveSet,
 }
 
 impl std::fmt::Debug for Qp {
@@ -84,6 +86,7 @@ impl Qp {
             a: DMatrix::zeros(2 * model.dof() + MAX_DAMPERS, model.dof()),
             b: DVector::zeros(2 * model.dof() + MAX_DAMPERS),
             x: DVector::zeros(model.dof()),
+            solver: ActiveSet::new(model.dof(), 2 * model.dof() + MAX_DAMPERS),
         })
     }
 }
@@ -147,7 +150,7 @@ impl Controller for Qp {
         let m = self.build(input);
         let solved = if self.active_set {
             self.x.fill(0.0);
-            match active_set::solve(&self.p, &self.c, &self.a, &self.b, m, &mut self.x) {
+            match self.solver.solve(&self.p, &self.c, &self.a, &self.b, m, &mut self.x) {
                 Ok(_) => true,
                 // x = 0 violates a damper when a link is already inside d_s: the interior
                 // point method needs no feasible start, so it solves the same QP.
@@ -161,7 +164,7 @@ impl Controller for Qp {
             return ControlReport { status: ControlStatus::Infeasible, ..eval.report() };
         }
         qdot.copy_from_slice(self.x.as_slice());
-        let active = (0..m).any(|i| self.b[i] - self.a.row(i).dot(&self.x.transpose()) < 1e-6);
+        let active = (0..m).any(|i| self.b[i] - (0..n).map(|j| self.a[(i, j)] * self.x[j]).sum::<f64>() < 1e-6);
         let status = ControlStatus::of(false, active);
         ControlReport { status, unclamped_norm: norm(qdot), ..eval.report() }
     }

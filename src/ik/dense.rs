@@ -8,6 +8,16 @@ pub const MAX_DOF: usize = 16;
 /// (row-major, overwritten by its Cholesky factor). False if A is not positive definite,
 /// and then `b` is left unchanged.
 pub fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    if !cholesky_factor(a, n) {
+        return false;
+    }
+    cholesky_substitute(a, n, b);
+    true
+}
+
+/// Overwrites the lower triangle of the symmetric positive definite n×n `a` (row-major)
+/// with L, A = L Lᵀ. False if A is not positive definite.
+pub fn cholesky_factor(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {
@@ -26,21 +36,25 @@ pub fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
             a[i * n + j] = s / d;
         }
     }
+    true
+}
+
+/// Solves L Lᵀ x = b in place for the factor `l` from [`cholesky_factor`].
+pub fn cholesky_substitute(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
-            s -= a[i * n + k] * b[k];
+            s -= l[i * n + k] * b[k];
         }
-        b[i] = s / a[i * n + i];
+        b[i] = s / l[i * n + i];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
-            s -= a[k * n + i] * b[k];
+            s -= l[k * n + i] * b[k];
         }
-        b[i] = s / a[i * n + i];
+        b[i] = s / l[i * n + i];
     }
-    true
 }
 
 /// Solves A x = b in place for a general n×n `a` (overwritten) by Gaussian elimination

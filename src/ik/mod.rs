@@ -10,7 +10,7 @@
 //! [`SrsArm`] is the closed form for the humanoid's S-R-S arm.
 
 mod chain;
-mod dense;
+pub(crate) mod dense;
 mod method;
 mod solver;
 mod srs;
