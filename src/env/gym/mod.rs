@@ -8,6 +8,7 @@
 
 mod action;
 mod check;
+mod lockstep;
 mod space;
 mod task_env;
 mod vec_env;

@@ -1,8 +1,9 @@
-//! N environments stepped together on the rayon thread pool.
+//! N environments stepped together: env 0 on the caller's thread, the others on
+//! persistent worker threads that run in lockstep with it.
 
+use super::lockstep::Lockstep;
 use super::{Env, EnvConfig, StepOutcome, TaskEnv, make};
 use crate::error::{Error, Result};
-use rayon::prelude::*;
 
 /// When a finished sub-env starts its next episode (Gymnasium's autoreset modes).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -32,20 +33,19 @@ pub struct VecStep<'a> {
 }
 
 /// N environments of the same spaces; observations live in one contiguous
-/// `[N × obs_dim]` buffer. `reset(Some(s))` seeds env i with s + i. Steps run in parallel
-/// on rayon's pool; each env is seeded and independent, so observations and outcomes
-/// equal N envs stepped one by one. With `SameStep`, the per-term rewards of a final
-/// step are gone once the env has reset (their sum is in the outcome). An error in one
-/// env (a bad action row) leaves the others stepped; reset before going on.
-pub struct VecEnv<E: Env> {
-    envs: Vec<E>,
-    mode: Autoreset,
+/// `[N × obs_dim]` buffer. `reset(Some(s))` seeds env i with s + i. Steps and resets run
+/// in parallel: env 0 on the caller's thread, the others on up to (cores − 1) worker
+/// threads of the vector env's own, which spin briefly between steps so a stepping loop
+/// never waits for a thread to wake. Each env is seeded and independent, so observations
+/// and outcomes equal N envs stepped one by one. With `SameStep`, the per-term rewards
+/// of a final step are gone once the env has reset (their sum is in the outcome). An
+/// error in one env (a bad action row) leaves the others stepped; reset before going on.
+pub struct VecEnv<E: Env + 'static> {
+    pool: Lockstep<Slot<E>>,
     obs: Vec<f32>,
     final_obs: Vec<f32>,
     has_final: Vec<bool>,
     outcomes: Vec<StepOutcome>,
-    /// Env i ended its episode at the last step and resets at the next (`NextStep`).
-    pending: Vec<bool>,
     /// The seed each env was last (re)seeded with (drawn from entropy when none was given).
     seeds: Vec<Option<u64>>,
     obs_dim: usize,
@@ -62,6 +62,74 @@ const IDLE: StepOutcome = StepOutcome {
     status: None,
 };
 
+/// What a slot does in the next round.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Job {
+    Idle,
+    Step,
+    Reset(Option<u64>),
+}
+
+/// One env and its own buffers, owned by the thread that steps it.
+struct Slot<E> {
+    env: E,
+    mode: Autoreset,
+    job: Job,
+    action: Vec<f32>,
+    obs: Vec<f32>,
+    final_obs: Vec<f32>,
+    outcome: StepOutcome,
+    has_final: bool,
+    /// Ended its episode at the last step and resets at the next (`NextStep`).
+    pending: bool,
+    /// The seed of the last reset, if it reported one.
+    seed: Option<u64>,
+    /// The round's result; `None` while the job runs (still `None` after a panic).
+    result: Option<Result<()>>,
+}
+
+impl<E: Env> Slot<E> {
+    fn run(&mut self) {
+        let job = std::mem::replace(&mut self.job, Job::Idle);
+        self.result = None;
+        let result = match job {
+            Job::Idle => Ok(()),
+            Job::Step => self.step(),
+            Job::Reset(seed) => {
+                self.pending = false;
+                self.env.reset_into(seed, &mut self.obs).map(|used| {
+                    if used.is_some() {
+                        self.seed = used;
+                    }
+                })
+            }
+        };
+        self.result = Some(result);
+    }
+
+    /// Steps the env, or resets it if its episode ended at the last step (`NextStep`).
+    fn step(&mut self) -> Result<()> {
+        self.has_final = false;
+        if self.pending {
+            self.pending = false;
+            self.outcome = IDLE;
+            return self.env.reset_into(None, &mut self.obs).map(|_| ());
+        }
+        self.outcome = self.env.step_into(&self.action, &mut self.obs)?;
+        if self.outcome.terminated || self.outcome.truncated {
+            match self.mode {
+                Autoreset::NextStep => self.pending = true,
+                Autoreset::SameStep => {
+                    self.final_obs.copy_from_slice(&self.obs);
+                    self.has_final = true;
+                    self.env.reset_into(None, &mut self.obs)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 impl VecEnv<TaskEnv> {
     /// `n` copies of a registered env; with recording, env i records into `DIR/envI`.
     pub fn make(name: &str, n: usize, config: EnvConfig, mode: Autoreset) -> Result<Self> {
@@ -75,7 +143,7 @@ impl VecEnv<TaskEnv> {
     }
 }
 
-impl<E: Env> VecEnv<E> {
+impl<E: Env + 'static> VecEnv<E> {
     /// Wraps envs with identical observation and action spaces (at least one).
     pub fn new(envs: Vec<E>, mode: Autoreset) -> Result<Self> {
         let first = envs.first().ok_or_else(|| Error::InvalidValue {
@@ -90,14 +158,31 @@ impl<E: Env> VecEnv<E> {
             });
         }
         let (n, obs_dim, act_dim) = (envs.len(), obs_space.dim(), act_space.dim());
+        let slots = envs
+            .into_iter()
+            .map(|env| Slot {
+                env,
+                mode,
+                job: Job::Idle,
+                action: vec![0.0; act_dim],
+                obs: vec![0.0; obs_dim],
+                final_obs: vec![0.0; obs_dim],
+                outcome: IDLE,
+                has_final: false,
+                pending: false,
+                seed: None,
+                result: None,
+            })
+            .collect();
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        let pool = Lockstep::new(slots, Slot::run, cores.saturating_sub(1))
+            .map_err(|e| Error::InvalidValue { what: "vector env worker threads".into(), why: e.to_string() })?;
         Ok(Self {
-            envs,
-            mode,
+            pool,
             obs: vec![0.0; n * obs_dim],
             final_obs: vec![0.0; n * obs_dim],
             has_final: vec![false; n],
             outcomes: vec![IDLE; n],
-            pending: vec![false; n],
             seeds: vec![None; n],
             obs_dim,
             act_dim,
@@ -106,17 +191,17 @@ impl<E: Env> VecEnv<E> {
 
     /// Number of envs N.
     pub fn len(&self) -> usize {
-        self.envs.len()
+        self.pool.len()
     }
 
     /// Always false (a vector env has at least one env).
     pub fn is_empty(&self) -> bool {
-        self.envs.is_empty()
+        self.pool.len() == 0
     }
 
-    /// The sub-envs.
-    pub fn envs(&self) -> &[E] {
-        &self.envs
+    /// Runs `f` on env i (`None` if there is no env i).
+    pub fn with_env<R>(&self, i: usize, f: impl FnOnce(&E) -> R) -> Option<R> {
+        self.pool.slot(i).map(|slot| f(&slot.env))
     }
 
     /// The seed env i was last seeded with: the caller's seed + i, or the one it drew
@@ -138,75 +223,76 @@ impl<E: Env> VecEnv<E> {
     /// Resets every env (env i with seed + i when given a seed); returns the `[N ×
     /// obs_dim]` observations.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f32]> {
-        let mask = vec![true; self.envs.len()];
+        let mask = vec![true; self.len()];
         self.reset_mask(&mask, seed)
     }
 
     /// Resets the envs where `mask` is true (env i with seed + i when given a seed).
     pub fn reset_mask(&mut self, mask: &[bool], seed: Option<u64>) -> Result<&[f32]> {
-        if mask.len() != self.envs.len() {
-            return Err(Error::Dimension { what: "reset mask".into(), got: mask.len(), expected: self.envs.len() });
+        if mask.len() != self.len() {
+            return Err(Error::Dimension { what: "reset mask".into(), got: mask.len(), expected: self.len() });
         }
-        self.envs
-            .par_iter_mut()
-            .zip(self.obs.par_chunks_mut(self.obs_dim))
-            .zip(self.pending.par_iter_mut().zip(self.seeds.par_iter_mut()))
-            .enumerate()
-            .filter(|(i, _)| mask[*i])
-            .try_for_each(|(i, ((env, obs), (pending, used)))| {
-                *pending = false;
-                if let Some(s) = env.reset_into(seed.map(|s| s.wrapping_add(i as u64)), obs)? {
-                    *used = Some(s);
-                }
-                Ok::<(), Error>(())
-            })?;
+        for (i, &m) in mask.iter().enumerate() {
+            if let Some(mut slot) = self.pool.slot(i) {
+                slot.job = if m { Job::Reset(seed.map(|s| s.wrapping_add(i as u64))) } else { Job::Idle };
+            }
+        }
+        self.pool.run();
+        self.collect(false)?;
         Ok(&self.obs)
     }
 
     /// Steps every env with its row of `actions` (`[N × act_dim]`), resetting finished
     /// ones as the autoreset mode says.
     pub fn step(&mut self, actions: &[f32]) -> Result<VecStep<'_>> {
-        if actions.len() != self.envs.len() * self.act_dim {
+        if actions.len() != self.len() * self.act_dim {
             return Err(Error::Dimension {
                 what: "vector env actions (N × act_dim)".into(),
                 got: actions.len(),
-                expected: self.envs.len() * self.act_dim,
+                expected: self.len() * self.act_dim,
             });
         }
-        let mode = self.mode;
-        self.envs
-            .par_iter_mut()
-            .zip(self.obs.par_chunks_mut(self.obs_dim))
-            .zip(self.final_obs.par_chunks_mut(self.obs_dim))
-            .zip(actions.par_chunks(self.act_dim))
-            .zip(self.outcomes.par_iter_mut())
-            .zip(self.pending.par_iter_mut().zip(self.has_final.par_iter_mut()))
-            .try_for_each(|(((((env, obs), final_obs), action), outcome), (pending, has_final))| {
-                *has_final = false;
-                if *pending {
-                    *pending = false;
-                    *outcome = IDLE;
-                    return env.reset_into(None, obs).map(|_| ());
-                }
-                *outcome = env.step_into(action, obs)?;
-                if outcome.terminated || outcome.truncated {
-                    match mode {
-                        Autoreset::NextStep => *pending = true,
-                        Autoreset::SameStep => {
-                            final_obs.copy_from_slice(obs);
-                            *has_final = true;
-                            env.reset_into(None, obs)?;
-                        }
-                    }
-                }
-                Ok::<(), Error>(())
-            })?;
+        for (i, row) in actions.chunks(self.act_dim).enumerate() {
+            if let Some(mut slot) = self.pool.slot(i) {
+                slot.action.copy_from_slice(row);
+                slot.job = Job::Step;
+            }
+        }
+        self.pool.run();
+        self.collect(true)?;
         Ok(VecStep { obs: &self.obs, outcomes: &self.outcomes, final_obs: &self.final_obs, has_final: &self.has_final })
+    }
+
+    /// Copies every slot's results into the shared buffers (outcomes too after a step);
+    /// returns the first env's error.
+    fn collect(&mut self, stepped: bool) -> Result<()> {
+        let mut first_error = None;
+        for i in 0..self.len() {
+            let Some(mut slot) = self.pool.slot(i) else { continue };
+            let rows = i * self.obs_dim..(i + 1) * self.obs_dim;
+            self.obs[rows.clone()].copy_from_slice(&slot.obs);
+            if slot.seed.is_some() {
+                self.seeds[i] = slot.seed;
+            }
+            if stepped {
+                self.outcomes[i] = slot.outcome;
+                self.has_final[i] = slot.has_final;
+                if slot.has_final {
+                    self.final_obs[rows].copy_from_slice(&slot.final_obs);
+                }
+            }
+            let result = slot.result.take().unwrap_or_else(|| Err(Error::Sim(format!("env {i} panicked"))));
+            if let (Err(e), None) = (result, &first_error) {
+                first_error = Some(e);
+            }
+        }
+        first_error.map_or(Ok(()), Err)
     }
 
     /// Closes every env (all of them, even if one fails; the first error is returned).
     pub fn close(&mut self) -> Result<()> {
-        let results: Vec<Result<()>> = self.envs.iter_mut().map(|e| e.close()).collect();
+        let results: Vec<Result<()>> =
+            (0..self.len()).filter_map(|i| self.pool.slot(i).map(|mut slot| slot.env.close())).collect();
         results.into_iter().collect()
     }
 }
