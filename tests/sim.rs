@@ -106,7 +106,7 @@ fn motors_track_sinusoidal_velocity_commands() {
 #[test]
 fn joint_limits_hold_under_commands_that_push_past_them() {
     // Full speed toward one end of every joint for 3 s, then toward the other.
-    let worst = accuracy::limit_overshoot(&humanoid(), SimConfig::default(), 3.0).unwrap();
+    let worst = accuracy::limit_overshoot(&humanoid(), SimConfig::default(), 3.0).unwrap().overshoot_rad;
     eprintln!("worst limit overshoot: {worst:.2e} rad");
     assert!(worst <= 2e-3, "limit exceeded by {worst} rad");
 }

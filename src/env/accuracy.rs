@@ -34,12 +34,22 @@ pub fn velocity_tracking_error(model: &RobotModel, config: SimConfig, seconds: f
     Ok((err2 / cmd2).sqrt())
 }
 
-/// The worst joint-limit violation (rad), at control steps and between them, while every
-/// joint is driven at its full velocity limit toward its upper stop for `seconds` (s),
-/// then toward its lower stop as long, from the middle of the ranges. Links collide on
-/// the way (self-collision), so this also measures how far a contact kicks a joint past
-/// its stop.
-pub fn limit_overshoot(model: &RobotModel, config: SimConfig, seconds: f64) -> Result<f64> {
+/// What [`limit_overshoot`] measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimitProbe {
+    /// The worst joint-limit violation of the robot's state, at control steps and
+    /// between them (rad).
+    pub overshoot_rad: f64,
+    /// The largest distance a hard stop put a joint back (rad; 0 without
+    /// [`SimConfig::hard_joint_stops`]): how far the solver's step alone would have gone.
+    pub stop_correction_rad: f64,
+}
+
+/// Drives every joint at its full velocity limit toward its upper stop for `seconds`
+/// (s), then toward its lower stop as long, from the middle of the ranges, and reports
+/// how far joints went past their stops. Links collide on the way (self-collision), so
+/// this also measures how far a contact kicks a joint past its stop.
+pub fn limit_overshoot(model: &RobotModel, config: SimConfig, seconds: f64) -> Result<LimitProbe> {
     let mut sim = Sim::new(model, config)?;
     sim.reset(&model.mid_configuration())?;
     let n = model.dof();
@@ -57,5 +67,5 @@ pub fn limit_overshoot(model: &RobotModel, config: SimConfig, seconds: f64) -> R
         }
         worst = worst.max(sim.max_limit_violation());
     }
-    Ok(worst)
+    Ok(LimitProbe { overshoot_rad: worst, stop_correction_rad: sim.max_stop_correction() })
 }

@@ -36,6 +36,14 @@ pub struct SimConfig {
     pub armature: f64,
     /// Gravity along world z (m/s²). Default −9.81.
     pub gravity_z: f64,
+    /// Whether a joint that ends a physics step past its stop is put back on it, with
+    /// its motion through the stop removed (an inelastic hard stop). Default true.
+    /// Rapier's own limit arms only once a joint is past it, so without this a contact
+    /// can kick a joint past its stop: 4e-2 rad at dt 0.05 when links collide at full
+    /// speed (docs/bench.md). Settings read without it (recordings made before it
+    /// existed) get false, which is how they ran.
+    #[serde(default)]
+    pub hard_joint_stops: bool,
 }
 
 impl Default for SimConfig {
@@ -51,6 +59,7 @@ impl Default for SimConfig {
             limit_approach_time: 0.05,
             armature: 0.01,
             gravity_z: -9.81,
+            hard_joint_stops: true,
         }
     }
 }

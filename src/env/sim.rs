@@ -44,6 +44,8 @@ pub struct Sim {
     q_now: Vec<f64>,
     /// Worst joint-limit violation at any physics step since reset (rad).
     max_violation: f64,
+    /// Largest hard-stop correction since reset (rad; see [`SimConfig::hard_joint_stops`]).
+    max_stop_correction: f64,
     time: f64,
 }
 
@@ -69,6 +71,7 @@ impl Sim {
             reference: vec![0.0; n],
             q_now: vec![0.0; n],
             max_violation: 0.0,
+            max_stop_correction: 0.0,
             time: 0.0,
         };
         sim.reset(&vec![0.0; n])?;
@@ -114,6 +117,7 @@ impl Sim {
         self.q_now.copy_from_slice(&self.reference);
         self.command.fill(0.0);
         self.max_violation = 0.0;
+        self.max_stop_correction = 0.0;
         self.time = 0.0;
         Ok(())
     }
@@ -135,6 +139,13 @@ impl Sim {
         self.max_violation
     }
 
+    /// The largest distance a hard stop put a joint back since the last reset (rad or m):
+    /// how far past its stop the solver's step had carried it (see
+    /// [`SimConfig::hard_joint_stops`]).
+    pub fn max_stop_correction(&self) -> f64 {
+        self.max_stop_correction
+    }
+
     /// The command in force after clamping (rad/s).
     pub fn command(&self) -> &[f64] {
         &self.command
@@ -150,6 +161,10 @@ impl Sim {
                 Error::Sim(why) => Error::Sim(format!("at t = {time:.3} s: {why}")),
                 other => other,
             })?;
+            if self.config.hard_joint_stops {
+                let correction = self.world.enforce_limits(self.model.limits())?;
+                self.max_stop_correction = self.max_stop_correction.max(correction);
+            }
             self.advance_reference();
         }
         if self.moving_scene {

@@ -5,7 +5,7 @@
 use super::rapier_robot::{self, RapierRobot, SCENE_GROUP, SCENE_TAG};
 use super::{Body, SceneObject, SimConfig};
 use crate::error::{Error, Result};
-use crate::model::RobotModel;
+use crate::model::{JointLimits, RobotModel};
 use nalgebra::Isometry3;
 use rapier3d::prelude::*;
 
@@ -212,6 +212,35 @@ impl World {
         mb.update_rigid_bodies(&mut self.bodies, true);
         self.settle();
         Ok(())
+    }
+
+    /// Puts every joint that ended a step outside `limits` (model order) back on its
+    /// stop, and stops its motion through the stop: an inelastic hard stop. Rapier's own
+    /// limit arms only once a joint is past it and pushes it back softly over several
+    /// steps, so a contact impulse can carry a joint well past its stop within one large
+    /// step. Returns the largest correction (rad or m; 0 when every joint was inside).
+    pub fn enforce_limits<'a>(&mut self, limits: impl Iterator<Item = &'a JointLimits>) -> Result<f64> {
+        let (mb, _) = self.multibody_joints.get_mut(self.robot.dof_joint[0]).ok_or_else(lost)?;
+        let mut worst = 0.0f64;
+        for ((&(link, idx), axis), lim) in self.dof_index.iter().zip(&self.robot.dof_axis).zip(limits) {
+            let Some(l) = mb.link_mut(link) else { continue };
+            let q = l.joint.coords()[*axis as usize] as f64;
+            let stop = lim.clamp_position(q);
+            if stop == q {
+                continue;
+            }
+            l.joint.apply_displacement(&[(stop - q) as f32]);
+            let v = &mut mb.generalized_velocity_mut()[idx];
+            if (*v as f64) * (q - stop) > 0.0 {
+                *v = 0.0;
+            }
+            worst = worst.max((q - stop).abs());
+        }
+        if worst > 0.0 {
+            mb.forward_kinematics(&self.bodies, false);
+            mb.update_rigid_bodies(&mut self.bodies, false);
+        }
+        Ok(worst)
     }
 
     /// Sets motor d to track position `target` (rad) and velocity `velocity` (rad/s)
