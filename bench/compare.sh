@@ -20,7 +20,8 @@ import json, sys
 ours, mj = (json.load(open(p)) for p in sys.argv[1:3])
 pusher = mj["results"]["Pusher-v5"]["make_pregen_actions_sps"]["wall_median"]
 rows = [
-    ("reach, control period 0.05 s (Pusher-v5's)", ours["env_steps_per_s_at_0_05_s"], 0.05),
+    ("reach, control period 0.05 s, dt 0.01 × 5 (default dt)", ours["env_steps_per_s_at_0_05_s"], 0.05),
+    ("reach, control period 0.05 s, dt 0.05 × 1 (one physics step)", ours["env_steps_per_s_at_0_05_s_one_step"], 0.05),
     ("reach, control period 0.02 s (reachlab's default)", ours["env_steps_per_s"], 0.02),
 ]
 print(f"Gymnasium Pusher-v5 (pre-generated actions, period 0.05 s): {pusher} env steps/s, "
@@ -32,5 +33,7 @@ for name, eps, period in rows:
     pusher_per_sim = 1e3 / (pusher * 0.05)
     print(f"| {name} | {eps:.0f} | {eps / pusher:.2f}× | {1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
 print(f"VecEnv of 2: {ours['vec_env_steps_per_s']:.0f} env steps/s "
-      f"({ours['vec_env_steps_per_s'] / ours['env_steps_per_s']:.2f}× one thread)")
+      f"({ours['vec_env_speedup']:.2f}× one thread)")
+print(f"recording: +{100 * ours['recording_overhead']:.1f} % of the simulation thread's CPU time per episode")
+print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in ours["control_tick_us"].items()))
 PY

@@ -253,9 +253,15 @@ fn bench_prints_the_documented_json_keys() {
     let out = reachlab(&["bench", "--json", "--steps", "100", "--repeats", "1"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in
-        ["env_steps_per_s", "physics_step_us", "sim_ms_per_sim_s", "vec_env_steps_per_s", "env_steps_per_s_at_0_05_s"]
-    {
+    for key in [
+        "env_steps_per_s",
+        "physics_step_us",
+        "sim_ms_per_sim_s",
+        "vec_env_steps_per_s",
+        "env_steps_per_s_at_0_05_s",
+        "env_steps_per_s_at_0_05_s_one_step",
+        "vec_env_speedup",
+    ] {
         let x = v[key].as_f64().unwrap_or_else(|| panic!("{key} missing: {v}"));
         assert!(x.is_finite() && x > 0.0, "{key} = {x}");
     }
@@ -263,7 +269,26 @@ fn bench_prints_the_documented_json_keys() {
     let eps = v["env_steps_per_s"].as_f64().unwrap();
     assert!((v["sim_ms_per_sim_s"].as_f64().unwrap() - 1e3 / (eps * 0.02)).abs() < 1e-6);
     let ticks = v["control_tick_us"].as_object().unwrap();
-    for name in reachlab::controllers::CONTROLLERS {
+    for name in reachlab::controllers::CONTROLLERS.iter().chain(&["qp_10_obstacles"]) {
         assert!(ticks[*name].as_f64().unwrap() > 0.0, "{name}");
+    }
+    assert!(v["recording_overhead"].as_f64().is_some_and(f64::is_finite), "{v}");
+}
+
+#[test]
+fn bench_scaling_covers_every_size() {
+    let out = reachlab(&["bench", "--scaling", "--json", "--steps", "100", "--repeats", "1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let column = |table: &str, key: &str| -> Vec<u64> {
+        v[table].as_array().unwrap().iter().map(|r| r[key].as_u64().unwrap()).collect()
+    };
+    assert_eq!(column("dof", "dof"), [7, 13, 20, 32]);
+    assert_eq!(column("obstacles", "obstacles"), [0, 5, 10, 20, 50]);
+    assert_eq!(column("envs", "envs"), [1, 2, 4]);
+    for table in ["dof", "obstacles"] {
+        for r in v[table].as_array().unwrap() {
+            assert!(r["physics_step_us"].as_f64().is_some_and(|x| x > 0.0), "{r}");
+        }
     }
 }

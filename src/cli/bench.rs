@@ -1,13 +1,19 @@
-//! `reachlab bench [--json]`: the speed figures of this machine (medians of repeats).
+//! `reachlab bench [--json] [--settings | --scaling]`: the speed figures of this machine
+//! (medians of repeats), the speed and accuracy of candidate physics settings, and how
+//! the cost grows with degrees of freedom, obstacles and envs.
 
 use clap::Args;
+use nalgebra::{Isometry3, Vector3};
 use rand::SeedableRng;
-use reachlab::controllers::{CONTROLLERS, ControlInput, make_controller};
+use reachlab::controllers::{CONTROLLERS, ControlInput, Goal, Obstacle, ObstacleDistance, make_controller};
 use reachlab::env::gym::{Autoreset, Env, EnvConfig, VecEnv};
-use reachlab::env::{Sim, SimConfig};
-use reachlab::tasks::make_task;
+use reachlab::env::{Body, SceneObject, Sim, SimConfig, accuracy};
+use reachlab::episode::run_episode;
+use reachlab::eval::evaluate;
+use reachlab::model::{Geometry, LinkPoses};
+use reachlab::tasks::{TaskRng, make_task};
 use reachlab::{Result, RobotModel};
-use serde_json::json;
+use serde_json::{Value, json};
 use std::collections::BTreeMap;
 use std::time::Instant;
 
@@ -22,11 +28,24 @@ pub struct BenchArgs {
     /// Repeats of each measurement (the median is reported).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
+    /// Instead: speed and accuracy (velocity tracking, limit overshoot, push/press/slide
+    /// success) of candidate physics settings at control periods 0.02 and 0.05 s.
+    #[arg(long, conflicts_with = "scaling")]
+    settings: bool,
+    /// Instead: physics step cost against degrees of freedom (generated arms of 7, 13,
+    /// 20, 32) and obstacles (0–50), and VecEnv throughput against the number of envs.
+    #[arg(long)]
+    scaling: bool,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     if v.is_empty() { f64::NAN } else { v[v.len() / 2] }
+}
+
+/// The median of `repeats` runs of `f`.
+fn median_of(repeats: usize, mut f: impl FnMut() -> Result<f64>) -> Result<f64> {
+    Ok(median((0..repeats.max(1)).map(|_| f()).collect::<Result<_>>()?))
 }
 
 /// Env steps per second of `reach` with `joint_velocity` actions (pre-generated uniform
@@ -54,7 +73,7 @@ fn vec_rate(n: usize, steps: usize) -> Result<f64> {
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
     let space = reachlab::make("reach", EnvConfig::default())?.action_space().clone();
     let actions: Vec<Vec<f32>> = (0..100).map(|_| (0..n).flat_map(|_| space.sample(&mut rng)).collect()).collect();
-    let rounds = steps / n;
+    let rounds = (steps / n).max(1);
     let started = Instant::now();
     for k in 0..rounds {
         vec.step(&actions[k % actions.len()])?;
@@ -62,10 +81,25 @@ fn vec_rate(n: usize, steps: usize) -> Result<f64> {
     Ok((rounds * n) as f64 / started.elapsed().as_secs_f64())
 }
 
-/// Median µs of one physics step (one substep of the default dt) of the humanoid alone.
-fn physics_step_us(steps: usize) -> Result<f64> {
-    let model = RobotModel::humanoid()?;
-    let mut sim = Sim::new(&model, SimConfig { substeps: 1, ..SimConfig::default() })?;
+/// A fixed 3 cm sphere, the i-th of a ring around the humanoid's right forearm.
+fn obstacle_sphere(i: usize) -> SceneObject {
+    let a = i as f64 * 0.7;
+    SceneObject {
+        id: format!("obstacle{i}"),
+        geometry: Geometry::Sphere { radius: 0.03 },
+        pose: Isometry3::translation(0.45 + 0.1 * a.cos(), -0.25 + 0.1 * a.sin(), 0.9 + 0.01 * i as f64),
+        rgba: [0.8, 0.2, 0.2, 1.0],
+        body: Body::Fixed,
+    }
+}
+
+/// Median µs of one physics step (one substep of the default dt) of `model` with
+/// `obstacles` fixed spheres, every joint swinging back and forth at 0.1 of its limit.
+fn physics_step_us(model: &RobotModel, obstacles: usize, steps: usize) -> Result<f64> {
+    let mut sim = Sim::new(model, SimConfig { substeps: 1, ..SimConfig::default() })?;
+    for i in 0..obstacles {
+        sim.add_object(obstacle_sphere(i))?;
+    }
     sim.reset(&model.mid_configuration())?;
     let forward: Vec<f64> = model.limits().map(|l| 0.1 * l.velocity).collect();
     let back: Vec<f64> = forward.iter().map(|v| -v).collect();
@@ -77,53 +111,279 @@ fn physics_step_us(steps: usize) -> Result<f64> {
     Ok(started.elapsed().as_secs_f64() * 1e6 / steps as f64)
 }
 
-/// µs per control tick of every controller at the start of a `reach` episode.
+/// `count` fixed 2 cm spheres around the hand, each 4–12 cm from the nearest link: all
+/// within the QP's 15 cm influence distance, none inside its 3 cm safety distance, so
+/// every one is a damper row and q̇ = 0 is feasible. Candidates lie on a golden-angle
+/// spiral of shells 6–20 cm from the hand.
+fn clear_obstacles(
+    model: &RobotModel,
+    q: &[f64],
+    poses: &LinkPoses,
+    goal: &Goal,
+    count: usize,
+) -> Result<Vec<Obstacle>> {
+    let hand = poses.get(model.link_id("hand")?).translation.vector;
+    let qd = vec![0.0; q.len()];
+    let mut gauge = ObstacleDistance::new(model, 0.15, 16);
+    let mut chosen = Vec::new();
+    for k in 0..2000 {
+        let (z, a) = (1.0 - 2.0 * ((k % 200) as f64 + 0.5) / 200.0, k as f64 * 2.399_963);
+        let r = 0.06 + 0.02 * (k / 200) as f64;
+        let c = hand + r * Vector3::new((1.0 - z * z).sqrt() * a.cos(), (1.0 - z * z).sqrt() * a.sin(), z);
+        let sphere = Obstacle::fixed(Geometry::Sphere { radius: 0.02 }, Isometry3::translation(c.x, c.y, c.z));
+        let probe = Goal { obstacles: vec![sphere.clone()].into(), ..goal.clone() };
+        let input = ControlInput { model, q, qd: &qd, poses, goal: &probe, dt: 0.02 };
+        let closest = gauge.rows(&input).iter().map(|row| row.distance).fold(f64::INFINITY, f64::min);
+        if (0.04..0.12).contains(&closest) {
+            chosen.push(sphere);
+            if chosen.len() == count {
+                return Ok(chosen);
+            }
+        }
+    }
+    Err(reachlab::Error::Sim(format!("found only {} of {count} clear obstacle spots around the hand", chosen.len())))
+}
+
+/// µs per control tick (median of 5 blocks of `ticks`) of every controller at the start
+/// of a `reach` episode, and of
+/// the QP with 10 obstacle spheres near the arm (`qp_10_obstacles`, see
+/// [`clear_obstacles`]).
 fn control_ticks(ticks: usize) -> Result<BTreeMap<String, f64>> {
     let model = RobotModel::humanoid()?;
     let mut sim = Sim::new(&model, SimConfig::default())?;
     let mut task = make_task("reach", &model)?;
     let mut q = vec![0.0; model.dof()];
-    task.reset(&mut <reachlab::tasks::TaskRng as SeedableRng>::seed_from_u64(1), &mut sim, &mut q)?;
+    task.reset(&mut <TaskRng as SeedableRng>::seed_from_u64(1), &mut sim, &mut q)?;
     let qd = vec![0.0; model.dof()];
     let mut poses = model.new_link_poses();
     model.forward_kinematics(&q, &mut poses)?;
+    let obstacles = clear_obstacles(&model, &q, &poses, task.goal(), 10)?;
+    let crowded = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
     let mut qdot = vec![0.0; model.dof()];
     let mut out = BTreeMap::new();
-    for name in CONTROLLERS {
+    let cases = CONTROLLERS.iter().map(|&name| (name, name, task.goal())).chain([("qp_10_obstacles", "qp", &crowded)]);
+    for (label, name, goal) in cases {
         let mut c = make_controller(name, &model)?;
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal, dt: 0.02 };
         c.command(&input, &mut qdot);
-        let started = Instant::now();
-        for _ in 0..ticks {
-            std::hint::black_box(c.command(&input, &mut qdot));
-        }
-        out.insert(name.to_string(), started.elapsed().as_secs_f64() * 1e6 / ticks as f64);
+        let blocks = (0..5).map(|_| {
+            let started = Instant::now();
+            for _ in 0..ticks {
+                std::hint::black_box(c.command(&input, &mut qdot));
+            }
+            started.elapsed().as_secs_f64() * 1e6 / ticks as f64
+        });
+        out.insert(label.to_string(), median(blocks.collect()));
     }
     Ok(out)
 }
 
+/// CPU time this thread has used (s): unlike wall time, it leaves out the time the OS
+/// (or a VM's host) gave the core to someone else.
+fn thread_cpu_s() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec into the valid, exclusively borrowed `t`.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    if ok { t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64 } else { f64::NAN }
+}
+
+/// This thread's CPU time for `episodes` `track` episodes (5 s each) under `dls`,
+/// recorded or not (s). Compression runs on the recorder's own worker thread and is not
+/// counted.
+fn episodes_cpu_s(episodes: u64, record: bool) -> Result<f64> {
+    let model = RobotModel::humanoid()?;
+    let mut sim = Sim::new(&model, SimConfig::default())?;
+    let mut task = make_task("track", &model)?;
+    let mut controller = make_controller("dls", &model)?;
+    let file = std::env::temp_dir().join(format!("reachlab-bench-{}.mcap", std::process::id()));
+    let started = thread_cpu_s();
+    for seed in 0..episodes {
+        run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, record.then_some(file.as_path()))?;
+    }
+    let spent = thread_cpu_s() - started;
+    let _ = std::fs::remove_file(&file);
+    Ok(spent)
+}
+
+/// Recording's cost on the simulation thread, as a fraction of an unrecorded episode's:
+/// (recorded − unrecorded) / unrecorded CPU time, from interleaved pairs of runs, median
+/// over `repeats`.
+fn recording_overhead(repeats: usize) -> Result<f64> {
+    median_of(repeats, || {
+        let bare = episodes_cpu_s(4, false)?;
+        Ok(episodes_cpu_s(4, true)? / bare - 1.0)
+    })
+}
+
+/// One candidate physics setting: `dt` (s), `substeps` per control step, PGS and
+/// stabilisation sweeps.
+fn setting((dt, substeps, pgs, stabilization): (f64, u32, u32, u32)) -> SimConfig {
+    SimConfig { dt, substeps, pgs_iterations: pgs, stabilization_iterations: stabilization, ..SimConfig::default() }
+}
+
+/// The settings `--settings` compares: the default, one physics step per control step
+/// at both periods, and the steps in between.
+const SETTINGS: [(f64, u32, u32, u32); 7] = [
+    (0.01, 2, 16, 4),
+    (0.02, 1, 16, 4),
+    (0.01, 5, 16, 4),
+    (0.025, 2, 16, 4),
+    (0.05, 1, 16, 4),
+    (0.05, 1, 12, 2),
+    (0.05, 1, 8, 1),
+];
+
+/// Speed and accuracy of one setting: reach env rate, tracking error, limit overshoot
+/// and the mean success (%) of dls, qp and minjerk on push, press and slide.
+fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value> {
+    let model = RobotModel::humanoid()?;
+    let rate = median_of(repeats, || env_rate(config, steps))?;
+    let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let cells = evaluate(
+        &names(&["push", "press", "slide"]),
+        &names(&["dls", "qp", "minjerk"]),
+        &config,
+        20,
+        0,
+        None,
+        threads,
+    )?;
+    let mut success = BTreeMap::new();
+    for task in ["push", "press", "slide"] {
+        let rates: Vec<f64> = cells.iter().filter(|c| c.task == task).map(|c| c.success_rate).collect();
+        success.insert(task, 100.0 * rates.iter().sum::<f64>() / rates.len().max(1) as f64);
+    }
+    let limits = accuracy::limit_overshoot(&model, config, 3.0)?;
+    Ok(json!({
+        "control_period_s": config.control_dt(), "dt_s": config.dt, "substeps": config.substeps,
+        "pgs_iterations": config.pgs_iterations, "stabilization_iterations": config.stabilization_iterations,
+        "env_steps_per_s": rate, "us_per_env_step": 1e6 / rate, "sim_ms_per_sim_s": 1e3 / (rate * config.control_dt()),
+        "velocity_tracking_rms": accuracy::velocity_tracking_error(&model, config, 6.0)?,
+        "limit_overshoot_rad": limits.overshoot_rad,
+        "hard_stop_correction_rad": limits.stop_correction_rad,
+        "success_pct": success,
+        "contact_task_limit_violation_rad": cells.iter().map(|c| c.max_limit_violation_rad).fold(0.0, f64::max),
+    }))
+}
+
+fn run_settings(args: &BenchArgs) -> Result<()> {
+    let rows = SETTINGS
+        .iter()
+        .map(|&candidate| settings_row(setting(candidate), args.steps, args.repeats))
+        .collect::<Result<Vec<_>>>()?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({ "machine": machine(), "settings": rows })).unwrap_or_default()
+        );
+        return Ok(());
+    }
+    println!(
+        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for r in &rows {
+        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+        let s = |k: &str| r["success_pct"][k].as_f64().unwrap_or(f64::NAN);
+        println!(
+            "| {} | {} | {} | {} / {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} |",
+            f("control_period_s"),
+            f("dt_s"),
+            f("substeps"),
+            f("pgs_iterations"),
+            f("stabilization_iterations"),
+            f("env_steps_per_s"),
+            f("us_per_env_step"),
+            f("sim_ms_per_sim_s"),
+            100.0 * f("velocity_tracking_rms"),
+            f("limit_overshoot_rad"),
+            f("hard_stop_correction_rad"),
+            s("push"),
+            s("press"),
+            s("slide"),
+            f("contact_task_limit_violation_rad")
+        );
+    }
+    Ok(())
+}
+
+fn run_scaling(args: &BenchArgs) -> Result<()> {
+    let (steps, repeats) = (args.steps.max(100), args.repeats);
+    let mut dof = Vec::new();
+    for n in [7usize, 13, 20, 32] {
+        let model = RobotModel::serial_arm(n)?;
+        dof.push(json!({ "dof": n, "physics_step_us": median_of(repeats, || physics_step_us(&model, 0, steps))? }));
+    }
+    let humanoid = RobotModel::humanoid()?;
+    let mut obstacles = Vec::new();
+    for n in [0usize, 5, 10, 20, 50] {
+        obstacles.push(
+            json!({ "obstacles": n, "physics_step_us": median_of(repeats, || physics_step_us(&humanoid, n, steps))? }),
+        );
+    }
+    let single = median_of(repeats, || vec_rate(1, steps))?;
+    let mut envs = Vec::new();
+    for n in [1usize, 2, 4] {
+        let rate = if n == 1 { single } else { median_of(repeats, || vec_rate(n, steps))? };
+        envs.push(json!({ "envs": n, "env_steps_per_s": rate, "speedup": rate / single }));
+    }
+    let out = json!({ "machine": machine(), "dof": dof, "obstacles": obstacles, "envs": envs });
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        return Ok(());
+    }
+    let us = |v: &Value| v["physics_step_us"].as_f64().unwrap_or(f64::NAN);
+    println!("| generated arm DoF | physics step (µs) |\n|---|---|");
+    for r in &dof {
+        println!("| {} | {:.1} |", r["dof"], us(r));
+    }
+    println!("\n| humanoid + fixed spheres | physics step (µs) |\n|---|---|");
+    for r in &obstacles {
+        println!("| {} | {:.1} |", r["obstacles"], us(r));
+    }
+    println!("\n| VecEnv of `reach` envs | env steps/s | ÷ 1 env |\n|---|---|---|");
+    for r in &envs {
+        let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
+        println!("| {} | {:.0} | {:.2}× |", r["envs"], f("env_steps_per_s"), f("speedup"));
+    }
+    Ok(())
+}
+
+fn machine() -> Value {
+    json!({
+        "cpu": std::fs::read_to_string("/proc/cpuinfo").ok()
+            .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())),
+        "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
+    })
+}
+
 pub fn run(args: BenchArgs) -> Result<()> {
+    if args.settings {
+        return run_settings(&args);
+    }
+    if args.scaling {
+        return run_scaling(&args);
+    }
     let (steps, repeats) = (args.steps.max(100), args.repeats.max(1));
     let default = SimConfig::default();
     let pusher_period = SimConfig { substeps: 5, ..default };
-    let mut rate = Vec::new();
-    let mut rate_005 = Vec::new();
-    let mut vec2 = Vec::new();
-    let mut physics = Vec::new();
+    let one_step = setting((0.05, 1, 16, 4));
+    let humanoid = RobotModel::humanoid()?;
+    let (mut rate, mut rate_005, mut rate_one, mut vec2, mut physics) = (vec![], vec![], vec![], vec![], vec![]);
     for _ in 0..repeats {
         rate.push(env_rate(default, steps)?);
         rate_005.push(env_rate(pusher_period, steps)?);
+        rate_one.push(env_rate(one_step, steps)?);
         vec2.push(vec_rate(2, steps)?);
-        physics.push(physics_step_us(steps)?);
+        physics.push(physics_step_us(&humanoid, 0, steps)?);
     }
     let ticks = control_ticks(200)?;
-    let (eps, eps_005) = (median(rate), median(rate_005));
+    let (eps, eps_005, eps_one, vec2, physics) =
+        (median(rate), median(rate_005), median(rate_one), median(vec2), median(physics));
+    let overhead = recording_overhead(repeats)?;
     let out = json!({
-        "machine": {
-            "cpu": std::fs::read_to_string("/proc/cpuinfo").ok()
-                .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())),
-            "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
-        },
+        "machine": machine(),
         "task": "reach", "action_mode": "joint_velocity", "steps": steps, "repeats": repeats,
         "control_period_s": default.control_dt(),
         "env_steps_per_s": eps,
@@ -132,36 +392,39 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "env_steps_per_s_at_0_05_s": eps_005,
         "us_per_env_step_at_0_05_s": 1e6 / eps_005,
         "sim_ms_per_sim_s_at_0_05_s": 1e3 / (eps_005 * pusher_period.control_dt()),
-        "physics_step_us": median(physics),
+        "env_steps_per_s_at_0_05_s_one_step": eps_one,
+        "us_per_env_step_at_0_05_s_one_step": 1e6 / eps_one,
+        "sim_ms_per_sim_s_at_0_05_s_one_step": 1e3 / (eps_one * one_step.control_dt()),
+        "physics_step_us": physics,
         "physics_dt_s": default.dt,
         "control_tick_us": ticks,
-        "vec_env_steps_per_s": median(vec2),
+        "vec_env_steps_per_s": vec2,
         "vec_env_envs": 2,
+        "vec_env_speedup": vec2 / eps,
+        "recording_overhead": overhead,
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
         return Ok(());
     }
     println!("reach, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
-    println!(
-        "  control period 0.02 s: {eps:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
-        1e6 / eps,
-        1e3 / (eps * 0.02)
-    );
-    println!(
-        "  control period 0.05 s: {eps_005:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
-        1e6 / eps_005,
-        1e3 / (eps_005 * pusher_period.control_dt())
-    );
-    println!("VecEnv of 2 (rayon): {:.0} env steps/s", out["vec_env_steps_per_s"].as_f64().unwrap_or(0.0));
-    println!(
-        "physics step (dt {} s, humanoid alone): {:.1} µs",
-        default.dt,
-        out["physics_step_us"].as_f64().unwrap_or(0.0)
-    );
+    for (label, rate, period) in [
+        ("0.02 s (dt 0.01 × 2)", eps, 0.02),
+        ("0.05 s (dt 0.01 × 5)", eps_005, 0.05),
+        ("0.05 s (dt 0.05 × 1)", eps_one, 0.05),
+    ] {
+        println!(
+            "  control period {label}: {rate:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
+            1e6 / rate,
+            1e3 / (rate * period)
+        );
+    }
+    println!("VecEnv of 2: {vec2:.0} env steps/s ({:.2}× one thread)", vec2 / eps);
+    println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
+    println!("recording: +{:.1} % of the simulation thread's CPU time per episode (track, dls)", 100.0 * overhead);
     println!("control tick (13 DoF, reach start):");
-    for (name, us) in &out["control_tick_us"].as_object().cloned().unwrap_or_default() {
-        println!("  {name:<10} {:8.1} µs", us.as_f64().unwrap_or(0.0));
+    for (name, us) in &ticks {
+        println!("  {name:<16} {us:8.1} µs");
     }
     Ok(())
 }
