@@ -34,6 +34,7 @@ for name, eps, period in rows:
     print(f"| {name} | {eps:.0f} | {eps / pusher:.2f}× | {1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
 print(f"VecEnv of 2: {ours['vec_env_steps_per_s']:.0f} env steps/s "
       f"({ours['vec_env_speedup']:.2f}× one thread)")
-print(f"recording: +{100 * ours['recording_overhead']:.1f} % of the simulation thread's CPU time per episode")
+print(f"recording: +{100 * ours['recording_overhead']:.1f} % of the simulation thread's CPU time, "
+      f"+{100 * ours['recording_overhead_wall']:.1f} % wall time per episode")
 print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in ours["control_tick_us"].items()))
 PY

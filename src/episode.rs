@@ -4,7 +4,7 @@
 use crate::controllers::{ControlInput, ControlStatus, Controller};
 use crate::env::Sim;
 use crate::error::Result;
-use crate::record::{LiveServer, Recorder, StepFrame};
+use crate::record::{BackgroundRecorder, LiveServer, Recorder, StepFrame};
 use crate::tasks::{Outcome, Task, TaskView};
 use rand::SeedableRng;
 use serde::Serialize;
@@ -168,14 +168,20 @@ fn run_episode_with(
     sim.reset(&q)?;
     controller.reset();
     let header = || episode_header(sim, task, Some(controller), seed);
-    let mut recorder = match (record, live) {
+    let recorder = match (record, live) {
         (Some(path), Some(live)) => Some(Recorder::create_live(live, path, sim.model(), controller.name(), &header())?),
         (Some(path), None) => Some(Recorder::create(path, sim.model(), controller.name(), &header())?),
         (None, _) => None,
     };
+    // Encoding and writing run on the recorder's own thread.
+    let mut recorder = recorder.map(BackgroundRecorder::start).transpose()?;
     if let Some(r) = &mut recorder {
-        r.scene(0.0, sim.objects());
-        r.log(0.0, false, &format!("episode start: task {} controller {} seed {seed}", task.name(), controller.name()));
+        r.scene(0.0, sim.objects())?;
+        r.log(
+            0.0,
+            false,
+            &format!("episode start: task {} controller {} seed {seed}", task.name(), controller.name()),
+        )?;
         // The header and the scene reach the disk before the first step: a crash keeps them.
         r.flush()?;
     }
@@ -183,16 +189,17 @@ fn run_episode_with(
     let mut metrics = match result {
         Ok(m) => m,
         Err(e) => {
-            if let Some(r) = &recorder {
-                r.log(sim.time(), true, &format!("episode aborted: {e}"));
+            if let Some(r) = &mut recorder {
+                // The episode's own error is the one to report.
+                let _ = r.log(sim.time(), true, &format!("episode aborted: {e}"));
             }
             return Err(e);
         }
     };
     metrics.wall_time_s = started.elapsed().as_secs_f64();
-    if let Some(r) = recorder.take() {
+    if let Some(mut r) = recorder.take() {
         let line = if metrics.success { "success" } else { "no success" };
-        r.log(sim.time(), !metrics.success, &format!("episode end: {line} after {:.2} s", metrics.sim_time_s));
+        r.log(sim.time(), !metrics.success, &format!("episode end: {line} after {:.2} s", metrics.sim_time_s))?;
         metrics.file = Some(r.path().to_path_buf());
         r.finish(&metrics.to_map())?;
     }
@@ -203,7 +210,7 @@ fn episode_loop(
     sim: &mut Sim,
     task: &mut dyn Task,
     controller: &mut dyn Controller,
-    mut recorder: Option<&mut Recorder>,
+    mut recorder: Option<&mut BackgroundRecorder>,
     live: Option<&LiveServer>,
     q: &mut [f64],
     seed: u64,
@@ -287,17 +294,17 @@ fn episode_loop(
             let distance = (qi - lim.lower).min(lim.upper - qi);
             if !*hit && distance <= LIMIT_HIT_MARGIN {
                 m.limit_hits += 1;
-                if let Some(r) = recorder.as_deref() {
+                if let Some(r) = recorder.as_deref_mut() {
                     let side = if qi - lim.lower < lim.upper - qi { "lower" } else { "upper" };
                     let name = model.joint_names().nth(d).unwrap_or("?");
-                    r.log(sim.time(), false, &format!("limit hit: {name} at its {side} limit (q = {qi:.4} rad)"));
+                    r.log(sim.time(), false, &format!("limit hit: {name} at its {side} limit (q = {qi:.4} rad)"))?;
                 }
             }
             *hit = distance <= 2.0 * LIMIT_HIT_MARGIN;
         }
         if let Some(r) = recorder.as_deref_mut() {
             if sim.scene_revision() != scene_recorded {
-                r.scene(sim.time(), sim.objects());
+                r.scene(sim.time(), sim.objects())?;
                 scene_recorded = sim.scene_revision();
             }
             r.step(&StepFrame {

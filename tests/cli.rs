@@ -272,7 +272,9 @@ fn bench_prints_the_documented_json_keys() {
     for name in reachlab::controllers::CONTROLLERS.iter().chain(&["qp_10_obstacles"]) {
         assert!(ticks[*name].as_f64().unwrap() > 0.0, "{name}");
     }
-    assert!(v["recording_overhead"].as_f64().is_some_and(f64::is_finite), "{v}");
+    for key in ["recording_overhead", "recording_overhead_wall"] {
+        assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}: {v}");
+    }
 }
 
 #[test]

@@ -187,32 +187,37 @@ fn thread_cpu_s() -> f64 {
     if ok { t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64 } else { f64::NAN }
 }
 
-/// This thread's CPU time for `episodes` `track` episodes (5 s each) under `dls`,
-/// recorded or not (s). Compression runs on the recorder's own worker thread and is not
-/// counted.
-fn episodes_cpu_s(episodes: u64, record: bool) -> Result<f64> {
+/// This thread's CPU time and the wall time for `episodes` `track` episodes (5 s each)
+/// under `dls`, recorded or not (s). Recording's encoding, writing and compression run
+/// on its own threads, which the CPU time leaves out and the wall time includes only
+/// where they hold the simulation up.
+fn episodes_time_s(episodes: u64, record: bool) -> Result<(f64, f64)> {
     let model = RobotModel::humanoid()?;
     let mut sim = Sim::new(&model, SimConfig::default())?;
     let mut task = make_task("track", &model)?;
     let mut controller = make_controller("dls", &model)?;
     let file = std::env::temp_dir().join(format!("reachlab-bench-{}.mcap", std::process::id()));
-    let started = thread_cpu_s();
+    let (cpu, wall) = (thread_cpu_s(), Instant::now());
     for seed in 0..episodes {
         run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, record.then_some(file.as_path()))?;
     }
-    let spent = thread_cpu_s() - started;
+    let spent = (thread_cpu_s() - cpu, wall.elapsed().as_secs_f64());
     let _ = std::fs::remove_file(&file);
     Ok(spent)
 }
 
-/// Recording's cost on the simulation thread, as a fraction of an unrecorded episode's:
-/// (recorded − unrecorded) / unrecorded CPU time, from interleaved pairs of runs, median
-/// over `repeats`.
-fn recording_overhead(repeats: usize) -> Result<f64> {
-    median_of(repeats, || {
-        let bare = episodes_cpu_s(4, false)?;
-        Ok(episodes_cpu_s(4, true)? / bare - 1.0)
-    })
+/// Recording's cost as a fraction of an unrecorded episode's: (recorded − unrecorded) /
+/// unrecorded, on the simulation thread's CPU time and on wall time, from interleaved
+/// pairs of runs, medians over `repeats`.
+fn recording_overhead(repeats: usize) -> Result<(f64, f64)> {
+    let (mut cpu, mut wall) = (Vec::new(), Vec::new());
+    for _ in 0..repeats.max(1) {
+        let bare = episodes_time_s(4, false)?;
+        let recorded = episodes_time_s(4, true)?;
+        cpu.push(recorded.0 / bare.0 - 1.0);
+        wall.push(recorded.1 / bare.1 - 1.0);
+    }
+    Ok((median(cpu), median(wall)))
 }
 
 /// One candidate physics setting: `dt` (s), `substeps` per control step, PGS and
@@ -401,7 +406,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "vec_env_steps_per_s": vec2,
         "vec_env_envs": 2,
         "vec_env_speedup": vec2 / eps,
-        "recording_overhead": overhead,
+        "recording_overhead": overhead.0,
+        "recording_overhead_wall": overhead.1,
     });
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
@@ -421,7 +427,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     println!("VecEnv of 2: {vec2:.0} env steps/s ({:.2}× one thread)", vec2 / eps);
     println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
-    println!("recording: +{:.1} % of the simulation thread's CPU time per episode (track, dls)", 100.0 * overhead);
+    println!(
+        "recording (track, dls): +{:.1} % of the simulation thread's CPU time, +{:.1} % wall time per episode",
+        100.0 * overhead.0,
+        100.0 * overhead.1
+    );
     println!("control tick (13 DoF, reach start):");
     for (name, us) in &ticks {
         println!("  {name:<16} {us:8.1} µs");

@@ -11,6 +11,7 @@
 //! (header) and `episode_summary`; attachment `robot.urdf`. [`replay`] re-simulates a
 //! recording from the file alone and checks it bit for bit.
 
+mod background;
 mod convert;
 mod hand;
 mod live;
@@ -22,6 +23,7 @@ mod recover;
 pub mod replay;
 mod writer;
 
+pub use background::BackgroundRecorder;
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
 pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};

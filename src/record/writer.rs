@@ -43,8 +43,13 @@ const COMPRESSION_THREADS: u32 = 1;
 /// Name of the URDF attachment.
 pub const URDF_ATTACHMENT: &str = "robot.urdf";
 
-/// How far apart flushes are in simulated time (s): a killed process loses at most this.
+/// The most simulated time a killed process loses (s). Recorders flush twice as often
+/// ([`FLUSH_EVERY_S`]) so that a [`BackgroundRecorder`](super::BackgroundRecorder) can
+/// let one flush run while the simulation goes on and still keep this promise.
 pub const FLUSH_PERIOD_S: f64 = 1.0;
+
+/// How far apart flushes are in simulated time (s).
+pub(crate) const FLUSH_EVERY_S: f64 = 0.5 * FLUSH_PERIOD_S;
 
 /// One control step, as recorded.
 #[derive(Debug, Clone, Copy)]
@@ -288,7 +293,7 @@ impl Recorder {
         r.error = frame.task_error;
         self.reward.log_with_time(r, ns);
 
-        if frame.time - self.last_flush >= FLUSH_PERIOD_S - 1e-9 {
+        if frame.time - self.last_flush >= FLUSH_EVERY_S - 1e-9 {
             self.last_flush = frame.time;
             self.flush()?;
         }

@@ -6,7 +6,7 @@ use crate::env::{Sim, SimConfig};
 use crate::episode::episode_header;
 use crate::error::{Error, Result};
 use crate::model::{LinkId, LinkPoses, RobotModel};
-use crate::record::{Recorder, StepFrame};
+use crate::record::{BackgroundRecorder, Recorder, StepFrame};
 use crate::tasks::{Outcome, Task, TaskRng, TaskView, make_task};
 use rand::{RngExt, SeedableRng};
 use std::collections::BTreeMap;
@@ -61,7 +61,7 @@ pub struct TaskEnv {
     running: bool,
     closed: bool,
     record: Option<PathBuf>,
-    recorder: Option<Recorder>,
+    recorder: Option<BackgroundRecorder>,
     episodes_recorded: u64,
     scene_recorded: u64,
 }
@@ -229,9 +229,9 @@ impl TaskEnv {
     }
 
     fn finish_recording(&mut self, success: bool) -> Result<()> {
-        if let Some(r) = self.recorder.take() {
+        if let Some(mut r) = self.recorder.take() {
             let line = if success { "success" } else { "no success" };
-            r.log(self.sim.time(), !success, &format!("episode end: {line} after {} steps", self.steps));
+            r.log(self.sim.time(), !success, &format!("episode end: {line} after {} steps", self.steps))?;
             let mut summary = BTreeMap::new();
             summary.insert("steps".to_string(), self.steps.to_string());
             summary.insert("success".to_string(), success.to_string());
@@ -251,14 +251,14 @@ impl TaskEnv {
         header.insert("gym.action_mode".into(), self.mode.name().into());
         header.insert("gym.episode_since_seed".into(), self.episode.to_string());
         let name = controller.map_or(self.mode.name(), |c| c.name());
-        let mut r = Recorder::create(&path, &self.model, name, &header)?;
-        r.scene(0.0, self.sim.objects());
+        let mut r = BackgroundRecorder::start(Recorder::create(&path, &self.model, name, &header)?)?;
+        r.scene(0.0, self.sim.objects())?;
         self.scene_recorded = self.sim.scene_revision();
         r.log(
             0.0,
             false,
             &format!("episode start: task {} actions {} seed {:?}", self.task.name(), self.mode.name(), self.seed),
-        );
+        )?;
         r.state(0.0, &self.q, &self.qd, self.sim.command())?;
         r.flush()?;
         self.recorder = Some(r);
@@ -356,7 +356,7 @@ impl Env for TaskEnv {
         let success = self.task.success();
         if let Some(r) = self.recorder.as_mut() {
             if self.sim.scene_revision() != self.scene_recorded {
-                r.scene(self.sim.time(), self.sim.objects());
+                r.scene(self.sim.time(), self.sim.objects())?;
                 self.scene_recorded = self.sim.scene_revision();
             }
             // Actions straight to the joints: the task's error, the command as sent.

@@ -1,0 +1,246 @@
+//! A [`Recorder`] on a thread of its own: the simulation thread copies each step's
+//! numbers into a recycled buffer and goes on, and the recorder thread encodes and
+//! writes them. On the simulation thread a recorded step then costs about one copy of
+//! the state instead of the protobuf encoding, the MCAP writer and the hand's channels.
+//! The recorder flushes every [`FLUSH_EVERY_S`] (half of [`FLUSH_PERIOD_S`](super::FLUSH_PERIOD_S)); at each
+//! flush the simulation thread first waits for the previous one, which has had half a
+//! simulated second to finish, so a killed process still loses at most
+//! [`FLUSH_PERIOD_S`](super::FLUSH_PERIOD_S) and the simulation rarely waits at all.
+
+use super::writer::{FLUSH_EVERY_S, Recorder, StepFrame};
+use crate::controllers::ControlReport;
+use crate::env::SceneObject;
+use crate::error::{Error, Result};
+use nalgebra::Vector3;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::thread::JoinHandle;
+
+/// Steps that may wait for the recorder thread (about 1.3 s of simulated time at the
+/// default 50 Hz; a flush waits for all of them anyway).
+const QUEUE: usize = 64;
+
+/// One step's numbers, owned (see [`StepFrame`]).
+#[derive(Debug, Default)]
+struct Step {
+    time: f64,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    command: Vec<f64>,
+    report: Option<ControlReport>,
+    reward_names: Vec<&'static str>,
+    rewards: Vec<f64>,
+    hand_target: Option<Vector3<f64>>,
+    task_error: f64,
+}
+
+enum Message {
+    State(Box<Step>),
+    Step(Box<Step>),
+    Scene(f64, Vec<SceneObject>),
+    Log(f64, bool, String),
+    /// Flush, then say so (the durability promise of [`Recorder::flush`] holds when
+    /// [`BackgroundRecorder::flush`] returns).
+    Flush(SyncSender<Result<()>>),
+    Finish(BTreeMap<String, String>),
+}
+
+/// The recorder thread's handle. Calls return at once; an error the recorder thread met
+/// (a full disk, say) is returned by the next call and by [`BackgroundRecorder::finish`].
+/// Dropping it without `finish` closes the file as a dropped [`Recorder`] does, after
+/// the queued steps are written.
+pub struct BackgroundRecorder {
+    path: PathBuf,
+    to_recorder: Option<SyncSender<Message>>,
+    spare: Receiver<Box<Step>>,
+    worker: Option<JoinHandle<Result<Option<PathBuf>>>>,
+    /// Simulated time of the last periodic flush (s), as the recorder counts it.
+    last_flush: f64,
+    /// The flush in flight: its result arrives here.
+    flushing: Option<Receiver<Result<()>>>,
+}
+
+impl BackgroundRecorder {
+    /// Moves `recorder` (already created, so its file exists and its header is written)
+    /// onto a new thread. Fails if the OS refuses the thread.
+    pub fn start(recorder: Recorder) -> Result<Self> {
+        let path = recorder.path().to_path_buf();
+        let (to_recorder, inbox) = sync_channel::<Message>(QUEUE);
+        let (give_back, spare) = sync_channel::<Box<Step>>(QUEUE + 2);
+        let worker = std::thread::Builder::new()
+            .name("reachlab-recorder".into())
+            .spawn(move || serve(recorder, &inbox, &give_back))
+            .map_err(|e| Error::Recording {
+                path: path.clone(),
+                why: format!("cannot start the recorder thread: {e}"),
+            })?;
+        Ok(Self { path, to_recorder: Some(to_recorder), spare, worker: Some(worker), last_flush: 0.0, flushing: None })
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// See [`Recorder::scene`].
+    pub fn scene(&mut self, t: f64, objects: &[SceneObject]) -> Result<()> {
+        self.send(Message::Scene(t, objects.to_vec()))
+    }
+
+    /// See [`Recorder::log`].
+    pub fn log(&mut self, t: f64, warning: bool, message: &str) -> Result<()> {
+        self.send(Message::Log(t, warning, message.to_string()))
+    }
+
+    /// See [`Recorder::state`].
+    pub fn state(&mut self, t: f64, q: &[f64], qd: &[f64], command: &[f64]) -> Result<()> {
+        let mut step = self.buffer();
+        step.time = t;
+        fill(&mut step.q, q);
+        fill(&mut step.qd, qd);
+        fill(&mut step.command, command);
+        self.send(Message::State(step))
+    }
+
+    /// See [`Recorder::step`].
+    pub fn step(&mut self, frame: &StepFrame) -> Result<()> {
+        let mut step = self.buffer();
+        step.time = frame.time;
+        fill(&mut step.q, frame.q);
+        fill(&mut step.qd, frame.qd);
+        fill(&mut step.command, frame.command);
+        step.report = Some(*frame.report);
+        step.reward_names.clear();
+        step.reward_names.extend_from_slice(frame.reward_names);
+        fill(&mut step.rewards, frame.rewards);
+        step.hand_target = frame.hand_target;
+        step.task_error = frame.task_error;
+        self.send(Message::Step(step))?;
+        // The recorder flushes inside this step. Wait for its previous flush (so
+        // everything up to FLUSH_EVERY_S ago is on disk), then let this one run.
+        if frame.time - self.last_flush >= FLUSH_EVERY_S - 1e-9 {
+            self.last_flush = frame.time;
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// See [`Recorder::flush`]. It runs on the recorder thread after the steps queued
+    /// before it; this call waits only for the flush before it (so at most one is in
+    /// flight, and everything before that one is on disk).
+    pub fn flush(&mut self) -> Result<()> {
+        self.wait_for_flush()?;
+        let (done, wait) = sync_channel(1);
+        self.send(Message::Flush(done))?;
+        self.flushing = Some(wait);
+        Ok(())
+    }
+
+    /// Waits for the flush in flight, if any; its error, or the recorder thread's.
+    fn wait_for_flush(&mut self) -> Result<()> {
+        let Some(wait) = self.flushing.take() else { return Ok(()) };
+        match wait.recv() {
+            Ok(result) => result,
+            // The recorder thread stopped: join it for its error.
+            Err(_) => self.join().and_then(|_| {
+                Err(Error::Recording { path: self.path.clone(), why: "the recorder thread stopped early".into() })
+            }),
+        }
+    }
+
+    /// Writes the summary and closes the file (see [`Recorder::finish`]), after every
+    /// queued step; returns its path or the first error the recorder thread met.
+    pub fn finish(mut self, summary: &BTreeMap<String, String>) -> Result<PathBuf> {
+        self.send(Message::Finish(summary.clone()))?;
+        match self.join()? {
+            Some(path) => Ok(path),
+            None => Err(Error::Recording { path: self.path.clone(), why: "the recorder thread stopped early".into() }),
+        }
+    }
+
+    /// A step buffer the recorder thread gave back, or a new one.
+    fn buffer(&mut self) -> Box<Step> {
+        self.spare.try_recv().unwrap_or_default()
+    }
+
+    /// Queues a message; if the recorder thread has stopped, returns why.
+    fn send(&mut self, message: Message) -> Result<()> {
+        let sent = self.to_recorder.as_ref().is_some_and(|tx| tx.send(message).is_ok());
+        if sent {
+            return Ok(());
+        }
+        match self.join() {
+            Err(e) => Err(e),
+            Ok(_) => Err(Error::Recording { path: self.path.clone(), why: "the recording is already closed".into() }),
+        }
+    }
+
+    /// Closes the queue and waits for the recorder thread (once).
+    fn join(&mut self) -> Result<Option<PathBuf>> {
+        self.to_recorder = None;
+        match self.worker.take() {
+            Some(worker) => worker.join().unwrap_or_else(|_| {
+                Err(Error::Recording { path: self.path.clone(), why: "the recorder thread panicked".into() })
+            }),
+            None => Ok(None),
+        }
+    }
+}
+
+impl Drop for BackgroundRecorder {
+    fn drop(&mut self) {
+        let _ = self.join();
+    }
+}
+
+fn fill(buffer: &mut Vec<f64>, values: &[f64]) {
+    buffer.clear();
+    buffer.extend_from_slice(values);
+}
+
+/// The recorder thread: writes messages until the queue closes or `Finish` arrives.
+/// Returns the path after `Finish`, `None` if the queue closed first (the dropped
+/// recorder still closes the file), or the first error.
+fn serve(
+    mut recorder: Recorder,
+    inbox: &Receiver<Message>,
+    give_back: &SyncSender<Box<Step>>,
+) -> Result<Option<PathBuf>> {
+    while let Ok(message) = inbox.recv() {
+        match message {
+            Message::State(step) => {
+                recorder.state(step.time, &step.q, &step.qd, &step.command)?;
+                let _ = give_back.try_send(step);
+            }
+            Message::Step(step) => {
+                if let Some(report) = &step.report {
+                    recorder.step(&StepFrame {
+                        time: step.time,
+                        q: &step.q,
+                        qd: &step.qd,
+                        command: &step.command,
+                        report,
+                        reward_names: &step.reward_names,
+                        rewards: &step.rewards,
+                        hand_target: step.hand_target,
+                        task_error: step.task_error,
+                    })?;
+                }
+                let _ = give_back.try_send(step);
+            }
+            Message::Scene(t, objects) => recorder.scene(t, &objects),
+            Message::Log(t, warning, line) => recorder.log(t, warning, &line),
+            Message::Flush(done) => {
+                let result = recorder.flush();
+                let failed = result.as_ref().err().map(|e| e.to_string());
+                let _ = done.send(result);
+                if let Some(why) = failed {
+                    return Err(Error::Recording { path: recorder.path().to_path_buf(), why });
+                }
+            }
+            Message::Finish(summary) => return recorder.finish(&summary).map(Some),
+        }
+    }
+    Ok(None)
+}
