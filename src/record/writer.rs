@@ -37,8 +37,11 @@ pub const TOPICS: &[(&str, &str)] = &[
 pub const HEADER_METADATA: &str = "reachlab";
 /// Name of the metadata record holding the episode summary, written at the end.
 pub const SUMMARY_METADATA: &str = "episode_summary";
-/// zstd worker threads per recording (0 would compress on the caller's thread).
-const COMPRESSION_THREADS: u32 = 1;
+/// zstd worker threads per recording: none, zstd compresses on the writer's thread,
+/// which for episodes and gym envs is already the recorder's own
+/// ([`BackgroundRecorder`](super::BackgroundRecorder)); a further zstd thread per file
+/// measured no better there.
+const COMPRESSION_THREADS: u32 = 0;
 
 /// Name of the URDF attachment.
 pub const URDF_ATTACHMENT: &str = "robot.urdf";
@@ -147,8 +150,6 @@ impl Recorder {
             path: path.to_path_buf(),
             source,
         })?;
-        // zstd compresses on one worker thread, off the simulation's: inline it was about
-        // 40 % of the recorder's cost and 6 % of an episode's (callgrind, docs/bench.md).
         let options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
             .chunk_size(Some(512 * 1024))
