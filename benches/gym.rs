@@ -1,5 +1,5 @@
 //! Env steps per second: one `reach` env with `joint_velocity` actions on one thread,
-//! a `VecEnv` of 2 and 8 envs on the rayon pool (all cores), and two envs on two plain
+//! a `VecEnv` of 2 and 8 envs on its lockstep pool (all cores), and two envs on two plain
 //! threads for 100 steps at a time. Actions are
 //! pre-generated uniform samples, as in the MuJoCo anchor; finished episodes reset.
 //!

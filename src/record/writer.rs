@@ -262,8 +262,8 @@ impl Recorder {
     }
 
     /// Records one control step: the state (see [`Recorder::state`]), `/controller`,
-    /// `/reward` and the hand's channels, and flushes the file about once per simulated
-    /// second.
+    /// `/reward` and the hand's channels, and flushes the file every 0.5 s of
+    /// simulated time.
     pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
         self.state(frame.time, frame.q, frame.qd, frame.command)?;
         if let Some(h) = &mut self.hand {
