@@ -188,9 +188,9 @@ fn thread_cpu_s() -> f64 {
 }
 
 /// This thread's CPU time and the wall time for `episodes` `track` episodes (5 s each)
-/// under `dls`, recorded or not (s). Recording's encoding, writing and compression run
-/// on its own threads, which the CPU time leaves out and the wall time includes only
-/// where they hold the simulation up.
+/// under `dls`, recorded or not (s). Recording's encoding, compression and writing run
+/// on its own thread, which the CPU time leaves out and the wall time includes only
+/// where it holds the simulation up.
 fn episodes_time_s(episodes: u64, record: bool) -> Result<(f64, f64)> {
     let model = RobotModel::humanoid()?;
     let mut sim = Sim::new(&model, SimConfig::default())?;

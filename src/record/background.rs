@@ -40,9 +40,8 @@ enum Message {
     Step(Box<Step>),
     Scene(f64, Vec<SceneObject>),
     Log(f64, bool, String),
-    /// Flush, then say so (the durability promise of [`Recorder::flush`] holds when
-    /// [`BackgroundRecorder::flush`] returns).
-    Flush(SyncSender<Result<()>>),
+    /// Flush, then send the result back on the flush channel.
+    Flush,
     Finish(BTreeMap<String, String>),
 }
 
@@ -57,8 +56,9 @@ pub struct BackgroundRecorder {
     worker: Option<JoinHandle<Result<Option<PathBuf>>>>,
     /// Simulated time of the last periodic flush (s), as the recorder counts it.
     last_flush: f64,
-    /// The flush in flight: its result arrives here.
-    flushing: Option<Receiver<Result<()>>>,
+    /// Whether a flush is in flight; its result arrives on `flushed`.
+    flushing: bool,
+    flushed: Receiver<Result<()>>,
 }
 
 impl BackgroundRecorder {
@@ -68,14 +68,24 @@ impl BackgroundRecorder {
         let path = recorder.path().to_path_buf();
         let (to_recorder, inbox) = sync_channel::<Message>(QUEUE);
         let (give_back, spare) = sync_channel::<Box<Step>>(QUEUE + 2);
+        // At most one flush is in flight, so one slot holds its result.
+        let (report_flush, flushed) = sync_channel::<Result<()>>(1);
         let worker = std::thread::Builder::new()
             .name("reachlab-recorder".into())
-            .spawn(move || serve(recorder, &inbox, &give_back))
+            .spawn(move || serve(recorder, &inbox, &give_back, &report_flush))
             .map_err(|e| Error::Recording {
                 path: path.clone(),
                 why: format!("cannot start the recorder thread: {e}"),
             })?;
-        Ok(Self { path, to_recorder: Some(to_recorder), spare, worker: Some(worker), last_flush: 0.0, flushing: None })
+        Ok(Self {
+            path,
+            to_recorder: Some(to_recorder),
+            spare,
+            worker: Some(worker),
+            last_flush: 0.0,
+            flushing: false,
+            flushed,
+        })
     }
 
     /// The file being written.
@@ -131,21 +141,20 @@ impl BackgroundRecorder {
     /// flight, and everything before that one is on disk).
     pub fn flush(&mut self) -> Result<()> {
         self.wait_for_flush()?;
-        let (done, wait) = sync_channel(1);
-        self.send(Message::Flush(done))?;
-        self.flushing = Some(wait);
+        self.send(Message::Flush)?;
+        self.flushing = true;
         Ok(())
     }
 
     /// Waits for the flush in flight, if any; its error, or the recorder thread's.
     fn wait_for_flush(&mut self) -> Result<()> {
-        let Some(wait) = self.flushing.take() else { return Ok(()) };
-        match wait.recv() {
+        if !std::mem::take(&mut self.flushing) {
+            return Ok(());
+        }
+        match self.flushed.recv() {
             Ok(result) => result,
             // The recorder thread stopped: join it for its error.
-            Err(_) => self.join().and_then(|_| {
-                Err(Error::Recording { path: self.path.clone(), why: "the recorder thread stopped early".into() })
-            }),
+            Err(_) => self.join().and_then(|_| Err(self.stopped_early())),
         }
     }
 
@@ -155,8 +164,12 @@ impl BackgroundRecorder {
         self.send(Message::Finish(summary.clone()))?;
         match self.join()? {
             Some(path) => Ok(path),
-            None => Err(Error::Recording { path: self.path.clone(), why: "the recorder thread stopped early".into() }),
+            None => Err(self.stopped_early()),
         }
+    }
+
+    fn stopped_early(&self) -> Error {
+        Error::Recording { path: self.path.clone(), why: "the recorder thread stopped early".into() }
     }
 
     /// A step buffer the recorder thread gave back, or a new one.
@@ -206,6 +219,7 @@ fn serve(
     mut recorder: Recorder,
     inbox: &Receiver<Message>,
     give_back: &SyncSender<Box<Step>>,
+    report_flush: &SyncSender<Result<()>>,
 ) -> Result<Option<PathBuf>> {
     while let Ok(message) = inbox.recv() {
         match message {
@@ -231,10 +245,10 @@ fn serve(
             }
             Message::Scene(t, objects) => recorder.scene(t, &objects),
             Message::Log(t, warning, line) => recorder.log(t, warning, &line),
-            Message::Flush(done) => {
+            Message::Flush => {
                 let result = recorder.flush();
                 let failed = result.as_ref().err().map(|e| e.to_string());
-                let _ = done.send(result);
+                let _ = report_flush.send(result);
                 if let Some(why) = failed {
                     return Err(Error::Recording { path: recorder.path().to_path_buf(), why });
                 }
