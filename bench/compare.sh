@@ -22,6 +22,7 @@ pusher = mj["results"]["Pusher-v5"]["make_pregen_actions_sps"]["wall_median"]
 rows = [
     ("reach, control period 0.05 s, dt 0.01 × 5 (default dt)", ours["env_steps_per_s_at_0_05_s"], 0.05),
     ("reach, control period 0.05 s, dt 0.05 × 1 (one physics step)", ours["env_steps_per_s_at_0_05_s_one_step"], 0.05),
+    ("reach, control period 0.05 s, dt 0.05 × 1, split branches", ours["env_steps_per_s_at_0_05_s_split"], 0.05),
     ("reach, control period 0.02 s (reachlab's default)", ours["env_steps_per_s"], 0.02),
 ]
 print(f"Gymnasium Pusher-v5 (pre-generated actions, period 0.05 s): {pusher} env steps/s, "

@@ -260,6 +260,7 @@ fn bench_prints_the_documented_json_keys() {
         "vec_env_steps_per_s",
         "env_steps_per_s_at_0_05_s",
         "env_steps_per_s_at_0_05_s_one_step",
+        "env_steps_per_s_at_0_05_s_split",
         "vec_env_speedup",
     ] {
         let x = v[key].as_f64().unwrap_or_else(|| panic!("{key} missing: {v}"));

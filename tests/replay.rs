@@ -50,6 +50,23 @@ fn every_task_replays_bit_for_bit_with_its_recorded_parameters() {
 }
 
 #[test]
+fn episodes_with_split_branches_replay_bit_for_bit() {
+    // The setting `reachlab bench` compares with Pusher-v5: the head is a multibody of
+    // its own, which the recorded settings must bring back.
+    let out = dir("replay_split");
+    let model = RobotModel::humanoid().unwrap();
+    let config = SimConfig { dt: 0.05, substeps: 1, split_branches: true, ..SimConfig::default() };
+    for (task, controller) in [("gaze", "gaze"), ("push", "qp")] {
+        let mut sim = Sim::new(&model, config).unwrap();
+        let mut t = make_task(task, &model).unwrap();
+        let mut c = make_controller(controller, &model).unwrap();
+        let path = out.join(format!("{task}.mcap"));
+        let steps = run_episode(&mut sim, t.as_mut(), c.as_mut(), 3, Some(&path)).unwrap().steps;
+        identical(&path, steps);
+    }
+}
+
+#[test]
 fn every_controller_replays_bit_for_bit() {
     let out = dir("replay_controllers");
     let model = RobotModel::humanoid().unwrap();

@@ -33,9 +33,9 @@ fn pose_gap(model: &RobotModel, sim: &Sim) -> (f64, f64) {
 #[test]
 fn rapier_link_poses_equal_model_fk_after_reset_and_while_moving() {
     let mut rng = StdRng::seed_from_u64(11);
-    for robot in ["humanoid", "ur5", "panda"] {
+    for (robot, split_branches) in [("humanoid", false), ("humanoid", true), ("ur5", false), ("panda", false)] {
         let model = RobotModel::from_urdf_file(format!("{}/assets/{robot}.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
-        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let mut sim = Sim::new(&model, SimConfig { split_branches, ..SimConfig::default() }).unwrap();
         let (mut worst_p, mut worst_r) = (0.0f64, 0.0f64);
         for _ in 0..10 {
             let q = random_q(&model, &mut rng);
@@ -61,6 +61,51 @@ fn rapier_link_poses_equal_model_fk_after_reset_and_while_moving() {
             "{robot}: Rapier and model FK differ by {worst_p:e} m, {worst_r:e} rad"
         );
     }
+}
+
+#[test]
+fn split_branches_gives_each_side_branch_its_own_multibody() {
+    let split = SimConfig { split_branches: true, ..SimConfig::default() };
+    let multibodies = |model: &RobotModel, config| Sim::new(model, config).unwrap().multibodies();
+    assert_eq!(multibodies(&humanoid(), SimConfig::default()), 1);
+    assert_eq!(multibodies(&humanoid(), split), 2, "trunk and arm, then neck and eyes");
+    assert_eq!(multibodies(&RobotModel::serial_arm(7).unwrap(), split), 1, "a chain has no branches");
+    // A base with three single-joint legs, one of them two joints long: it stays on the
+    // trunk, the other two become branches.
+    let mut urdf = String::from(r#"<robot name="tripod"><link name="base"/>"#);
+    for (name, parent) in [("a", "base"), ("b", "base"), ("b2", "b"), ("c", "base")] {
+        urdf += &format!(
+            r#"<link name="{name}"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+               <joint name="j{name}" type="revolute"><parent link="{parent}"/><child link="{name}"/><origin xyz="0 0 0.05"/>
+               <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>"#
+        );
+    }
+    urdf += "</robot>";
+    let tripod = RobotModel::from_urdf_str(&urdf).unwrap();
+    let mut sim = Sim::new(&tripod, split).unwrap();
+    assert_eq!(sim.multibodies(), 3);
+    sim.apply(&[0.5, -0.5, 0.5, 0.5]).unwrap();
+    for _ in 0..10 {
+        sim.step().unwrap();
+    }
+    let (mut q, mut qd) = (vec![0.0; 4], vec![0.0; 4]);
+    sim.observe(&mut q, &mut qd).unwrap();
+    for (v, want) in qd.iter().zip([0.5, -0.5, 0.5, 0.5]) {
+        assert!((v - want).abs() < 0.01, "joint velocities {qd:?}");
+    }
+    let (dp, dr) = pose_gap(&tripod, &sim);
+    assert!(dp <= 1e-5 && dr <= 1e-5, "Rapier and model FK differ by {dp:e} m, {dr:e} rad");
+}
+
+#[test]
+fn the_0_05_s_setting_with_split_branches_keeps_the_accuracy_criteria() {
+    // The setting `reachlab bench` compares with Pusher-v5 (docs/bench.md).
+    let config = SimConfig { dt: 0.05, substeps: 1, split_branches: true, ..SimConfig::default() };
+    let rms = accuracy::velocity_tracking_error(&humanoid(), config, 6.0).unwrap();
+    let limits = accuracy::limit_overshoot(&humanoid(), config, 3.0).unwrap();
+    eprintln!("tracking {:.3} %, overshoot {:.2e} rad", rms * 100.0, limits.overshoot_rad);
+    assert!(rms <= 0.01, "tracking error {:.2} % > 1 %", rms * 100.0);
+    assert!(limits.overshoot_rad <= 2e-3, "limit exceeded by {} rad", limits.overshoot_rad);
 }
 
 #[test]

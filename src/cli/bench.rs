@@ -222,20 +222,37 @@ fn recording_overhead(repeats: usize) -> Result<(f64, f64)> {
 
 /// One candidate physics setting: `dt` (s), `substeps` per control step, PGS and
 /// stabilisation sweeps.
-fn setting((dt, substeps, pgs, stabilization): (f64, u32, u32, u32)) -> SimConfig {
-    SimConfig { dt, substeps, pgs_iterations: pgs, stabilization_iterations: stabilization, ..SimConfig::default() }
+/// A candidate physics setting: dt (s), substeps, PGS and stabilisation sweeps, and
+/// whether side branches are multibodies of their own.
+type Candidate = (f64, u32, u32, u32, bool);
+
+fn setting((dt, substeps, pgs, stabilization, split_branches): Candidate) -> SimConfig {
+    SimConfig {
+        dt,
+        substeps,
+        pgs_iterations: pgs,
+        stabilization_iterations: stabilization,
+        split_branches,
+        ..SimConfig::default()
+    }
 }
 
+/// The setting `reachlab bench` compares with Pusher-v5 (control period 0.05 s).
+const PUSHER_SETTING: Candidate = (0.05, 1, 16, 4, true);
+
 /// The settings `--settings` compares: the default, one physics step per control step
-/// at both periods, and the steps in between.
-const SETTINGS: [(f64, u32, u32, u32); 7] = [
-    (0.01, 2, 16, 4),
-    (0.02, 1, 16, 4),
-    (0.01, 5, 16, 4),
-    (0.025, 2, 16, 4),
-    (0.05, 1, 16, 4),
-    (0.05, 1, 12, 2),
-    (0.05, 1, 8, 1),
+/// at both periods, the steps in between, and split branches.
+const SETTINGS: [Candidate; 10] = [
+    (0.01, 2, 16, 4, false),
+    (0.01, 2, 16, 4, true),
+    (0.02, 1, 16, 4, false),
+    (0.02, 1, 16, 4, true),
+    (0.01, 5, 16, 4, false),
+    (0.025, 2, 16, 4, false),
+    (0.05, 1, 16, 4, false),
+    PUSHER_SETTING,
+    (0.05, 1, 12, 2, false),
+    (0.05, 1, 8, 1, false),
 ];
 
 /// Speed and accuracy of one setting: reach env rate, tracking error, limit overshoot
@@ -263,6 +280,7 @@ fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value
     Ok(json!({
         "control_period_s": config.control_dt(), "dt_s": config.dt, "substeps": config.substeps,
         "pgs_iterations": config.pgs_iterations, "stabilization_iterations": config.stabilization_iterations,
+        "split_branches": config.split_branches,
         "env_steps_per_s": rate, "us_per_env_step": 1e6 / rate, "sim_ms_per_sim_s": 1e3 / (rate * config.control_dt()),
         "velocity_tracking_rms": accuracy::velocity_tracking_error(&model, config, 6.0)?,
         "limit_overshoot_rad": limits.overshoot_rad,
@@ -285,19 +303,20 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) |"
+        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | split branches | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         let s = |k: &str| r["success_pct"][k].as_f64().unwrap_or(f64::NAN);
         println!(
-            "| {} | {} | {} | {} / {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} |",
+            "| {} | {} | {} | {} / {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} |",
             f("control_period_s"),
             f("dt_s"),
             f("substeps"),
             f("pgs_iterations"),
             f("stabilization_iterations"),
+            if r["split_branches"].as_bool().unwrap_or(false) { "yes" } else { "no" },
             f("env_steps_per_s"),
             f("us_per_env_step"),
             f("sim_ms_per_sim_s"),
@@ -373,19 +392,22 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let (steps, repeats) = (args.steps.max(100), args.repeats.max(1));
     let default = SimConfig::default();
     let pusher_period = SimConfig { substeps: 5, ..default };
-    let one_step = setting((0.05, 1, 16, 4));
+    let one_step = setting((0.05, 1, 16, 4, false));
+    let split = setting(PUSHER_SETTING);
     let humanoid = RobotModel::humanoid()?;
-    let (mut rate, mut rate_005, mut rate_one, mut vec2, mut physics) = (vec![], vec![], vec![], vec![], vec![]);
+    let (mut rate, mut rate_005, mut rate_one, mut rate_split) = (vec![], vec![], vec![], vec![]);
+    let (mut vec2, mut physics) = (vec![], vec![]);
     for _ in 0..repeats {
         rate.push(env_rate(default, steps)?);
         rate_005.push(env_rate(pusher_period, steps)?);
         rate_one.push(env_rate(one_step, steps)?);
+        rate_split.push(env_rate(split, steps)?);
         vec2.push(vec_rate(2, steps)?);
         physics.push(physics_step_us(&humanoid, 0, steps)?);
     }
     let ticks = control_ticks(200)?;
-    let (eps, eps_005, eps_one, vec2, physics) =
-        (median(rate), median(rate_005), median(rate_one), median(vec2), median(physics));
+    let (eps, eps_005, eps_one, eps_split) = (median(rate), median(rate_005), median(rate_one), median(rate_split));
+    let (vec2, physics) = (median(vec2), median(physics));
     let overhead = recording_overhead(repeats)?;
     let out = json!({
         "machine": machine(),
@@ -400,6 +422,9 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "env_steps_per_s_at_0_05_s_one_step": eps_one,
         "us_per_env_step_at_0_05_s_one_step": 1e6 / eps_one,
         "sim_ms_per_sim_s_at_0_05_s_one_step": 1e3 / (eps_one * one_step.control_dt()),
+        "env_steps_per_s_at_0_05_s_split": eps_split,
+        "us_per_env_step_at_0_05_s_split": 1e6 / eps_split,
+        "sim_ms_per_sim_s_at_0_05_s_split": 1e3 / (eps_split * split.control_dt()),
         "physics_step_us": physics,
         "physics_dt_s": default.dt,
         "control_tick_us": ticks,
@@ -418,6 +443,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         ("0.02 s (dt 0.01 × 2)", eps, 0.02),
         ("0.05 s (dt 0.01 × 5)", eps_005, 0.05),
         ("0.05 s (dt 0.05 × 1)", eps_one, 0.05),
+        ("0.05 s (dt 0.05 × 1, split branches)", eps_split, 0.05),
     ] {
         println!(
             "  control period {label}: {rate:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",

@@ -48,6 +48,10 @@ pub struct EvalArgs {
     /// period is dt × substeps.
     #[arg(long)]
     substeps: Option<u32>,
+    /// Simulate each side branch of the robot (the humanoid's head) as a multibody of its
+    /// own (`SimConfig::split_branches`).
+    #[arg(long)]
+    split_branches: bool,
     /// Worker threads [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -68,8 +72,12 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
     let default = SimConfig::default();
-    let sim =
-        SimConfig { dt: args.dt.unwrap_or(default.dt), substeps: args.substeps.unwrap_or(default.substeps), ..default };
+    let sim = SimConfig {
+        dt: args.dt.unwrap_or(default.dt),
+        substeps: args.substeps.unwrap_or(default.substeps),
+        split_branches: args.split_branches,
+        ..default
+    };
     let cells = evaluate(&tasks, &controllers, &sim, args.episodes, args.seed, record, threads)?;
     match args.format {
         Format::Md => print!("{}", markdown(&cells)),

@@ -40,10 +40,21 @@ pub struct SimConfig {
     /// its motion through the stop removed (an inelastic hard stop). Default true.
     /// Rapier's own limit arms only once a joint is past it, so without this a contact
     /// can kick a joint past its stop: 4e-2 rad at dt 0.05 when links collide at full
-    /// speed (docs/bench.md). Settings read without it (recordings made before it
-    /// existed) get false, which is how they ran.
+    /// speed (docs/bench.md). A recording made before it existed replays with it off,
+    /// which is how it ran ([`SimConfig::recorded_preset`]).
     #[serde(default)]
     pub hard_joint_stops: bool,
+    /// Whether each side branch of the robot's tree is a multibody of its own (default
+    /// false). Of the moving subtrees leaving one body, the one with the most degrees of
+    /// freedom stays on the trunk; each other one (the humanoid's neck and eyes) hangs
+    /// from a body of its own that is put back on the body it grows from after every
+    /// physics step. Rapier's multibody step costs about links × DoF², so the humanoid
+    /// steps in ≈ 0.6 of the time (docs/bench.md). What it gives up: the trunk does
+    /// not feel the branch's weight and inertia, and within one physics step the branch
+    /// does not move with the trunk (it follows it at the step's end). Off for
+    /// recordings made before it existed.
+    #[serde(default)]
+    pub split_branches: bool,
 }
 
 impl Default for SimConfig {
@@ -60,11 +71,19 @@ impl Default for SimConfig {
             armature: 0.01,
             gravity_z: -9.81,
             hard_joint_stops: true,
+            split_branches: false,
         }
     }
 }
 
 impl SimConfig {
+    /// The values a recording's missing `sim.*` keys take on replay: the defaults, but
+    /// with every switch added after the first recordings off, since a recording that
+    /// lacks one ran without it.
+    pub fn recorded_preset() -> Self {
+        Self { hard_joint_stops: false, split_branches: false, ..Self::default() }
+    }
+
     /// Control period: `dt × substeps` (s).
     pub fn control_dt(&self) -> f64 {
         self.dt * self.substeps as f64

@@ -5,6 +5,13 @@
 //! plus the fixed root. Each moving joint becomes a multibody joint whose child body
 //! frame is the URDF child link frame, with limits, a velocity motor whose maximum
 //! force is the URDF effort, and contacts between the two bodies it joins disabled.
+//!
+//! With [`SimConfig::split_branches`], a side branch of the tree (every moving subtree
+//! of a body but the one with the most degrees of freedom) becomes a multibody of its
+//! own, rooted on a *mount*: a fixed body that [`World`](super::world::World) puts back
+//! on the body the branch grows from after every physics step. (Fixed, not kinematic:
+//! Rapier 0.36.1 integrates a multibody on a kinematic root twice per step, so its
+//! joints move twice as far and report half their speed.)
 
 use super::SimConfig;
 use crate::error::{Error, Result};
@@ -31,6 +38,23 @@ pub(crate) struct RapierRobot {
     pub dof_axis: Vec<JointAxis>,
     /// Whether non-adjacent links collide with each other.
     pub self_collision: bool,
+    /// One joint of each multibody, the trunk's first: the handles that reach a whole
+    /// multibody.
+    pub multibodies: Vec<MultibodyJointHandle>,
+    /// The mounts of split-off branches, parents before children.
+    pub mounts: Vec<Mount>,
+}
+
+/// The fixed body carrying a split-off branch's multibody, moved onto the body the
+/// branch grows from after every step (see [`SimConfig::split_branches`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Mount {
+    /// The branch's root body.
+    pub body: RigidBodyHandle,
+    /// The body it follows.
+    pub follows: RigidBodyHandle,
+    /// The branch's first joint (reaches its multibody).
+    pub joint: MultibodyJointHandle,
 }
 
 /// Robot bodies that can have their own collision group (group 32 is the scene's).
@@ -176,11 +200,18 @@ pub(crate) fn build(
         );
     }
 
-    // Joints, parents first (links are stored parents-before-children).
+    // Joints, parents first (links are stored parents-before-children). A joint that
+    // starts a split-off branch hangs from a mount instead of its parent body.
+    let split = if config.split_branches { branch_starts(model, &body_of) } else { vec![false; model.joints().len()] };
     let mut dof_joint = Vec::with_capacity(model.dof());
     let mut dof_axis = Vec::with_capacity(model.dof());
-    for joint in model.joints().iter().filter(|j| j.kind.is_moving()) {
-        let parent = body_of[joint.parent.0];
+    let mut mounts = Vec::new();
+    for (ji, joint) in model.joints().iter().enumerate().filter(|(_, j)| j.kind.is_moving()) {
+        let parent = handles[body_of[joint.parent.0]];
+        let mount = split[ji].then(|| {
+            let pose = bodies.get(parent).map_or(Pose::IDENTITY, |b| *b.position());
+            bodies.insert(RigidBodyBuilder::fixed().pose(pose))
+        });
         let frame = offset[joint.parent.0] * joint.origin;
         let a = joint.axis.cast::<f32>();
         let align = Quat::from_rotation_arc(Vec3::X, Vec3::new(a.x, a.y, a.z).normalize());
@@ -200,16 +231,49 @@ pub(crate) fn build(
             builder = builder.limits(axis, [joint.limits.lower as f32, joint.limits.upper as f32]);
         }
         let handle = joints
-            .insert(handles[parent], handles[body_of[joint.child.0]], builder.build(), true)
+            .insert(mount.unwrap_or(parent), handles[body_of[joint.child.0]], builder.build(), true)
             .ok_or_else(|| Error::Sim(format!("Rapier refused joint '{}' (loop or second parent)", joint.name)))?;
+        if let Some(body) = mount {
+            mounts.push(Mount { body, follows: parent, joint: handle });
+        }
         dof_joint.push(handle);
         dof_axis.push(axis);
     }
+    let multibodies = dof_joint.first().into_iter().copied().chain(mounts.iter().map(|m| m.joint)).collect();
 
     Ok(RapierRobot {
         link_body: (0..links.len()).map(|li| (handles[body_of[li]], offset[li])).collect(),
         dof_joint,
         dof_axis,
         self_collision,
+        multibodies,
+        mounts,
     })
+}
+
+/// Per joint: whether it starts a side branch. Of the moving joints leaving one body,
+/// the one whose subtree has the most degrees of freedom (the first on a tie) stays on
+/// the trunk; the others start branches.
+fn branch_starts(model: &RobotModel, body_of: &[usize]) -> Vec<bool> {
+    let joints = model.joints();
+    // Degrees of freedom at and below each link (links are stored parents first).
+    let mut below = vec![0usize; model.links().len()];
+    for joint in joints.iter().rev() {
+        below[joint.parent.0] += below[joint.child.0] + usize::from(joint.kind.is_moving());
+    }
+    let subtree = |ji: usize| below[joints[ji].child.0] + 1;
+    let moving: Vec<usize> = (0..joints.len()).filter(|&ji| joints[ji].kind.is_moving()).collect();
+    let mut starts = vec![false; joints.len()];
+    for &ji in &moving {
+        let body = body_of[joints[ji].parent.0];
+        let trunk = moving.iter().copied().filter(|&k| body_of[joints[k].parent.0] == body).fold(
+            None,
+            |best: Option<usize>, k| match best {
+                Some(b) if subtree(b) >= subtree(k) => Some(b),
+                _ => Some(k),
+            },
+        );
+        starts[ji] = trunk != Some(ji);
+    }
+    starts
 }

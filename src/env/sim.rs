@@ -1,5 +1,5 @@
-//! The physics: a Rapier world holding the robot as one fixed-root multibody and a
-//! scene of static objects.
+//! The physics: a Rapier world holding the robot as a fixed-root multibody (one more
+//! per branch with [`SimConfig::split_branches`]) and a scene of objects.
 
 use super::rapier_robot::{ROBOT_TAG, SCENE_TAG};
 use super::world::{SceneHandle, World, lost};
@@ -22,7 +22,8 @@ pub struct ContactSummary {
     pub robot_scene_force: f64,
 }
 
-/// A Rapier world built from a [`RobotModel`]: one multibody with a fixed root, joint
+/// A Rapier world built from a [`RobotModel`]: one multibody with a fixed root (or one
+/// per branch, [`SimConfig::split_branches`]), joint
 /// limits, velocity motors (max force = URDF effort), no sleeping, contacts between
 /// adjacent links off, armature on every joint, gravity along world z, plus static
 /// scene objects. Time advances in control steps of `substeps × dt`.
@@ -97,6 +98,12 @@ impl Sim {
     /// with more than 31 collider-carrying bodies).
     pub fn self_collision(&self) -> bool {
         self.world.robot.self_collision
+    }
+
+    /// How many Rapier multibodies carry the robot: 1, plus one per split-off branch
+    /// with [`SimConfig::split_branches`] (2 for the humanoid: trunk and arm, head).
+    pub fn multibodies(&self) -> usize {
+        self.world.robot.multibodies.len()
     }
 
     /// Starts an episode: rebuilds the Rapier world from scratch (so nothing carries over

@@ -32,8 +32,8 @@ pub(crate) struct World {
     soft_bodies: SoftBodySet,
     ccd: CCDSolver,
     pub robot: RapierRobot,
-    /// Per degree of freedom: (multibody link id, index into the generalized coordinates).
-    pub dof_index: Vec<(usize, usize)>,
+    /// Per degree of freedom: its index in its multibody's generalized coordinates.
+    dof_index: Vec<usize>,
 }
 
 pub(crate) fn lost() -> Error {
@@ -68,7 +68,7 @@ impl World {
             robot,
             dof_index: Vec::new(),
         };
-        // A zero-length step applies mass properties and collapses the fixed root's six
+        // A zero-length step applies mass properties and collapses the fixed roots' six
         // free coordinates, after which the generalized-coordinate indices are final.
         world.settle();
         world.dof_index = world
@@ -77,26 +77,25 @@ impl World {
             .iter()
             .map(|&h| {
                 let (mb, link) = world.multibody_joints.get(h).ok_or_else(lost)?;
-                Ok((link, mb.link(link).ok_or_else(lost)?.assembly_id()))
+                Ok(mb.link(link).ok_or_else(lost)?.assembly_id())
             })
             .collect::<Result<_>>()?;
-        let damping: Vec<f32> =
-            model.joints().iter().filter(|j| j.kind.is_moving()).map(|j| j.damping as f32).collect();
-        let dof_index = world.dof_index.clone();
-        let mb = world.multibody_mut()?;
-        mb.armature_mut().fill(config.armature as f32);
-        for (&(_, idx), d) in dof_index.iter().zip(damping) {
+        for &h in &world.robot.multibodies {
+            let (mb, _) = world.multibody_joints.get_mut(h).ok_or_else(lost)?;
+            mb.armature_mut().fill(config.armature as f32);
+        }
+        let damping = model.joints().iter().filter(|j| j.kind.is_moving()).map(|j| j.damping as f32);
+        for ((&h, &idx), d) in world.robot.dof_joint.iter().zip(&world.dof_index).zip(damping) {
+            let (mb, _) = world.multibody_joints.get_mut(h).ok_or_else(lost)?;
             mb.damping_mut()[idx] = d;
         }
         Ok(world)
     }
 
-    pub fn multibody(&self) -> Result<&Multibody> {
-        self.multibody_joints.get(self.robot.dof_joint[0]).map(|(mb, _)| mb).ok_or_else(lost)
-    }
-
-    pub fn multibody_mut(&mut self) -> Result<&mut Multibody> {
-        self.multibody_joints.get_mut(self.robot.dof_joint[0]).map(|(mb, _)| mb).ok_or_else(lost)
+    /// The multibody carrying degree of freedom `d`, and the link of its joint there.
+    fn dof_link(&self, d: usize) -> Option<&MultibodyLink> {
+        let (mb, link) = self.multibody_joints.get(self.robot.dof_joint[d])?;
+        mb.link(link)
     }
 
     /// Inserts a scene object (its collider tagged with `index`, and a rigid body for a
@@ -180,9 +179,8 @@ impl World {
 
     /// Joint positions (rad or m), model order.
     pub fn read_positions(&self, q: &mut [f64]) {
-        let Ok(mb) = self.multibody() else { return };
-        for ((qi, &(link, _)), axis) in q.iter_mut().zip(&self.dof_index).zip(&self.robot.dof_axis) {
-            if let Some(l) = mb.link(link) {
+        for (d, (qi, axis)) in q.iter_mut().zip(&self.robot.dof_axis).enumerate() {
+            if let Some(l) = self.dof_link(d) {
                 *qi = l.joint.coords()[*axis as usize] as f64;
             }
         }
@@ -190,26 +188,27 @@ impl World {
 
     /// Joint velocities (rad/s or m/s), model order.
     pub fn read_velocities(&self, qd: &mut [f64]) {
-        let Ok(mb) = self.multibody() else { return };
-        let v = mb.generalized_velocity();
-        for (qdi, &(_, idx)) in qd.iter_mut().zip(&self.dof_index) {
-            *qdi = v[idx] as f64;
+        for ((qdi, &h), &idx) in qd.iter_mut().zip(&self.robot.dof_joint).zip(&self.dof_index) {
+            if let Some((mb, _)) = self.multibody_joints.get(h) {
+                *qdi = mb.generalized_velocity()[idx] as f64;
+            }
         }
     }
 
     /// Moves every joint to `q` (already within limits) at rest and updates link poses.
     pub fn set_positions(&mut self, q: &[f64]) -> Result<()> {
-        let (dof_index, axes) = (self.dof_index.clone(), self.robot.dof_axis.clone());
-        let mb = self.multibody_mut()?;
-        for ((&(link, idx), axis), &target) in dof_index.iter().zip(&axes).zip(q) {
+        for (((&h, &idx), axis), &target) in
+            self.robot.dof_joint.iter().zip(&self.dof_index).zip(&self.robot.dof_axis).zip(q)
+        {
+            let (mb, link) = self.multibody_joints.get_mut(h).ok_or_else(lost)?;
             let l = mb.link_mut(link).ok_or_else(lost)?;
             let current = l.joint.coords()[*axis as usize];
             l.joint.apply_displacement(&[target as f32 - current]);
             mb.generalized_velocity_mut()[idx] = 0.0;
         }
-        let (mb, _) = self.multibody_joints.get_mut(self.robot.dof_joint[0]).ok_or_else(lost)?;
-        mb.forward_kinematics(&self.bodies, false);
-        mb.update_rigid_bodies(&mut self.bodies, true);
+        for i in 0..self.robot.multibodies.len() {
+            self.refresh_poses(i)?;
+        }
         self.settle();
         Ok(())
     }
@@ -220,9 +219,11 @@ impl World {
     /// steps, so a contact impulse can carry a joint well past its stop within one large
     /// step. Returns the largest correction (rad or m; 0 when every joint was inside).
     pub fn enforce_limits<'a>(&mut self, limits: impl Iterator<Item = &'a JointLimits>) -> Result<f64> {
-        let (mb, _) = self.multibody_joints.get_mut(self.robot.dof_joint[0]).ok_or_else(lost)?;
         let mut worst = 0.0f64;
-        for ((&(link, idx), axis), lim) in self.dof_index.iter().zip(&self.robot.dof_axis).zip(limits) {
+        for (((&h, &idx), axis), lim) in
+            self.robot.dof_joint.iter().zip(&self.dof_index).zip(&self.robot.dof_axis).zip(limits)
+        {
+            let (mb, link) = self.multibody_joints.get_mut(h).ok_or_else(lost)?;
             let Some(l) = mb.link_mut(link) else { continue };
             let q = l.joint.coords()[*axis as usize] as f64;
             let stop = lim.clamp_position(q);
@@ -237,27 +238,46 @@ impl World {
             worst = worst.max((q - stop).abs());
         }
         if worst > 0.0 {
-            mb.forward_kinematics(&self.bodies, false);
-            mb.update_rigid_bodies(&mut self.bodies, false);
+            for i in 0..self.robot.multibodies.len() {
+                self.refresh_poses(i)?;
+            }
         }
         Ok(worst)
+    }
+
+    /// Recomputes the link poses of multibody `i` (of `robot.multibodies`) from its joint
+    /// coordinates; a branch's mount first moves onto the body it follows. Trunk first,
+    /// then branches parents first, so every mount follows an up-to-date body.
+    fn refresh_poses(&mut self, i: usize) -> Result<()> {
+        if let Some(mount) = i.checked_sub(1).and_then(|m| self.robot.mounts.get(m)) {
+            let pose = *self.bodies.get(mount.follows).ok_or_else(lost)?.position();
+            self.bodies.get_mut(mount.body).ok_or_else(lost)?.set_position(pose, false);
+        }
+        let (mb, _) = self.multibody_joints.get_mut(self.robot.multibodies[i]).ok_or_else(lost)?;
+        mb.forward_kinematics(&self.bodies, i > 0);
+        mb.update_rigid_bodies(&mut self.bodies, true);
+        Ok(())
     }
 
     /// Sets motor d to track position `target` (rad) and velocity `velocity` (rad/s)
     /// with the given stiffness and damping (force-based model).
     pub fn set_motor(&mut self, d: usize, target: f64, velocity: f64, stiffness: f32, damping: f32) {
-        let (link, axis) = (self.dof_index[d].0, self.robot.dof_axis[d]);
-        if let Ok(mb) = self.multibody_mut()
+        let axis = self.robot.dof_axis[d];
+        if let Some((mb, link)) = self.multibody_joints.get_mut(self.robot.dof_joint[d])
             && let Some(l) = mb.link_mut(link)
         {
             l.joint.data.set_motor(axis, target as f32, velocity as f32, stiffness, damping);
         }
     }
 
-    /// One physics step of `params.dt`; fails if Rapier quarantined a body.
+    /// One physics step of `params.dt`, after which every split-off branch moves with
+    /// the body it grows from; fails if Rapier quarantined a body.
     pub fn step(&mut self) -> Result<()> {
         let params = self.params;
         self.physics_step(&params);
+        for i in 1..self.robot.multibodies.len() {
+            self.refresh_poses(i)?;
+        }
         let quarantined = self.pipeline.quarantine().bodies().len();
         if quarantined > 0 {
             return Err(Error::Sim(format!(

@@ -105,7 +105,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
     let section = |prefix: &str| -> BTreeMap<String, String> {
         header.iter().filter_map(|(k, v)| k.strip_prefix(prefix).map(|k| (k.to_string(), v.clone()))).collect()
     };
-    let sim_config = crate::tasks::common::config_from("simulator", &SimConfig::default(), &section("sim."))?;
+    let sim_config = crate::tasks::common::config_from("simulator", &SimConfig::recorded_preset(), &section("sim."))?;
     let sim = Sim::new(&model, sim_config)?;
     let task = make_task_with(get("task")?, &model, &section("task."))?;
     let seed_text = get("seed")?;
