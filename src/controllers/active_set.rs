@@ -7,7 +7,9 @@
 //! with λ ≥ 0 is optimal; otherwise the most negative multiplier leaves W, or the step
 //! is cut at the first blocking constraint, which joins W (Nocedal & Wright, alg. 16.3).
 //! P⁻¹ and P⁻¹ aᵢᵀ for every row are formed once per solve, so an iteration costs one
-//! k×k Cholesky of the working set's Schur complement; nothing is allocated.
+//! k×k Cholesky of the working set's Schur complement; nothing is allocated. A row with
+//! a single nonzero (a bound on one variable, most of the QP's rows) is multiplied in
+//! one operation, which gives the same value as the full dot product.
 
 use crate::ik::dense::{cholesky_factor, cholesky_solve, cholesky_substitute};
 use nalgebra::{DMatrix, DVector};
@@ -38,6 +40,8 @@ pub struct ActiveSet {
     h: Vec<f64>,
     /// The rows of A (rows×n, row-major).
     a_rows: Vec<f64>,
+    /// Per row: its only nonzero (column, value), if it has exactly one.
+    unit: Vec<Option<(usize, f64)>>,
     /// bᵢ − aᵢ x, kept up to date along the steps.
     slack: Vec<f64>,
     /// aᵢ p for the current step p.
@@ -61,6 +65,7 @@ impl ActiveSet {
             p_inv: vec![0.0; n * n],
             h: vec![0.0; rows * n],
             a_rows: vec![0.0; rows * n],
+            unit: vec![None; rows],
             slack: vec![0.0; rows],
             a_step: vec![0.0; rows],
             scratch: vec![0.0; n * n],
@@ -93,7 +98,13 @@ impl ActiveSet {
             for j in 0..n {
                 self.a_rows[i * n + j] = a[(i, j)];
             }
-            self.slack[i] = b[i] - dot(&self.a_rows[i * n..(i + 1) * n], x.as_slice());
+            let row = &self.a_rows[i * n..(i + 1) * n];
+            let mut nonzeros = row.iter().enumerate().filter(|(_, v)| **v != 0.0);
+            self.unit[i] = match (nonzeros.next(), nonzeros.next()) {
+                (Some((j, &v)), None) => Some((j, v)),
+                _ => None,
+            };
+            self.slack[i] = b[i] - row_dot(row, self.unit[i], x.as_slice());
         }
         if self.slack[..m].iter().any(|&s| s < -1e-9) {
             return Err(ActiveSetFailure::InfeasibleStart);
@@ -102,7 +113,7 @@ impl ActiveSet {
         for i in 0..m {
             let row = &self.a_rows[i * n..(i + 1) * n];
             for r in 0..n {
-                self.h[i * n + r] = dot(&self.p_inv[r * n..(r + 1) * n], row);
+                self.h[i * n + r] = row_dot(row, self.unit[i], &self.p_inv[r * n..(r + 1) * n]);
             }
         }
         self.working.clear();
@@ -127,11 +138,11 @@ impl ActiveSet {
             }
             // Schur complement S = A_W P⁻¹ A_Wᵀ and λ = −S⁻¹ A_W P⁻¹ g.
             for (r, &wr) in self.working.iter().enumerate() {
-                let row = &self.a_rows[wr * n..(wr + 1) * n];
+                let (row, unit) = (&self.a_rows[wr * n..(wr + 1) * n], self.unit[wr]);
                 for (s, &ws) in self.working.iter().enumerate() {
-                    self.scratch[r * k + s] = dot(row, &self.h[ws * n..(ws + 1) * n]);
+                    self.scratch[r * k + s] = row_dot(row, unit, &self.h[ws * n..(ws + 1) * n]);
                 }
-                self.lambda[r] = -dot(row, &self.p_inv_g);
+                self.lambda[r] = -row_dot(row, unit, &self.p_inv_g);
             }
             if k > 0 && !cholesky_solve(&mut self.scratch[..k * k], k, &mut self.lambda[..k]) {
                 return Err(ActiveSetFailure::Degenerate);
@@ -153,7 +164,7 @@ impl ActiveSet {
             let mut alpha = 1.0;
             let mut blocking = None;
             for i in 0..m {
-                let ap = dot(&self.a_rows[i * n..(i + 1) * n], &self.step);
+                let ap = row_dot(&self.a_rows[i * n..(i + 1) * n], self.unit[i], &self.step);
                 self.a_step[i] = ap;
                 if !self.in_working[i] && ap > TOL {
                     let room = self.slack[i] / ap;
@@ -197,6 +208,15 @@ impl ActiveSet {
             }
         }
         Ok(())
+    }
+}
+
+/// row · v, in one multiply when `unit` names the row's only nonzero (the other terms
+/// of the full sum are exact zeros, so the value is the same).
+fn row_dot(row: &[f64], unit: Option<(usize, f64)>, v: &[f64]) -> f64 {
+    match unit {
+        Some((j, a)) => a * v[j],
+        None => dot(row, v),
     }
 }
 
