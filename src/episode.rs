@@ -4,7 +4,7 @@
 use crate::controllers::{ControlInput, ControlStatus, Controller};
 use crate::env::Sim;
 use crate::error::Result;
-use crate::record::{BackgroundRecorder, LiveServer, Recorder, StepFrame};
+use crate::record::{BackgroundRecorder, LiveServer, StepFrame};
 use crate::tasks::{Outcome, Task, TaskView};
 use rand::SeedableRng;
 use serde::Serialize;
@@ -168,13 +168,11 @@ fn run_episode_with(
     sim.reset(&q)?;
     controller.reset();
     let header = || episode_header(sim, task, Some(controller), seed);
-    let recorder = match (record, live) {
-        (Some(path), Some(live)) => Some(Recorder::create_live(live, path, sim.model(), controller.name(), &header())?),
-        (Some(path), None) => Some(Recorder::create(path, sim.model(), controller.name(), &header())?),
-        (None, _) => None,
-    };
     // Encoding and writing run on the recorder's own thread.
-    let mut recorder = recorder.map(BackgroundRecorder::start).transpose()?;
+    let mut recorder = match record {
+        Some(path) => Some(BackgroundRecorder::create(path, sim.model(), controller.name(), &header(), live)?),
+        None => None,
+    };
     if let Some(r) = &mut recorder {
         r.scene(0.0, sim.objects())?;
         r.log(

@@ -330,3 +330,18 @@ fn a_long_episode_keeps_only_the_newest_500_hand_poses_on_the_path() {
     let poses = PosesInFrame::decode(&last.2[..]).unwrap().poses.len();
     assert_eq!(poses, 500, "30 s of steps should keep the newest 500 poses");
 }
+
+#[test]
+fn a_recording_path_that_cannot_be_written_fails_before_the_episode_runs() {
+    let out = dir("unwritable");
+    let blocker = out.join("not_a_folder");
+    std::fs::write(&blocker, b"a file").unwrap();
+    let model = RobotModel::humanoid().unwrap();
+    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut task = make_task("reach", &model).unwrap();
+    let mut controller = make_controller("transpose", &model).unwrap();
+    let path = blocker.join("episode.mcap");
+    let err = run_episode(&mut sim, task.as_mut(), controller.as_mut(), 0, Some(&path)).unwrap_err().to_string();
+    assert!(err.contains("cannot create folder") && err.contains("not_a_folder"), "{err}");
+    assert_eq!(sim.time(), 0.0, "the episode ran although it could not be recorded");
+}

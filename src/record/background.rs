@@ -1,27 +1,36 @@
 //! A [`Recorder`] on a thread of its own: the simulation thread copies each step's
-//! numbers into a recycled buffer and goes on, and the recorder thread encodes and
+//! numbers into a recycled batch and goes on, and the recorder thread encodes and
 //! writes them. On the simulation thread a recorded step then costs about one copy of
-//! the state instead of the protobuf encoding, the MCAP writer and the hand's channels.
+//! the state instead of the protobuf encoding, the MCAP writer and the hand's channels;
+//! handing over [`BATCH`] steps at a time spares it a thread wake-up per step, and the
+//! recording's header, URDF and channels are written on the recorder thread too.
 //! The recorder flushes every [`FLUSH_EVERY_S`] (half of [`FLUSH_PERIOD_S`](super::FLUSH_PERIOD_S)); at each
 //! flush the simulation thread first waits for the previous one, which has had half a
 //! simulated second to finish, so a killed process still loses at most
 //! [`FLUSH_PERIOD_S`](super::FLUSH_PERIOD_S) and the simulation rarely waits at all.
 
-use super::writer::{FLUSH_EVERY_S, Recorder, StepFrame};
+use super::live::LiveServer;
+use super::writer::{FLUSH_EVERY_S, Recorder, StepFrame, create_file};
 use crate::controllers::ControlReport;
 use crate::env::SceneObject;
 use crate::error::{Error, Result};
+use crate::model::RobotModel;
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 
-/// Steps that may wait for the recorder thread (about 1.3 s of simulated time at the
-/// default 50 Hz; a flush waits for all of them anyway).
-const QUEUE: usize = 64;
+/// Messages that may wait for the recorder thread (a flush waits for all of them anyway).
+const QUEUE: usize = 16;
 
-/// One step's numbers, owned (see [`StepFrame`]).
+/// Steps handed to the recorder thread at once (a flush or any other message sends
+/// the steps so far first, so the order and the flush promise are kept). Waking the
+/// recorder thread costs the simulation thread tens of µs on a VM, more than encoding a
+/// step; a live view gets every step at once instead.
+pub const BATCH: usize = 8;
+
+/// One step's numbers, owned (see [`StepFrame`]); without a report, a bare state.
 #[derive(Debug, Default)]
 struct Step {
     time: f64,
@@ -35,9 +44,26 @@ struct Step {
     task_error: f64,
 }
 
+/// Steps in order; the first `len` are in use, the rest are kept for reuse.
+#[derive(Debug, Default)]
+struct Batch {
+    steps: Vec<Step>,
+    len: usize,
+}
+
+impl Batch {
+    /// The next free step slot.
+    fn push(&mut self) -> &mut Step {
+        if self.len == self.steps.len() {
+            self.steps.push(Step::default());
+        }
+        self.len += 1;
+        &mut self.steps[self.len - 1]
+    }
+}
+
 enum Message {
-    State(Box<Step>),
-    Step(Box<Step>),
+    Steps(Box<Batch>),
     Scene(f64, Vec<SceneObject>),
     Log(f64, bool, String),
     /// Flush, then send the result back on the flush channel.
@@ -52,7 +78,11 @@ enum Message {
 pub struct BackgroundRecorder {
     path: PathBuf,
     to_recorder: Option<SyncSender<Message>>,
-    spare: Receiver<Box<Step>>,
+    /// Steps not handed over yet.
+    batch: Box<Batch>,
+    /// Steps per hand-over: [`BATCH`], or 1 with a live view.
+    batch_limit: usize,
+    spare: Receiver<Box<Batch>>,
     worker: Option<JoinHandle<Result<Option<PathBuf>>>>,
     /// Simulated time of the last periodic flush (s), as the recorder counts it.
     last_flush: f64,
@@ -62,24 +92,41 @@ pub struct BackgroundRecorder {
 }
 
 impl BackgroundRecorder {
-    /// Moves `recorder` (already created, so its file exists and its header is written)
-    /// onto a new thread. Fails if the OS refuses the thread.
-    pub fn start(recorder: Recorder) -> Result<Self> {
-        let path = recorder.path().to_path_buf();
+    /// Creates the file at `path` on this thread, so that a path that cannot be written
+    /// fails here, then the recording in it on the recorder thread: as
+    /// [`Recorder::create`], or [`Recorder::create_live`] with `live`. An error while
+    /// writing the header is returned by the next call. Fails if the OS refuses the thread.
+    pub fn create(
+        path: &Path,
+        model: &RobotModel,
+        controller: &str,
+        header: &BTreeMap<String, String>,
+        live: Option<&LiveServer>,
+    ) -> Result<Self> {
+        let file = create_file(path)?;
+        let (model, controller, header) = (model.clone(), controller.to_string(), header.clone());
+        let live = live.map(|l| (l.context().clone(), l.subscribers().clone()));
+        let (at, batch_limit) = (path.to_path_buf(), if live.is_some() { 1 } else { BATCH });
+        let create = move || {
+            let (context, subscribers) = live.map_or_else(|| (foxglove::Context::new(), None), |(c, s)| (c, Some(s)));
+            Recorder::create_in(file, context, subscribers, &at, &model, &controller, &header)
+        };
         let (to_recorder, inbox) = sync_channel::<Message>(QUEUE);
-        let (give_back, spare) = sync_channel::<Box<Step>>(QUEUE + 2);
+        let (give_back, spare) = sync_channel::<Box<Batch>>(QUEUE + 2);
         // At most one flush is in flight, so one slot holds its result.
         let (report_flush, flushed) = sync_channel::<Result<()>>(1);
         let worker = std::thread::Builder::new()
             .name("reachlab-recorder".into())
-            .spawn(move || serve(recorder, &inbox, &give_back, &report_flush))
+            .spawn(move || serve(create()?, &inbox, &give_back, &report_flush))
             .map_err(|e| Error::Recording {
-                path: path.clone(),
+                path: path.to_path_buf(),
                 why: format!("cannot start the recorder thread: {e}"),
             })?;
         Ok(Self {
-            path,
+            path: path.to_path_buf(),
             to_recorder: Some(to_recorder),
+            batch: Box::default(),
+            batch_limit,
             spare,
             worker: Some(worker),
             last_flush: 0.0,
@@ -105,17 +152,18 @@ impl BackgroundRecorder {
 
     /// See [`Recorder::state`].
     pub fn state(&mut self, t: f64, q: &[f64], qd: &[f64], command: &[f64]) -> Result<()> {
-        let mut step = self.buffer();
+        let step = self.batch.push();
         step.time = t;
         fill(&mut step.q, q);
         fill(&mut step.qd, qd);
         fill(&mut step.command, command);
-        self.send(Message::State(step))
+        step.report = None;
+        self.hand_over_if_full()
     }
 
     /// See [`Recorder::step`].
     pub fn step(&mut self, frame: &StepFrame) -> Result<()> {
-        let mut step = self.buffer();
+        let step = self.batch.push();
         step.time = frame.time;
         fill(&mut step.q, frame.q);
         fill(&mut step.qd, frame.qd);
@@ -126,22 +174,40 @@ impl BackgroundRecorder {
         fill(&mut step.rewards, frame.rewards);
         step.hand_target = frame.hand_target;
         step.task_error = frame.task_error;
-        self.send(Message::Step(step))?;
-        // The recorder flushes inside this step. Wait for its previous flush (so
+        // The recorder flushes after this step. Wait for its previous flush (so
         // everything up to FLUSH_EVERY_S ago is on disk), then let this one run.
         if frame.time - self.last_flush >= FLUSH_EVERY_S - 1e-9 {
             self.last_flush = frame.time;
-            self.flush()?;
+            return self.flush();
         }
-        Ok(())
+        self.hand_over_if_full()
+    }
+
+    fn hand_over_if_full(&mut self) -> Result<()> {
+        if self.batch.len < self.batch_limit {
+            return Ok(());
+        }
+        self.hand_over()
+    }
+
+    /// Sends the steps so far (if any) and takes a recycled batch for the next ones.
+    fn hand_over(&mut self) -> Result<()> {
+        if self.batch.len == 0 {
+            return Ok(());
+        }
+        let mut next = self.spare.try_recv().unwrap_or_default();
+        next.len = 0;
+        let full = std::mem::replace(&mut self.batch, next);
+        self.deliver(Message::Steps(full))
     }
 
     /// See [`Recorder::flush`]. It runs on the recorder thread after the steps queued
     /// before it; this call waits only for the flush before it (so at most one is in
     /// flight, and everything before that one is on disk).
     pub fn flush(&mut self) -> Result<()> {
+        self.hand_over()?;
         self.wait_for_flush()?;
-        self.send(Message::Flush)?;
+        self.deliver(Message::Flush)?;
         self.flushing = true;
         Ok(())
     }
@@ -172,13 +238,14 @@ impl BackgroundRecorder {
         Error::Recording { path: self.path.clone(), why: "the recorder thread stopped early".into() }
     }
 
-    /// A step buffer the recorder thread gave back, or a new one.
-    fn buffer(&mut self) -> Box<Step> {
-        self.spare.try_recv().unwrap_or_default()
+    /// Queues a message after the steps so far.
+    fn send(&mut self, message: Message) -> Result<()> {
+        self.hand_over()?;
+        self.deliver(message)
     }
 
     /// Queues a message; if the recorder thread has stopped, returns why.
-    fn send(&mut self, message: Message) -> Result<()> {
+    fn deliver(&mut self, message: Message) -> Result<()> {
         let sent = self.to_recorder.as_ref().is_some_and(|tx| tx.send(message).is_ok());
         if sent {
             return Ok(());
@@ -203,6 +270,7 @@ impl BackgroundRecorder {
 
 impl Drop for BackgroundRecorder {
     fn drop(&mut self) {
+        let _ = self.hand_over();
         let _ = self.join();
     }
 }
@@ -218,30 +286,29 @@ fn fill(buffer: &mut Vec<f64>, values: &[f64]) {
 fn serve(
     mut recorder: Recorder,
     inbox: &Receiver<Message>,
-    give_back: &SyncSender<Box<Step>>,
+    give_back: &SyncSender<Box<Batch>>,
     report_flush: &SyncSender<Result<()>>,
 ) -> Result<Option<PathBuf>> {
     while let Ok(message) = inbox.recv() {
         match message {
-            Message::State(step) => {
-                recorder.state(step.time, &step.q, &step.qd, &step.command)?;
-                let _ = give_back.try_send(step);
-            }
-            Message::Step(step) => {
-                if let Some(report) = &step.report {
-                    recorder.step(&StepFrame {
-                        time: step.time,
-                        q: &step.q,
-                        qd: &step.qd,
-                        command: &step.command,
-                        report,
-                        reward_names: &step.reward_names,
-                        rewards: &step.rewards,
-                        hand_target: step.hand_target,
-                        task_error: step.task_error,
-                    })?;
+            Message::Steps(batch) => {
+                for step in &batch.steps[..batch.len] {
+                    match &step.report {
+                        None => recorder.state(step.time, &step.q, &step.qd, &step.command)?,
+                        Some(report) => recorder.step(&StepFrame {
+                            time: step.time,
+                            q: &step.q,
+                            qd: &step.qd,
+                            command: &step.command,
+                            report,
+                            reward_names: &step.reward_names,
+                            rewards: &step.rewards,
+                            hand_target: step.hand_target,
+                            task_error: step.task_error,
+                        })?,
+                    }
                 }
-                let _ = give_back.try_send(step);
+                let _ = give_back.try_send(batch);
             }
             Message::Scene(t, objects) => recorder.scene(t, &objects),
             Message::Log(t, warning, line) => recorder.log(t, warning, &line),

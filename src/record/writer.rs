@@ -121,7 +121,7 @@ impl Recorder {
         controller: &str,
         header: &BTreeMap<String, String>,
     ) -> Result<Self, Error> {
-        Self::create_on(Context::new(), None, path, model, controller, header)
+        Self::create_in(create_file(path)?, Context::new(), None, path, model, controller, header)
     }
 
     /// [`Recorder::create`], also publishing every channel to the clients of `live`
@@ -133,10 +133,13 @@ impl Recorder {
         controller: &str,
         header: &BTreeMap<String, String>,
     ) -> Result<Self, Error> {
-        Self::create_on(live.context().clone(), Some(live.subscribers().clone()), path, model, controller, header)
+        let (context, subscribers) = (live.context().clone(), live.subscribers().clone());
+        Self::create_in(create_file(path)?, context, Some(subscribers), path, model, controller, header)
     }
 
-    fn create_on(
+    /// The recording in `file`, already created at `path` (see [`create_file`]).
+    pub(crate) fn create_in(
+        file: File,
         context: Arc<Context>,
         live: Option<DescriptionSubscribers>,
         path: &Path,
@@ -144,12 +147,6 @@ impl Recorder {
         controller: &str,
         header: &BTreeMap<String, String>,
     ) -> Result<Self, Error> {
-        crate::files::create_parent(path)?;
-        let file = File::create(path).map_err(|source| Error::Io {
-            action: "cannot create recording",
-            path: path.to_path_buf(),
-            source,
-        })?;
         let options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
             .chunk_size(Some(512 * 1024))
@@ -339,6 +336,16 @@ impl Recorder {
         handle.close().map_err(|e| recording_error(&self.path, e))?;
         Ok(self.path.clone())
     }
+}
+
+/// Creates (or truncates) the file a recording goes to, and its folder.
+pub(crate) fn create_file(path: &Path) -> Result<File, Error> {
+    crate::files::create_parent(path)?;
+    File::create(path).map_err(|source| Error::Io {
+        action: "cannot create recording",
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 fn copy(dst: &mut Vec<f64>, src: &[f64]) {

@@ -6,7 +6,7 @@ use crate::env::{Sim, SimConfig};
 use crate::episode::episode_header;
 use crate::error::{Error, Result};
 use crate::model::{LinkId, LinkPoses, RobotModel};
-use crate::record::{BackgroundRecorder, Recorder, StepFrame};
+use crate::record::{BackgroundRecorder, StepFrame};
 use crate::tasks::{Outcome, Task, TaskRng, TaskView, make_task};
 use rand::{RngExt, SeedableRng};
 use std::collections::BTreeMap;
@@ -251,7 +251,7 @@ impl TaskEnv {
         header.insert("gym.action_mode".into(), self.mode.name().into());
         header.insert("gym.episode_since_seed".into(), self.episode.to_string());
         let name = controller.map_or(self.mode.name(), |c| c.name());
-        let mut r = BackgroundRecorder::start(Recorder::create(&path, &self.model, name, &header)?)?;
+        let mut r = BackgroundRecorder::create(&path, &self.model, name, &header, None)?;
         r.scene(0.0, self.sim.objects())?;
         self.scene_recorded = self.sim.scene_revision();
         r.log(
