@@ -1,41 +1,62 @@
 #!/usr/bin/env bash
-# reachlab's env benchmark and Gymnasium Pusher-v5 (MuJoCo, 7-DoF arm, control period
-# 0.05 s) measured one after the other (MuJoCo pinned to one core, as its anchor
-# asks; reachlab unpinned so its VecEnv can use both), and their ratios.
-# Needs the anchor venv (.venv-anchors with "gymnasium[mujoco]"; see
-# ../shared/anchors/README.md).
+# reachlab's env benchmark beside Gymnasium Pusher-v5 (MuJoCo, 7-DoF arm, control
+# period 0.05 s), with the ratios. A VM's speed drifts by up to 2x within a minute, so
+# the single-core rates are compared in short interleaved rounds on one core: Pusher-v5,
+# then `reachlab bench --env-only`, then Pusher-v5 again; each round's ratio is ours over
+# the mean of the two Pusher-v5 runs around it, and the table gives the median round.
+# The other figures (VecEnv on both cores, ticks, recording) come from one full
+# `reachlab bench`. Needs the anchor venv (.venv-anchors with "gymnasium[mujoco]"; see
+# ../shared/anchors/README.md); it uses the anchor's own `bench_env`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-anchors=${ANCHORS:-../shared/anchors}
+anchors=$(cd "${ANCHORS:-../shared/anchors}" && pwd)
 python=${PYTHON:-.venv-anchors/bin/python}
 out=${OUT:-target/compare}
 steps=${STEPS:-20000}
+round_steps=${ROUND_STEPS:-5000}
+rounds=${ROUNDS:-5}
 mkdir -p "$out"
 cargo build --quiet --release
 target/release/reachlab bench --json --steps "$steps" > "$out/reachlab.json"
-OMP_NUM_THREADS=1 taskset -c 0 "$python" "$anchors/mujoco_bench.py" --steps "$steps" --repeats 3 --no-async \
-  | sed -n '/^{/,$p' > "$out/mujoco.json"
-python3 - "$out/reachlab.json" "$out/mujoco.json" <<'PY'
-import json, sys
-ours, mj = (json.load(open(p)) for p in sys.argv[1:3])
-pusher = mj["results"]["Pusher-v5"]["make_pregen_actions_sps"]["wall_median"]
-rows = [
-    ("reach, control period 0.05 s, dt 0.01 × 5 (default dt)", ours["env_steps_per_s_at_0_05_s"], 0.05),
-    ("reach, control period 0.05 s, dt 0.05 × 1 (one physics step)", ours["env_steps_per_s_at_0_05_s_one_step"], 0.05),
-    ("reach, control period 0.05 s, dt 0.05 × 1, split branches", ours["env_steps_per_s_at_0_05_s_split"], 0.05),
-    ("reach, control period 0.02 s (reachlab's default)", ours["env_steps_per_s"], 0.02),
+OMP_NUM_THREADS=1 taskset -c 0 "$python" - "$anchors" "$out" "$rounds" "$round_steps" <<'PY'
+import json, statistics, subprocess, sys
+anchors, out, rounds, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+sys.path.insert(0, anchors)
+from mujoco_bench import bench_env  # the anchor's measurement: gym.make, pre-generated actions
+
+def pusher():
+    return bench_env("Pusher-v5", steps, sample_in_loop=False)[0][0]
+
+keys = [
+    ("reach, control period 0.05 s, dt 0.01 × 5 (default dt)", "env_steps_per_s_at_0_05_s", 0.05),
+    ("reach, control period 0.05 s, dt 0.05 × 1 (one physics step)", "env_steps_per_s_at_0_05_s_one_step", 0.05),
+    ("reach, control period 0.05 s, dt 0.05 × 1, split branches", "env_steps_per_s_at_0_05_s_split", 0.05),
+    ("reach, control period 0.02 s (reachlab's default)", "env_steps_per_s", 0.02),
 ]
-print(f"Gymnasium Pusher-v5 (pre-generated actions, period 0.05 s): {pusher} env steps/s, "
-      f"{1e6 / pusher:.1f} µs/step, {1e3 / (pusher * 0.05):.1f} ms per simulated s")
-print("| reachlab | env steps/s | ÷ Pusher-v5 | µs per step | ms per simulated s | ÷ Pusher-v5 (per sim s) |")
-print("|---|---|---|---|---|---|")
-for name, eps, period in rows:
-    per_sim = 1e3 / (eps * period)
-    pusher_per_sim = 1e3 / (pusher * 0.05)
-    print(f"| {name} | {eps:.0f} | {eps / pusher:.2f}× | {1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
-print(f"VecEnv of 2: {ours['vec_env_steps_per_s']:.0f} env steps/s "
-      f"({ours['vec_env_speedup']:.2f}× one thread)")
-print(f"recording: +{100 * ours['recording_overhead']:.1f} % of the simulation thread's CPU time, "
-      f"+{100 * ours['recording_overhead_wall']:.1f} % wall time per episode")
-print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in ours["control_tick_us"].items()))
+pusher()  # warm-up: imports, first gym.make
+measured = []
+for _ in range(rounds):
+    before = pusher()
+    ours = json.loads(subprocess.run(
+        ["target/release/reachlab", "bench", "--env-only", "--json", "--steps", str(steps), "--repeats", "1"],
+        check=True, capture_output=True, text=True).stdout)
+    after = pusher()
+    measured.append((ours, (before + after) / 2))
+json.dump([{"reachlab": o, "pusher_v5": p} for o, p in measured], open(f"{out}/rounds.json", "w"), indent=1)
+full = json.load(open(f"{out}/reachlab.json"))
+print(f"Gymnasium Pusher-v5 (pre-generated actions, period 0.05 s), {rounds} rounds of {steps} steps: "
+      + ", ".join(f"{p:.0f}" for _, p in measured) + " env steps/s")
+print("| reachlab, one core (median round) | env steps/s | ÷ Pusher-v5 | ÷ Pusher-v5, each round | µs per step | ms per simulated s | ÷ Pusher-v5 (per sim s) |")
+print("|---|---|---|---|---|---|---|")
+for name, key, period in keys:
+    ratios = [o[key] / p for o, p in measured]
+    mid = sorted(range(rounds), key=lambda r: ratios[r])[rounds // 2]
+    eps, p = measured[mid][0][key], measured[mid][1]
+    per_sim, pusher_per_sim = 1e3 / (eps * period), 1e3 / (p * 0.05)
+    print(f"| {name} | {eps:.0f} | {ratios[mid]:.2f}× | {' / '.join(f'{x:.2f}' for x in ratios)} | "
+          f"{1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
+print(f"VecEnv of 2: {full['vec_env_steps_per_s']:.0f} env steps/s ({full['vec_env_speedup']:.2f}× one thread)")
+print(f"recording: +{100 * full['recording_overhead']:.1f} % of the simulation thread's CPU time, "
+      f"+{100 * full['recording_overhead_wall']:.1f} % wall time per episode")
+print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in full["control_tick_us"].items()))
 PY

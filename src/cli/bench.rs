@@ -34,8 +34,12 @@ pub struct BenchArgs {
     settings: bool,
     /// Instead: physics step cost against degrees of freedom (generated arms of 7, 13,
     /// 20, 32) and obstacles (0–50), and VecEnv throughput against the number of envs.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "env_only")]
     scaling: bool,
+    /// Only the `reach` env-step rates (quick, for interleaving with another benchmark
+    /// on a machine whose speed drifts, as `bench/compare.sh` does).
+    #[arg(long, conflicts_with = "settings")]
+    env_only: bool,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -187,41 +191,39 @@ fn thread_cpu_s() -> f64 {
     if ok { t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64 } else { f64::NAN }
 }
 
-/// This thread's CPU time and the wall time for `episodes` `track` episodes (5 s each)
-/// under `dls`, recorded or not (s). Recording's encoding, compression and writing run
-/// on its own thread, which the CPU time leaves out and the wall time includes only
-/// where it holds the simulation up.
-fn episodes_time_s(episodes: u64, record: bool) -> Result<(f64, f64)> {
+/// This thread's CPU time and the wall time (s) of one `track` episode (5 s) under
+/// `dls` from `seed`, recorded or not (to a new file, as `reachlab run` writes them).
+/// Recording's encoding, compression and writing run on its own thread, which the CPU
+/// time leaves out and the wall time includes only where it holds the simulation up.
+fn episode_time_s(seed: u64, record: bool) -> Result<(f64, f64)> {
     let model = RobotModel::humanoid()?;
     let mut sim = Sim::new(&model, SimConfig::default())?;
     let mut task = make_task("track", &model)?;
     let mut controller = make_controller("dls", &model)?;
     let file = std::env::temp_dir().join(format!("reachlab-bench-{}.mcap", std::process::id()));
+    let _ = std::fs::remove_file(&file);
     let (cpu, wall) = (thread_cpu_s(), Instant::now());
-    for seed in 0..episodes {
-        run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, record.then_some(file.as_path()))?;
-    }
+    run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, record.then_some(file.as_path()))?;
     let spent = (thread_cpu_s() - cpu, wall.elapsed().as_secs_f64());
     let _ = std::fs::remove_file(&file);
     Ok(spent)
 }
 
 /// Recording's cost as a fraction of an unrecorded episode's: (recorded − unrecorded) /
-/// unrecorded, on the simulation thread's CPU time and on wall time, from interleaved
-/// pairs of runs, medians over `repeats`.
+/// unrecorded, on the simulation thread's CPU time and on wall time, the median over
+/// 20 × `repeats` interleaved pairs of episodes (this VM's speed moves by tens of
+/// percent from one episode to the next, so it takes many pairs).
 fn recording_overhead(repeats: usize) -> Result<(f64, f64)> {
     let (mut cpu, mut wall) = (Vec::new(), Vec::new());
-    for _ in 0..repeats.max(1) {
-        let bare = episodes_time_s(4, false)?;
-        let recorded = episodes_time_s(4, true)?;
+    for seed in 0..20 * repeats.max(1) as u64 {
+        let bare = episode_time_s(seed % 4, false)?;
+        let recorded = episode_time_s(seed % 4, true)?;
         cpu.push(recorded.0 / bare.0 - 1.0);
         wall.push(recorded.1 / bare.1 - 1.0);
     }
     Ok((median(cpu), median(wall)))
 }
 
-/// One candidate physics setting: `dt` (s), `substeps` per control step, PGS and
-/// stabilisation sweeps.
 /// A candidate physics setting: dt (s), substeps, PGS and stabilisation sweeps, and
 /// whether side branches are multibodies of their own.
 type Candidate = (f64, u32, u32, u32, bool);
@@ -374,6 +376,23 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
     Ok(())
 }
 
+/// Prints the `reach` rates: `out` as JSON, or a line per control period.
+fn print_rates(as_json: bool, out: &Value, rates: &[(&str, f64, f64)], repeats: usize, steps: usize) -> Result<()> {
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(out).unwrap_or_default());
+        return Ok(());
+    }
+    println!("reach, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
+    for (label, rate, period) in rates {
+        println!(
+            "  control period {label}: {rate:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
+            1e6 / rate,
+            1e3 / (rate * period)
+        );
+    }
+    Ok(())
+}
+
 fn machine() -> Value {
     json!({
         "cpu": std::fs::read_to_string("/proc/cpuinfo").ok()
@@ -402,14 +421,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
         rate_005.push(env_rate(pusher_period, steps)?);
         rate_one.push(env_rate(one_step, steps)?);
         rate_split.push(env_rate(split, steps)?);
-        vec2.push(vec_rate(2, steps)?);
-        physics.push(physics_step_us(&humanoid, 0, steps)?);
+        if !args.env_only {
+            vec2.push(vec_rate(2, steps)?);
+            physics.push(physics_step_us(&humanoid, 0, steps)?);
+        }
     }
-    let ticks = control_ticks(200)?;
     let (eps, eps_005, eps_one, eps_split) = (median(rate), median(rate_005), median(rate_one), median(rate_split));
-    let (vec2, physics) = (median(vec2), median(physics));
-    let overhead = recording_overhead(repeats)?;
-    let out = json!({
+    let mut out = json!({
         "machine": machine(),
         "task": "reach", "action_mode": "joint_velocity", "steps": steps, "repeats": repeats,
         "control_period_s": default.control_dt(),
@@ -425,32 +443,36 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "env_steps_per_s_at_0_05_s_split": eps_split,
         "us_per_env_step_at_0_05_s_split": 1e6 / eps_split,
         "sim_ms_per_sim_s_at_0_05_s_split": 1e3 / (eps_split * split.control_dt()),
-        "physics_step_us": physics,
-        "physics_dt_s": default.dt,
-        "control_tick_us": ticks,
-        "vec_env_steps_per_s": vec2,
-        "vec_env_envs": 2,
-        "vec_env_speedup": vec2 / eps,
-        "recording_overhead": overhead.0,
-        "recording_overhead_wall": overhead.1,
     });
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
-        return Ok(());
-    }
-    println!("reach, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
-    for (label, rate, period) in [
+    let rates = [
         ("0.02 s (dt 0.01 × 2)", eps, 0.02),
         ("0.05 s (dt 0.01 × 5)", eps_005, 0.05),
         ("0.05 s (dt 0.05 × 1)", eps_one, 0.05),
         ("0.05 s (dt 0.05 × 1, split branches)", eps_split, 0.05),
-    ] {
-        println!(
-            "  control period {label}: {rate:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
-            1e6 / rate,
-            1e3 / (rate * period)
-        );
+    ];
+    if args.env_only {
+        return print_rates(args.json, &out, &rates, repeats, steps);
     }
+    let ticks = control_ticks(200)?;
+    let (vec2, physics) = (median(vec2), median(physics));
+    let overhead = recording_overhead(repeats)?;
+    if let Some(o) = out.as_object_mut() {
+        o.extend([
+            ("physics_step_us".into(), json!(physics)),
+            ("physics_dt_s".into(), json!(default.dt)),
+            ("control_tick_us".into(), json!(ticks)),
+            ("vec_env_steps_per_s".into(), json!(vec2)),
+            ("vec_env_envs".into(), json!(2)),
+            ("vec_env_speedup".into(), json!(vec2 / eps)),
+            ("recording_overhead".into(), json!(overhead.0)),
+            ("recording_overhead_wall".into(), json!(overhead.1)),
+        ]);
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        return Ok(());
+    }
+    print_rates(false, &out, &rates, repeats, steps)?;
     println!("VecEnv of 2: {vec2:.0} env steps/s ({:.2}× one thread)", vec2 / eps);
     println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
     println!(

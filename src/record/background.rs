@@ -30,10 +30,13 @@ const QUEUE: usize = 16;
 /// step; a live view gets every step at once instead.
 pub const BATCH: usize = 8;
 
-/// One step's numbers, owned (see [`StepFrame`]); without a report, a bare state.
+/// One step's numbers, owned (see [`StepFrame`]); without a report, a bare state; with
+/// `scene`, the scene's objects instead.
 #[derive(Debug, Default)]
 struct Step {
     time: f64,
+    scene: bool,
+    objects: Vec<SceneObject>,
     q: Vec<f64>,
     qd: Vec<f64>,
     command: Vec<f64>,
@@ -64,7 +67,6 @@ impl Batch {
 
 enum Message {
     Steps(Box<Batch>),
-    Scene(f64, Vec<SceneObject>),
     Log(f64, bool, String),
     /// Flush, then send the result back on the flush channel.
     Flush,
@@ -140,9 +142,15 @@ impl BackgroundRecorder {
         &self.path
     }
 
-    /// See [`Recorder::scene`].
+    /// See [`Recorder::scene`]. Tasks with moving objects call it every step, so it is
+    /// batched like the steps.
     pub fn scene(&mut self, t: f64, objects: &[SceneObject]) -> Result<()> {
-        self.send(Message::Scene(t, objects.to_vec()))
+        let entry = self.batch.push();
+        entry.time = t;
+        entry.scene = true;
+        entry.objects.clear();
+        entry.objects.extend_from_slice(objects);
+        self.hand_over_if_full()
     }
 
     /// See [`Recorder::log`].
@@ -154,6 +162,7 @@ impl BackgroundRecorder {
     pub fn state(&mut self, t: f64, q: &[f64], qd: &[f64], command: &[f64]) -> Result<()> {
         let step = self.batch.push();
         step.time = t;
+        step.scene = false;
         fill(&mut step.q, q);
         fill(&mut step.qd, qd);
         fill(&mut step.command, command);
@@ -165,6 +174,7 @@ impl BackgroundRecorder {
     pub fn step(&mut self, frame: &StepFrame) -> Result<()> {
         let step = self.batch.push();
         step.time = frame.time;
+        step.scene = false;
         fill(&mut step.q, frame.q);
         fill(&mut step.qd, frame.qd);
         fill(&mut step.command, frame.command);
@@ -294,6 +304,7 @@ fn serve(
             Message::Steps(batch) => {
                 for step in &batch.steps[..batch.len] {
                     match &step.report {
+                        _ if step.scene => recorder.scene(step.time, &step.objects),
                         None => recorder.state(step.time, &step.q, &step.qd, &step.command)?,
                         Some(report) => recorder.step(&StepFrame {
                             time: step.time,
@@ -310,7 +321,6 @@ fn serve(
                 }
                 let _ = give_back.try_send(batch);
             }
-            Message::Scene(t, objects) => recorder.scene(t, &objects),
             Message::Log(t, warning, line) => recorder.log(t, warning, &line),
             Message::Flush => {
                 let result = recorder.flush();
