@@ -276,6 +276,12 @@ fn bench_prints_the_documented_json_keys() {
     for key in ["recording_overhead", "recording_overhead_wall"] {
         assert!(v[key].as_f64().is_some_and(f64::is_finite), "{key}: {v}");
     }
+    // --env-only: the same rates, nothing else.
+    let out = reachlab(&["bench", "--env-only", "--json", "--steps", "100", "--repeats", "1"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["env_steps_per_s_at_0_05_s_split"].as_f64().is_some_and(|x| x > 0.0), "{v}");
+    assert!(v.get("control_tick_us").is_none(), "{v}");
 }
 
 #[test]
