@@ -6,8 +6,9 @@
 //! p = −P⁻¹ (g + A_Wᵀ λ) with (A_W P⁻¹ A_Wᵀ) λ = −A_W P⁻¹ g, g = P x + c. A zero step
 //! with λ ≥ 0 is optimal; otherwise the most negative multiplier leaves W, or the step
 //! is cut at the first blocking constraint, which joins W (Nocedal & Wright, alg. 16.3).
-//! P⁻¹ and P⁻¹ aᵢᵀ for every row are formed once per solve, so an iteration costs one
-//! k×k Cholesky of the working set's Schur complement; nothing is allocated. A row with
+//! P⁻¹ and P⁻¹ aᵢᵀ for every row are formed once per solve, and the working set's
+//! Schur complement gains or loses one row and column as rows join or leave, so an
+//! iteration costs one k×k Cholesky of it; nothing is allocated. A row with
 //! a single nonzero (a bound on one variable, most of the QP's rows) is multiplied in
 //! one operation, which gives the same value as the full dot product.
 
@@ -48,6 +49,9 @@ pub struct ActiveSet {
     a_step: Vec<f64>,
     /// Scratch n×n (the Cholesky factor of P), then k×k (the Schur complement).
     scratch: Vec<f64>,
+    /// The Schur complement A_W P⁻¹ A_Wᵀ by working-set position (rows×rows, row-major;
+    /// the lower triangle, the one the Cholesky reads).
+    schur: Vec<f64>,
     working: Vec<usize>,
     in_working: Vec<bool>,
     g: Vec<f64>,
@@ -69,6 +73,7 @@ impl ActiveSet {
             slack: vec![0.0; rows],
             a_step: vec![0.0; rows],
             scratch: vec![0.0; n * n],
+            schur: vec![0.0; rows * rows],
             working: Vec::with_capacity(rows),
             in_working: vec![false; rows],
             g: vec![0.0; n],
@@ -118,9 +123,9 @@ impl ActiveSet {
         }
         self.working.clear();
         for i in 0..m {
-            self.in_working[i] = self.slack[i].abs() <= 1e-12;
-            if self.in_working[i] {
-                self.working.push(i);
+            self.in_working[i] = false;
+            if self.slack[i].abs() <= 1e-12 {
+                self.join(i);
             }
         }
         // P is symmetric, so its column r (contiguous in nalgebra's storage) is its row r.
@@ -136,13 +141,10 @@ impl ActiveSet {
             if k > n {
                 return Err(ActiveSetFailure::Degenerate);
             }
-            // Schur complement S = A_W P⁻¹ A_Wᵀ and λ = −S⁻¹ A_W P⁻¹ g.
+            // λ = −S⁻¹ A_W P⁻¹ g with the Schur complement S = A_W P⁻¹ A_Wᵀ.
             for (r, &wr) in self.working.iter().enumerate() {
-                let (row, unit) = (&self.a_rows[wr * n..(wr + 1) * n], self.unit[wr]);
-                for (s, &ws) in self.working.iter().enumerate() {
-                    self.scratch[r * k + s] = row_dot(row, unit, &self.h[ws * n..(ws + 1) * n]);
-                }
-                self.lambda[r] = -row_dot(row, unit, &self.p_inv_g);
+                self.scratch[r * k..r * k + r + 1].copy_from_slice(&self.schur[r * self.rows..r * self.rows + r + 1]);
+                self.lambda[r] = -row_dot(&self.a_rows[wr * n..(wr + 1) * n], self.unit[wr], &self.p_inv_g);
             }
             if k > 0 && !cholesky_solve(&mut self.scratch[..k * k], k, &mut self.lambda[..k]) {
                 return Err(ActiveSetFailure::Degenerate);
@@ -153,10 +155,7 @@ impl ActiveSet {
             }
             if dot(&self.step, &self.step).sqrt() <= TOL * (1.0 + x.norm()) {
                 match self.lambda[..k].iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
-                    Some((w, &l)) if l < -TOL => {
-                        let leaving = self.working.remove(w);
-                        self.in_working[leaving] = false;
-                    }
+                    Some((w, &l)) if l < -TOL => self.leave(w),
                     _ => return Ok(iteration + 1),
                 }
                 continue;
@@ -181,11 +180,34 @@ impl ActiveSet {
                 *slack -= alpha * ap;
             }
             if let Some(i) = blocking {
-                self.working.push(i);
-                self.in_working[i] = true;
+                self.join(i);
             }
         }
         Err(ActiveSetFailure::IterationLimit)
+    }
+
+    /// Row `i` joins the working set: the Schur complement gains its row.
+    fn join(&mut self, i: usize) {
+        let (n, k) = (self.n, self.working.len());
+        self.working.push(i);
+        self.in_working[i] = true;
+        let (row, unit) = (&self.a_rows[i * n..(i + 1) * n], self.unit[i]);
+        for (s, &ws) in self.working.iter().enumerate() {
+            self.schur[k * self.rows + s] = row_dot(row, unit, &self.h[ws * n..(ws + 1) * n]);
+        }
+    }
+
+    /// The row at working-set position `w` leaves: the Schur complement loses its row
+    /// and column.
+    fn leave(&mut self, w: usize) {
+        let leaving = self.working.remove(w);
+        self.in_working[leaving] = false;
+        let rows = self.rows;
+        for r in w..self.working.len() {
+            for s in 0..=r {
+                self.schur[r * rows + s] = self.schur[(r + 1) * rows + s + usize::from(s >= w)];
+            }
+        }
     }
 
     /// P⁻¹ into `p_inv`, from one Cholesky factor and n substitutions.
