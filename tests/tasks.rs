@@ -158,7 +158,7 @@ fn the_same_seed_gives_a_bit_identical_rollout_and_other_seeds_differ() {
 /// this test and copying the hash it prints.
 #[test]
 fn one_rollout_matches_its_golden_hash() {
-    const GOLDEN: u64 = 0x37601775bcdbb2b8;
+    const GOLDEN: u64 = 0x3724a71abdcd7915;
     let (_, mut sim, mut task, mut c) = setup("obstacle_pole");
     let r = rollout(&mut sim, task.as_mut(), c.as_mut(), 3, 100);
     assert_eq!(r.hash, GOLDEN, "the obstacle_pole/qp seed-3 rollout changed: hash {:#018x}", r.hash);

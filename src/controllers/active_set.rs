@@ -3,7 +3,8 @@
 //! minimise ½ xᵀ P x + cᵀ x subject to A x ≤ b, with P symmetric positive definite,
 //! started from a feasible point. Each iteration solves the equality-constrained
 //! subproblem on the working set W by the range-space method:
-//! p = −P⁻¹ (g + A_Wᵀ λ) with (A_W P⁻¹ A_Wᵀ) λ = −A_W P⁻¹ g, g = P x + c. A zero step
+//! p = −P⁻¹ (g + A_Wᵀ λ) with (A_W P⁻¹ A_Wᵀ) λ = −A_W P⁻¹ g, g = P x + c, so
+//! P⁻¹ g = x + P⁻¹ c. A zero step
 //! with λ ≥ 0 is optimal; otherwise the most negative multiplier leaves W, or the step
 //! is cut at the first blocking constraint, which joins W (Nocedal & Wright, alg. 16.3).
 //! P⁻¹ and P⁻¹ aᵢᵀ for every row are formed once per solve, and the working set's
@@ -54,7 +55,8 @@ pub struct ActiveSet {
     schur: Vec<f64>,
     working: Vec<usize>,
     in_working: Vec<bool>,
-    g: Vec<f64>,
+    /// P⁻¹ c.
+    p_inv_c: Vec<f64>,
     p_inv_g: Vec<f64>,
     step: Vec<f64>,
     lambda: Vec<f64>,
@@ -76,7 +78,7 @@ impl ActiveSet {
             schur: vec![0.0; rows * rows],
             working: Vec::with_capacity(rows),
             in_working: vec![false; rows],
-            g: vec![0.0; n],
+            p_inv_c: vec![0.0; n],
             p_inv_g: vec![0.0; n],
             step: vec![0.0; n],
             lambda: vec![0.0; n],
@@ -128,14 +130,13 @@ impl ActiveSet {
                 self.join(i);
             }
         }
-        // P is symmetric, so its column r (contiguous in nalgebra's storage) is its row r.
-        let p_rows = p.as_slice();
+        // P⁻¹ g = P⁻¹ (P x + c) = x + P⁻¹ c.
+        for r in 0..n {
+            self.p_inv_c[r] = dot(&self.p_inv[r * n..(r + 1) * n], c.as_slice());
+        }
         for iteration in 0..(4 * (n + m)).max(50) {
             for r in 0..n {
-                self.g[r] = dot(&p_rows[r * n..(r + 1) * n], x.as_slice()) + c[r];
-            }
-            for r in 0..n {
-                self.p_inv_g[r] = dot(&self.p_inv[r * n..(r + 1) * n], &self.g);
+                self.p_inv_g[r] = x[r] + self.p_inv_c[r];
             }
             let k = self.working.len();
             if k > n {
