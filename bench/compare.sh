@@ -17,7 +17,7 @@ round_steps=${ROUND_STEPS:-5000}
 rounds=${ROUNDS:-5}
 mkdir -p "$out"
 cargo build --quiet --release
-target/release/reachlab bench --json --steps "$steps" > "$out/reachlab.json"
+target/release/reachlab bench --json --steps "$steps" --repeats 5 > "$out/reachlab.json"
 OMP_NUM_THREADS=1 taskset -c 0 "$python" - "$anchors" "$out" "$rounds" "$round_steps" <<'PY'
 import json, statistics, subprocess, sys
 anchors, out, rounds, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])

@@ -415,16 +415,18 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let split = setting(PUSHER_SETTING);
     let humanoid = RobotModel::humanoid()?;
     let (mut rate, mut rate_005, mut rate_one, mut rate_split) = (vec![], vec![], vec![], vec![]);
-    let (mut vec2, mut physics) = (vec![], vec![]);
+    let (mut vec2, mut speedup, mut physics) = (vec![], vec![], vec![]);
     for _ in 0..repeats {
         rate.push(env_rate(default, steps)?);
+        if !args.env_only {
+            // Right after the one-thread rate, so that each ratio compares like with like.
+            vec2.push(vec_rate(2, steps)?);
+            speedup.push(vec2[vec2.len() - 1] / rate[rate.len() - 1]);
+            physics.push(physics_step_us(&humanoid, 0, steps)?);
+        }
         rate_005.push(env_rate(pusher_period, steps)?);
         rate_one.push(env_rate(one_step, steps)?);
         rate_split.push(env_rate(split, steps)?);
-        if !args.env_only {
-            vec2.push(vec_rate(2, steps)?);
-            physics.push(physics_step_us(&humanoid, 0, steps)?);
-        }
     }
     let (eps, eps_005, eps_one, eps_split) = (median(rate), median(rate_005), median(rate_one), median(rate_split));
     let mut out = json!({
@@ -454,7 +456,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return print_rates(args.json, &out, &rates, repeats, steps);
     }
     let ticks = control_ticks(200)?;
-    let (vec2, physics) = (median(vec2), median(physics));
+    let (vec2, speedup, physics) = (median(vec2), median(speedup), median(physics));
     let overhead = recording_overhead(repeats)?;
     if let Some(o) = out.as_object_mut() {
         o.extend([
@@ -463,7 +465,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             ("control_tick_us".into(), json!(ticks)),
             ("vec_env_steps_per_s".into(), json!(vec2)),
             ("vec_env_envs".into(), json!(2)),
-            ("vec_env_speedup".into(), json!(vec2 / eps)),
+            ("vec_env_speedup".into(), json!(speedup)),
             ("recording_overhead".into(), json!(overhead.0)),
             ("recording_overhead_wall".into(), json!(overhead.1)),
         ]);
@@ -473,7 +475,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return Ok(());
     }
     print_rates(false, &out, &rates, repeats, steps)?;
-    println!("VecEnv of 2: {vec2:.0} env steps/s ({:.2}× one thread)", vec2 / eps);
+    println!("VecEnv of 2: {vec2:.0} env steps/s ({speedup:.2}× one thread, median of paired runs)");
     println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
     println!(
         "recording (track, dls): +{:.1} % of the simulation thread's CPU time, +{:.1} % wall time per episode",
