@@ -49,7 +49,7 @@ pub struct SimConfig {
     /// freedom stays on the trunk; each other one (the humanoid's neck and eyes) hangs
     /// from a body of its own that is put back on the body it grows from after every
     /// physics step. Rapier's multibody step costs about links × DoF², so the humanoid
-    /// steps in ≈ 0.6 of the time (docs/bench.md). What it gives up: the trunk does
+    /// steps in ≈ 0.7 of the time (docs/bench.md). What it gives up: the trunk does
     /// not feel the branch's weight and inertia, and within one physics step the branch
     /// does not move with the trunk (it follows it at the step's end). Off for
     /// recordings made before it existed.
