@@ -410,48 +410,43 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     let (steps, repeats) = (args.steps.max(100), args.repeats.max(1));
     let default = SimConfig::default();
-    let pusher_period = SimConfig { substeps: 5, ..default };
-    let one_step = setting((0.05, 1, 16, 4, false));
-    let split = setting(PUSHER_SETTING);
+    // (key suffix, label, setting); the first is the default, which the VecEnv is paired with.
+    let settings = [
+        ("", "0.02 s (dt 0.01 × 2)", default),
+        ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", SimConfig { substeps: 5, ..default }),
+        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", setting((0.05, 1, 16, 4, false))),
+        ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", setting(PUSHER_SETTING)),
+    ];
     let humanoid = RobotModel::humanoid()?;
-    let (mut rate, mut rate_005, mut rate_one, mut rate_split) = (vec![], vec![], vec![], vec![]);
+    let mut samples = vec![Vec::new(); settings.len()];
     let (mut vec2, mut speedup, mut physics) = (vec![], vec![], vec![]);
     for _ in 0..repeats {
-        rate.push(env_rate(default, steps)?);
-        if !args.env_only {
-            // Right after the one-thread rate, so that each ratio compares like with like.
-            vec2.push(vec_rate(2, steps)?);
-            speedup.push(vec2[vec2.len() - 1] / rate[rate.len() - 1]);
-            physics.push(physics_step_us(&humanoid, 0, steps)?);
+        for (i, &(_, _, config)) in settings.iter().enumerate() {
+            let rate = env_rate(config, steps)?;
+            samples[i].push(rate);
+            if i == 0 && !args.env_only {
+                // Right after the one-thread rate, so that each ratio compares like with like.
+                vec2.push(vec_rate(2, steps)?);
+                speedup.push(vec2[vec2.len() - 1] / rate);
+                physics.push(physics_step_us(&humanoid, 0, steps)?);
+            }
         }
-        rate_005.push(env_rate(pusher_period, steps)?);
-        rate_one.push(env_rate(one_step, steps)?);
-        rate_split.push(env_rate(split, steps)?);
     }
-    let (eps, eps_005, eps_one, eps_split) = (median(rate), median(rate_005), median(rate_one), median(rate_split));
     let mut out = json!({
         "machine": machine(),
         "task": "reach", "action_mode": "joint_velocity", "steps": steps, "repeats": repeats,
         "control_period_s": default.control_dt(),
-        "env_steps_per_s": eps,
-        "us_per_env_step": 1e6 / eps,
-        "sim_ms_per_sim_s": 1e3 / (eps * default.control_dt()),
-        "env_steps_per_s_at_0_05_s": eps_005,
-        "us_per_env_step_at_0_05_s": 1e6 / eps_005,
-        "sim_ms_per_sim_s_at_0_05_s": 1e3 / (eps_005 * pusher_period.control_dt()),
-        "env_steps_per_s_at_0_05_s_one_step": eps_one,
-        "us_per_env_step_at_0_05_s_one_step": 1e6 / eps_one,
-        "sim_ms_per_sim_s_at_0_05_s_one_step": 1e3 / (eps_one * one_step.control_dt()),
-        "env_steps_per_s_at_0_05_s_split": eps_split,
-        "us_per_env_step_at_0_05_s_split": 1e6 / eps_split,
-        "sim_ms_per_sim_s_at_0_05_s_split": 1e3 / (eps_split * split.control_dt()),
     });
-    let rates = [
-        ("0.02 s (dt 0.01 × 2)", eps, 0.02),
-        ("0.05 s (dt 0.01 × 5)", eps_005, 0.05),
-        ("0.05 s (dt 0.05 × 1)", eps_one, 0.05),
-        ("0.05 s (dt 0.05 × 1, split branches)", eps_split, 0.05),
-    ];
+    let mut rates = Vec::new();
+    for ((suffix, label, config), samples) in settings.iter().zip(samples) {
+        let eps = median(samples);
+        if let Some(o) = out.as_object_mut() {
+            o.insert(format!("env_steps_per_s{suffix}"), json!(eps));
+            o.insert(format!("us_per_env_step{suffix}"), json!(1e6 / eps));
+            o.insert(format!("sim_ms_per_sim_s{suffix}"), json!(1e3 / (eps * config.control_dt())));
+        }
+        rates.push((*label, eps, config.control_dt()));
+    }
     if args.env_only {
         return print_rates(args.json, &out, &rates, repeats, steps);
     }
