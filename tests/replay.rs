@@ -7,7 +7,8 @@ use reachlab::controllers::{CONTROLLERS, Controller, MinJerk, Qp, make_controlle
 use reachlab::env::gym::{ActionMode, Env, EnvConfig};
 use reachlab::env::{Sim, SimConfig};
 use reachlab::episode::run_episode;
-use reachlab::record::replay::{Verdict, verify};
+use reachlab::record::inspect;
+use reachlab::record::replay::{Verdict, recorded_sim_config, verify};
 use reachlab::tasks::{TASKS, make_task, make_task_with};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -64,6 +65,28 @@ fn episodes_with_split_branches_replay_bit_for_bit() {
         let steps = run_episode(&mut sim, t.as_mut(), c.as_mut(), 3, Some(&path)).unwrap().steps;
         identical(&path, steps);
     }
+}
+
+#[test]
+fn a_header_gives_back_its_settings_and_switches_it_lacks_are_off() {
+    let out = dir("replay_settings");
+    let model = RobotModel::humanoid().unwrap();
+    let config = SimConfig { dt: 0.05, substeps: 1, split_branches: true, ..SimConfig::default() };
+    let mut sim = Sim::new(&model, config).unwrap();
+    let mut t = make_task("reach", &model).unwrap();
+    let mut c = make_controller("dls", &model).unwrap();
+    let path = out.join("reach.mcap");
+    run_episode(&mut sim, t.as_mut(), c.as_mut(), 0, Some(&path)).unwrap();
+    let mut header = inspect(&path).unwrap().header().unwrap().clone();
+    assert_eq!(recorded_sim_config(&header).unwrap(), config);
+    // A recording made before the hard stops and the split existed ran without them.
+    header.remove("sim.hard_joint_stops");
+    header.remove("sim.split_branches");
+    let old = recorded_sim_config(&header).unwrap();
+    assert_eq!(old, SimConfig { hard_joint_stops: false, split_branches: false, ..config });
+    header.insert("sim.warp_drive".into(), "1".into());
+    let err = recorded_sim_config(&header).unwrap_err().to_string();
+    assert!(err.contains("warp_drive") && err.contains("dt"), "{err}");
 }
 
 #[test]

@@ -105,7 +105,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
     let section = |prefix: &str| -> BTreeMap<String, String> {
         header.iter().filter_map(|(k, v)| k.strip_prefix(prefix).map(|k| (k.to_string(), v.clone()))).collect()
     };
-    let sim_config = crate::tasks::common::config_from("simulator", &SimConfig::recorded_preset(), &section("sim."))?;
+    let sim_config = recorded_sim_config(header)?;
     let sim = Sim::new(&model, sim_config)?;
     let task = make_task_with(get("task")?, &model, &section("task."))?;
     let seed_text = get("seed")?;
@@ -127,6 +127,14 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
 
 /// A controller by registry name with recorded parameters (`inner` rebuilds a
 /// minimum-jerk wrapper around the controller it wrapped).
+/// The simulator settings a recording's header (its `sim.*` keys) stands for. A setting
+/// the header lacks was added after the recording was made and takes the value it ran
+/// with ([`SimConfig::recorded_preset`]); an unknown or malformed one is an error.
+pub fn recorded_sim_config(header: &BTreeMap<String, String>) -> Result<SimConfig> {
+    let section = header.iter().filter_map(|(k, v)| k.strip_prefix("sim.").map(|k| (k.to_string(), v.clone())));
+    crate::tasks::common::config_from("simulator", &SimConfig::recorded_preset(), &section.collect())
+}
+
 fn controller_from(model: &RobotModel, name: &str, params: &BTreeMap<String, String>) -> Result<Box<dyn Controller>> {
     let mut c: Box<dyn Controller> = match params.get("inner") {
         Some(inner) if name == "minjerk" && inner != "dls" => {
