@@ -3,7 +3,7 @@
 use super::settings::{RunFile, RunSettings, parse_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
-use reachlab::env::{Sim, SimConfig};
+use reachlab::env::Sim;
 use reachlab::episode::{EpisodeMetrics, run_episode, run_live_episode};
 use reachlab::record::LiveServer;
 use reachlab::tasks::make_task;
@@ -41,6 +41,15 @@ pub struct RunArgs {
     /// hand target instead of the target itself.
     #[arg(long, value_name = "SECONDS")]
     min_jerk: Option<f64>,
+    /// Physics step (s) [default: 0.01].
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Physics steps per control step; the control period is dt × substeps [default: 2].
+    #[arg(long)]
+    substeps: Option<u32>,
+    /// Simulate the head as a multibody of its own (`SimConfig::split_branches`).
+    #[arg(long)]
+    split_branches: bool,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -80,6 +89,9 @@ impl RunArgs {
         if self.min_jerk.is_some() {
             s.min_jerk = self.min_jerk;
         }
+        s.sim.dt = self.dt.unwrap_or(s.sim.dt);
+        s.sim.substeps = self.substeps.unwrap_or(s.sim.substeps);
+        s.sim.split_branches |= self.split_branches;
         Ok(s)
     }
 }
@@ -97,7 +109,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         wrapped.set_param("duration", duration)?;
         controller = Box::new(wrapped);
     }
-    let mut sim = Sim::new(&model, SimConfig::default())?;
+    let mut sim = Sim::new(&model, s.sim)?;
     let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
     // A progress bar on a terminal, once the run has lasted a couple of seconds.
     let bar = indicatif::ProgressBar::with_draw_target(Some(s.episodes), indicatif::ProgressDrawTarget::hidden());

@@ -1,5 +1,6 @@
 //! Settings of `reachlab run`: defaults, then a TOML file (`--config`), then flags.
 
+use reachlab::env::SimConfig;
 use reachlab::{Error, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -17,6 +18,8 @@ pub struct RunSettings {
     pub record: bool,
     /// Wrap the controller in a minimum-jerk reference of this duration (s).
     pub min_jerk: Option<f64>,
+    /// Physics settings (`dt`, `substeps` and `split_branches` can be set).
+    pub sim: SimConfig,
 }
 
 impl Default for RunSettings {
@@ -30,6 +33,7 @@ impl Default for RunSettings {
             out: PathBuf::from("logs"),
             record: true,
             min_jerk: None,
+            sim: SimConfig::default(),
         }
     }
 }
@@ -44,6 +48,9 @@ impl Default for RunSettings {
 /// out = "logs/dls"
 /// record = true
 /// min_jerk = 1.0      # optional: follow a minimum-jerk reference of 1 s
+/// dt = 0.05              # optional: physics step (s)
+/// substeps = 1           # optional: physics steps per control step
+/// split_branches = true  # optional: the head as a multibody of its own
 /// [params]
 /// lambda = 0.05
 /// gain = 5.0
@@ -60,6 +67,9 @@ pub struct RunFile {
     out: Option<PathBuf>,
     record: Option<bool>,
     min_jerk: Option<f64>,
+    dt: Option<f64>,
+    substeps: Option<u32>,
+    split_branches: Option<bool>,
 }
 
 impl RunFile {
@@ -73,7 +83,7 @@ impl RunFile {
         toml::from_str(&text).map_err(|e| Error::InvalidValue {
             what: format!("config '{}'", path.display()),
             why: format!(
-                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, [params]",
+                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, split_branches, [params]",
                 e.to_string().trim_end()
             ),
         })
@@ -103,6 +113,9 @@ impl RunFile {
         if self.min_jerk.is_some() {
             settings.min_jerk = self.min_jerk;
         }
+        settings.sim.dt = self.dt.unwrap_or(settings.sim.dt);
+        settings.sim.substeps = self.substeps.unwrap_or(settings.sim.substeps);
+        settings.sim.split_branches = self.split_branches.unwrap_or(settings.sim.split_branches);
     }
 }
 
