@@ -20,11 +20,17 @@ fn dir(name: &str) -> PathBuf {
     d
 }
 
-fn record(task: &str, mut controller: Box<dyn Controller>, seed: u64, path: &Path) -> usize {
+/// Records one episode of `task` with `config`; returns its steps.
+fn record(config: SimConfig, task: &str, mut controller: Box<dyn Controller>, seed: u64, path: &Path) -> usize {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut sim = Sim::new(&model, config).unwrap();
     let mut t = make_task(task, &model).unwrap();
     run_episode(&mut sim, t.as_mut(), controller.as_mut(), seed, Some(path)).unwrap().steps
+}
+
+/// The setting `reachlab bench` compares with Pusher-v5 (the head a multibody of its own).
+fn pusher_setting() -> SimConfig {
+    SimConfig { dt: 0.05, substeps: 1, split_branches: true, ..SimConfig::default() }
 }
 
 fn identical(path: &Path, steps: usize) {
@@ -56,27 +62,18 @@ fn episodes_with_split_branches_replay_bit_for_bit() {
     // its own, which the recorded settings must bring back.
     let out = dir("replay_split");
     let model = RobotModel::humanoid().unwrap();
-    let config = SimConfig { dt: 0.05, substeps: 1, split_branches: true, ..SimConfig::default() };
     for (task, controller) in [("gaze", "gaze"), ("push", "qp")] {
-        let mut sim = Sim::new(&model, config).unwrap();
-        let mut t = make_task(task, &model).unwrap();
-        let mut c = make_controller(controller, &model).unwrap();
         let path = out.join(format!("{task}.mcap"));
-        let steps = run_episode(&mut sim, t.as_mut(), c.as_mut(), 3, Some(&path)).unwrap().steps;
+        let steps = record(pusher_setting(), task, make_controller(controller, &model).unwrap(), 3, &path);
         identical(&path, steps);
     }
 }
 
 #[test]
 fn a_header_gives_back_its_settings_and_switches_it_lacks_are_off() {
-    let out = dir("replay_settings");
-    let model = RobotModel::humanoid().unwrap();
-    let config = SimConfig { dt: 0.05, substeps: 1, split_branches: true, ..SimConfig::default() };
-    let mut sim = Sim::new(&model, config).unwrap();
-    let mut t = make_task("reach", &model).unwrap();
-    let mut c = make_controller("dls", &model).unwrap();
+    let (out, config) = (dir("replay_settings"), pusher_setting());
     let path = out.join("reach.mcap");
-    run_episode(&mut sim, t.as_mut(), c.as_mut(), 0, Some(&path)).unwrap();
+    record(config, "reach", make_controller("dls", &RobotModel::humanoid().unwrap()).unwrap(), 0, &path);
     let mut header = inspect(&path).unwrap().header().unwrap().clone();
     assert_eq!(recorded_sim_config(&header).unwrap(), config);
     // A recording made before the hard stops and the split existed ran without them.
@@ -101,15 +98,16 @@ fn every_controller_replays_bit_for_bit() {
             c.set_param(p.name, value).unwrap();
         }
         let path = out.join(format!("{name}.mcap"));
-        let steps = record("obstacle_pole", c, 2, &path);
+        let steps = record(SimConfig::default(), "obstacle_pole", c, 2, &path);
         identical(&path, steps);
     }
     // A minimum-jerk wrapper around another controller, and a moving, contact-rich scene.
     let path = out.join("minjerk_qp.mcap");
-    let steps = record("push", Box::new(MinJerk::new(Qp::new(&model).unwrap(), &model).unwrap()), 1, &path);
+    let minjerk_qp = Box::new(MinJerk::new(Qp::new(&model).unwrap(), &model).unwrap());
+    let steps = record(SimConfig::default(), "push", minjerk_qp, 1, &path);
     identical(&path, steps);
     let path = out.join("moving.mcap");
-    let steps = record("obstacle_moving", make_controller("detour", &model).unwrap(), 0, &path);
+    let steps = record(SimConfig::default(), "obstacle_moving", make_controller("detour", &model).unwrap(), 0, &path);
     identical(&path, steps);
 }
 
@@ -153,7 +151,7 @@ fn a_changed_header_another_version_and_damage_are_reported() {
     let out = dir("replay_bad");
     let model = RobotModel::humanoid().unwrap();
     let path = out.join("reach.mcap");
-    record("reach", make_controller("dls", &model).unwrap(), 1, &path);
+    record(SimConfig::default(), "reach", make_controller("dls", &model).unwrap(), 1, &path);
     // Another seed in the header: the start already differs.
     let seeded = out.join("seed.mcap");
     std::fs::copy(&path, &seeded).unwrap();

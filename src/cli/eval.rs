@@ -1,5 +1,6 @@
 //! `reachlab eval`: every controller on every task over the same seeds, one table.
 
+use super::settings::PhysicsArgs;
 use clap::{Args, ValueEnum};
 use reachlab::Result;
 use reachlab::controllers::CONTROLLERS;
@@ -41,17 +42,8 @@ pub struct EvalArgs {
     /// Folder for `--record` [default: logs/eval].
     #[arg(long, default_value = "logs/eval")]
     out: PathBuf,
-    /// Physics step (s) [default: the simulator's, 0.01].
-    #[arg(long)]
-    dt: Option<f64>,
-    /// Physics steps per control step [default: the simulator's, 2]; the control
-    /// period is dt × substeps.
-    #[arg(long)]
-    substeps: Option<u32>,
-    /// Simulate each side branch of the robot (the humanoid's head) as a multibody of its
-    /// own (`SimConfig::split_branches`).
-    #[arg(long)]
-    split_branches: bool,
+    #[command(flatten)]
+    physics: PhysicsArgs,
     /// Worker threads [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -71,13 +63,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
-    let default = SimConfig::default();
-    let sim = SimConfig {
-        dt: args.dt.unwrap_or(default.dt),
-        substeps: args.substeps.unwrap_or(default.substeps),
-        split_branches: args.split_branches,
-        ..default
-    };
+    let mut sim = SimConfig::default();
+    args.physics.apply(&mut sim);
     let cells = evaluate(&tasks, &controllers, &sim, args.episodes, args.seed, record, threads)?;
     match args.format {
         Format::Md => print!("{}", markdown(&cells)),

@@ -1,6 +1,6 @@
 //! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
 
-use super::settings::{RunFile, RunSettings, parse_param};
+use super::settings::{PhysicsArgs, RunFile, RunSettings, parse_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::env::Sim;
@@ -41,15 +41,8 @@ pub struct RunArgs {
     /// hand target instead of the target itself.
     #[arg(long, value_name = "SECONDS")]
     min_jerk: Option<f64>,
-    /// Physics step (s) [default: 0.01].
-    #[arg(long)]
-    dt: Option<f64>,
-    /// Physics steps per control step; the control period is dt × substeps [default: 2].
-    #[arg(long)]
-    substeps: Option<u32>,
-    /// Simulate the head as a multibody of its own (`SimConfig::split_branches`).
-    #[arg(long)]
-    split_branches: bool,
+    #[command(flatten)]
+    physics: PhysicsArgs,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -89,9 +82,7 @@ impl RunArgs {
         if self.min_jerk.is_some() {
             s.min_jerk = self.min_jerk;
         }
-        s.sim.dt = self.dt.unwrap_or(s.sim.dt);
-        s.sim.substeps = self.substeps.unwrap_or(s.sim.substeps);
-        s.sim.split_branches |= self.split_branches;
+        self.physics.apply(&mut s.sim);
         Ok(s)
     }
 }

@@ -1,5 +1,6 @@
 //! Settings of `reachlab run`: defaults, then a TOML file (`--config`), then flags.
 
+use clap::Args;
 use reachlab::env::SimConfig;
 use reachlab::{Error, Result};
 use serde::Deserialize;
@@ -116,6 +117,30 @@ impl RunFile {
         settings.sim.dt = self.dt.unwrap_or(settings.sim.dt);
         settings.sim.substeps = self.substeps.unwrap_or(settings.sim.substeps);
         settings.sim.split_branches = self.split_branches.unwrap_or(settings.sim.split_branches);
+    }
+}
+
+/// The physics flags `reachlab run` and `reachlab eval` share.
+#[derive(Args, Debug, Clone, Default)]
+pub struct PhysicsArgs {
+    /// Physics step (s) [default: 0.01].
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Physics steps per control step; the control period is dt × substeps [default: 2].
+    #[arg(long)]
+    substeps: Option<u32>,
+    /// Simulate each side branch of the robot (the humanoid's head) as a multibody of
+    /// its own (`SimConfig::split_branches`).
+    #[arg(long)]
+    split_branches: bool,
+}
+
+impl PhysicsArgs {
+    /// Sets the given flags in `sim`, leaving the rest as they are.
+    pub fn apply(&self, sim: &mut SimConfig) {
+        sim.dt = self.dt.unwrap_or(sim.dt);
+        sim.substeps = self.substeps.unwrap_or(sim.substeps);
+        sim.split_branches |= self.split_branches;
     }
 }
 
