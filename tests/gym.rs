@@ -152,12 +152,16 @@ fn reference(n: usize, steps: usize, mode: Autoreset, actions: &dyn Fn(usize, us
 }
 
 #[test]
-fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes() {
+fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes_on_any_threads() {
     let (n, steps) = (3, 210); // gaze episodes last 200 steps: every env resets once
     let actions = |t: usize, i: usize| (0..13).map(|j| (((t * 7 + i * 3 + j) % 11) as f32 / 5.0) - 1.0).collect();
-    for mode in [Autoreset::NextStep, Autoreset::SameStep] {
+    for (mode, threads) in
+        [(Autoreset::NextStep, 0), (Autoreset::SameStep, 0), (Autoreset::NextStep, 5), (Autoreset::SameStep, 1)]
+    {
         let want = reference(n, steps, mode, &actions);
-        let mut vec = VecEnv::make("gaze", n, EnvConfig::default(), mode).unwrap();
+        let envs = (0..n).map(|_| reachlab::make("gaze", EnvConfig::default()).unwrap()).collect();
+        let mut vec = VecEnv::with_threads(envs, mode, threads).unwrap();
+        assert_eq!(vec.threads(), threads.min(n - 1), "worker threads for {threads} asked");
         let dim = vec.obs_dim();
         let mut got: Vec<Vec<f32>> = vec.reset(Some(10)).unwrap().chunks(dim).map(<[f32]>::to_vec).collect();
         let (mut finals, mut idle, mut was_done) = (0, 0, vec![false; n]);
@@ -177,7 +181,7 @@ fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes() {
                 was_done[i] = done;
             }
         }
-        assert_eq!(got, want, "{mode:?}");
+        assert_eq!(got, want, "{mode:?}, {threads} threads");
         match mode {
             Autoreset::SameStep => assert_eq!(finals, n, "each env ended once and kept its final observation"),
             Autoreset::NextStep => assert_eq!(idle, n, "each env spent one step resetting"),

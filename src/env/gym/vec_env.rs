@@ -144,8 +144,18 @@ impl VecEnv<TaskEnv> {
 }
 
 impl<E: Env + 'static> VecEnv<E> {
-    /// Wraps envs with identical observation and action spaces (at least one).
+    /// Wraps envs with identical observation and action spaces (at least one), stepping
+    /// them on the caller's thread and (cores − 1) worker threads.
     pub fn new(envs: Vec<E>, mode: Autoreset) -> Result<Self> {
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        Self::with_threads(envs, mode, cores.saturating_sub(1))
+    }
+
+    /// [`VecEnv::new`] with `threads` worker threads besides the caller's (at most N − 1
+    /// are used): 0 steps every env on the caller's thread, as Gymnasium's
+    /// `SyncVectorEnv` does; fewer than (cores − 1) leaves cores to a learner or to
+    /// another vector env.
+    pub fn with_threads(envs: Vec<E>, mode: Autoreset, threads: usize) -> Result<Self> {
         let first = envs.first().ok_or_else(|| Error::InvalidValue {
             what: "vector env".into(),
             why: "it needs at least one env".into(),
@@ -174,8 +184,7 @@ impl<E: Env + 'static> VecEnv<E> {
                 result: None,
             })
             .collect();
-        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-        let pool = Lockstep::new(slots, Slot::run, cores.saturating_sub(1))
+        let pool = Lockstep::new(slots, Slot::run, threads)
             .map_err(|e| Error::InvalidValue { what: "vector env worker threads".into(), why: e.to_string() })?;
         Ok(Self {
             pool,
@@ -192,6 +201,11 @@ impl<E: Env + 'static> VecEnv<E> {
     /// Number of envs N.
     pub fn len(&self) -> usize {
         self.pool.len()
+    }
+
+    /// Worker threads stepping envs besides the caller's.
+    pub fn threads(&self) -> usize {
+        self.pool.threads()
     }
 
     /// Always false (a vector env has at least one env).
