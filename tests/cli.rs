@@ -289,6 +289,8 @@ fn bench_prints_the_documented_json_keys() {
         "env_steps_per_s_at_0_05_s_one_step",
         "env_steps_per_s_at_0_05_s_split",
         "vec_env_speedup",
+        "vec_env_free_threads_speedup",
+        "vec_env_efficiency",
     ] {
         let x = v[key].as_f64().unwrap_or_else(|| panic!("{key} missing: {v}"));
         assert!(x.is_finite() && x > 0.0, "{key} = {x}");
@@ -321,10 +323,16 @@ fn bench_scaling_covers_every_size() {
     };
     assert_eq!(column("dof", "dof"), [7, 13, 20, 32]);
     assert_eq!(column("obstacles", "obstacles"), [0, 5, 10, 20, 50]);
-    assert_eq!(column("envs", "envs"), [1, 2, 4]);
-    for table in ["dof", "obstacles"] {
+    assert_eq!(column("envs", "envs"), [2, 4, 8]);
+    for (table, keys) in [
+        ("dof", &["physics_step_us"][..]),
+        ("obstacles", &["physics_step_us"]),
+        ("envs", &["env_steps_per_s", "speedup", "free_threads_speedup", "efficiency"]),
+    ] {
         for r in v[table].as_array().unwrap() {
-            assert!(r["physics_step_us"].as_f64().is_some_and(|x| x > 0.0), "{r}");
+            for key in keys {
+                assert!(r[*key].as_f64().is_some_and(|x| x.is_finite() && x > 0.0), "{key}: {r}");
+            }
         }
     }
 }

@@ -70,19 +70,127 @@ fn env_rate(sim: SimConfig, steps: usize) -> Result<f64> {
     Ok(steps as f64 / started.elapsed().as_secs_f64())
 }
 
-/// Env steps per second (all envs together) of a `VecEnv` of `n` `reach` envs.
-fn vec_rate(n: usize, steps: usize) -> Result<f64> {
-    let mut vec = VecEnv::make("reach", n, EnvConfig::default(), Autoreset::NextStep)?;
-    vec.reset(Some(0))?;
-    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
-    let space = reachlab::make("reach", EnvConfig::default())?.action_space().clone();
-    let actions: Vec<Vec<f32>> = (0..100).map(|_| (0..n).flat_map(|_| space.sample(&mut rng)).collect()).collect();
-    let rounds = (steps / n).max(1);
-    let started = Instant::now();
-    for k in 0..rounds {
-        vec.step(&actions[k % actions.len()])?;
+/// A `VecEnv` of `reach` envs at the default settings, one per seed (env seeded s takes
+/// the `joint_velocity` actions drawn from s, so the same seed gives the same episodes in
+/// any vector env), on `threads` worker threads besides the caller's.
+struct VecStepper {
+    vec: VecEnv<reachlab::env::gym::TaskEnv>,
+    /// Per round, the rows of every env.
+    actions: Vec<Vec<f32>>,
+    next: usize,
+}
+
+impl VecStepper {
+    fn new(seeds: std::ops::Range<u64>, threads: usize) -> Result<Self> {
+        let envs = seeds.clone().map(|_| reachlab::make("reach", EnvConfig::default())).collect::<Result<_>>()?;
+        let mut vec = VecEnv::with_threads(envs, Autoreset::NextStep, threads)?;
+        vec.reset(Some(seeds.start))?;
+        let space = reachlab::make("reach", EnvConfig::default())?.action_space().clone();
+        let streams: Vec<Vec<Vec<f32>>> = seeds
+            .map(|seed| {
+                let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
+                (0..1000).map(|_| space.sample(&mut rng)).collect()
+            })
+            .collect();
+        let actions = (0..1000).map(|k| streams.iter().flat_map(|s| s[k].iter().copied()).collect()).collect();
+        Ok(Self { vec, actions, next: 0 })
     }
-    Ok((rounds * n) as f64 / started.elapsed().as_secs_f64())
+
+    /// Seconds of wall time for `rounds` vector steps (one env step per env each).
+    fn run(&mut self, rounds: usize) -> Result<f64> {
+        let started = Instant::now();
+        for _ in 0..rounds {
+            self.vec.step(&self.actions[self.next])?;
+            self.next = (self.next + 1) % self.actions.len();
+        }
+        Ok(started.elapsed().as_secs_f64())
+    }
+}
+
+/// Throughput of N `reach` envs (seeds 0..N) on all cores, each as a ratio to the same
+/// envs stepped in turn on one thread (a `VecEnv` without worker threads, as Gymnasium's
+/// `SyncVectorEnv` does; as fast per env step as one env alone, within 1 %).
+struct Parallel {
+    /// Env steps per second (all envs together) of a `VecEnv` on all cores.
+    vec_env_steps_per_s: f64,
+    vec_env_speedup: f64,
+    /// The envs split into one `VecEnv` per core, on threads that never wait for each
+    /// other (the sum of their rates): what the machine gives these envs without a
+    /// lockstep round, the ceiling of the `VecEnv`.
+    free_threads_speedup: f64,
+    /// `vec_env_speedup / free_threads_speedup`: the share of that ceiling the VecEnv gets.
+    vec_env_efficiency: f64,
+}
+
+/// Blocks of [`parallel`] per `--repeats`, and rounds per block as a share of `--steps`.
+const PARALLEL_BLOCKS_PER_REPEAT: usize = 10;
+const STEPS_PER_BLOCK_ROUND: usize = 30;
+
+/// Rounds per block of [`parallel`] for `--steps` (100 for the default 3000).
+fn block_rounds(steps: usize) -> usize {
+    (steps / STEPS_PER_BLOCK_ROUND).max(10)
+}
+
+/// [`Parallel`] for `n` envs, measured in `blocks` interleaved blocks of `rounds` rounds:
+/// half of them on one thread, all on the VecEnv, all on free threads (the caller's and
+/// ones spawned for the whole measurement), the other half on one thread. Every variant
+/// walks the same episodes at the same pace; each block's ratios are against its
+/// one-thread rounds, so a drift of the machine's speed (on a VM it moves by 1.2× within
+/// seconds) cancels, and the medians are reported.
+fn parallel(n: usize, blocks: usize, rounds: usize) -> Result<Parallel> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let threads = cores.min(n).max(1);
+    let mut one_thread = VecStepper::new(0..n as u64, 0)?;
+    let mut vec = VecStepper::new(0..n as u64, threads - 1)?;
+    // Free threads: contiguous seed ranges, the first on the caller's thread.
+    let share = |t: usize| (t * n / threads) as u64..((t + 1) * n / threads) as u64;
+    let mut mine = VecStepper::new(share(0), 0)?;
+    // Per helper: "run a block", its env steps/s for the block (gone if it panicked), and
+    // its handle.
+    let mut helpers = Vec::new();
+    for t in 1..threads {
+        let envs = share(t).count() as f64;
+        let mut stepper = VecStepper::new(share(t), 0)?;
+        let (go, blocks_to_run) = std::sync::mpsc::channel::<()>();
+        let (done, rate) = std::sync::mpsc::channel::<Result<f64>>();
+        let helper = std::thread::spawn(move || {
+            while blocks_to_run.recv().is_ok() {
+                if done.send(stepper.run(rounds).map(|secs| envs * rounds as f64 / secs)).is_err() {
+                    return;
+                }
+            }
+        });
+        helpers.push((go, rate, helper));
+    }
+    let thread_gone = || reachlab::Error::Sim("a bench thread stopped".into());
+    let steps = (n * rounds) as f64;
+    let (mut rates, mut vec_speedups, mut free_speedups, mut efficiencies) = (vec![], vec![], vec![], vec![]);
+    for _ in 0..blocks.max(1) {
+        let before = one_thread.run(rounds / 2)?;
+        let vec_rate = steps / vec.run(rounds)?;
+        for (go, _, _) in &helpers {
+            go.send(()).map_err(|_| thread_gone())?;
+        }
+        let mut free_rate = (share(0).count() * rounds) as f64 / mine.run(rounds)?;
+        for (_, rate, _) in &helpers {
+            free_rate += rate.recv().map_err(|_| thread_gone())??;
+        }
+        let one_rate = steps / (before + one_thread.run(rounds - rounds / 2)?);
+        rates.push(vec_rate);
+        vec_speedups.push(vec_rate / one_rate);
+        free_speedups.push(free_rate / one_rate);
+        efficiencies.push(vec_rate / free_rate);
+    }
+    for (go, _, helper) in helpers {
+        drop(go);
+        let _ = helper.join();
+    }
+    Ok(Parallel {
+        vec_env_steps_per_s: median(rates),
+        vec_env_speedup: median(vec_speedups),
+        free_threads_speedup: median(free_speedups),
+        vec_env_efficiency: median(efficiencies),
+    })
 }
 
 /// A fixed 3 cm sphere, the i-th of a ring around the humanoid's right forearm.
@@ -348,11 +456,13 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
             json!({ "obstacles": n, "physics_step_us": median_of(repeats, || physics_step_us(&humanoid, n, steps))? }),
         );
     }
-    let single = median_of(repeats, || vec_rate(1, steps))?;
     let mut envs = Vec::new();
-    for n in [1usize, 2, 4] {
-        let rate = if n == 1 { single } else { median_of(repeats, || vec_rate(n, steps))? };
-        envs.push(json!({ "envs": n, "env_steps_per_s": rate, "speedup": rate / single }));
+    for n in [2usize, 4, 8] {
+        let p = parallel(n, PARALLEL_BLOCKS_PER_REPEAT * repeats, block_rounds(steps))?;
+        envs.push(json!({
+            "envs": n, "env_steps_per_s": p.vec_env_steps_per_s, "speedup": p.vec_env_speedup,
+            "free_threads_speedup": p.free_threads_speedup, "efficiency": p.vec_env_efficiency,
+        }));
     }
     let out = json!({ "machine": machine(), "dof": dof, "obstacles": obstacles, "envs": envs });
     if args.json {
@@ -368,10 +478,19 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
     for r in &obstacles {
         println!("| {} | {:.1} |", r["obstacles"], us(r));
     }
-    println!("\n| VecEnv of `reach` envs | env steps/s | ÷ 1 env |\n|---|---|---|");
+    println!(
+        "\n| `reach` envs in a VecEnv | env steps/s | ÷ one thread | free threads ÷ one thread | VecEnv ÷ free threads |\n|---|---|---|---|---|"
+    );
     for r in &envs {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-        println!("| {} | {:.0} | {:.2}× |", r["envs"], f("env_steps_per_s"), f("speedup"));
+        println!(
+            "| {} | {:.0} | {:.2}× | {:.2}× | {:.0} % |",
+            r["envs"],
+            f("env_steps_per_s"),
+            f("speedup"),
+            f("free_threads_speedup"),
+            100.0 * f("efficiency")
+        );
     }
     Ok(())
 }
@@ -410,7 +529,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     let (steps, repeats) = (args.steps.max(100), args.repeats.max(1));
     let default = SimConfig::default();
-    // (key suffix, label, setting); the first is the default, which the VecEnv is paired with.
+    // (key suffix, label, setting); the first is the default.
     let settings = [
         ("", "0.02 s (dt 0.01 × 2)", default),
         ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", SimConfig { substeps: 5, ..default }),
@@ -419,17 +538,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
     ];
     let humanoid = RobotModel::humanoid()?;
     let mut samples = vec![Vec::new(); settings.len()];
-    let (mut vec2, mut speedup, mut physics) = (vec![], vec![], vec![]);
+    let mut physics = vec![];
     for _ in 0..repeats {
         for (i, &(_, _, config)) in settings.iter().enumerate() {
-            let rate = env_rate(config, steps)?;
-            samples[i].push(rate);
-            if i == 0 && !args.env_only {
-                // Right after the one-thread rate, so that each ratio compares like with like.
-                vec2.push(vec_rate(2, steps)?);
-                speedup.push(vec2[vec2.len() - 1] / rate);
-                physics.push(physics_step_us(&humanoid, 0, steps)?);
-            }
+            samples[i].push(env_rate(config, steps)?);
+        }
+        if !args.env_only {
+            physics.push(physics_step_us(&humanoid, 0, steps)?);
         }
     }
     let mut out = json!({
@@ -451,16 +566,19 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return print_rates(args.json, &out, &rates, repeats, steps);
     }
     let ticks = control_ticks(200)?;
-    let (vec2, speedup, physics) = (median(vec2), median(speedup), median(physics));
+    let physics = median(physics);
+    let two = parallel(2, PARALLEL_BLOCKS_PER_REPEAT * repeats, block_rounds(steps))?;
     let overhead = recording_overhead(repeats)?;
     if let Some(o) = out.as_object_mut() {
         o.extend([
             ("physics_step_us".into(), json!(physics)),
             ("physics_dt_s".into(), json!(default.dt)),
             ("control_tick_us".into(), json!(ticks)),
-            ("vec_env_steps_per_s".into(), json!(vec2)),
+            ("vec_env_steps_per_s".into(), json!(two.vec_env_steps_per_s)),
             ("vec_env_envs".into(), json!(2)),
-            ("vec_env_speedup".into(), json!(speedup)),
+            ("vec_env_speedup".into(), json!(two.vec_env_speedup)),
+            ("vec_env_free_threads_speedup".into(), json!(two.free_threads_speedup)),
+            ("vec_env_efficiency".into(), json!(two.vec_env_efficiency)),
             ("recording_overhead".into(), json!(overhead.0)),
             ("recording_overhead_wall".into(), json!(overhead.1)),
         ]);
@@ -470,7 +588,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return Ok(());
     }
     print_rates(false, &out, &rates, repeats, steps)?;
-    println!("VecEnv of 2: {vec2:.0} env steps/s ({speedup:.2}× one thread, median of paired runs)");
+    println!(
+        "VecEnv of 2: {:.0} env steps/s, {:.2}× one thread; the same envs on two free threads: {:.2}× (VecEnv {:.0} % of that; medians of {} interleaved blocks)",
+        two.vec_env_steps_per_s,
+        two.vec_env_speedup,
+        two.free_threads_speedup,
+        100.0 * two.vec_env_efficiency,
+        PARALLEL_BLOCKS_PER_REPEAT * repeats
+    );
     println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
     println!(
         "recording (track, dls): +{:.1} % of the simulation thread's CPU time, +{:.1} % wall time per episode",
