@@ -4,13 +4,13 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use reachlab::RobotModel;
-use reachlab::controllers::{
-    CONTROLLERS, ControlInput, Controller, Goal, Obstacle, ObstacleDistance, Qp, make_controller,
-};
+use reachlab::controllers::{CONTROLLERS, ControlInput, Controller, Goal, ObstacleDistance, Qp, make_controller};
 use reachlab::env::{Sim, SimConfig};
-use reachlab::model::Geometry;
 use reachlab::tasks::make_task;
 use std::hint::black_box;
+
+#[path = "../src/cli/obstacle_ring.rs"]
+mod obstacle_ring;
 
 fn bench(c: &mut Criterion) {
     let model = RobotModel::humanoid().unwrap();
@@ -41,15 +41,9 @@ fn bench(c: &mut Criterion) {
             black_box(interior.command(&input, &mut qdot))
         })
     });
-    // The QP with obstacle dampers: spheres around the hand and forearm.
-    let hand = poses.get(model.link_id("hand").unwrap()).translation.vector;
-    let obstacles: Vec<Obstacle> = (0..10)
-        .map(|i| {
-            let a = i as f64 * 0.628;
-            let c = hand + nalgebra::Vector3::new(0.1 * a.cos(), 0.1 * a.sin(), 0.05 * (i as f64 - 5.0) / 5.0 + 0.05);
-            Obstacle::fixed(Geometry::Sphere { radius: 0.02 }, nalgebra::Isometry3::translation(c.x, c.y, c.z))
-        })
-        .collect();
+    // The QP with obstacle dampers: the same 10 spheres 4–12 cm from the arm as
+    // `reachlab bench`'s `qp_10_obstacles`.
+    let obstacles = obstacle_ring::clear_obstacles(&model, &q, &poses, task.goal(), 10).unwrap();
     let goal = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
     let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: &goal, dt: 0.02 };
     let mut gauge = ObstacleDistance::new(&model, 0.15, 16);
