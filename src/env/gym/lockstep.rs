@@ -9,9 +9,10 @@
 //! other, against 83–93 % now.) A thread that has run its own slots takes any others not
 //! yet claimed, so when a VM's host takes a worker's core away before it has started, the
 //! caller steps that slot itself instead of waiting for the core to come back. Between
-//! rounds a worker spins for up to [`SPIN`] before it parks, so a caller that asks again
-//! within that time (an RL loop stepping a vector env) never pays a thread wake-up; on a
-//! VM a wake-up can cost as much as an env step.
+//! rounds a worker spins for twice as long as it waited the last time, within [`SPIN`] and
+//! [`SPIN_MAX`], before it parks: a caller that asks again at a steady pace (an RL loop
+//! whose learner takes up to 1 ms between steps) never pays a thread wake-up, which on a VM
+//! costs as much as an env step, and a pool left idle costs its cores at most 2 ms.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
@@ -19,8 +20,12 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-/// How long an idle worker spins before parking.
+/// The shortest an idle worker spins before parking, and how long the caller spins
+/// waiting for workers before it yields its core.
 const SPIN: Duration = Duration::from_micros(200);
+
+/// The longest an idle worker spins before parking.
+const SPIN_MAX: Duration = Duration::from_millis(2);
 
 struct Shared<S> {
     slots: Vec<Slot<S>>,
@@ -149,16 +154,17 @@ fn lock<S>(slot: &Mutex<S>) -> MutexGuard<'_, S> {
 fn worker<S>(shared: &Shared<S>, thread: usize) {
     // Rounds count from 0 at construction: a round started before this thread ran is
     // still this thread's to join.
-    let mut seen = 0;
+    let (mut seen, mut spin) = (0, SPIN);
     loop {
         let idle = Instant::now();
         while shared.round.load(Ordering::Acquire) == seen && !shared.stop.load(Ordering::Acquire) {
-            if idle.elapsed() < SPIN {
+            if idle.elapsed() < spin {
                 std::hint::spin_loop();
             } else {
                 std::thread::park_timeout(Duration::from_millis(10));
             }
         }
+        spin = (2 * idle.elapsed()).clamp(SPIN, SPIN_MAX);
         if shared.stop.load(Ordering::Acquire) {
             return;
         }

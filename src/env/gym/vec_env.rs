@@ -34,9 +34,10 @@ pub struct VecStep<'a> {
 
 /// N environments of the same spaces; observations live in one contiguous
 /// `[N × obs_dim]` buffer. `reset(Some(s))` seeds env i with s + i. Steps and resets run
-/// in parallel: env 0 on the caller's thread, the others on up to (cores − 1) worker
-/// threads of the vector env's own, which spin briefly between steps so a stepping loop
-/// never waits for a thread to wake. Each env is seeded and independent, so observations
+/// in parallel: env i on thread i mod (workers + 1), thread 0 being the caller's, the
+/// workers (up to cores − 1) the vector env's own. Between steps a worker spins for twice
+/// its last wait (0.2–2 ms) before it sleeps, so a loop whose learner takes up to 1 ms a
+/// step never waits for a thread to wake. Each env is seeded and independent, so observations
 /// and outcomes equal N envs stepped one by one. With `SameStep`, the per-term rewards
 /// of a final step are gone once the env has reset (their sum is in the outcome). An
 /// error in one env (a bad action row) leaves the others stepped; reset before going on.
