@@ -4,7 +4,9 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use reachlab::RobotModel;
-use reachlab::controllers::{CONTROLLERS, ControlInput, Controller, Goal, ObstacleDistance, Qp, make_controller};
+use reachlab::controllers::{
+    CONTROLLERS, ControlInput, ControlStatus, Controller, Goal, ObstacleDistance, Qp, make_controller,
+};
 use reachlab::env::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 use std::hint::black_box;
@@ -24,14 +26,16 @@ fn bench(c: &mut Criterion) {
     model.forward_kinematics(&q, &mut poses).unwrap();
     let mut qdot = vec![0.0; model.dof()];
     let mut group = c.benchmark_group("controller_tick");
+    // dls_pose needs a hand orientation, which `reach` does not set: it gets
+    // `reach_pose`'s goal, timed at the same configuration.
+    let mut pose_task = make_task("reach_pose", &model).unwrap();
+    pose_task.reset(&mut rng, &mut sim, &mut vec![0.0; model.dof()]).unwrap();
     for name in CONTROLLERS {
         let mut controller = make_controller(name, &model).unwrap();
-        group.bench_function(*name, |b| {
-            b.iter(|| {
-                let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
-                black_box(controller.command(&input, &mut qdot))
-            })
-        });
+        let goal = if *name == "dls_pose" { pose_task.goal() } else { task.goal() };
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal, dt: 0.02 };
+        assert_ne!(controller.command(&input, &mut qdot).status, ControlStatus::Infeasible, "{name}");
+        group.bench_function(*name, |b| b.iter(|| black_box(controller.command(&input, &mut qdot))));
     }
     let mut interior = Qp::new(&model).unwrap();
     interior.active_set = false;

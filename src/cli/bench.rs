@@ -5,7 +5,7 @@
 use clap::Args;
 use nalgebra::Isometry3;
 use rand::SeedableRng;
-use reachlab::controllers::{CONTROLLERS, ControlInput, Goal, make_controller};
+use reachlab::controllers::{CONTROLLERS, ControlInput, ControlStatus, Goal, make_controller};
 use reachlab::env::gym::{Autoreset, Env, EnvConfig, VecEnv};
 use reachlab::env::{Body, SceneObject, Sim, SimConfig, accuracy};
 use reachlab::episode::run_episode;
@@ -232,21 +232,35 @@ fn physics_step_us(model: &RobotModel, obstacles: usize, steps: usize) -> Result
 fn control_ticks(ticks: usize) -> Result<BTreeMap<String, f64>> {
     let model = RobotModel::humanoid()?;
     let mut sim = Sim::new(&model, SimConfig::default())?;
-    let mut task = make_task("reach", &model)?;
-    let mut q = vec![0.0; model.dof()];
-    task.reset(&mut <TaskRng as SeedableRng>::seed_from_u64(1), &mut sim, &mut q)?;
+    // The goal at the start of `task`'s seed-1 episode, and the arm's configuration there.
+    let mut start = |task: &str| -> Result<(Goal, Vec<f64>)> {
+        let mut task = make_task(task, &model)?;
+        let mut q = vec![0.0; model.dof()];
+        task.reset(&mut <TaskRng as SeedableRng>::seed_from_u64(1), &mut sim, &mut q)?;
+        Ok((task.goal().clone(), q))
+    };
+    let (reach, q) = start("reach")?;
+    // dls_pose needs a hand orientation, which `reach` does not set: it gets
+    // `reach_pose`'s goal, timed at the same configuration.
+    let (reach_pose, _) = start("reach_pose")?;
     let qd = vec![0.0; model.dof()];
     let mut poses = model.new_link_poses();
     model.forward_kinematics(&q, &mut poses)?;
-    let obstacles = clear_obstacles(&model, &q, &poses, task.goal(), 10)?;
-    let crowded = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
+    let obstacles = clear_obstacles(&model, &q, &poses, &reach, 10)?;
+    let crowded = Goal { obstacles: obstacles.into(), ..reach.clone() };
     let mut qdot = vec![0.0; model.dof()];
     let mut out = BTreeMap::new();
-    let cases = CONTROLLERS.iter().map(|&name| (name, name, task.goal())).chain([("qp_10_obstacles", "qp", &crowded)]);
+    let goal_for = |name: &str| if name == "dls_pose" { &reach_pose } else { &reach };
+    let cases =
+        CONTROLLERS.iter().map(|&name| (name, name, goal_for(name))).chain([("qp_10_obstacles", "qp", &crowded)]);
     for (label, name, goal) in cases {
         let mut c = make_controller(name, &model)?;
         let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal, dt: 0.02 };
-        c.command(&input, &mut qdot);
+        if c.command(&input, &mut qdot).status == ControlStatus::Infeasible {
+            return Err(reachlab::Error::Sim(format!(
+                "{label}: the benchmark's goal is infeasible, so its tick would time nothing"
+            )));
+        }
         let blocks = (0..5).map(|_| {
             let started = Instant::now();
             for _ in 0..ticks {
