@@ -60,6 +60,10 @@ pub struct EpisodeMetrics {
     pub max_penetration_m: f64,
     /// Largest joint-limit violation at any physics step (rad).
     pub max_limit_violation_rad: f64,
+    /// Largest distance a hard joint stop put a joint back at any physics step (rad; 0
+    /// with [`SimConfig::hard_joint_stops`](crate::env::SimConfig::hard_joint_stops) off):
+    /// how far past its stop the solver's step alone would have left it.
+    pub max_stop_correction_rad: f64,
     /// Times a joint came within 1 mrad of a limit (each logged on `/log`).
     pub limit_hits: usize,
     /// RMS over joints and steps of achieved − commanded joint velocity (rad/s).
@@ -245,6 +249,7 @@ fn episode_loop(
         time_to_success_s: None,
         path_length_m: 0.0,
         max_limit_violation_rad: 0.0,
+        max_stop_correction_rad: 0.0,
         limit_hits: 0,
         rms_velocity_error: 0.0,
         saturated_fraction: 0.0,
@@ -332,6 +337,7 @@ fn episode_loop(
         m.time_to_success_s = Some(sim.time());
     }
     m.max_limit_violation_rad = sim.max_limit_violation();
+    m.max_stop_correction_rad = sim.max_stop_correction();
     m.rms_velocity_error = (velocity_err2 / (m.steps.max(1) * n) as f64).sqrt();
     m.saturated_fraction = saturated as f64 / m.steps.max(1) as f64;
     Ok(m)

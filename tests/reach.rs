@@ -106,3 +106,26 @@ fn the_hold_lasts_the_full_hold_time() {
     assert!(m.success);
     assert_eq!(m.steps, 14);
 }
+
+#[test]
+fn episodes_report_how_far_the_hard_stops_put_joints_back() {
+    // At dt 0.05 the unreachable task's arm, stretched against its stops, gets pushed past
+    // them within a step; the hard stops put it back and the episode reports by how much.
+    let model = RobotModel::humanoid().unwrap();
+    let mut task = make_task("unreachable", &model).unwrap();
+    let mut controller = make_controller("dls", &model).unwrap();
+    let coarse = SimConfig { dt: 0.05, substeps: 1, ..SimConfig::default() };
+    let mut episode = |hard_joint_stops| {
+        let mut sim = Sim::new(&model, SimConfig { hard_joint_stops, ..coarse }).unwrap();
+        run_episode(&mut sim, task.as_mut(), controller.as_mut(), 1, None).unwrap()
+    };
+    let stopped = episode(true);
+    assert!(stopped.max_stop_correction_rad > 1e-5, "{}", stopped.max_stop_correction_rad);
+    assert!(stopped.max_limit_violation_rad <= 2e-3, "{}", stopped.max_limit_violation_rad);
+    let summary = stopped.to_map(); // what the recording's episode summary holds
+    let recorded: f64 = summary.get("max_stop_correction_rad").and_then(|v| v.parse().ok()).unwrap();
+    assert_eq!(recorded, stopped.max_stop_correction_rad);
+    let free = episode(false);
+    assert_eq!(free.max_stop_correction_rad, 0.0);
+    assert!(free.max_limit_violation_rad > 0.0, "without the stops the step leaves the joint past its stop");
+}

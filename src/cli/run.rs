@@ -180,6 +180,7 @@ fn print_json(all: &[EpisodeMetrics]) {
                 "contact_steps": m.contact_steps,
                 "path_length_m": m.path_length_m,
                 "max_limit_violation_rad": m.max_limit_violation_rad,
+                "max_stop_correction_rad": m.max_stop_correction_rad,
                 "rms_velocity_error": m.rms_velocity_error,
                 "wall_time_s": m.wall_time_s,
             })
