@@ -128,14 +128,24 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
         b
     };
     // The writer flushes the header (metadata, attachment, /robot_description) before
-    // the first step, so everything after that first chunk is episode data.
+    // the first step, so everything after that first chunk is episode data; the first
+    // chunk of it has more after it.
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let data_chunks: Vec<_> = summary.chunk_indexes.iter().filter(|c| c.message_end_time > 0).collect();
+    assert!(data_chunks.len() >= 2, "{} chunks with episode data", data_chunks.len());
+    let middle_of_first_data_chunk = (data_chunks[0].chunk_start_offset + data_chunks[0].chunk_length / 2) as usize;
     let cases: [(&str, Vec<u8>, &str); 5] = [
         ("wrong magic", [b"NOTMCAP!".as_slice(), &bytes[8..]].concat(), "not an MCAP file"),
         ("truncated header", bytes[..20].to_vec(), "truncated: the file (20 bytes) ends inside a record"),
         ("truncated chunk", bytes[..len * 2 / 3].to_vec(), "truncated"),
-        ("flipped byte in a chunk", flipped(len * 2 / 3), "corrupt chunk"),
+        ("flipped byte in a chunk", flipped(middle_of_first_data_chunk), "corrupt chunk"),
         ("flipped length field in the summary", flipped(len - 30), "corrupt record"),
     ];
+    let whole = {
+        let path = d.join("whole.mcap");
+        std::fs::write(&path, &bytes).unwrap();
+        inspect(&path).unwrap()
+    };
     for (name, data, expected) in cases {
         let path = d.join(format!("{}.mcap", name.replace(' ', "_")));
         std::fs::write(&path, &data).unwrap();
@@ -151,6 +161,14 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
                 assert!(fixed_info.complete && fixed_info.damage.is_none(), "{name}: {:?}", fixed_info.damage);
                 assert_eq!(fixed_info.count("/tf"), info.count("/tf"), "{name}");
                 assert_eq!(fixed.messages, info.channels.iter().map(|c| c.messages).sum::<u64>(), "{name}");
+                if name == "flipped byte in a chunk" {
+                    // Only that chunk is lost: the episode's last steps, after it, are kept.
+                    assert!(fixed_info.count("/tf") < whole.count("/tf"), "{name}");
+                    assert_eq!(fixed_info.time_range_s, whole.time_range_s, "{name}");
+                    let damage = fixed.damage.clone().unwrap_or_default();
+                    let span = format!("from t = {:.3} to", data_chunks[0].message_start_time as f64 * 1e-9);
+                    assert!(damage.contains("skipped") && damage.contains(&span), "{damage}");
+                }
                 info.damage.unwrap_or_default()
             }
         };

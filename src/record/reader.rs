@@ -64,11 +64,23 @@ impl RecordingInfo {
 /// [`RecordingInfo::damage`] with everything before the damage.
 pub fn inspect(path: &Path) -> Result<RecordingInfo> {
     let bytes = read_mcap(path)?;
-    let complete = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
+    let summary = mcap::Summary::read(&bytes).ok().flatten();
+    let complete = summary.is_some();
     let mut damage = None;
     let mut topics: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `channels`
     let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
     let mut channels: Vec<ChannelInfo> = Vec::new();
+    // A closed file lists every channel in its summary, so a channel defined in a chunk
+    // that cannot be read still counts its messages in the chunks that can.
+    for c in summary.as_ref().map(summary_channels).unwrap_or_default() {
+        topics.insert(c.id, channels.len());
+        channels.push(ChannelInfo {
+            topic: c.topic.clone(),
+            schema: c.schema.as_ref().map(|s| s.name.clone()).unwrap_or_default(),
+            encoding: c.message_encoding.clone(),
+            messages: 0,
+        });
+    }
     let mut range: Option<[u64; 2]> = None;
     let mut metadata = BTreeMap::new();
     let mut attachments = Vec::new();
@@ -117,6 +129,13 @@ pub fn inspect(path: &Path) -> Result<RecordingInfo> {
         metadata,
         attachments,
     })
+}
+
+/// The channels a summary lists, by id (the order a writer first used them in).
+pub(super) fn summary_channels(summary: &mcap::Summary) -> Vec<&mcap::Channel<'static>> {
+    let mut channels: Vec<_> = summary.channels.values().map(|c| &**c).collect();
+    channels.sort_by_key(|c| c.id);
+    channels
 }
 
 /// The bytes of an MCAP file; an error for a missing file or one without the MCAP magic.
@@ -178,31 +197,91 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
 /// must not make it allocate without bound.
 const RECORD_LIMIT: usize = 256 << 20;
 
-/// Calls `f` on every record of the data section in order, chunks decompressed, until
-/// the end or the first damaged record; then returns what is damaged and where.
+/// Calls `f` on every readable record in file order, chunks decompressed. A chunk whose
+/// contents are corrupt (its CRC or its compression) but whose length field is intact is
+/// skipped, and reading goes on with the record after it; reading stops at the end or at
+/// damage it cannot step over (a truncated record, a corrupt length field). Returns what
+/// was damaged and where, every skipped chunk included.
 pub(super) fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::result::Result<(), String> {
+    let mut skipped: Vec<String> = Vec::new();
+    let report = |skipped: &[String], last: Option<String>| {
+        let all: Vec<&str> = skipped.iter().map(String::as_str).chain(last.as_deref()).collect();
+        if all.is_empty() { Ok(()) } else { Err(all.join("; ")) }
+    };
+    let mut at = mcap::MAGIC.len();
+    if bytes.len() < at || bytes[..at] != *mcap::MAGIC {
+        return Err("not an MCAP file (it does not start with the MCAP magic)".into());
+    }
+    while at < bytes.len() {
+        let rest = &bytes[at..];
+        // Every top-level record is an opcode byte, a u64 length and that many bytes.
+        let framed = rest.get(1..9).map(|l| u64::from_le_bytes(l.try_into().unwrap_or_default()));
+        let end = framed.and_then(|len| usize::try_from(len).ok()).and_then(|len| len.checked_add(9));
+        let Some(end) = end.filter(|&end| end <= rest.len() && end - 9 <= RECORD_LIMIT) else {
+            // Truncated or a corrupt length: nothing after it can be found. The reader
+            // says which, and where.
+            let last = read_records(rest, &mut f).err().map(|(e, n)| describe_damage(&e, at + n, bytes.len()));
+            return report(&skipped, last);
+        };
+        match read_records(&rest[..end], &mut f) {
+            Ok(()) => {}
+            Err((e, _)) if rest[0] == mcap::records::op::CHUNK && chunk_contents_damaged(&e) => {
+                // A chunk starts with the log times of its first and last message.
+                let time = |i: usize| {
+                    rest.get(i..i + 8)
+                        .map_or(f64::NAN, |t| u64::from_le_bytes(t.try_into().unwrap_or_default()) as f64 * 1e-9)
+                };
+                skipped.push(format!(
+                    "corrupt chunk at bytes {at}–{} of {} ({e}): skipped it, with its messages from t = {:.3} to {:.3} s; the records after it were read",
+                    at + end,
+                    bytes.len(),
+                    time(9),
+                    time(17)
+                ))
+            }
+            Err((e, n)) => return report(&skipped, Some(describe_damage(&e, at + n, bytes.len()))),
+        }
+        if rest[0] == mcap::records::op::FOOTER {
+            break;
+        }
+        at += end;
+    }
+    report(&skipped, None)
+}
+
+/// Whether `e` is damage inside a chunk's payload (the chunk's length field is not at fault).
+fn chunk_contents_damaged(e: &mcap::McapError) -> bool {
+    use mcap::McapError as E;
+    matches!(e, E::BadChunkCrc { .. } | E::DecompressionError(_) | E::UnexpectedEoc | E::ChunkTooLarge(_))
+}
+
+/// Reads the records in `records` (whole top-level records, or the rest of a file), calling
+/// `f` on each; on damage, the error and how many of its bytes had been read.
+fn read_records(records: &[u8], f: &mut impl FnMut(Record)) -> std::result::Result<(), (mcap::McapError, usize)> {
     let options = mcap::sans_io::LinearReaderOptions::default()
         .with_skip_end_magic(true)
         .with_prevalidate_chunk_crcs(true)
         .with_record_length_limit(RECORD_LIMIT);
     let mut reader = mcap::sans_io::LinearReader::new_with_options(options);
-    let mut rest = bytes;
+    // The reader expects the magic first; `records` comes after it.
+    let mut magic: &[u8] = mcap::MAGIC;
+    let mut rest = records;
     let mut read = || -> std::result::Result<(), mcap::McapError> {
         while let Some(event) = reader.next_event() {
             match event? {
                 mcap::sans_io::LinearReadEvent::ReadRequest(need) => {
-                    let n = need.min(rest.len());
-                    reader.insert(n).copy_from_slice(&rest[..n]);
+                    let source = if magic.is_empty() { &mut rest } else { &mut magic };
+                    let n = need.min(source.len());
+                    reader.insert(n).copy_from_slice(&source[..n]);
                     reader.notify_read(n);
-                    rest = &rest[n..];
+                    *source = &source[n..];
                 }
                 mcap::sans_io::LinearReadEvent::Record { data, opcode } => f(mcap::parse_record(opcode, data)?),
             }
         }
         Ok(())
     };
-    let result = read();
-    result.map_err(|e| describe_damage(&e, bytes.len() - rest.len(), bytes.len()))
+    read().map_err(|e| (e, records.len() - rest.len()))
 }
 
 /// What a reading error means for the user, with the byte where reading stopped.

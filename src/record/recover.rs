@@ -1,12 +1,12 @@
 //! Recovering what a killed writer left: every completed chunk, rewritten as a valid,
 //! indexed MCAP file.
 
-use super::reader::{for_each_record, read_mcap};
+use super::reader::{for_each_record, read_mcap, summary_channels};
 use super::writer::FLUSH_PERIOD_S;
 use crate::error::{Error, Result};
 use mcap::records::{Metadata, Record};
 use serde::Serialize;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
@@ -52,7 +52,8 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
         });
     }
     let bytes = read_mcap(source)?;
-    let source_complete = matches!(mcap::Summary::read(&bytes), Ok(Some(_)));
+    let summary = mcap::Summary::read(&bytes).ok().flatten();
+    let source_complete = summary.is_some();
     let file = std::fs::File::create(out).map_err(|e| Error::Io {
         action: "cannot create recovered file",
         path: out.to_path_buf(),
@@ -61,15 +62,34 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     let options = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("");
     let mut writer = options.create(BufWriter::new(file)).map_err(|e| failed(out, e))?;
     let (mut messages, mut last_ns) = (0u64, None::<u64>);
+    // Schemas and channels copied so far: a skipped chunk can take definitions with it,
+    // and what refers to them is left out (and counted).
+    let (mut schemas, mut channels, mut orphans) = (BTreeSet::from([0u16]), BTreeSet::new(), 0u64);
+    // A closed file lists them all in its summary: those come first, so nothing is
+    // left out for a lost definition.
+    for c in summary.as_ref().map(summary_channels).unwrap_or_default() {
+        let schema = match &c.schema {
+            Some(s) => writer.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data).map_err(|e| failed(out, e))?,
+            None => 0,
+        };
+        schemas.insert(schema);
+        writer
+            .add_channel_with_id(c.id, schema, &c.topic, &c.message_encoding, &c.metadata)
+            .map_err(|e| failed(out, e))?;
+        channels.insert(c.id);
+    }
     let mut write_error = None;
     let mut copy = |record: Record| -> mcap::McapResult<()> {
         match record {
             Record::Schema { header, data } => {
                 writer.add_schema_with_id(header.id, &header.name, &header.encoding, &data)?;
+                schemas.insert(header.id);
             }
-            Record::Channel(c) => {
+            Record::Channel(c) if schemas.contains(&c.schema_id) => {
                 writer.add_channel_with_id(c.id, c.schema_id, &c.topic, &c.message_encoding, &c.metadata)?;
+                channels.insert(c.id);
             }
+            Record::Message { header, .. } if !channels.contains(&header.channel_id) => orphans += 1,
             Record::Message { header, data } => {
                 writer.write_to_known_channel(&header, &data)?;
                 messages += 1;
@@ -95,11 +115,15 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     if let Some(e) = write_error {
         return Err(failed(out, e));
     }
-    let damage = match read {
+    let mut damage = match read {
         Err(d) => Some(d),
         Ok(()) if !source_complete => Some("no summary section: the writer did not close the file".into()),
         Ok(()) => None,
     };
+    if orphans > 0 {
+        let what = format!("{orphans} messages left out: their channel was defined in a skipped chunk");
+        damage = Some(damage.map_or(what.clone(), |d| format!("{d}; {what}")));
+    }
     let readable_until_s = last_ns.map(|t| t as f64 * 1e-9);
     let mut note = BTreeMap::from([
         ("source".to_string(), source.display().to_string()),
