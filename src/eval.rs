@@ -36,6 +36,8 @@ pub struct Cell {
     pub max_penetration_m: f64,
     /// Largest joint-limit violation over all episodes (rad).
     pub max_limit_violation_rad: f64,
+    /// Largest distance the hard joint stops put a joint back over all episodes (rad).
+    pub max_stop_correction_rad: f64,
     /// Mean hand path length (m).
     pub mean_path_length_m: f64,
     /// Mean fraction of control ticks whose command was saturated.
@@ -62,6 +64,7 @@ impl Cell {
             self_contact_rate: mean(&|m| f64::from(u8::from(m.self_contact_steps > 0))),
             max_penetration_m: max(&|m| m.max_penetration_m),
             max_limit_violation_rad: max(&|m| m.max_limit_violation_rad),
+            max_stop_correction_rad: max(&|m| m.max_stop_correction_rad),
             mean_path_length_m: mean(&|m| m.path_length_m),
             mean_saturated_fraction: mean(&|m| m.saturated_fraction),
         }
@@ -148,11 +151,11 @@ fn run_cell(
 /// The cells as a Markdown table (one row per task × controller).
 pub fn markdown(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | path (m) | saturated |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.0} % |\n",
+            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % |\n",
             c.task,
             c.controller,
             100.0 * c.success_rate,
@@ -163,6 +166,7 @@ pub fn markdown(cells: &[Cell]) -> String {
             100.0 * c.self_contact_rate,
             1e3 * c.max_penetration_m,
             1e3 * c.max_limit_violation_rad,
+            1e3 * c.max_stop_correction_rad,
             c.mean_path_length_m,
             100.0 * c.mean_saturated_fraction,
         ));
@@ -198,11 +202,11 @@ pub fn success_grid(cells: &[Cell]) -> String {
 /// The cells as CSV with a header line.
 pub fn csv(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,mean_path_length_m,mean_saturated_fraction\n",
+        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             c.task,
             c.controller,
             c.episodes,
@@ -214,6 +218,7 @@ pub fn csv(cells: &[Cell]) -> String {
             c.self_contact_rate,
             c.max_penetration_m,
             c.max_limit_violation_rad,
+            c.max_stop_correction_rad,
             c.mean_path_length_m,
             c.mean_saturated_fraction
         ));
