@@ -115,6 +115,7 @@ impl VecStepper {
 struct Parallel {
     /// Env steps per second (all envs together) of a `VecEnv` on all cores.
     vec_env_steps_per_s: f64,
+    /// The VecEnv's rate ÷ the one-thread rate.
     vec_env_speedup: f64,
     /// The envs split into one `VecEnv` per core, on threads that never wait for each
     /// other (the sum of their rates): what the machine gives these envs without a
