@@ -551,7 +551,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     let ticks = control_ticks(200)?;
     let physics = median(physics);
-    let two = parallel(2, PARALLEL_BLOCKS_PER_REPEAT * repeats, block_rounds(steps))?;
+    let blocks = PARALLEL_BLOCKS_PER_REPEAT * repeats;
+    let two = parallel(2, blocks, block_rounds(steps))?;
     let overhead = recording_overhead(repeats)?;
     if let Some(o) = out.as_object_mut() {
         o.extend([
@@ -578,7 +579,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
         two.vec_env_speedup,
         two.free_threads_speedup,
         100.0 * two.vec_env_efficiency,
-        PARALLEL_BLOCKS_PER_REPEAT * repeats
+        blocks
     );
     println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
     println!(

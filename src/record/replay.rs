@@ -102,9 +102,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
             format!("its header names robot '{}' but the attached URDF is '{}'", get("robot")?, model.name()),
         ));
     }
-    let section = |prefix: &str| -> BTreeMap<String, String> {
-        header.iter().filter_map(|(k, v)| k.strip_prefix(prefix).map(|k| (k.to_string(), v.clone()))).collect()
-    };
+    let section = |prefix: &str| section(header, prefix);
     let sim_config = recorded_sim_config(header)?;
     let sim = Sim::new(&model, sim_config)?;
     let task = make_task_with(get("task")?, &model, &section("task."))?;
@@ -125,16 +123,20 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
     Ok(Rebuilt { model, sim, task, controller, rng, seed })
 }
 
-/// A controller by registry name with recorded parameters (`inner` rebuilds a
-/// minimum-jerk wrapper around the controller it wrapped).
 /// The simulator settings a recording's header (its `sim.*` keys) stands for. A setting
 /// the header lacks was added after the recording was made and takes the value it ran
 /// with ([`SimConfig::recorded_preset`]); an unknown or malformed one is an error.
 pub fn recorded_sim_config(header: &BTreeMap<String, String>) -> Result<SimConfig> {
-    let section = header.iter().filter_map(|(k, v)| k.strip_prefix("sim.").map(|k| (k.to_string(), v.clone())));
-    crate::tasks::common::config_from("simulator", &SimConfig::recorded_preset(), &section.collect())
+    crate::tasks::common::config_from("simulator", &SimConfig::recorded_preset(), &section(header, "sim."))
 }
 
+/// The header's keys that start with `prefix`, without it.
+fn section(header: &BTreeMap<String, String>, prefix: &str) -> BTreeMap<String, String> {
+    header.iter().filter_map(|(k, v)| k.strip_prefix(prefix).map(|k| (k.to_string(), v.clone()))).collect()
+}
+
+/// A controller by registry name with recorded parameters (`inner` rebuilds a
+/// minimum-jerk wrapper around the controller it wrapped).
 fn controller_from(model: &RobotModel, name: &str, params: &BTreeMap<String, String>) -> Result<Box<dyn Controller>> {
     let mut c: Box<dyn Controller> = match params.get("inner") {
         Some(inner) if name == "minjerk" && inner != "dls" => {
