@@ -111,14 +111,29 @@ fn a_toml_config_sets_the_run_and_flags_override_it() {
 #[test]
 fn run_takes_the_physics_settings_and_records_them() {
     let d = tmp("cli_sim");
-    let args = ["run", "--episodes", "1", "--json", "--dt", "0.05", "--substeps", "1", "--split-branches", "--out"];
+    let args = [
+        "run",
+        "--episodes",
+        "1",
+        "--json",
+        "--dt",
+        "0.05",
+        "--substeps",
+        "1",
+        "--split-branches",
+        "--contact-prediction",
+        "0.01",
+        "--out",
+    ];
     let o = reachlab(&[&args[..], &[d.to_str().unwrap()]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let file = v["episodes"][0]["file"].as_str().unwrap();
     let info = reachlab::record::inspect(std::path::Path::new(file)).unwrap();
     let header = info.header().unwrap();
-    for (key, value) in [("sim.dt", "0.05"), ("sim.substeps", "1"), ("sim.split_branches", "true")] {
+    let recorded =
+        [("sim.dt", "0.05"), ("sim.substeps", "1"), ("sim.split_branches", "true"), ("sim.contact_prediction", "0.01")];
+    for (key, value) in recorded {
         assert_eq!(header.get(key).map(String::as_str), Some(value), "{key}");
     }
     // The same from a config file, and a bad value names the setting.
@@ -133,6 +148,10 @@ record = false
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("dt") && err.contains("(0, 0.1]"), "{err}");
+    std::fs::write(&config, "contact_prediction = -0.01\nrecord = false\n").unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("contact_prediction") && err.contains("[0, 0.1] m"), "{err}");
 }
 
 #[test]

@@ -71,16 +71,20 @@ fn episodes_with_split_branches_replay_bit_for_bit() {
 
 #[test]
 fn a_header_gives_back_its_settings_and_switches_it_lacks_are_off() {
-    let (out, config) = (dir("replay_settings"), pusher_setting());
+    // A non-default contact prediction too: replay must bring it back to be identical.
+    let (out, config) = (dir("replay_settings"), SimConfig { contact_prediction: 0.01, ..pusher_setting() });
     let path = out.join("reach.mcap");
-    record(config, "reach", make_controller("dls", &RobotModel::humanoid().unwrap()).unwrap(), 0, &path);
+    let steps = record(config, "reach", make_controller("dls", &RobotModel::humanoid().unwrap()).unwrap(), 0, &path);
+    identical(&path, steps);
     let mut header = inspect(&path).unwrap().header().unwrap().clone();
     assert_eq!(recorded_sim_config(&header).unwrap(), config);
-    // A recording made before the hard stops and the split existed ran without them.
+    // A recording made before the hard stops and the split existed ran without them,
+    // and with Rapier's own prediction distance.
     header.remove("sim.hard_joint_stops");
     header.remove("sim.split_branches");
+    header.remove("sim.contact_prediction");
     let old = recorded_sim_config(&header).unwrap();
-    assert_eq!(old, SimConfig { hard_joint_stops: false, split_branches: false, ..config });
+    assert_eq!(old, SimConfig { hard_joint_stops: false, split_branches: false, contact_prediction: 0.02, ..config });
     header.insert("sim.warp_drive".into(), "1".into());
     let err = recorded_sim_config(&header).unwrap_err().to_string();
     assert!(err.contains("warp_drive") && err.contains("dt"), "{err}");

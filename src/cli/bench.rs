@@ -316,41 +316,45 @@ fn recording_overhead(repeats: usize) -> Result<(f64, f64)> {
     Ok((median(cpu), median(wall)))
 }
 
-/// A candidate physics setting: dt (s), substeps, PGS and stabilisation sweeps, and
-/// whether side branches are multibodies of their own.
-type Candidate = (f64, u32, u32, u32, bool);
+/// A candidate physics setting: dt (s), substeps, PGS and stabilisation sweeps, whether
+/// side branches are multibodies of their own, and the contact prediction distance (m).
+type Candidate = (f64, u32, u32, u32, bool, f64);
 
-fn setting((dt, substeps, pgs, stabilization, split_branches): Candidate) -> SimConfig {
+fn setting((dt, substeps, pgs, stabilization, split_branches, contact_prediction): Candidate) -> SimConfig {
     SimConfig {
         dt,
         substeps,
         pgs_iterations: pgs,
         stabilization_iterations: stabilization,
         split_branches,
+        contact_prediction,
         ..SimConfig::default()
     }
 }
 
 /// The setting `reachlab bench` compares with Pusher-v5 (control period 0.05 s).
-const PUSHER_SETTING: Candidate = (0.05, 1, 16, 4, true);
+const PUSHER_SETTING: Candidate = (0.05, 1, 16, 4, true, 0.02);
 
 /// The settings `--settings` compares: the default, one physics step per control step
-/// at both periods, the steps in between, and split branches.
-const SETTINGS: [Candidate; 10] = [
-    (0.01, 2, 16, 4, false),
-    (0.01, 2, 16, 4, true),
-    (0.02, 1, 16, 4, false),
-    (0.02, 1, 16, 4, true),
-    (0.01, 5, 16, 4, false),
-    (0.025, 2, 16, 4, false),
-    (0.05, 1, 16, 4, false),
+/// at both periods, the steps in between, split branches and shorter contact prediction.
+const SETTINGS: [Candidate; 12] = [
+    (0.01, 2, 16, 4, false, 0.02),
+    (0.01, 2, 16, 4, true, 0.02),
+    (0.01, 2, 16, 4, false, 0.01),
+    (0.02, 1, 16, 4, false, 0.02),
+    (0.02, 1, 16, 4, true, 0.02),
+    (0.01, 5, 16, 4, false, 0.02),
+    (0.025, 2, 16, 4, false, 0.02),
+    (0.05, 1, 16, 4, false, 0.02),
     PUSHER_SETTING,
-    (0.05, 1, 12, 2, false),
-    (0.05, 1, 8, 1, false),
+    (0.05, 1, 16, 4, true, 0.01),
+    (0.05, 1, 12, 2, false, 0.02),
+    (0.05, 1, 8, 1, false, 0.02),
 ];
 
-/// Speed and accuracy of one setting: reach env rate, tracking error, limit overshoot
-/// and the mean success (%) of dls, qp and minjerk on push, press and slide.
+/// Speed and accuracy of one setting: reach env rate, tracking error, limit overshoot,
+/// and for dls, qp and minjerk on push, press and slide the mean success (%), the worst
+/// limit violation and the deepest penetration.
 fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value> {
     let model = RobotModel::humanoid()?;
     let rate = median_of(repeats, || env_rate(config, steps))?;
@@ -374,13 +378,14 @@ fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value
     Ok(json!({
         "control_period_s": config.control_dt(), "dt_s": config.dt, "substeps": config.substeps,
         "pgs_iterations": config.pgs_iterations, "stabilization_iterations": config.stabilization_iterations,
-        "split_branches": config.split_branches,
+        "split_branches": config.split_branches, "contact_prediction_m": config.contact_prediction,
         "env_steps_per_s": rate, "us_per_env_step": 1e6 / rate, "sim_ms_per_sim_s": 1e3 / (rate * config.control_dt()),
         "velocity_tracking_rms": accuracy::velocity_tracking_error(&model, config, 6.0)?,
         "limit_overshoot_rad": limits.overshoot_rad,
         "hard_stop_correction_rad": limits.stop_correction_rad,
         "success_pct": success,
         "contact_task_limit_violation_rad": cells.iter().map(|c| c.max_limit_violation_rad).fold(0.0, f64::max),
+        "contact_task_penetration_m": cells.iter().map(|c| c.max_penetration_m).fold(0.0, f64::max),
     }))
 }
 
@@ -397,20 +402,21 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | split branches | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) |"
+        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | split branches | contact prediction (m) | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) | their max penetration (mm) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         let s = |k: &str| r["success_pct"][k].as_f64().unwrap_or(f64::NAN);
         println!(
-            "| {} | {} | {} | {} / {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} |",
+            "| {} | {} | {} | {} / {} | {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} | {:.1} |",
             f("control_period_s"),
             f("dt_s"),
             f("substeps"),
             f("pgs_iterations"),
             f("stabilization_iterations"),
             if r["split_branches"].as_bool().unwrap_or(false) { "yes" } else { "no" },
+            f("contact_prediction_m"),
             f("env_steps_per_s"),
             f("us_per_env_step"),
             f("sim_ms_per_sim_s"),
@@ -420,7 +426,8 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
             s("push"),
             s("press"),
             s("slide"),
-            f("contact_task_limit_violation_rad")
+            f("contact_task_limit_violation_rad"),
+            1e3 * f("contact_task_penetration_m")
         );
     }
     Ok(())
@@ -517,7 +524,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let settings = [
         ("", "0.02 s (dt 0.01 × 2)", default),
         ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", SimConfig { substeps: 5, ..default }),
-        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", setting((0.05, 1, 16, 4, false))),
+        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", setting((0.05, 1, 16, 4, false, 0.02))),
         ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", setting(PUSHER_SETTING)),
     ];
     let humanoid = RobotModel::humanoid()?;

@@ -19,7 +19,8 @@ pub struct RunSettings {
     pub record: bool,
     /// Wrap the controller in a minimum-jerk reference of this duration (s).
     pub min_jerk: Option<f64>,
-    /// Physics settings (`dt`, `substeps` and `split_branches` can be set).
+    /// Physics settings (`dt`, `substeps`, `split_branches` and `contact_prediction` can
+    /// be set).
     pub sim: SimConfig,
 }
 
@@ -52,6 +53,7 @@ impl Default for RunSettings {
 /// dt = 0.05              # optional: physics step (s)
 /// substeps = 1           # optional: physics steps per control step
 /// split_branches = true  # optional: the head as a multibody of its own
+/// contact_prediction = 0.01  # optional: speculative-contact distance (m)
 /// [params]
 /// lambda = 0.05
 /// gain = 5.0
@@ -71,6 +73,7 @@ pub struct RunFile {
     dt: Option<f64>,
     substeps: Option<u32>,
     split_branches: Option<bool>,
+    contact_prediction: Option<f64>,
 }
 
 impl RunFile {
@@ -84,7 +87,7 @@ impl RunFile {
         toml::from_str(&text).map_err(|e| Error::InvalidValue {
             what: format!("config '{}'", path.display()),
             why: format!(
-                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, split_branches, [params]",
+                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, split_branches, contact_prediction, [params]",
                 e.to_string().trim_end()
             ),
         })
@@ -117,6 +120,7 @@ impl RunFile {
         settings.sim.dt = self.dt.unwrap_or(settings.sim.dt);
         settings.sim.substeps = self.substeps.unwrap_or(settings.sim.substeps);
         settings.sim.split_branches = self.split_branches.unwrap_or(settings.sim.split_branches);
+        settings.sim.contact_prediction = self.contact_prediction.unwrap_or(settings.sim.contact_prediction);
     }
 }
 
@@ -133,6 +137,10 @@ pub struct PhysicsArgs {
     /// its own (`SimConfig::split_branches`).
     #[arg(long)]
     split_branches: bool,
+    /// Distance (m) within which Rapier keeps speculative contacts, in [0, 0.1]
+    /// (`SimConfig::contact_prediction`) [default: 0.02].
+    #[arg(long)]
+    contact_prediction: Option<f64>,
 }
 
 impl PhysicsArgs {
@@ -141,6 +149,7 @@ impl PhysicsArgs {
         sim.dt = self.dt.unwrap_or(sim.dt);
         sim.substeps = self.substeps.unwrap_or(sim.substeps);
         sim.split_branches |= self.split_branches;
+        sim.contact_prediction = self.contact_prediction.unwrap_or(sim.contact_prediction);
     }
 }
 

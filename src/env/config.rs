@@ -55,6 +55,24 @@ pub struct SimConfig {
     /// recordings made before it existed.
     #[serde(default)]
     pub split_branches: bool,
+    /// Distance (m) within which Rapier keeps speculative contacts between colliders
+    /// (its `normalized_prediction_distance` at a length unit of 1 m). Default 0.02,
+    /// Rapier's own. Every such pair is a constraint in the solver before the shapes
+    /// touch, and on the humanoid's multibody each adds about 10 µs to a physics step
+    /// of about 90 µs; the upper arm rests 15 mm from the torso, so at 0.02 one pair is
+    /// in the solver at almost every step. 0.01 steps `reach` 7–11 % faster, but
+    /// contacts are found later, once a fast link has closed the gap: at dt 0.05 the
+    /// deepest penetration in the obstacle tasks goes from 2 to 10 mm, and at the
+    /// default dt push succeeds less often (docs/bench.md). A smaller value suits
+    /// scenes without contact.
+    #[serde(default = "rapier_prediction")]
+    pub contact_prediction: f64,
+}
+
+/// Rapier's default prediction distance (m), which every recording made before
+/// [`SimConfig::contact_prediction`] existed ran with.
+fn rapier_prediction() -> f64 {
+    0.02
 }
 
 impl Default for SimConfig {
@@ -72,6 +90,7 @@ impl Default for SimConfig {
             gravity_z: -9.81,
             hard_joint_stops: true,
             split_branches: false,
+            contact_prediction: rapier_prediction(),
         }
     }
 }
@@ -79,9 +98,14 @@ impl Default for SimConfig {
 impl SimConfig {
     /// The values a recording's missing `sim.*` keys take on replay: the defaults, but
     /// with every switch added after the first recordings off, since a recording that
-    /// lacks one ran without it.
+    /// lacks one ran without it, and Rapier's own contact prediction distance.
     pub fn recorded_preset() -> Self {
-        Self { hard_joint_stops: false, split_branches: false, ..Self::default() }
+        Self {
+            hard_joint_stops: false,
+            split_branches: false,
+            contact_prediction: rapier_prediction(),
+            ..Self::default()
+        }
     }
 
     /// Control period: `dt × substeps` (s).

@@ -370,6 +370,11 @@ fn check_config(c: &SimConfig) -> Result<()> {
         ),
         ("armature", non_negative(c.armature), "must be finite and ≥ 0 (kg·m²)"),
         ("gravity_z", c.gravity_z.is_finite(), "must be finite (m/s²)"),
+        (
+            "contact_prediction",
+            c.contact_prediction.is_finite() && (0.0..=0.1).contains(&c.contact_prediction),
+            "must be in [0, 0.1] m",
+        ),
     ];
     match checks.iter().find(|(_, ok, _)| !ok) {
         Some((what, _, why)) => Err(Error::InvalidValue { what: format!("sim config {what}"), why: (*why).into() }),

@@ -52,6 +52,7 @@ impl World {
                 num_solver_iterations: config.solver_iterations as usize,
                 num_internal_pgs_iterations: config.pgs_iterations as usize,
                 num_internal_stabilization_iterations: config.stabilization_iterations as usize,
+                normalized_prediction_distance: config.contact_prediction as f32,
                 ..IntegrationParameters::default()
             },
             gravity: Vector::new(0.0, 0.0, config.gravity_z as f32),
