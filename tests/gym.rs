@@ -154,7 +154,7 @@ fn reference(n: usize, steps: usize, mode: Autoreset, actions: &dyn Fn(usize, us
 #[test]
 fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes_on_any_threads() {
     let (n, steps) = (3, 210); // gaze episodes last 200 steps: every env resets once
-    let actions = |t: usize, i: usize| (0..13).map(|j| (((t * 7 + i * 3 + j) % 11) as f32 / 5.0) - 1.0).collect();
+    let actions = scripted;
     for (mode, threads) in
         [(Autoreset::NextStep, 0), (Autoreset::SameStep, 0), (Autoreset::NextStep, 5), (Autoreset::SameStep, 1)]
     {
@@ -187,6 +187,70 @@ fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes_on_any_
             Autoreset::NextStep => assert_eq!(idle, n, "each env spent one step resetting"),
         }
     }
+}
+
+/// Scripted `joint_velocity` actions in [−1, 1]: env i's at step t.
+fn scripted(t: usize, i: usize) -> Vec<f32> {
+    (0..13).map(|j| (((t * 7 + i * 3 + j) % 11) as f32 / 5.0) - 1.0).collect()
+}
+
+#[test]
+fn a_rollout_gives_every_env_the_steps_it_would_get_stepped_one_by_one() {
+    let (n, steps) = (3, 210);
+    for (mode, threads) in [(Autoreset::NextStep, 0), (Autoreset::SameStep, 2), (Autoreset::NextStep, 1)] {
+        let want = reference(n, steps + 1, mode, &scripted);
+        let envs = (0..n).map(|_| reachlab::make("gaze", EnvConfig::default()).unwrap()).collect();
+        let mut vec = VecEnv::with_threads(envs, mode, threads).unwrap();
+        let dim = vec.obs_dim();
+        vec.reset(Some(10)).unwrap();
+        // The policy sees each env's observation before each step.
+        let seen = std::sync::Arc::new(std::sync::Mutex::new(vec![vec![]; n * steps]));
+        let log = seen.clone();
+        let r = vec
+            .rollout(steps, move |i, t, obs, a| {
+                log.lock().unwrap()[i * steps + t] = obs.to_vec();
+                a.copy_from_slice(&scripted(t, i));
+            })
+            .unwrap();
+        assert_eq!((r.steps, r.obs.len(), r.outcomes.len()), (steps, n * steps * dim, n * steps));
+        let seen = seen.lock().unwrap();
+        for i in 0..n {
+            for t in 0..steps {
+                let row = i * steps + t;
+                assert_eq!(r.obs[row * dim..(row + 1) * dim], want[n * (t + 1) + i][..], "{mode:?} env {i} step {t}");
+                assert_eq!(seen[row], want[n * t + i], "{mode:?}: the policy's observation, env {i} step {t}");
+                assert_eq!(r.actions[row * 13..(row + 1) * 13], scripted(t, i)[..]);
+            }
+        }
+        let ends = r.outcomes.iter().filter(|o| o.terminated || o.truncated).count();
+        assert_eq!(ends, n, "{mode:?}: every gaze episode (200 steps) ended once");
+        assert_eq!(r.has_final.iter().filter(|&&f| f).count(), if mode == Autoreset::SameStep { n } else { 0 });
+        // The vector env goes on from the rollout's last step.
+        let next: Vec<f32> = (0..n).flat_map(|i| scripted(steps, i)).collect();
+        let s = vec.step(&next).unwrap();
+        for i in 0..n {
+            assert_eq!(s.obs[i * dim..(i + 1) * dim], want[n * (steps + 1) + i][..], "{mode:?}: the step after");
+        }
+    }
+}
+
+#[test]
+fn a_rollout_reports_a_bad_action_and_a_panicking_policy_by_env() {
+    let mut vec = VecEnv::make("reach", 2, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    vec.reset(Some(0)).unwrap();
+    let err = vec.rollout(10, |i, t, _, a| a.fill(if i == 1 && t == 4 { f32::NAN } else { 0.1 })).unwrap_err();
+    assert!(err.to_string().contains("NaN") || err.to_string().contains("finite"), "{err}");
+    vec.reset(Some(0)).unwrap();
+    let err = vec
+        .rollout(10, |i, t, _, a| {
+            assert!(!(i == 0 && t == 3), "policy bug");
+            a.fill(0.1)
+        })
+        .unwrap_err();
+    assert!(err.to_string().contains("env 0 panicked"), "{err}");
+    // Both envs still reset and roll out.
+    vec.reset(Some(0)).unwrap();
+    assert_eq!(vec.rollout(5, |_, _, _, a| a.fill(0.0)).unwrap().outcomes.len(), 10);
 }
 
 #[test]

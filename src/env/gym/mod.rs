@@ -9,12 +9,15 @@
 mod action;
 mod check;
 mod lockstep;
+mod rollout;
 mod space;
 mod task_env;
 mod vec_env;
+mod vec_slot;
 
 pub use action::ActionMode;
 pub use check::check_env;
+pub use rollout::Rollout;
 pub use space::BoxSpace;
 pub use task_env::{EnvConfig, TaskEnv, make};
 pub use vec_env::{Autoreset, VecEnv, VecStep};

@@ -2,8 +2,11 @@
 //! persistent worker threads that run in lockstep with it.
 
 use super::lockstep::Lockstep;
+use super::rollout::{Rollout, Trace};
+use super::vec_slot::{IDLE, Job, Policy, Slot};
 use super::{Env, EnvConfig, StepOutcome, TaskEnv, make};
 use crate::error::{Error, Result};
+use std::sync::Arc;
 
 /// When a finished sub-env starts its next episode (Gymnasium's autoreset modes).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -47,88 +50,12 @@ pub struct VecEnv<E: Env + 'static> {
     final_obs: Vec<f32>,
     has_final: Vec<bool>,
     outcomes: Vec<StepOutcome>,
+    /// The steps of the last [`VecEnv::rollout`], `[N × T]` rows.
+    rollout: Trace,
     /// The seed each env was last (re)seeded with (drawn from entropy when none was given).
     seeds: Vec<Option<u64>>,
     obs_dim: usize,
     act_dim: usize,
-}
-
-const IDLE: StepOutcome = StepOutcome {
-    reward: 0.0,
-    terminated: false,
-    truncated: false,
-    success: false,
-    clipped: 0,
-    time_s: 0.0,
-    status: None,
-};
-
-/// What a slot does in the next round.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Job {
-    Idle,
-    Step,
-    Reset(Option<u64>),
-}
-
-/// One env and its own buffers, owned by the thread that steps it.
-struct Slot<E> {
-    env: E,
-    mode: Autoreset,
-    job: Job,
-    action: Vec<f32>,
-    obs: Vec<f32>,
-    final_obs: Vec<f32>,
-    outcome: StepOutcome,
-    has_final: bool,
-    /// Ended its episode at the last step and resets at the next (`NextStep`).
-    pending: bool,
-    /// The seed of the last reset, if it reported one.
-    seed: Option<u64>,
-    /// The round's result; `None` while the job runs (still `None` after a panic).
-    result: Option<Result<()>>,
-}
-
-impl<E: Env> Slot<E> {
-    fn run(&mut self) {
-        let job = std::mem::replace(&mut self.job, Job::Idle);
-        self.result = None;
-        let result = match job {
-            Job::Idle => Ok(()),
-            Job::Step => self.step(),
-            Job::Reset(seed) => {
-                self.pending = false;
-                self.env.reset_into(seed, &mut self.obs).map(|used| {
-                    if used.is_some() {
-                        self.seed = used;
-                    }
-                })
-            }
-        };
-        self.result = Some(result);
-    }
-
-    /// Steps the env, or resets it if its episode ended at the last step (`NextStep`).
-    fn step(&mut self) -> Result<()> {
-        self.has_final = false;
-        if self.pending {
-            self.pending = false;
-            self.outcome = IDLE;
-            return self.env.reset_into(None, &mut self.obs).map(|_| ());
-        }
-        self.outcome = self.env.step_into(&self.action, &mut self.obs)?;
-        if self.outcome.terminated || self.outcome.truncated {
-            match self.mode {
-                Autoreset::NextStep => self.pending = true,
-                Autoreset::SameStep => {
-                    self.final_obs.copy_from_slice(&self.obs);
-                    self.has_final = true;
-                    self.env.reset_into(None, &mut self.obs)?;
-                }
-            }
-        }
-        Ok(())
-    }
 }
 
 impl VecEnv<TaskEnv> {
@@ -169,22 +96,7 @@ impl<E: Env + 'static> VecEnv<E> {
             });
         }
         let (n, obs_dim, act_dim) = (envs.len(), obs_space.dim(), act_space.dim());
-        let slots = envs
-            .into_iter()
-            .map(|env| Slot {
-                env,
-                mode,
-                job: Job::Idle,
-                action: vec![0.0; act_dim],
-                obs: vec![0.0; obs_dim],
-                final_obs: vec![0.0; obs_dim],
-                outcome: IDLE,
-                has_final: false,
-                pending: false,
-                seed: None,
-                result: None,
-            })
-            .collect();
+        let slots = envs.into_iter().enumerate().map(|(i, env)| Slot::new(i, env, mode)).collect();
         let pool = Lockstep::new(slots, Slot::run, threads)
             .map_err(|e| Error::InvalidValue { what: "vector env worker threads".into(), why: e.to_string() })?;
         Ok(Self {
@@ -193,6 +105,7 @@ impl<E: Env + 'static> VecEnv<E> {
             final_obs: vec![0.0; n * obs_dim],
             has_final: vec![false; n],
             outcomes: vec![IDLE; n],
+            rollout: Trace::default(),
             seeds: vec![None; n],
             obs_dim,
             act_dim,
@@ -276,6 +189,40 @@ impl<E: Env + 'static> VecEnv<E> {
         self.pool.run();
         self.collect(true)?;
         Ok(VecStep { obs: &self.obs, outcomes: &self.outcomes, final_obs: &self.final_obs, has_final: &self.has_final })
+    }
+
+    /// Steps every env `steps` times on its own thread, without waiting for the others
+    /// between steps, with the action `policy(env, t, obs, action)` writes into `action`
+    /// from env `env`'s observation `obs` before its step `t` (autoreset as for
+    /// [`VecEnv::step`]). Each env goes through exactly the steps [`VecEnv::step`] would
+    /// give it with the same actions, so a seeded rollout is reproducible; it is the way
+    /// to use every core when each env's action depends on that env alone (a scripted or
+    /// per-env policy, the candidates of an evolution strategy, an evaluation), since no
+    /// env waits for the slowest at every step. Afterwards the vector env goes on from the
+    /// last step. The policy must not panic (that env's rollout ends there, reported as
+    /// an error); it owns what it uses (`'static`: move clones or `Arc`s in).
+    pub fn rollout(
+        &mut self,
+        steps: usize,
+        policy: impl Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static,
+    ) -> Result<Rollout<'_>> {
+        let policy: Policy = Arc::new(policy);
+        for i in 0..self.len() {
+            if let Some(mut slot) = self.pool.slot(i) {
+                slot.job = Job::Rollout(steps, policy.clone());
+            }
+        }
+        drop(policy);
+        self.pool.run();
+        self.rollout.resize(self.len() * steps, self.obs_dim, self.act_dim);
+        for i in 0..self.len() {
+            match self.pool.slot(i) {
+                Some(slot) if matches!(slot.result, Some(Ok(()))) => self.rollout.copy_in(i * steps, &slot.trace),
+                _ => {}
+            }
+        }
+        self.collect(true)?;
+        Ok(self.rollout.view(steps))
     }
 
     /// Copies every slot's results into the shared buffers (outcomes too after a step);

@@ -1,0 +1,89 @@
+//! What [`VecEnv::rollout`](super::VecEnv::rollout) collects: many steps of every env,
+//! each env stepped on its own thread with the actions of a per-env policy, so no env
+//! waits for another between steps.
+
+use super::StepOutcome;
+use super::vec_slot::IDLE;
+
+/// The steps of one or more envs: observations, actions and outcomes, env-major (entry
+/// `i × T + t` is env i's step t, T being the steps per env).
+#[derive(Debug, Default)]
+pub(super) struct Trace {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+    outcomes: Vec<StepOutcome>,
+    final_obs: Vec<f32>,
+    has_final: Vec<bool>,
+    obs_dim: usize,
+    act_dim: usize,
+}
+
+impl Trace {
+    /// Room for `rows` steps, keeping the buffers when they are large enough.
+    pub fn resize(&mut self, rows: usize, obs_dim: usize, act_dim: usize) {
+        (self.obs_dim, self.act_dim) = (obs_dim, act_dim);
+        self.obs.resize(rows * obs_dim, 0.0);
+        self.actions.resize(rows * act_dim, 0.0);
+        self.outcomes.resize(rows, IDLE);
+        self.final_obs.resize(rows * obs_dim, 0.0);
+        self.has_final.resize(rows, false);
+    }
+
+    /// Writes step `row`: the action taken, then the observation, outcome and (where
+    /// `final_obs` is given) the final observation of the episode that ended at it.
+    pub fn set(&mut self, row: usize, action: &[f32], obs: &[f32], outcome: StepOutcome, final_obs: Option<&[f32]>) {
+        let (o, a) = (row * self.obs_dim, row * self.act_dim);
+        self.actions[a..a + self.act_dim].copy_from_slice(action);
+        self.obs[o..o + self.obs_dim].copy_from_slice(obs);
+        self.outcomes[row] = outcome;
+        self.has_final[row] = final_obs.is_some();
+        if let Some(f) = final_obs {
+            self.final_obs[o..o + self.obs_dim].copy_from_slice(f);
+        }
+    }
+
+    /// Copies all of `other`'s steps in from row `row` on.
+    pub fn copy_in(&mut self, row: usize, other: &Trace) {
+        let (o, a, rows) = (row * self.obs_dim, row * self.act_dim, other.outcomes.len());
+        self.obs[o..o + other.obs.len()].copy_from_slice(&other.obs);
+        self.actions[a..a + other.actions.len()].copy_from_slice(&other.actions);
+        self.outcomes[row..row + rows].copy_from_slice(&other.outcomes);
+        self.final_obs[o..o + other.final_obs.len()].copy_from_slice(&other.final_obs);
+        self.has_final[row..row + rows].copy_from_slice(&other.has_final);
+    }
+
+    /// Views of the buffers, `steps` per env.
+    pub fn view(&self, steps: usize) -> Rollout<'_> {
+        Rollout {
+            steps,
+            obs: &self.obs,
+            actions: &self.actions,
+            outcomes: &self.outcomes,
+            final_obs: &self.final_obs,
+            has_final: &self.has_final,
+        }
+    }
+}
+
+/// T steps of each of N envs, env-major: row `i × T + t` is env i's step t. Views into
+/// the vector env's buffers, valid until its next call.
+#[derive(Debug)]
+pub struct Rollout<'a> {
+    /// Steps per env (T).
+    pub steps: usize,
+    /// The observation after each step, `[N × T × obs_dim]`.
+    pub obs: &'a [f32],
+    /// The action the policy wrote for each step, `[N × T × act_dim]` (before the env
+    /// clipped it into [−1, 1]).
+    pub actions: &'a [f32],
+    /// Reward, flags, success, clipping, time and controller status of each step,
+    /// `[N × T]`.
+    pub outcomes: &'a [StepOutcome],
+    /// `SameStep` only: where `has_final` is set, the last observation of the episode
+    /// that ended at that step (`obs` holds the next episode's first); other rows are
+    /// stale.
+    pub final_obs: &'a [f32],
+    /// Whether env i's episode ended at step t and it was reset in the same step
+    /// (`SameStep`), `[N × T]`.
+    pub has_final: &'a [bool],
+}

@@ -1,0 +1,134 @@
+//! One env of a [`VecEnv`](super::VecEnv) and its own buffers, owned by the thread that
+//! steps it in a round.
+
+use super::rollout::Trace;
+use super::{Autoreset, Env, StepOutcome};
+use crate::error::Result;
+use std::sync::Arc;
+
+/// The outcome of a step that only reset the env, and of an env not stepped yet.
+pub(super) const IDLE: StepOutcome = StepOutcome {
+    reward: 0.0,
+    terminated: false,
+    truncated: false,
+    success: false,
+    clipped: 0,
+    time_s: 0.0,
+    status: None,
+};
+
+/// A per-env policy: `policy(env, t, obs, action)` writes env `env`'s action for step `t`
+/// of a rollout, given the observation before that step.
+pub(super) type PolicyFn = dyn Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync;
+
+/// A policy shared by every slot of a rollout.
+pub(super) type Policy = Arc<PolicyFn>;
+
+/// What a slot does in the next round.
+#[derive(Default)]
+pub(super) enum Job {
+    #[default]
+    Idle,
+    Step,
+    Reset(Option<u64>),
+    /// This many steps, each with the policy's action.
+    Rollout(usize, Policy),
+}
+
+pub(super) struct Slot<E> {
+    /// The env's place in the vector env.
+    pub index: usize,
+    pub env: E,
+    pub mode: Autoreset,
+    pub job: Job,
+    pub action: Vec<f32>,
+    pub obs: Vec<f32>,
+    pub final_obs: Vec<f32>,
+    pub outcome: StepOutcome,
+    pub has_final: bool,
+    /// Ended its episode at the last step and resets at the next (`NextStep`).
+    pub pending: bool,
+    /// The seed of the last reset, if it reported one.
+    pub seed: Option<u64>,
+    /// The round's result; `None` while the job runs (still `None` after a panic).
+    pub result: Option<Result<()>>,
+    /// The steps of the last rollout.
+    pub trace: Trace,
+}
+
+impl<E: Env> Slot<E> {
+    /// Env `index` with buffers for its spaces, not yet reset.
+    pub fn new(index: usize, env: E, mode: Autoreset) -> Self {
+        let (obs_dim, act_dim) = (env.observation_space().dim(), env.action_space().dim());
+        Self {
+            index,
+            env,
+            mode,
+            job: Job::Idle,
+            action: vec![0.0; act_dim],
+            obs: vec![0.0; obs_dim],
+            final_obs: vec![0.0; obs_dim],
+            outcome: IDLE,
+            has_final: false,
+            pending: false,
+            seed: None,
+            result: None,
+            trace: Trace::default(),
+        }
+    }
+
+    /// Runs the job the caller set, leaving the slot idle.
+    pub fn run(&mut self) {
+        let job = std::mem::take(&mut self.job);
+        self.result = None;
+        let result = match job {
+            Job::Idle => Ok(()),
+            Job::Step => self.step(),
+            Job::Reset(seed) => {
+                self.pending = false;
+                self.env.reset_into(seed, &mut self.obs).map(|used| {
+                    if used.is_some() {
+                        self.seed = used;
+                    }
+                })
+            }
+            Job::Rollout(steps, policy) => self.rollout(steps, &*policy),
+        };
+        self.result = Some(result);
+    }
+
+    /// Steps the env, or resets it if its episode ended at the last step (`NextStep`).
+    fn step(&mut self) -> Result<()> {
+        self.has_final = false;
+        if self.pending {
+            self.pending = false;
+            self.outcome = IDLE;
+            return self.env.reset_into(None, &mut self.obs).map(|_| ());
+        }
+        self.outcome = self.env.step_into(&self.action, &mut self.obs)?;
+        if self.outcome.terminated || self.outcome.truncated {
+            match self.mode {
+                Autoreset::NextStep => self.pending = true,
+                Autoreset::SameStep => {
+                    self.final_obs.copy_from_slice(&self.obs);
+                    self.has_final = true;
+                    self.env.reset_into(None, &mut self.obs)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `steps` steps, each with the action `policy` writes from the observation before
+    /// it, recorded in the trace.
+    fn rollout(&mut self, steps: usize, policy: &PolicyFn) -> Result<()> {
+        self.trace.resize(steps, self.obs.len(), self.action.len());
+        for t in 0..steps {
+            policy(self.index, t, &self.obs, &mut self.action);
+            self.step()?;
+            let final_obs = self.has_final.then_some(&self.final_obs[..]);
+            self.trace.set(t, &self.action, &self.obs, self.outcome, final_obs);
+        }
+        Ok(())
+    }
+}
