@@ -55,8 +55,8 @@ for name, key, period in keys:
     per_sim, pusher_per_sim = 1e3 / (eps * period), 1e3 / (p * 0.05)
     print(f"| {name} | {eps:.0f} | {ratios[mid]:.2f}× | {' / '.join(f'{x:.2f}' for x in ratios)} | "
           f"{1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
-print(f"VecEnv of 2: {full['vec_env_steps_per_s']:.0f} env steps/s, {full['vec_env_speedup']:.2f}× the same envs on one thread; "
-      f"on two free threads they give {full['vec_env_free_threads_speedup']:.2f}× (VecEnv {100 * full['vec_env_efficiency']:.0f} % of that)")
+print(f"VecEnv of 2: {full['vec_env_steps_per_s']:.0f} env steps/s, {full['vec_env_speedup']:.2f}× the same envs on one thread, "
+      f"{full['vec_env_rollout_speedup']:.2f}× as a rollout; on two free threads they give {full['vec_env_free_threads_speedup']:.2f}× (VecEnv {100 * full['vec_env_efficiency']:.0f} % of that)")
 print(f"recording: +{100 * full['recording_overhead']:.1f} % of the simulation thread's CPU time, "
       f"+{100 * full['recording_overhead_wall']:.1f} % wall time per episode")
 print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in full["control_tick_us"].items()))

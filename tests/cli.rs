@@ -308,6 +308,7 @@ fn bench_prints_the_documented_json_keys() {
         "env_steps_per_s_at_0_05_s_one_step",
         "env_steps_per_s_at_0_05_s_split",
         "vec_env_speedup",
+        "vec_env_rollout_speedup",
         "vec_env_free_threads_speedup",
         "vec_env_efficiency",
     ] {

@@ -15,7 +15,8 @@ use reachlab::tasks::{TaskRng, make_task};
 use reachlab::{Result, RobotModel};
 use serde_json::{Value, json};
 use std::collections::BTreeMap;
-use std::time::Instant;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use super::obstacle_ring::clear_obstacles;
 
@@ -77,10 +78,16 @@ fn env_rate(sim: SimConfig, steps: usize) -> Result<f64> {
 /// any vector env), on `threads` worker threads besides the caller's.
 struct VecStepper {
     vec: VecEnv<reachlab::env::gym::TaskEnv>,
-    /// Per round, the rows of every env.
-    actions: Vec<Vec<f32>>,
+    /// Per env, its cycle of actions.
+    streams: Arc<Vec<Vec<Vec<f32>>>>,
+    /// One round's actions, `[N × act_dim]`.
+    round: Vec<f32>,
+    /// Rounds run so far (the position in the cycles).
     next: usize,
 }
+
+/// Actions per env before its cycle repeats.
+const ACTION_CYCLE: usize = 1000;
 
 impl VecStepper {
     fn new(seeds: std::ops::Range<u64>, threads: usize) -> Result<Self> {
@@ -91,20 +98,35 @@ impl VecStepper {
         let streams: Vec<Vec<Vec<f32>>> = seeds
             .map(|seed| {
                 let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
-                (0..1000).map(|_| space.sample(&mut rng)).collect()
+                (0..ACTION_CYCLE).map(|_| space.sample(&mut rng)).collect()
             })
             .collect();
-        let actions = (0..1000).map(|k| streams.iter().flat_map(|s| s[k].iter().copied()).collect()).collect();
-        Ok(Self { vec, actions, next: 0 })
+        let round = vec![0.0; vec.len() * vec.act_dim()];
+        Ok(Self { vec, streams: Arc::new(streams), round, next: 0 })
     }
 
     /// Seconds of wall time for `rounds` vector steps (one env step per env each).
     fn run(&mut self, rounds: usize) -> Result<f64> {
         let started = Instant::now();
         for _ in 0..rounds {
-            self.vec.step(&self.actions[self.next])?;
-            self.next = (self.next + 1) % self.actions.len();
+            let k = self.next % ACTION_CYCLE;
+            for (row, stream) in self.round.chunks_mut(self.vec.act_dim()).zip(self.streams.iter()) {
+                row.copy_from_slice(&stream[k]);
+            }
+            self.vec.step(&self.round)?;
+            self.next += 1;
         }
+        Ok(started.elapsed().as_secs_f64())
+    }
+
+    /// Seconds of wall time for the same `rounds` steps of every env as one
+    /// [`VecEnv::rollout`], each env on its own thread with its cycle of actions.
+    fn roll(&mut self, rounds: usize) -> Result<f64> {
+        let (streams, start) = (self.streams.clone(), self.next);
+        let started = Instant::now();
+        self.vec
+            .rollout(rounds, move |i, t, _, action| action.copy_from_slice(&streams[i][(start + t) % ACTION_CYCLE]))?;
+        self.next += rounds;
         Ok(started.elapsed().as_secs_f64())
     }
 }
@@ -117,6 +139,9 @@ struct Parallel {
     vec_env_steps_per_s: f64,
     /// The VecEnv's rate ÷ the one-thread rate.
     vec_env_speedup: f64,
+    /// The same envs and actions as one [`VecEnv::rollout`] per block, so that no env
+    /// waits for another between steps: its rate ÷ the one-thread rate.
+    rollout_speedup: f64,
     /// The envs split into one `VecEnv` per core, on threads that never wait for each
     /// other (the sum of their rates): what the machine gives these envs without a
     /// lockstep round, the ceiling of the `VecEnv`.
@@ -134,17 +159,22 @@ fn block_rounds(steps: usize) -> usize {
     (steps / STEPS_PER_BLOCK_ROUND).max(10)
 }
 
+/// Long enough for every idle worker of the variant just measured to stop spinning
+/// (they spin up to 2 ms) before the next variant starts.
+const SETTLE: Duration = Duration::from_millis(3);
+
 /// [`Parallel`] for `n` envs, measured in `blocks` interleaved blocks of `rounds` rounds:
-/// half of them on one thread, all on the VecEnv, all on free threads (the caller's and
-/// ones spawned for the whole measurement), the other half on one thread. Every variant
-/// walks the same episodes at the same pace; each block's ratios are against its
-/// one-thread rounds, so a drift of the machine's speed (on a VM it moves by 1.2× within
-/// seconds) cancels, and the medians are reported.
+/// half of them on one thread, all on the VecEnv, as a rollout, on free threads (the
+/// caller's and ones spawned for the whole measurement), the other half on one thread.
+/// Every variant walks the same episodes at the same pace; each block's ratios are
+/// against its one-thread rounds, so a drift of the machine's speed (on a VM it moves by
+/// 1.2× within seconds) cancels, and the medians are reported.
 fn parallel(n: usize, blocks: usize, rounds: usize) -> Result<Parallel> {
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let threads = cores.min(n).max(1);
     let mut one_thread = VecStepper::new(0..n as u64, 0)?;
     let mut vec = VecStepper::new(0..n as u64, threads - 1)?;
+    let mut rolls = VecStepper::new(0..n as u64, threads - 1)?;
     // Free threads: contiguous seed ranges, the first on the caller's thread.
     let share = |t: usize| (t * n / threads) as u64..((t + 1) * n / threads) as u64;
     let mut mine = VecStepper::new(share(0), 0)?;
@@ -167,10 +197,16 @@ fn parallel(n: usize, blocks: usize, rounds: usize) -> Result<Parallel> {
     }
     let thread_gone = || reachlab::Error::Sim("a bench thread stopped".into());
     let steps = (n * rounds) as f64;
-    let (mut rates, mut vec_speedups, mut free_speedups, mut efficiencies) = (vec![], vec![], vec![], vec![]);
+    let settled = |secs: f64| {
+        std::thread::sleep(SETTLE);
+        secs
+    };
+    let (mut rates, mut vec_speedups, mut roll_speedups, mut free_speedups, mut efficiencies) =
+        (vec![], vec![], vec![], vec![], vec![]);
     for _ in 0..blocks.max(1) {
-        let before = one_thread.run(rounds / 2)?;
-        let vec_rate = steps / vec.run(rounds)?;
+        let before = settled(one_thread.run(rounds / 2)?);
+        let vec_rate = steps / settled(vec.run(rounds)?);
+        let roll_rate = steps / settled(rolls.roll(rounds)?);
         for (go, _, _) in &helpers {
             go.send(()).map_err(|_| thread_gone())?;
         }
@@ -178,9 +214,10 @@ fn parallel(n: usize, blocks: usize, rounds: usize) -> Result<Parallel> {
         for (_, rate, _) in &helpers {
             free_rate += rate.recv().map_err(|_| thread_gone())??;
         }
-        let one_rate = steps / (before + one_thread.run(rounds - rounds / 2)?);
+        let one_rate = steps / settled(before + one_thread.run(rounds - rounds / 2)?);
         rates.push(vec_rate);
         vec_speedups.push(vec_rate / one_rate);
+        roll_speedups.push(roll_rate / one_rate);
         free_speedups.push(free_rate / one_rate);
         efficiencies.push(vec_rate / free_rate);
     }
@@ -191,6 +228,7 @@ fn parallel(n: usize, blocks: usize, rounds: usize) -> Result<Parallel> {
     Ok(Parallel {
         vec_env_steps_per_s: median(rates),
         vec_env_speedup: median(vec_speedups),
+        rollout_speedup: median(roll_speedups),
         free_threads_speedup: median(free_speedups),
         vec_env_efficiency: median(efficiencies),
     })
@@ -452,7 +490,8 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
         let p = parallel(n, PARALLEL_BLOCKS_PER_REPEAT * repeats, block_rounds(steps))?;
         envs.push(json!({
             "envs": n, "env_steps_per_s": p.vec_env_steps_per_s, "speedup": p.vec_env_speedup,
-            "free_threads_speedup": p.free_threads_speedup, "efficiency": p.vec_env_efficiency,
+            "rollout_speedup": p.rollout_speedup, "free_threads_speedup": p.free_threads_speedup,
+            "efficiency": p.vec_env_efficiency,
         }));
     }
     let out = json!({ "machine": machine(), "dof": dof, "obstacles": obstacles, "envs": envs });
@@ -470,15 +509,16 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
         println!("| {} | {:.1} |", r["obstacles"], us(r));
     }
     println!(
-        "\n| `reach` envs in a VecEnv | env steps/s | ÷ one thread | free threads ÷ one thread | VecEnv ÷ free threads |\n|---|---|---|---|---|"
+        "\n| `reach` envs in a VecEnv | env steps/s | ÷ one thread | rollout ÷ one thread | free threads ÷ one thread | VecEnv ÷ free threads |\n|---|---|---|---|---|---|"
     );
     for r in &envs {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         println!(
-            "| {} | {:.0} | {:.2}× | {:.2}× | {:.0} % |",
+            "| {} | {:.0} | {:.2}× | {:.2}× | {:.2}× | {:.0} % |",
             r["envs"],
             f("env_steps_per_s"),
             f("speedup"),
+            f("rollout_speedup"),
             f("free_threads_speedup"),
             100.0 * f("efficiency")
         );
@@ -569,6 +609,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
             ("vec_env_steps_per_s".into(), json!(two.vec_env_steps_per_s)),
             ("vec_env_envs".into(), json!(2)),
             ("vec_env_speedup".into(), json!(two.vec_env_speedup)),
+            ("vec_env_rollout_speedup".into(), json!(two.rollout_speedup)),
             ("vec_env_free_threads_speedup".into(), json!(two.free_threads_speedup)),
             ("vec_env_efficiency".into(), json!(two.vec_env_efficiency)),
             ("recording_overhead".into(), json!(overhead.0)),
@@ -581,9 +622,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
     }
     print_rates(false, &out, &rates, repeats, steps)?;
     println!(
-        "VecEnv of 2: {:.0} env steps/s, {:.2}× one thread; the same envs on two free threads: {:.2}× (VecEnv {:.0} % of that; medians of {} interleaved blocks)",
+        "VecEnv of 2: {:.0} env steps/s, {:.2}× one thread ({:.2}× as a rollout); the same envs on two free threads: {:.2}× (VecEnv {:.0} % of that; medians of {} interleaved blocks)",
         two.vec_env_steps_per_s,
         two.vec_env_speedup,
+        two.rollout_speedup,
         two.free_threads_speedup,
         100.0 * two.vec_env_efficiency,
         blocks
