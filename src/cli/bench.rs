@@ -120,7 +120,7 @@ impl VecStepper {
     }
 
     /// Seconds of wall time for the same `rounds` steps of every env as one
-    /// [`VecEnv::rollout`], each env on its own thread with its cycle of actions.
+    /// [`VecEnv::rollout`], each env with its cycle of actions.
     fn roll(&mut self, rounds: usize) -> Result<f64> {
         let (streams, start) = (self.streams.clone(), self.next);
         let started = Instant::now();

@@ -44,6 +44,8 @@ pub struct VecStep<'a> {
 /// and outcomes equal N envs stepped one by one. With `SameStep`, the per-term rewards
 /// of a final step are gone once the env has reset (their sum is in the outcome). An
 /// error in one env (a bad action row) leaves the others stepped; reset before going on.
+/// [`VecEnv::rollout`] runs many steps of every env with a per-env policy, the envs
+/// meeting once per rollout instead of at every step.
 pub struct VecEnv<E: Env + 'static> {
     pool: Lockstep<Slot<E>>,
     obs: Vec<f32>,
@@ -191,8 +193,9 @@ impl<E: Env + 'static> VecEnv<E> {
         Ok(VecStep { obs: &self.obs, outcomes: &self.outcomes, final_obs: &self.final_obs, has_final: &self.has_final })
     }
 
-    /// Steps every env `steps` times on its own thread, without waiting for the others
-    /// between steps, with the action `policy(env, t, obs, action)` writes into `action`
+    /// Steps every env `steps` times, its steps back to back on one thread (env i on
+    /// thread i mod (workers + 1), as for [`VecEnv::step`]) without waiting for the other
+    /// envs between steps, with the action `policy(env, t, obs, action)` writes into `action`
     /// from env `env`'s observation `obs` before its step `t` (autoreset as for
     /// [`VecEnv::step`]). Each env goes through exactly the steps [`VecEnv::step`] would
     /// give it with the same actions, so a seeded rollout is reproducible; it is the way
