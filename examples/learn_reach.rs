@@ -6,9 +6,9 @@
 //! still). First it explores with random actions and fits a linear model of how actions
 //! move the hand (least squares); the model's transpose is the starting policy. Then CEM
 //! samples a population of W from a diagonal Gaussian around it, scores each by its mean
-//! return over a few seeded episodes (run in parallel in a `VecEnv`), and refits the
-//! Gaussian to the best few. The learned mean and random actions are both tested on
-//! held-out seeds.
+//! return over a few seeded episodes (`VecEnv::finish_episodes`: the envs in parallel,
+//! each until its episode ends), and refits the Gaussian to the best few. The learned
+//! mean and random actions are both tested on held-out seeds.
 //!
 //! `cargo run --release --example learn_reach` (a few seconds); `tests/gym.rs` runs a
 //! smaller budget.
@@ -21,6 +21,8 @@ use reachlab::tasks::{Reach, ReachConfig};
 /// The target − hand entries of the observation: after q, q̇ (13 each), the hand position
 /// and quaternion (7) and the target (3).
 const OFFSET: std::ops::Range<usize> = 36..39;
+/// Longer than any episode here (the 5 s `reach` at 0.02 s per step).
+const MAX_EPISODE_STEPS: usize = 1000;
 /// The policy's inputs: the three offset entries.
 const FEATURES: usize = 3;
 /// The joints it drives: torso (2) and right arm (7); neck and eyes stay still.
@@ -64,32 +66,26 @@ fn act(w: &[f64], obs: &[f32], out: &mut [f32]) {
 }
 
 /// Runs one episode per env of `vec` from seeds `seed + i` with policy `w` (or random
-/// actions when `None`); returns (mean return, success rate).
+/// actions when `None`), the envs in parallel, each until its episode ends; returns
+/// (mean return, success rate).
 fn evaluate(vec: &mut VecEnv<TaskEnv>, w: Option<&[f64]>, seed: u64) -> (f64, f64) {
-    let (n, obs_dim, act_dim) = (vec.len(), vec.obs_dim(), vec.act_dim());
-    let mut obs = vec.reset(Some(seed)).expect("reset").to_vec();
-    let mut actions = vec![0.0f32; n * act_dim];
-    let (mut returns, mut success, mut done) = (vec![0.0; n], vec![false; n], vec![false; n]);
-    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed);
-    while !done.iter().all(|d| *d) {
-        for i in 0..n {
-            let a = &mut actions[i * act_dim..(i + 1) * act_dim];
-            match w {
-                Some(w) => act(w, &obs[i * obs_dim..(i + 1) * obs_dim], a),
-                None => a.iter_mut().for_each(|x| *x = rng.random_range(-1.0..=1.0)),
+    let n = vec.len();
+    vec.reset(Some(seed)).expect("reset");
+    let w = w.map(<[f64]>::to_vec);
+    let r = vec
+        .finish_episodes(MAX_EPISODE_STEPS, move |i, t, obs, a| match &w {
+            Some(w) => act(w, obs, a),
+            None => {
+                let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(seed ^ ((i as u64) << 32) ^ t as u64);
+                a.iter_mut().for_each(|x| *x = rng.random_range(-1.0..=1.0));
             }
-        }
-        let step = vec.step(&actions).expect("step");
-        for (i, o) in step.outcomes.iter().enumerate() {
-            if !done[i] {
-                returns[i] += o.reward;
-                if o.terminated || o.truncated {
-                    done[i] = true;
-                    success[i] = o.success;
-                }
-            }
-        }
-        obs.copy_from_slice(step.obs);
+        })
+        .expect("episodes");
+    let (mut returns, mut success) = (vec![0.0; n], vec![false; n]);
+    for (i, &len) in r.lengths.iter().enumerate() {
+        let outcomes = &r.outcomes[i * r.steps..i * r.steps + len];
+        returns[i] = outcomes.iter().map(|o| o.reward).sum();
+        success[i] = outcomes.last().is_some_and(|o| o.success);
     }
     let mean = returns.iter().sum::<f64>() / n as f64;
     (mean, success.iter().filter(|s| **s).count() as f64 / n as f64)

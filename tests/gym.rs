@@ -235,6 +235,52 @@ fn a_rollout_gives_every_env_the_steps_it_would_get_stepped_one_by_one() {
 }
 
 #[test]
+fn finish_episodes_stops_each_env_at_the_end_of_its_own_episode() {
+    // obstacle_wall episodes end at the first collision, after different numbers of steps.
+    let n = 3;
+    let wild = |t: usize, i: usize| -> Vec<f32> {
+        (0..13).map(|j| ((t * 7919 + i * 104_729 + j * 31_337) % 2003) as f32 / 1001.5 - 1.0).collect()
+    };
+    let mut want = vec![];
+    for i in 0..n {
+        let mut e = env("obstacle_wall", ActionMode::JointVelocity);
+        let mut obs = vec![e.reset(Some(20 + i as u64)).unwrap().0];
+        loop {
+            let s = e.step(&wild(obs.len() - 1, i)).unwrap();
+            obs.push(s.obs);
+            if s.terminated || s.truncated {
+                break;
+            }
+        }
+        want.push(obs);
+    }
+    let lengths: Vec<usize> = want.iter().map(|o| o.len() - 1).collect();
+    assert!(lengths.iter().any(|&l| l != lengths[0]), "episodes of different lengths: {lengths:?}");
+    let max = 400;
+    assert!(lengths.iter().all(|&l| l < max), "{lengths:?}");
+    let mut vec = VecEnv::make("obstacle_wall", n, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    let dim = vec.obs_dim();
+    vec.reset(Some(20)).unwrap();
+    let r = vec.finish_episodes(max, move |i, t, _, a| a.copy_from_slice(&wild(t, i))).unwrap();
+    assert_eq!(r.lengths, &lengths[..]);
+    for i in 0..n {
+        for t in 0..lengths[i] {
+            let row = i * max + t;
+            assert_eq!(r.obs[row * dim..(row + 1) * dim], want[i][t + 1][..], "env {i} step {t}");
+        }
+        let last = r.outcomes[i * max + lengths[i] - 1];
+        assert!(last.terminated || last.truncated, "env {i} ends at its last step");
+    }
+    // A plain rollout takes all its steps; each env's next step is then its reset.
+    assert!(vec.rollout(5, |_, _, _, a| a.fill(0.0)).unwrap().lengths.iter().all(|&l| l == 5));
+    let mut fresh = VecEnv::make("obstacle_wall", n, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    fresh.reset(Some(20)).unwrap();
+    fresh.finish_episodes(max, move |i, t, _, a| a.copy_from_slice(&wild(t, i))).unwrap();
+    let s = fresh.step(&vec![0.0; n * 13]).unwrap();
+    assert!(s.outcomes.iter().all(|o| o.time_s == 0.0), "every env resets at the step after its end");
+}
+
+#[test]
 fn a_rollout_reports_a_bad_action_and_a_panicking_policy_by_env() {
     let mut vec = VecEnv::make("reach", 2, EnvConfig::default(), Autoreset::NextStep).unwrap();
     vec.reset(Some(0)).unwrap();

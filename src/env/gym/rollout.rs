@@ -14,14 +14,19 @@ pub(super) struct Trace {
     outcomes: Vec<StepOutcome>,
     final_obs: Vec<f32>,
     has_final: Vec<bool>,
+    /// Per env, the steps it took (T, or fewer where its episode ended first).
+    lengths: Vec<usize>,
     obs_dim: usize,
     act_dim: usize,
 }
 
 impl Trace {
-    /// Room for `rows` steps, keeping the buffers when they are large enough.
-    pub fn resize(&mut self, rows: usize, obs_dim: usize, act_dim: usize) {
+    /// Room for `envs` × `steps` steps, keeping the buffers when they are large enough.
+    pub fn resize(&mut self, envs: usize, steps: usize, obs_dim: usize, act_dim: usize) {
+        let rows = envs * steps;
         (self.obs_dim, self.act_dim) = (obs_dim, act_dim);
+        self.lengths.clear();
+        self.lengths.resize(envs, 0);
         self.obs.resize(rows * obs_dim, 0.0);
         self.actions.resize(rows * act_dim, 0.0);
         self.outcomes.resize(rows, IDLE);
@@ -42,8 +47,14 @@ impl Trace {
         }
     }
 
-    /// Copies all of `other`'s steps in from row `row` on.
-    pub fn copy_in(&mut self, row: usize, other: &Trace) {
+    /// Sets how many steps env `env` took.
+    pub fn set_length(&mut self, env: usize, steps: usize) {
+        self.lengths[env] = steps;
+    }
+
+    /// Copies a one-env trace in as env `env`, whose rows start at `row`.
+    pub fn copy_in(&mut self, env: usize, row: usize, other: &Trace) {
+        self.lengths[env] = other.lengths[0];
         let (o, a, rows) = (row * self.obs_dim, row * self.act_dim, other.outcomes.len());
         self.obs[o..o + other.obs.len()].copy_from_slice(&other.obs);
         self.actions[a..a + other.actions.len()].copy_from_slice(&other.actions);
@@ -56,6 +67,7 @@ impl Trace {
     pub fn view(&self, steps: usize) -> Rollout<'_> {
         Rollout {
             steps,
+            lengths: &self.lengths,
             obs: &self.obs,
             actions: &self.actions,
             outcomes: &self.outcomes,
@@ -69,8 +81,12 @@ impl Trace {
 /// the vector env's buffers, valid until its next call.
 #[derive(Debug)]
 pub struct Rollout<'a> {
-    /// Steps per env (T).
+    /// Steps per env (T): the rows each env has.
     pub steps: usize,
+    /// Per env, the steps it took: T, or fewer where
+    /// [`VecEnv::finish_episodes`](super::VecEnv::finish_episodes) stopped it at the end
+    /// of its episode (its later rows are stale).
+    pub lengths: &'a [usize],
     /// The observation after each step, `[N × T × obs_dim]`.
     pub obs: &'a [f32],
     /// The action the policy wrote for each step, `[N × T × act_dim]` (before the env

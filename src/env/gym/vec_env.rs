@@ -195,8 +195,8 @@ impl<E: Env + 'static> VecEnv<E> {
 
     /// Steps every env `steps` times, its steps back to back on one thread (env i on
     /// thread i mod (workers + 1), as for [`VecEnv::step`]) without waiting for the other
-    /// envs between steps, with the action `policy(env, t, obs, action)` writes into `action`
-    /// from env `env`'s observation `obs` before its step `t` (autoreset as for
+    /// envs between steps, with the action `policy(env, t, obs, action)` writes into
+    /// `action` from env `env`'s observation `obs` before its step `t` (autoreset as for
     /// [`VecEnv::step`]). Each env goes through exactly the steps [`VecEnv::step`] would
     /// give it with the same actions, so a seeded rollout is reproducible; it is the way
     /// to use every core when each env's action depends on that env alone (a scripted or
@@ -209,18 +209,36 @@ impl<E: Env + 'static> VecEnv<E> {
         steps: usize,
         policy: impl Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static,
     ) -> Result<Rollout<'_>> {
-        let policy: Policy = Arc::new(policy);
+        self.run_rollout(steps, Arc::new(policy), false)
+    }
+
+    /// [`VecEnv::rollout`], but each env stops after the step that ends its current
+    /// episode (or after `max_steps`): one episode of every env in parallel, for an
+    /// evaluation or the candidates of an evolution strategy. [`Rollout::lengths`] says
+    /// how many steps each env took; a finished env resets at its next step
+    /// (`NextStep`) or has already reset (`SameStep`), as after [`VecEnv::step`]. Call it
+    /// after a reset: an env whose episode ended at the last step (`NextStep`) spends its
+    /// first step resetting and then runs its next episode.
+    pub fn finish_episodes(
+        &mut self,
+        max_steps: usize,
+        policy: impl Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static,
+    ) -> Result<Rollout<'_>> {
+        self.run_rollout(max_steps, Arc::new(policy), true)
+    }
+
+    fn run_rollout(&mut self, steps: usize, policy: Policy, to_episode_end: bool) -> Result<Rollout<'_>> {
         for i in 0..self.len() {
             if let Some(mut slot) = self.pool.slot(i) {
-                slot.job = Job::Rollout(steps, policy.clone());
+                slot.job = Job::Rollout(steps, policy.clone(), to_episode_end);
             }
         }
         drop(policy);
         self.pool.run();
-        self.rollout.resize(self.len() * steps, self.obs_dim, self.act_dim);
+        self.rollout.resize(self.len(), steps, self.obs_dim, self.act_dim);
         for i in 0..self.len() {
             match self.pool.slot(i) {
-                Some(slot) if matches!(slot.result, Some(Ok(()))) => self.rollout.copy_in(i * steps, &slot.trace),
+                Some(slot) if matches!(slot.result, Some(Ok(()))) => self.rollout.copy_in(i, i * steps, &slot.trace),
                 _ => {}
             }
         }

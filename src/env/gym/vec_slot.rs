@@ -31,8 +31,9 @@ pub(super) enum Job {
     Idle,
     Step,
     Reset(Option<u64>),
-    /// This many steps, each with the policy's action.
-    Rollout(usize, Policy),
+    /// This many steps, each with the policy's action; with `true`, fewer where the
+    /// episode ends first.
+    Rollout(usize, Policy, bool),
 }
 
 pub(super) struct Slot<E> {
@@ -92,7 +93,7 @@ impl<E: Env> Slot<E> {
                     }
                 })
             }
-            Job::Rollout(steps, policy) => self.rollout(steps, &*policy),
+            Job::Rollout(steps, policy, to_episode_end) => self.rollout(steps, &*policy, to_episode_end),
         };
         self.result = Some(result);
     }
@@ -120,14 +121,19 @@ impl<E: Env> Slot<E> {
     }
 
     /// `steps` steps, each with the action `policy` writes from the observation before
-    /// it, recorded in the trace.
-    fn rollout(&mut self, steps: usize, policy: &PolicyFn) -> Result<()> {
-        self.trace.resize(steps, self.obs.len(), self.action.len());
+    /// it, recorded in the trace; with `to_episode_end`, it stops after the step that
+    /// ends the episode.
+    fn rollout(&mut self, steps: usize, policy: &PolicyFn, to_episode_end: bool) -> Result<()> {
+        self.trace.resize(1, steps, self.obs.len(), self.action.len());
         for t in 0..steps {
             policy(self.index, t, &self.obs, &mut self.action);
             self.step()?;
             let final_obs = self.has_final.then_some(&self.final_obs[..]);
             self.trace.set(t, &self.action, &self.obs, self.outcome, final_obs);
+            self.trace.set_length(0, t + 1);
+            if to_episode_end && (self.outcome.terminated || self.outcome.truncated) {
+                break;
+            }
         }
         Ok(())
     }
