@@ -52,10 +52,16 @@ impl Trace {
         self.lengths[env] = steps;
     }
 
-    /// Copies a one-env trace in as env `env`, whose rows start at `row`.
-    pub fn copy_in(&mut self, env: usize, row: usize, other: &Trace) {
-        self.lengths[env] = other.lengths[0];
-        let (o, a, rows) = (row * self.obs_dim, row * self.act_dim, other.outcomes.len());
+    /// Copies a one-env trace of T steps in as env `env` (rows env × T on); does nothing
+    /// if that does not fit.
+    pub fn copy_in(&mut self, env: usize, other: &Trace) {
+        let rows = other.outcomes.len();
+        let row = env * rows;
+        if env >= self.lengths.len() || row + rows > self.outcomes.len() || other.obs_dim != self.obs_dim {
+            return;
+        }
+        self.lengths[env] = other.lengths.first().copied().unwrap_or(0);
+        let (o, a) = (row * self.obs_dim, row * self.act_dim);
         self.obs[o..o + other.obs.len()].copy_from_slice(&other.obs);
         self.actions[a..a + other.actions.len()].copy_from_slice(&other.actions);
         self.outcomes[row..row + rows].copy_from_slice(&other.outcomes);

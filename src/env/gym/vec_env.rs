@@ -238,7 +238,7 @@ impl<E: Env + 'static> VecEnv<E> {
         self.rollout.resize(self.len(), steps, self.obs_dim, self.act_dim);
         for i in 0..self.len() {
             match self.pool.slot(i) {
-                Some(slot) if matches!(slot.result, Some(Ok(()))) => self.rollout.copy_in(i, i * steps, &slot.trace),
+                Some(slot) if matches!(slot.result, Some(Ok(()))) => self.rollout.copy_in(i, &slot.trace),
                 _ => {}
             }
         }
