@@ -5,7 +5,7 @@
 //! success when E < tol (default 1e-6). A solve runs up to `searches` searches, each
 //! at most `iters` steps of a [`Method`] (E evaluated before the first and after each) (Newton–Raphson, Gauss–Newton,
 //! Levenberg–Marquardt with Wampler, Chan or Sugihara damping, and reachlab's
-//! LM-restart), search s starting from a given q0[s] or a seeded random valid q.
+//! LM-restart), search s starting from a given q0\[s\] or a seeded random valid q.
 //! Haviland & Corke (2023), Part I, §4, Table 1 is the protocol this reproduces.
 //! [`SrsArm`] is the closed form for the humanoid's S-R-S arm.
 

@@ -47,7 +47,7 @@ const COMPRESSION_THREADS: u32 = 0;
 pub const URDF_ATTACHMENT: &str = "robot.urdf";
 
 /// The most simulated time a killed process loses (s). Recorders flush twice as often
-/// ([`FLUSH_EVERY_S`]) so that a [`BackgroundRecorder`](super::BackgroundRecorder) can
+/// (every 0.5 s) so that a [`BackgroundRecorder`](super::BackgroundRecorder) can
 /// let one flush run while the simulation goes on and still keep this promise.
 pub const FLUSH_PERIOD_S: f64 = 1.0;
 

@@ -1,6 +1,7 @@
-//! What [`VecEnv::rollout`](super::VecEnv::rollout) collects: many steps of every env,
-//! each env's steps back to back on one thread with the actions of a per-env policy, so
-//! no env waits for another between steps.
+//! What [`VecEnv::rollout`](super::VecEnv::rollout) and
+//! [`VecEnv::finish_episodes`](super::VecEnv::finish_episodes) collect: many steps of
+//! every env, each env's steps back to back on one thread with the actions of a per-env
+//! policy, so no env waits for another between steps.
 
 use super::StepOutcome;
 use super::vec_slot::IDLE;

@@ -3,7 +3,7 @@
 use crate::error::{Error, Result};
 use rand::{Rng, RngExt};
 
-/// A box in ℝᵈ (Gymnasium `Box`, dtype float32): every entry i lies in [low[i], high[i]];
+/// A box in ℝᵈ (Gymnasium `Box`, dtype float32): every entry i lies in [low\[i\], high\[i\]];
 /// bounds may be ±∞ (unbounded entries).
 #[derive(Debug, Clone, PartialEq)]
 pub struct BoxSpace {

@@ -40,7 +40,7 @@ pub(super) struct Slot<E> {
     /// The env's place in the vector env.
     pub index: usize,
     pub env: E,
-    pub mode: Autoreset,
+    mode: Autoreset,
     pub job: Job,
     pub action: Vec<f32>,
     pub obs: Vec<f32>,
@@ -48,7 +48,7 @@ pub(super) struct Slot<E> {
     pub outcome: StepOutcome,
     pub has_final: bool,
     /// Ended its episode at the last step and resets at the next (`NextStep`).
-    pub pending: bool,
+    pending: bool,
     /// The seed of the last reset, if it reported one.
     pub seed: Option<u64>,
     /// The round's result; `None` while the job runs (still `None` after a panic).
