@@ -17,7 +17,7 @@ mod vec_slot;
 
 pub use action::ActionMode;
 pub use check::check_env;
-pub use rollout::Rollout;
+pub use rollout::{Rollout, RolloutPolicy};
 pub use space::BoxSpace;
 pub use task_env::{EnvConfig, TaskEnv, make};
 pub use vec_env::{Autoreset, VecEnv, VecStep};

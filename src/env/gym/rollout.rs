@@ -6,6 +6,15 @@
 use super::StepOutcome;
 use super::vec_slot::IDLE;
 
+/// A per-env policy for [`VecEnv::rollout`](super::VecEnv::rollout) and
+/// [`VecEnv::finish_episodes`](super::VecEnv::finish_episodes): `policy(env, t, obs,
+/// action)` writes env `env`'s action for its step `t` into `action` from `obs`, the
+/// env's observation before that step. Any closure of that shape that owns what it uses
+/// (`'static`: move clones or `Arc`s in) and can be shared between threads is one.
+pub trait RolloutPolicy: Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static {}
+
+impl<F: Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static> RolloutPolicy for F {}
+
 /// The steps of one or more envs: observations, actions and outcomes, env-major (entry
 /// `i × T + t` is env i's step t, T being the steps per env).
 #[derive(Debug, Default)]

@@ -2,7 +2,7 @@
 //! persistent worker threads that run in lockstep with it.
 
 use super::lockstep::Lockstep;
-use super::rollout::{Rollout, Trace};
+use super::rollout::{Rollout, RolloutPolicy, Trace};
 use super::vec_slot::{IDLE, Job, Policy, Slot};
 use super::{Env, EnvConfig, StepOutcome, TaskEnv, make};
 use crate::error::{Error, Result};
@@ -203,12 +203,8 @@ impl<E: Env + 'static> VecEnv<E> {
     /// per-env policy, the candidates of an evolution strategy, an evaluation), since no
     /// env waits for the slowest at every step. Afterwards the vector env goes on from the
     /// last step. The policy must not panic (that env's rollout ends there, reported as
-    /// an error); it owns what it uses (`'static`: move clones or `Arc`s in).
-    pub fn rollout(
-        &mut self,
-        steps: usize,
-        policy: impl Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static,
-    ) -> Result<Rollout<'_>> {
+    /// an error).
+    pub fn rollout(&mut self, steps: usize, policy: impl RolloutPolicy) -> Result<Rollout<'_>> {
         self.run_rollout(steps, Arc::new(policy), false)
     }
 
@@ -219,11 +215,7 @@ impl<E: Env + 'static> VecEnv<E> {
     /// (`NextStep`) or has already reset (`SameStep`), as after [`VecEnv::step`]. Call it
     /// after a reset: an env whose episode ended at the last step (`NextStep`) spends its
     /// first step resetting and then runs its next episode.
-    pub fn finish_episodes(
-        &mut self,
-        max_steps: usize,
-        policy: impl Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static,
-    ) -> Result<Rollout<'_>> {
+    pub fn finish_episodes(&mut self, max_steps: usize, policy: impl RolloutPolicy) -> Result<Rollout<'_>> {
         self.run_rollout(max_steps, Arc::new(policy), true)
     }
 

@@ -1,7 +1,7 @@
 //! One env of a [`VecEnv`](super::VecEnv) and its own buffers, owned by the thread that
 //! steps it in a round.
 
-use super::rollout::Trace;
+use super::rollout::{RolloutPolicy, Trace};
 use super::{Autoreset, Env, StepOutcome};
 use crate::error::Result;
 use std::sync::Arc;
@@ -17,12 +17,8 @@ pub(super) const IDLE: StepOutcome = StepOutcome {
     status: None,
 };
 
-/// A per-env policy: `policy(env, t, obs, action)` writes env `env`'s action for step `t`
-/// of a rollout, given the observation before that step.
-pub(super) type PolicyFn = dyn Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync;
-
 /// A policy shared by every slot of a rollout.
-pub(super) type Policy = Arc<PolicyFn>;
+pub(super) type Policy = Arc<dyn RolloutPolicy>;
 
 /// What a slot does in the next round.
 #[derive(Default)]
@@ -123,7 +119,7 @@ impl<E: Env> Slot<E> {
     /// `steps` steps, each with the action `policy` writes from the observation before
     /// it, recorded in the trace; with `to_episode_end`, it stops after the step that
     /// ends the episode.
-    fn rollout(&mut self, steps: usize, policy: &PolicyFn, to_episode_end: bool) -> Result<()> {
+    fn rollout(&mut self, steps: usize, policy: &dyn RolloutPolicy, to_episode_end: bool) -> Result<()> {
         self.trace.resize(1, steps, self.obs.len(), self.action.len());
         for t in 0..steps {
             policy(self.index, t, &self.obs, &mut self.action);
