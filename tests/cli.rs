@@ -108,34 +108,34 @@ fn a_toml_config_sets_the_run_and_flags_override_it() {
     assert!(!o.status.success());
 }
 
-#[test]
-fn run_takes_the_physics_settings_and_records_them() {
-    let d = tmp("cli_sim");
-    let args = [
-        "run",
-        "--episodes",
-        "1",
-        "--json",
-        "--dt",
-        "0.05",
-        "--substeps",
-        "1",
-        "--split-branches",
-        "--contact-prediction",
-        "0.01",
-        "--out",
-    ];
-    let o = reachlab(&[&args[..], &[d.to_str().unwrap()]].concat());
+/// The `sim.*` header of the one recording `reachlab ARGS --episodes 1 --json` writes.
+fn recorded_sim(args: &[&str]) -> std::collections::BTreeMap<String, String> {
+    let o = reachlab(&[args, &["--episodes", "1", "--json"]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let file = v["episodes"][0]["file"].as_str().unwrap();
     let info = reachlab::record::inspect(std::path::Path::new(file)).unwrap();
-    let header = info.header().unwrap();
-    let recorded =
-        [("sim.dt", "0.05"), ("sim.substeps", "1"), ("sim.split_branches", "true"), ("sim.contact_prediction", "0.01")];
+    info.header().unwrap().clone().into_iter().filter(|(k, _)| k.starts_with("sim.")).collect()
+}
+
+#[test]
+fn run_takes_the_physics_settings_and_records_them() {
+    let d = tmp("cli_sim");
+    let out = d.to_str().unwrap();
+    let flags = ["--dt", "0.05", "--substeps", "1", "--split-branches", "--contact-prediction", "0.01"];
+    let header = recorded_sim(&[&["run", "--contact-recycling", "--out", out][..], &flags].concat());
+    let recorded = [
+        ("sim.dt", "0.05"),
+        ("sim.substeps", "1"),
+        ("sim.split_branches", "true"),
+        ("sim.contact_prediction", "0.01"),
+        ("sim.contact_recycling", "true"),
+    ];
     for (key, value) in recorded {
         assert_eq!(header.get(key).map(String::as_str), Some(value), "{key}");
     }
+    let defaults = recorded_sim(&["run", "--out", out]);
+    assert_eq!(defaults.get("sim.contact_recycling").map(String::as_str), Some("false"));
     // The same from a config file, and a bad value names the setting.
     let config = d.join("run.toml");
     std::fs::write(
@@ -148,6 +148,9 @@ record = false
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("dt") && err.contains("(0, 0.1]"), "{err}");
+    std::fs::write(&config, "contact_recycling = true\n").unwrap();
+    let header = recorded_sim(&["run", "--config", config.to_str().unwrap(), "--out", out]);
+    assert_eq!(header.get("sim.contact_recycling").map(String::as_str), Some("true"));
     std::fs::write(&config, "contact_prediction = -0.01\nrecord = false\n").unwrap();
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);

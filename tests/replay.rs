@@ -71,20 +71,33 @@ fn episodes_with_split_branches_replay_bit_for_bit() {
 
 #[test]
 fn a_header_gives_back_its_settings_and_switches_it_lacks_are_off() {
-    // A non-default contact prediction too: replay must bring it back to be identical.
-    let (out, config) = (dir("replay_settings"), SimConfig { contact_prediction: 0.01, ..pusher_setting() });
+    // A non-default contact prediction and recycling too: replay must bring them back.
+    let config = SimConfig { contact_prediction: 0.01, contact_recycling: true, ..pusher_setting() };
+    let out = dir("replay_settings");
     let path = out.join("reach.mcap");
     let steps = record(config, "reach", make_controller("dls", &RobotModel::humanoid().unwrap()).unwrap(), 0, &path);
     identical(&path, steps);
     let mut header = inspect(&path).unwrap().header().unwrap().clone();
     assert_eq!(recorded_sim_config(&header).unwrap(), config);
     // A recording made before the hard stops and the split existed ran without them,
-    // and with Rapier's own prediction distance.
+    // and with Rapier's own prediction distance and contact recycling.
     header.remove("sim.hard_joint_stops");
     header.remove("sim.split_branches");
     header.remove("sim.contact_prediction");
-    let old = recorded_sim_config(&header).unwrap();
-    assert_eq!(old, SimConfig { hard_joint_stops: false, split_branches: false, contact_prediction: 0.02, ..config });
+    header.insert("sim.contact_recycling".into(), "false".into());
+    let fresh = recorded_sim_config(&header).unwrap();
+    assert_eq!(
+        fresh,
+        SimConfig {
+            hard_joint_stops: false,
+            split_branches: false,
+            contact_prediction: 0.02,
+            contact_recycling: false,
+            ..config
+        }
+    );
+    header.remove("sim.contact_recycling");
+    assert!(recorded_sim_config(&header).unwrap().contact_recycling, "an old recording ran with Rapier's recycling");
     header.insert("sim.warp_drive".into(), "1".into());
     let err = recorded_sim_config(&header).unwrap_err().to_string();
     assert!(err.contains("warp_drive") && err.contains("dt"), "{err}");

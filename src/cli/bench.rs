@@ -354,41 +354,41 @@ fn recording_overhead(repeats: usize) -> Result<(f64, f64)> {
     Ok((median(cpu), median(wall)))
 }
 
-/// A candidate physics setting: dt (s), substeps, PGS and stabilisation sweeps, whether
-/// side branches are multibodies of their own, and the contact prediction distance (m).
-type Candidate = (f64, u32, u32, u32, bool, f64);
-
-fn setting((dt, substeps, pgs, stabilization, split_branches, contact_prediction): Candidate) -> SimConfig {
-    SimConfig {
-        dt,
-        substeps,
-        pgs_iterations: pgs,
-        stabilization_iterations: stabilization,
-        split_branches,
-        contact_prediction,
-        ..SimConfig::default()
-    }
+/// The default physics at a control period of dt × substeps (s).
+fn at(dt: f64, substeps: u32) -> SimConfig {
+    SimConfig { dt, substeps, ..SimConfig::default() }
 }
 
-/// The setting `reachlab bench` compares with Pusher-v5 (control period 0.05 s).
-const PUSHER_SETTING: Candidate = (0.05, 1, 16, 4, true, 0.02);
+/// The setting `reachlab bench` compares with Pusher-v5 (control period 0.05 s): one
+/// physics step per env step, the head a multibody of its own.
+fn pusher_setting() -> SimConfig {
+    SimConfig { split_branches: true, ..at(0.05, 1) }
+}
 
 /// The settings `--settings` compares: the default, one physics step per control step
-/// at both periods, the steps in between, split branches and shorter contact prediction.
-const SETTINGS: [Candidate; 12] = [
-    (0.01, 2, 16, 4, false, 0.02),
-    (0.01, 2, 16, 4, true, 0.02),
-    (0.01, 2, 16, 4, false, 0.01),
-    (0.02, 1, 16, 4, false, 0.02),
-    (0.02, 1, 16, 4, true, 0.02),
-    (0.01, 5, 16, 4, false, 0.02),
-    (0.025, 2, 16, 4, false, 0.02),
-    (0.05, 1, 16, 4, false, 0.02),
-    PUSHER_SETTING,
-    (0.05, 1, 16, 4, true, 0.01),
-    (0.05, 1, 12, 2, false, 0.02),
-    (0.05, 1, 8, 1, false, 0.02),
-];
+/// at both periods, the steps in between, fewer sweeps, split branches, and Rapier's
+/// shorter-sighted or recycled contacts.
+fn candidate_settings() -> [SimConfig; 14] {
+    let (default, pusher) = (SimConfig::default(), pusher_setting());
+    let sweeps =
+        |pgs, stabilization| SimConfig { pgs_iterations: pgs, stabilization_iterations: stabilization, ..at(0.05, 1) };
+    [
+        default,
+        SimConfig { split_branches: true, ..default },
+        SimConfig { contact_prediction: 0.01, ..default },
+        SimConfig { contact_recycling: true, ..default },
+        at(0.02, 1),
+        SimConfig { split_branches: true, ..at(0.02, 1) },
+        at(0.01, 5),
+        at(0.025, 2),
+        at(0.05, 1),
+        pusher,
+        SimConfig { contact_prediction: 0.01, ..pusher },
+        SimConfig { contact_recycling: true, ..pusher },
+        sweeps(12, 2),
+        sweeps(8, 1),
+    ]
+}
 
 /// Speed and accuracy of one setting: reach env rate, tracking error, limit overshoot,
 /// and for dls, qp and minjerk on push, press and slide the mean success (%), the worst
@@ -417,6 +417,7 @@ fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value
         "control_period_s": config.control_dt(), "dt_s": config.dt, "substeps": config.substeps,
         "pgs_iterations": config.pgs_iterations, "stabilization_iterations": config.stabilization_iterations,
         "split_branches": config.split_branches, "contact_prediction_m": config.contact_prediction,
+        "contact_recycling": config.contact_recycling,
         "env_steps_per_s": rate, "us_per_env_step": 1e6 / rate, "sim_ms_per_sim_s": 1e3 / (rate * config.control_dt()),
         "velocity_tracking_rms": accuracy::velocity_tracking_error(&model, config, 6.0)?,
         "limit_overshoot_rad": limits.overshoot_rad,
@@ -428,9 +429,9 @@ fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value
 }
 
 fn run_settings(args: &BenchArgs) -> Result<()> {
-    let rows = SETTINGS
-        .iter()
-        .map(|&candidate| settings_row(setting(candidate), args.steps, args.repeats))
+    let rows = candidate_settings()
+        .into_iter()
+        .map(|config| settings_row(config, args.steps, args.repeats))
         .collect::<Result<Vec<_>>>()?;
     if args.json {
         println!(
@@ -440,21 +441,22 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | split branches | contact prediction (m) | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) | their max penetration (mm) |"
+        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | split branches | contact prediction (m) | contact recycling | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) | their max penetration (mm) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         let s = |k: &str| r["success_pct"][k].as_f64().unwrap_or(f64::NAN);
         println!(
-            "| {} | {} | {} | {} / {} | {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} | {:.1} |",
+            "| {} | {} | {} | {} / {} | {} | {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} | {:.1} |",
             f("control_period_s"),
             f("dt_s"),
             f("substeps"),
             f("pgs_iterations"),
             f("stabilization_iterations"),
-            if r["split_branches"].as_bool().unwrap_or(false) { "yes" } else { "no" },
+            yes_no(&r["split_branches"]),
             f("contact_prediction_m"),
+            yes_no(&r["contact_recycling"]),
             f("env_steps_per_s"),
             f("us_per_env_step"),
             f("sim_ms_per_sim_s"),
@@ -469,6 +471,10 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+fn yes_no(flag: &Value) -> &'static str {
+    if flag.as_bool().unwrap_or(false) { "yes" } else { "no" }
 }
 
 fn run_scaling(args: &BenchArgs) -> Result<()> {
@@ -564,8 +570,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let settings = [
         ("", "0.02 s (dt 0.01 × 2)", default),
         ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", SimConfig { substeps: 5, ..default }),
-        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", setting((0.05, 1, 16, 4, false, 0.02))),
-        ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", setting(PUSHER_SETTING)),
+        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", at(0.05, 1)),
+        ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", pusher_setting()),
     ];
     let humanoid = RobotModel::humanoid()?;
     let mut samples = vec![Vec::new(); settings.len()];

@@ -19,8 +19,8 @@ pub struct RunSettings {
     pub record: bool,
     /// Wrap the controller in a minimum-jerk reference of this duration (s).
     pub min_jerk: Option<f64>,
-    /// Physics settings (`dt`, `substeps`, `split_branches` and `contact_prediction` can
-    /// be set).
+    /// Physics settings (`dt`, `substeps`, `split_branches`, `contact_prediction` and
+    /// `contact_recycling` can be set).
     pub sim: SimConfig,
 }
 
@@ -54,6 +54,7 @@ impl Default for RunSettings {
 /// substeps = 1           # optional: physics steps per control step
 /// split_branches = true  # optional: the head as a multibody of its own
 /// contact_prediction = 0.01  # optional: speculative-contact distance (m)
+/// contact_recycling = true   # optional: let Rapier reuse contact points
 /// [params]
 /// lambda = 0.05
 /// gain = 5.0
@@ -74,6 +75,7 @@ pub struct RunFile {
     substeps: Option<u32>,
     split_branches: Option<bool>,
     contact_prediction: Option<f64>,
+    contact_recycling: Option<bool>,
 }
 
 impl RunFile {
@@ -87,7 +89,7 @@ impl RunFile {
         toml::from_str(&text).map_err(|e| Error::InvalidValue {
             what: format!("config '{}'", path.display()),
             why: format!(
-                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, split_branches, contact_prediction, [params]",
+                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, split_branches, contact_prediction, contact_recycling, [params]",
                 e.to_string().trim_end()
             ),
         })
@@ -121,6 +123,7 @@ impl RunFile {
         settings.sim.substeps = self.substeps.unwrap_or(settings.sim.substeps);
         settings.sim.split_branches = self.split_branches.unwrap_or(settings.sim.split_branches);
         settings.sim.contact_prediction = self.contact_prediction.unwrap_or(settings.sim.contact_prediction);
+        settings.sim.contact_recycling = self.contact_recycling.unwrap_or(settings.sim.contact_recycling);
     }
 }
 
@@ -141,6 +144,10 @@ pub struct PhysicsArgs {
     /// (`SimConfig::contact_prediction`) [default: 0.02].
     #[arg(long)]
     contact_prediction: Option<f64>,
+    /// Let Rapier keep a contact pair's old points while the pair moves less than 5 cm,
+    /// as Rapier does by default (`SimConfig::contact_recycling`; off unless given).
+    #[arg(long)]
+    contact_recycling: bool,
 }
 
 impl PhysicsArgs {
@@ -150,6 +157,7 @@ impl PhysicsArgs {
         sim.substeps = self.substeps.unwrap_or(sim.substeps);
         sim.split_branches |= self.split_branches;
         sim.contact_prediction = self.contact_prediction.unwrap_or(sim.contact_prediction);
+        sim.contact_recycling |= self.contact_recycling;
     }
 }
 

@@ -67,12 +67,29 @@ pub struct SimConfig {
     /// scenes without contact.
     #[serde(default = "rapier_prediction")]
     pub contact_prediction: f64,
+    /// Whether Rapier may recycle a contact pair (its `contact_recycling`): while two
+    /// colliders' relative pose drifts less than 5 cm from the last full contact
+    /// determination, Rapier skips it and keeps the old contact points and normal, each
+    /// riding on its body. Default false: every pair's contacts are determined afresh at
+    /// every physics step, so a sliding or rolling contact does not keep a stale point and
+    /// the penetration the episode reports is the current one (with recycling it can be up
+    /// to 5 cm stale: 40 mm read for 22 mm in `push` at dt 0.05). Turning it off costs
+    /// 0–2 % of an env step here (docs/bench.md); recycling pays in scenes with many
+    /// resting contacts. Recordings made before this switch existed ran with it on.
+    #[serde(default = "rapier_recycling")]
+    pub contact_recycling: bool,
 }
 
 /// Rapier's default prediction distance (m), which every recording made before
 /// [`SimConfig::contact_prediction`] existed ran with.
 fn rapier_prediction() -> f64 {
     0.02
+}
+
+/// Rapier's default contact recycling, which every recording made before
+/// [`SimConfig::contact_recycling`] existed ran with.
+fn rapier_recycling() -> bool {
+    true
 }
 
 impl Default for SimConfig {
@@ -91,6 +108,7 @@ impl Default for SimConfig {
             hard_joint_stops: true,
             split_branches: false,
             contact_prediction: rapier_prediction(),
+            contact_recycling: false,
         }
     }
 }
@@ -98,12 +116,13 @@ impl Default for SimConfig {
 impl SimConfig {
     /// The values a recording's missing `sim.*` keys take on replay: the defaults, but
     /// with every switch added after the first recordings off, since a recording that
-    /// lacks one ran without it, and Rapier's own contact prediction distance.
+    /// lacks one ran without it, and Rapier's own contact prediction and recycling.
     pub fn recorded_preset() -> Self {
         Self {
             hard_joint_stops: false,
             split_branches: false,
             contact_prediction: rapier_prediction(),
+            contact_recycling: rapier_recycling(),
             ..Self::default()
         }
     }

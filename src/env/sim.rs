@@ -317,6 +317,14 @@ impl Sim {
         summary
     }
 
+    /// Smallest signed distance (m) between any robot link and any scene object now,
+    /// computed afresh from the shapes' current poses: negative by the penetration depth
+    /// where they overlap, +∞ in an empty scene. [`Sim::contacts`] reports what the
+    /// solver saw during the last physics step; this is the geometry after it.
+    pub fn scene_clearance(&self) -> f64 {
+        self.world.scene_clearance()
+    }
+
     /// q_ref ← clamp(q_ref + q̇_cmd dt) into the joint limits and within
     /// [`MAX_REFERENCE_LEAD`] of the measured q (anti-windup when blocked by contact).
     fn advance_reference(&mut self) {

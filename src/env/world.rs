@@ -2,11 +2,12 @@
 //! It is rebuilt from scratch at every reset, so no solver cache, warm start or island
 //! state carries from one episode into the next and a seed alone fixes an episode.
 
-use super::rapier_robot::{self, RapierRobot, SCENE_GROUP, SCENE_TAG};
+use super::rapier_robot::{self, ROBOT_TAG, RapierRobot, SCENE_GROUP, SCENE_TAG};
 use super::{Body, SceneObject, SimConfig};
 use crate::error::{Error, Result};
 use crate::model::{JointLimits, RobotModel};
 use nalgebra::Isometry3;
+use rapier3d::parry::query;
 use rapier3d::prelude::*;
 
 /// The Rapier parts of one scene object (none for a marker).
@@ -53,6 +54,7 @@ impl World {
                 num_internal_pgs_iterations: config.pgs_iterations as usize,
                 num_internal_stabilization_iterations: config.stabilization_iterations as usize,
                 normalized_prediction_distance: config.contact_prediction as f32,
+                contact_recycling: config.contact_recycling,
                 ..IntegrationParameters::default()
             },
             gravity: Vector::new(0.0, 0.0, config.gravity_z as f32),
@@ -169,6 +171,28 @@ impl World {
         } else if let Some(c) = handle.collider.and_then(|h| self.colliders.get_mut(h)) {
             c.set_position(pose32 * handle.frame);
         }
+    }
+
+    /// Smallest signed distance (m) between a robot collider and a scene collider at
+    /// their current poses, from parry directly (not from the narrow phase's contacts):
+    /// negative by the penetration depth where two overlap; +∞ without scene colliders.
+    pub fn scene_clearance(&self) -> f64 {
+        let tagged = |tag: u128| self.colliders.iter().map(|(_, c)| c).filter(move |c| c.user_data >> 64 << 64 == tag);
+        let mut closest = f64::INFINITY;
+        for a in tagged(ROBOT_TAG) {
+            for b in tagged(SCENE_TAG) {
+                let signed = match query::distance(a.position(), a.shape(), b.position(), b.shape()) {
+                    Ok(d) if d.distance > 0.0 => Some(d.distance),
+                    Ok(_) => query::contact(a.position(), a.shape(), b.position(), b.shape(), 0.0)
+                        .ok()
+                        .flatten()
+                        .map(|c| c.dist.min(0.0)),
+                    Err(_) => None,
+                };
+                closest = signed.map_or(closest, |d| closest.min(d as f64));
+            }
+        }
+        closest
     }
 
     /// The world pose of a scene object's rigid body, if it has one.
