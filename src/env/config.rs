@@ -71,11 +71,11 @@ pub struct SimConfig {
     /// colliders' relative pose drifts less than 5 cm from the last full contact
     /// determination, Rapier skips it and keeps the old contact points and normal, each
     /// riding on its body. Default false: every pair's contacts are determined afresh at
-    /// every physics step, so a sliding or rolling contact does not keep a stale point and
-    /// the penetration the episode reports is the current one (with recycling it can be up
-    /// to 5 cm stale: 40 mm read for 22 mm in `push` at dt 0.05). Turning it off costs
-    /// 0–2 % of an env step here (docs/bench.md); recycling pays in scenes with many
-    /// resting contacts. Recordings made before this switch existed ran with it on.
+    /// every physics step. With recycling, stale contacts pushed on links 1–3 cm away from
+    /// the scene, which the obstacle tasks counted as collisions, and the penetration read
+    /// can be up to 5 cm stale; without it every reported contact has a link within 1.3 mm
+    /// of the scene. Turning it off costs 2.5–7 % of an env step (docs/bench.md).
+    /// Recordings made before this switch existed ran with it on.
     #[serde(default = "rapier_recycling")]
     pub contact_recycling: bool,
 }
