@@ -134,11 +134,14 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
     let data_chunks: Vec<_> = summary.chunk_indexes.iter().filter(|c| c.message_end_time > 0).collect();
     assert!(data_chunks.len() >= 2, "{} chunks with episode data", data_chunks.len());
     let middle_of_first_data_chunk = (data_chunks[0].chunk_start_offset + data_chunks[0].chunk_length / 2) as usize;
-    let cases: [(&str, Vec<u8>, &str); 5] = [
+    // A chunk record is an opcode byte and a u64 length: byte 8 is the length's highest.
+    let first_data_chunk_length = data_chunks[0].chunk_start_offset as usize + 8;
+    let cases: [(&str, Vec<u8>, &str); 6] = [
         ("wrong magic", [b"NOTMCAP!".as_slice(), &bytes[8..]].concat(), "not an MCAP file"),
         ("truncated header", bytes[..20].to_vec(), "truncated: the file (20 bytes) ends inside a record"),
         ("truncated chunk", bytes[..len * 2 / 3].to_vec(), "truncated"),
         ("flipped byte in a chunk", flipped(middle_of_first_data_chunk), "corrupt chunk"),
+        ("flipped length field of a chunk", flipped(first_data_chunk_length), "corrupt record length"),
         ("flipped length field in the summary", flipped(len - 30), "corrupt record"),
     ];
     let whole = {
@@ -161,12 +164,21 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
                 assert!(fixed_info.complete && fixed_info.damage.is_none(), "{name}: {:?}", fixed_info.damage);
                 assert_eq!(fixed_info.count("/tf"), info.count("/tf"), "{name}");
                 assert_eq!(fixed.messages, info.channels.iter().map(|c| c.messages).sum::<u64>(), "{name}");
-                if name == "flipped byte in a chunk" {
+                if name.contains("of a chunk") || name.contains("in a chunk") {
                     // Only that chunk is lost: the episode's last steps, after it, are kept.
                     assert!(fixed_info.count("/tf") < whole.count("/tf"), "{name}");
                     assert_eq!(fixed_info.time_range_s, whole.time_range_s, "{name}");
                     let damage = fixed.damage.clone().unwrap_or_default();
-                    let span = format!("from t = {:.3} to", data_chunks[0].message_start_time as f64 * 1e-9);
+                    let span = match name {
+                        "flipped byte in a chunk" => {
+                            format!("from t = {:.3} to", data_chunks[0].message_start_time as f64 * 1e-9)
+                        }
+                        // Reading goes on exactly at the next chunk.
+                        _ => format!(
+                            "skipped bytes {}–{}",
+                            data_chunks[0].chunk_start_offset, data_chunks[1].chunk_start_offset
+                        ),
+                    };
                     assert!(damage.contains("skipped") && damage.contains(&span), "{damage}");
                 }
                 info.damage.unwrap_or_default()

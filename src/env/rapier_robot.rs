@@ -24,6 +24,10 @@ use rapier3d::prelude::*;
 pub(crate) const ROBOT_TAG: u128 = 1 << 64;
 /// `Collider::user_data` tag of scene colliders: `SCENE_TAG | object index`.
 pub(crate) const SCENE_TAG: u128 = 2 << 64;
+/// The tag ([`ROBOT_TAG`], [`SCENE_TAG`] or 0) of a collider.
+pub(crate) fn tag(collider: &Collider) -> u128 {
+    collider.user_data >> 64 << 64
+}
 /// Collision group of scene objects; robot bodies use the groups below it.
 pub(crate) const SCENE_GROUP: Group = Group::GROUP_32;
 

@@ -1,7 +1,7 @@
 //! The physics: a Rapier world holding the robot as a fixed-root multibody (one more
 //! per branch with [`SimConfig::split_branches`]) and a scene of objects.
 
-use super::rapier_robot::{ROBOT_TAG, SCENE_TAG};
+use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
 use super::world::{SceneHandle, World, lost};
 use super::{SceneObject, SimConfig};
 use crate::error::{Error, Result, join_names};
@@ -302,7 +302,7 @@ impl Sim {
             if impulse <= 0.0 && closest > 0.0 {
                 continue;
             }
-            let tag = |h| self.world.colliders.get(h).map_or(0, |c| c.user_data >> 64 << 64);
+            let tag = |h| self.world.colliders.get(h).map_or(0, rapier_robot::tag);
             let (a, b) = (tag(pair.collider1), tag(pair.collider2));
             if (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG) {
                 summary.robot_scene_pairs += 1;

@@ -177,7 +177,7 @@ impl World {
     /// their current poses, from parry directly (not from the narrow phase's contacts):
     /// negative by the penetration depth where two overlap; +∞ without scene colliders.
     pub fn scene_clearance(&self) -> f64 {
-        let tagged = |tag: u128| self.colliders.iter().map(|(_, c)| c).filter(move |c| c.user_data >> 64 << 64 == tag);
+        let tagged = |tag: u128| self.colliders.iter().map(|(_, c)| c).filter(move |&c| rapier_robot::tag(c) == tag);
         let mut closest = f64::INFINITY;
         for a in tagged(ROBOT_TAG) {
             for b in tagged(SCENE_TAG) {

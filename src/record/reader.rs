@@ -199,9 +199,11 @@ const RECORD_LIMIT: usize = 256 << 20;
 
 /// Calls `f` on every readable record in file order, chunks decompressed. A chunk whose
 /// contents are corrupt (its CRC or its compression) but whose length field is intact is
-/// skipped, and reading goes on with the record after it; reading stops at the end or at
-/// damage it cannot step over (a truncated record, a corrupt length field). Returns what
-/// was damaged and where, every skipped chunk included.
+/// skipped, and reading goes on with the record after it. At a corrupt length field,
+/// reading goes on at the next whole chunk that checks out (its CRC and compression),
+/// if there is one. Reading stops at the end or at damage it cannot step over (a
+/// truncated last record). Returns what was damaged and where, every skipped span
+/// included.
 pub(super) fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::result::Result<(), String> {
     let mut skipped: Vec<String> = Vec::new();
     let report = |skipped: &[String], last: Option<String>| {
@@ -214,11 +216,16 @@ pub(super) fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::r
     }
     while at < bytes.len() {
         let rest = &bytes[at..];
-        // Every top-level record is an opcode byte, a u64 length and that many bytes.
-        let framed = rest.get(1..9).map(|l| u64::from_le_bytes(l.try_into().unwrap_or_default()));
-        let end = framed.and_then(|len| usize::try_from(len).ok()).and_then(|len| len.checked_add(9));
-        let Some(end) = end.filter(|&end| end <= rest.len() && end - 9 <= RECORD_LIMIT) else {
-            // Truncated or a corrupt length: nothing after it can be found. The reader
+        let Some(end) = framed_end(rest) else {
+            if let Some(next) = next_chunk(bytes, at + 1) {
+                skipped.push(format!(
+                    "corrupt record length at byte {at} of {}: skipped bytes {at}–{next}, up to the next whole chunk; the records after it were read",
+                    bytes.len()
+                ));
+                at = next;
+                continue;
+            }
+            // Truncated, or a corrupt length with no whole chunk after it. The reader
             // says which, and where.
             let last = read_records(rest, &mut f).err().map(|(e, n)| describe_damage(&e, at + n, bytes.len()));
             return report(&skipped, last);
@@ -247,6 +254,24 @@ pub(super) fn for_each_record(bytes: &[u8], mut f: impl FnMut(Record)) -> std::r
         at += end;
     }
     report(&skipped, None)
+}
+
+/// Where the top-level record at the start of `rest` ends: every record is an opcode
+/// byte, a u64 length and that many bytes. None if that length runs past the end of
+/// `rest` or over [`RECORD_LIMIT`] (a truncated record or a corrupt length).
+fn framed_end(rest: &[u8]) -> Option<usize> {
+    let length = u64::from_le_bytes(rest.get(1..9)?.try_into().ok()?);
+    let end = usize::try_from(length).ok()?.checked_add(9)?;
+    (end <= rest.len() && end - 9 <= RECORD_LIMIT).then_some(end)
+}
+
+/// The offset of the first whole chunk at or after `from` that reads without error (its
+/// CRC and compression check out), for going on after a corrupt length field.
+fn next_chunk(bytes: &[u8], from: usize) -> Option<usize> {
+    (from..bytes.len()).filter(|&k| bytes[k] == mcap::records::op::CHUNK).find(|&k| {
+        let rest = &bytes[k..];
+        framed_end(rest).is_some_and(|end| read_records(&rest[..end], &mut |_| {}).is_ok())
+    })
 }
 
 /// Whether `e` is damage inside a chunk's payload (the chunk's length field is not at fault).
