@@ -109,6 +109,18 @@ fn the_0_05_s_setting_with_split_branches_keeps_the_accuracy_criteria() {
 }
 
 #[test]
+fn several_solver_iterations_keep_velocity_tracking() {
+    // Rapier's solver iterations are substeps with each motor's position target fixed
+    // over the step; the drift correction must not pull toward the step's end early.
+    let config =
+        SimConfig { dt: 0.05, substeps: 1, solver_iterations: 2, split_branches: true, ..SimConfig::default() };
+    let rms = accuracy::velocity_tracking_error(&humanoid(), config, 6.0).unwrap();
+    let limits = accuracy::limit_overshoot(&humanoid(), config, 3.0).unwrap();
+    assert!(rms <= 0.01, "tracking error {:.2} % > 1 %", rms * 100.0);
+    assert!(limits.overshoot_rad <= 2e-3, "limit exceeded by {} rad", limits.overshoot_rad);
+}
+
+#[test]
 fn a_new_sim_starts_inside_the_joint_limits() {
     // The Panda's joint 4 range [−3.07, −0.07] excludes 0.
     let model = RobotModel::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/panda.urdf")).unwrap();

@@ -366,9 +366,9 @@ fn pusher_setting() -> SimConfig {
 }
 
 /// The settings `--settings` compares: the default, one physics step per control step
-/// at both periods, the steps in between, fewer sweeps, split branches, and Rapier's
-/// shorter-sighted or recycled contacts.
-fn candidate_settings() -> [SimConfig; 14] {
+/// at both periods, the steps in between, fewer sweeps, split branches, Rapier's
+/// shorter-sighted or recycled contacts, and two solver iterations (substeps).
+fn candidate_settings() -> [SimConfig; 15] {
     let (default, pusher) = (SimConfig::default(), pusher_setting());
     let sweeps =
         |pgs, stabilization| SimConfig { pgs_iterations: pgs, stabilization_iterations: stabilization, ..at(0.05, 1) };
@@ -385,6 +385,7 @@ fn candidate_settings() -> [SimConfig; 14] {
         pusher,
         SimConfig { contact_prediction: 0.01, ..pusher },
         SimConfig { contact_recycling: true, ..pusher },
+        SimConfig { solver_iterations: 2, ..pusher },
         sweeps(12, 2),
         sweeps(8, 1),
     ]
@@ -415,6 +416,7 @@ fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<Value
     let limits = accuracy::limit_overshoot(&model, config, 3.0)?;
     Ok(json!({
         "control_period_s": config.control_dt(), "dt_s": config.dt, "substeps": config.substeps,
+        "solver_iterations": config.solver_iterations,
         "pgs_iterations": config.pgs_iterations, "stabilization_iterations": config.stabilization_iterations,
         "split_branches": config.split_branches, "contact_prediction_m": config.contact_prediction,
         "contact_recycling": config.contact_recycling,
@@ -441,17 +443,18 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
         return Ok(());
     }
     println!(
-        "| control period (s) | dt (s) | substeps | PGS / stabilisation sweeps | split branches | contact prediction (m) | contact recycling | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) | their max penetration (mm) |"
+        "| control period (s) | dt (s) | substeps | solver iterations × PGS / stabilisation sweeps | split branches | contact prediction (m) | contact recycling | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) | their max penetration (mm) |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         let s = |k: &str| r["success_pct"][k].as_f64().unwrap_or(f64::NAN);
         println!(
-            "| {} | {} | {} | {} / {} | {} | {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} | {:.1} |",
+            "| {} | {} | {} | {} × {} / {} | {} | {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} | {:.1} |",
             f("control_period_s"),
             f("dt_s"),
             f("substeps"),
+            f("solver_iterations"),
             f("pgs_iterations"),
             f("stabilization_iterations"),
             yes_no(&r["split_branches"]),

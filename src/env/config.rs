@@ -11,8 +11,11 @@ pub struct SimConfig {
     pub dt: f64,
     /// Physics steps per control step. Default 2, so the control period is 0.02 s (50 Hz).
     pub substeps: u32,
-    /// Outer solver iterations per physics step. Default 1 (each costs a full multibody
-    /// mass-matrix update and buys no tracking).
+    /// Outer solver iterations per physics step: Rapier's substeps, each re-linearising
+    /// the contacts at the bodies' new poses. Default 1 (each costs a full multibody
+    /// mass-matrix update and buys no tracking). At dt 0.05, 2 bring the hand's deepest
+    /// penetration into the cube in `push` from 24 to 7 mm, at 1.6× the cost of a step
+    /// (docs/bench.md).
     pub solver_iterations: u32,
     /// Internal PGS sweeps per solver iteration. Default 16 (cheap; gives ≈0.2 % RMS
     /// velocity tracking with the force-based motor).

@@ -340,19 +340,27 @@ impl Sim {
         }
     }
 
-    /// Sets each motor to track (q_ref, v): force-based, damping `motor_factor`,
-    /// stiffness chosen so that a position error decays at `drift_correction` 1/s. Near
-    /// a limit the speed toward it is capped at distance / `limit_approach_time`, so
-    /// joints brake before their stops instead of hitting them at full speed.
+    /// Sets each motor to track (q_ref, v): force-based, damping `motor_factor`, and a
+    /// position error that decays at `drift_correction` (rate r, 1/s). With one solver
+    /// iteration that is an implicit spring toward q_ref, of stiffness r c / (1 − r dt)
+    /// for damping c, whose one step gives the joint the velocity v + r (q_ref − q).
+    /// Rapier's solver iterations are substeps that keep a motor's position target fixed
+    /// over the step, so with several of them the spring would pull toward the step's
+    /// end from the first substep on (25 % RMS tracking error at dt 0.05); there the
+    /// velocity target is v + r (q_ref − q) itself, with no spring. Near a limit the
+    /// speed toward it is capped at distance / `limit_approach_time`, so joints brake
+    /// before their stops instead of hitting them at full speed.
     fn write_motors(&mut self) {
         let (dt, damping) = (self.config.dt, self.config.motor_factor);
         let rate = self.config.drift_correction.min(0.5 / dt);
-        let stiffness = (rate * damping / (1.0 - rate * dt)) as f32;
+        let substeps = self.config.solver_iterations > 1;
+        let stiffness = if substeps { 0.0 } else { (rate * damping / (1.0 - rate * dt)) as f32 };
         let approach = self.config.limit_approach_time;
         for (d, lim) in self.model.limits().enumerate() {
             let q = self.q_now[d];
             let (lo, hi) = lim.velocity_bounds(q, approach);
-            let v = self.command[d].clamp(lo, hi);
+            let correction = if substeps { rate * (self.reference[d] - q) } else { 0.0 };
+            let v = (self.command[d] + correction).clamp(lo, hi);
             self.world.set_motor(d, self.reference[d], v, stiffness, damping as f32);
         }
     }
