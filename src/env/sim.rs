@@ -353,13 +353,13 @@ impl Sim {
     fn write_motors(&mut self) {
         let (dt, damping) = (self.config.dt, self.config.motor_factor);
         let rate = self.config.drift_correction.min(0.5 / dt);
-        let substeps = self.config.solver_iterations > 1;
-        let stiffness = if substeps { 0.0 } else { (rate * damping / (1.0 - rate * dt)) as f32 };
+        let rapier_substeps = self.config.solver_iterations > 1;
+        let stiffness = if rapier_substeps { 0.0 } else { (rate * damping / (1.0 - rate * dt)) as f32 };
         let approach = self.config.limit_approach_time;
         for (d, lim) in self.model.limits().enumerate() {
             let q = self.q_now[d];
             let (lo, hi) = lim.velocity_bounds(q, approach);
-            let correction = if substeps { rate * (self.reference[d] - q) } else { 0.0 };
+            let correction = if rapier_substeps { rate * (self.reference[d] - q) } else { 0.0 };
             let v = (self.command[d] + correction).clamp(lo, hi);
             self.world.set_motor(d, self.reference[d], v, stiffness, damping as f32);
         }
