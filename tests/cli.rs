@@ -122,11 +122,22 @@ fn recorded_sim(args: &[&str]) -> std::collections::BTreeMap<String, String> {
 fn run_takes_the_physics_settings_and_records_them() {
     let d = tmp("cli_sim");
     let out = d.to_str().unwrap();
-    let flags = ["--dt", "0.05", "--substeps", "1", "--split-branches", "--contact-prediction", "0.01"];
+    let flags = [
+        "--dt",
+        "0.05",
+        "--substeps",
+        "1",
+        "--solver-iterations",
+        "2",
+        "--split-branches",
+        "--contact-prediction",
+        "0.01",
+    ];
     let header = recorded_sim(&[&["run", "--contact-recycling", "--out", out][..], &flags].concat());
     let recorded = [
         ("sim.dt", "0.05"),
         ("sim.substeps", "1"),
+        ("sim.solver_iterations", "2"),
         ("sim.split_branches", "true"),
         ("sim.contact_prediction", "0.01"),
         ("sim.contact_recycling", "true"),
@@ -148,9 +159,10 @@ record = false
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("dt") && err.contains("(0, 0.1]"), "{err}");
-    std::fs::write(&config, "contact_recycling = true\n").unwrap();
+    std::fs::write(&config, "contact_recycling = true\nsolver_iterations = 3\n").unwrap();
     let header = recorded_sim(&["run", "--config", config.to_str().unwrap(), "--out", out]);
     assert_eq!(header.get("sim.contact_recycling").map(String::as_str), Some("true"));
+    assert_eq!(header.get("sim.solver_iterations").map(String::as_str), Some("3"));
     std::fs::write(&config, "contact_prediction = -0.01\nrecord = false\n").unwrap();
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);

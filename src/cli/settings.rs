@@ -19,8 +19,8 @@ pub struct RunSettings {
     pub record: bool,
     /// Wrap the controller in a minimum-jerk reference of this duration (s).
     pub min_jerk: Option<f64>,
-    /// Physics settings (`dt`, `substeps`, `split_branches`, `contact_prediction` and
-    /// `contact_recycling` can be set).
+    /// Physics settings (`dt`, `substeps`, `solver_iterations`, `split_branches`,
+    /// `contact_prediction` and `contact_recycling` can be set).
     pub sim: SimConfig,
 }
 
@@ -52,6 +52,7 @@ impl Default for RunSettings {
 /// min_jerk = 1.0      # optional: follow a minimum-jerk reference of 1 s
 /// dt = 0.05              # optional: physics step (s)
 /// substeps = 1           # optional: physics steps per control step
+/// solver_iterations = 2  # optional: Rapier's substeps per physics step
 /// split_branches = true  # optional: the head as a multibody of its own
 /// contact_prediction = 0.01  # optional: speculative-contact distance (m)
 /// contact_recycling = true   # optional: let Rapier reuse contact points
@@ -73,6 +74,7 @@ pub struct RunFile {
     min_jerk: Option<f64>,
     dt: Option<f64>,
     substeps: Option<u32>,
+    solver_iterations: Option<u32>,
     split_branches: Option<bool>,
     contact_prediction: Option<f64>,
     contact_recycling: Option<bool>,
@@ -89,7 +91,7 @@ impl RunFile {
         toml::from_str(&text).map_err(|e| Error::InvalidValue {
             what: format!("config '{}'", path.display()),
             why: format!(
-                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, split_branches, contact_prediction, contact_recycling, [params]",
+                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, solver_iterations, split_branches, contact_prediction, contact_recycling, [params]",
                 e.to_string().trim_end()
             ),
         })
@@ -121,6 +123,7 @@ impl RunFile {
         }
         settings.sim.dt = self.dt.unwrap_or(settings.sim.dt);
         settings.sim.substeps = self.substeps.unwrap_or(settings.sim.substeps);
+        settings.sim.solver_iterations = self.solver_iterations.unwrap_or(settings.sim.solver_iterations);
         settings.sim.split_branches = self.split_branches.unwrap_or(settings.sim.split_branches);
         settings.sim.contact_prediction = self.contact_prediction.unwrap_or(settings.sim.contact_prediction);
         settings.sim.contact_recycling = self.contact_recycling.unwrap_or(settings.sim.contact_recycling);
@@ -136,6 +139,10 @@ pub struct PhysicsArgs {
     /// Physics steps per control step; the control period is dt × substeps [default: 2].
     #[arg(long)]
     substeps: Option<u32>,
+    /// Rapier solver iterations per physics step, each a substep that re-linearises the
+    /// contacts (`SimConfig::solver_iterations`) [default: 1].
+    #[arg(long)]
+    solver_iterations: Option<u32>,
     /// Simulate each side branch of the robot (the humanoid's head) as a multibody of
     /// its own (`SimConfig::split_branches`).
     #[arg(long)]
@@ -155,6 +162,7 @@ impl PhysicsArgs {
     pub fn apply(&self, sim: &mut SimConfig) {
         sim.dt = self.dt.unwrap_or(sim.dt);
         sim.substeps = self.substeps.unwrap_or(sim.substeps);
+        sim.solver_iterations = self.solver_iterations.unwrap_or(sim.solver_iterations);
         sim.split_branches |= self.split_branches;
         sim.contact_prediction = self.contact_prediction.unwrap_or(sim.contact_prediction);
         sim.contact_recycling |= self.contact_recycling;
