@@ -229,9 +229,10 @@ impl<E: Env + 'static> VecEnv<E> {
         self.pool.run();
         self.rollout.resize(self.len(), steps, self.obs_dim, self.act_dim);
         for i in 0..self.len() {
-            match self.pool.slot(i) {
-                Some(slot) if matches!(slot.result, Some(Ok(()))) => self.rollout.copy_in(i, &slot.trace),
-                _ => {}
+            if let Some(slot) = self.pool.slot(i)
+                && matches!(slot.result, Some(Ok(())))
+            {
+                self.rollout.copy_in(i, &slot.trace);
             }
         }
         self.collect(true)?;
