@@ -18,6 +18,19 @@ rounds=${ROUNDS:-5}
 mkdir -p "$out"
 cargo build --quiet --release
 target/release/reachlab bench --json --steps "$steps" --repeats 5 > "$out/reachlab.json"
+# MuJoCo's physics in the same lockstep as the VecEnv (bench/mujoco_lockstep.c, built
+# against the anchor venv's libmujoco, the same blocks and rounds as `reachlab bench`):
+# Pusher-v5 as it is, and with five of its env steps per round, about as long as one of
+# ours at the default control period.
+command -v cc > /dev/null || { echo "bench/compare.sh: needs a C compiler (cc) for bench/mujoco_lockstep.c" >&2; exit 1; }
+mujoco=$("$python" -c 'import mujoco, os; print(os.path.dirname(mujoco.__file__))')
+pusher_xml=$("$python" -c 'import gymnasium, os; print(os.path.join(os.path.dirname(gymnasium.__file__), "envs/mujoco/assets/pusher_v5.xml"))')
+libmujoco=$(basename "$(ls "$mujoco"/libmujoco.so.* | head -1)")
+cc -O2 -std=c11 -Wall -o "$out/mujoco_lockstep" bench/mujoco_lockstep.c -I"$mujoco/include" -L"$mujoco" \
+  -l:"$libmujoco" -Wl,-rpath,"$mujoco" -lpthread
+blocks=50 block_rounds=$((steps / 30))
+"$out/mujoco_lockstep" "$pusher_xml" "$blocks" "$block_rounds" 1 > "$out/mujoco_lockstep.json"
+"$out/mujoco_lockstep" "$pusher_xml" "$blocks" $((block_rounds / 5)) 5 > "$out/mujoco_lockstep_5.json"
 OMP_NUM_THREADS=1 taskset -c 0 "$python" - "$anchors" "$out" "$rounds" "$round_steps" <<'PY'
 import json, statistics, subprocess, sys
 anchors, out, rounds, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
@@ -57,6 +70,10 @@ for name, key, period in keys:
           f"{1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
 print(f"VecEnv of 2: {full['vec_env_steps_per_s']:.0f} env steps/s, {full['vec_env_speedup']:.2f}× the same envs on one thread, "
       f"{full['vec_env_rollout_speedup']:.2f}× as a rollout; on two free threads they give {full['vec_env_free_threads_speedup']:.2f}× (VecEnv {100 * full['vec_env_efficiency']:.0f} % of that)")
+for name, file in [("one env step", "mujoco_lockstep"), ("five env steps", "mujoco_lockstep_5")]:
+    mj = json.load(open(f"{out}/{file}.json"))
+    print(f"MuJoCo Pusher-v5 in the same lockstep, {name} per round: {mj['lockstep_speedup']:.2f}× the same two envs on one thread; "
+          f"on two free threads {mj['free_threads_speedup']:.2f}× (lockstep {100 * mj['lockstep_efficiency']:.0f} % of that)")
 print(f"recording: +{100 * full['recording_overhead']:.1f} % of the simulation thread's CPU time, "
       f"+{100 * full['recording_overhead_wall']:.1f} % wall time per episode")
 print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in full["control_tick_us"].items()))
