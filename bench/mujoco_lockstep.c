@@ -1,7 +1,7 @@
 // MuJoCo's own lockstep ceiling on this machine: two Gymnasium Pusher-v5 models (the
 // anchor's XML, 5 physics steps and mj_rnePostConstraint per env step, as
-// Gymnasium's MujocoEnv does), stepped three ways in interleaved blocks, exactly as
-// `reachlab bench` steps its VecEnv of 2:
+// Gymnasium's MujocoEnv does), stepped three ways in interleaved blocks, in the pattern
+// `reachlab bench` steps its VecEnv of 2 (less its rollout variant):
 //   one thread   both envs in turn on the caller's thread,
 //   lockstep     env 0 on the caller's thread, env 1 on a spinning worker, both meeting
 //                after every env step (a vector env's `step`),
@@ -66,14 +66,18 @@ static Env env_new(mjModel *m, uint64_t seed) {
   return e;
 }
 
-// The lockstep worker of one block: steps env 1 once for each new round after the one
-// it starts at, until told to stop (so it does not spin through the other variants).
+// The lockstep worker of one block: says it is running, then steps env 1 once for each
+// new round after the one it starts at, until told to stop (so it does not spin through
+// the other variants). The block's clock starts once it runs, so neither the thread's
+// start nor its vCPU's wake-up is timed (reachlab's pool workers live for the whole
+// bench; waking one costs under 0.1 % of a block there).
 static atomic_long round_no, done_no;
-static atomic_int stop;
+static atomic_int stop, running;
 static Env *worker_env;
 
 static void *lockstep_worker(void *arg) {
   long seen = *(long *)arg;
+  atomic_store_explicit(&running, 1, memory_order_release);
   for (;;) {
     long r;
     while ((r = atomic_load_explicit(&round_no, memory_order_acquire)) == seen)
@@ -141,7 +145,10 @@ int main(int argc, char **argv) {
     long start = r;
     pthread_t worker;
     atomic_store(&stop, 0);
+    atomic_store(&running, 0);
     pthread_create(&worker, NULL, lockstep_worker, &start);
+    while (!atomic_load_explicit(&running, memory_order_acquire)) {
+    }
     t0 = now();
     for (int i = 0; i < rounds; i++) {
       atomic_store_explicit(&round_no, ++r, memory_order_release);
