@@ -74,7 +74,7 @@ for name, file in [("one env step", "mujoco_lockstep"), ("five env steps", "mujo
     mj = json.load(open(f"{out}/{file}.json"))
     print(f"MuJoCo Pusher-v5 in the same lockstep, {name} per round: {mj['lockstep_speedup']:.2f}× the same two envs on one thread; "
           f"on two free threads {mj['free_threads_speedup']:.2f}× (lockstep {100 * mj['lockstep_efficiency']:.0f} % of that)")
-print(f"recording: +{100 * full['recording_overhead']:.1f} % of the simulation thread's CPU time, "
-      f"+{100 * full['recording_overhead_wall']:.1f} % wall time per episode")
+print(f"recording: {100 * full['recording_overhead']:+.1f} % of the simulation thread's CPU time, "
+      f"{100 * full['recording_overhead_wall']:+.1f} % wall time per episode")
 print("control ticks (µs): " + ", ".join(f"{k} {v:.1f}" for k, v in full["control_tick_us"].items()))
 PY

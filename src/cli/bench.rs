@@ -641,7 +641,7 @@ pub fn run(args: BenchArgs) -> Result<()> {
     );
     println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
     println!(
-        "recording (track, dls): +{:.1} % of the simulation thread's CPU time, +{:.1} % wall time per episode",
+        "recording (track, dls): {:+.1} % of the simulation thread's CPU time, {:+.1} % wall time per episode",
         100.0 * overhead.0,
         100.0 * overhead.1
     );
