@@ -6,8 +6,9 @@
 # the mean of the two Pusher-v5 runs around it, and the table gives the median round.
 # The other figures (VecEnv on both cores, ticks, recording) come from one full
 # `reachlab bench`, and the VecEnv's figure is printed beside MuJoCo's physics stepped
-# in the same lockstep (bench/mujoco_lockstep.c, built here with cc). Needs the anchor venv (.venv-anchors with "gymnasium[mujoco]"; see
-# ../shared/anchors/README.md); it uses the anchor's own `bench_env`.
+# in the same lockstep (bench/mujoco_lockstep.c, built here with cc). Needs the anchor
+# venv (.venv-anchors with "gymnasium[mujoco]"; see ../shared/anchors/README.md); it
+# uses the anchor's own `bench_env`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 anchors=$(cd "${ANCHORS:-../shared/anchors}" && pwd)
