@@ -17,6 +17,12 @@ out=${OUT:-target/compare}
 steps=${STEPS:-20000}
 round_steps=${ROUND_STEPS:-5000}
 rounds=${ROUNDS:-5}
+if ! "$python" -c 'import gymnasium, mujoco' 2> /dev/null; then
+  echo "bench/compare.sh: $python cannot import gymnasium and mujoco; set PYTHON, or make the anchor venv:" >&2
+  echo "  python3 -m venv .venv-anchors && .venv-anchors/bin/pip install \"gymnasium[mujoco]\"" >&2
+  exit 1
+fi
+command -v cc > /dev/null || { echo "bench/compare.sh: needs a C compiler (cc) for bench/mujoco_lockstep.c" >&2; exit 1; }
 mkdir -p "$out"
 cargo build --quiet --release
 target/release/reachlab bench --json --steps "$steps" --repeats 5 > "$out/reachlab.json"
@@ -24,7 +30,6 @@ target/release/reachlab bench --json --steps "$steps" --repeats 5 > "$out/reachl
 # against the anchor venv's libmujoco, the same blocks and rounds as `reachlab bench`):
 # Pusher-v5 as it is, and with five of its env steps per round, about as long as one of
 # ours at the default control period.
-command -v cc > /dev/null || { echo "bench/compare.sh: needs a C compiler (cc) for bench/mujoco_lockstep.c" >&2; exit 1; }
 mujoco=$("$python" -c 'import mujoco, os; print(os.path.dirname(mujoco.__file__))')
 pusher_xml=$("$python" -c 'import gymnasium, os; print(os.path.join(os.path.dirname(gymnasium.__file__), "envs/mujoco/assets/pusher_v5.xml"))')
 libmujoco=$(basename "$(ls "$mujoco"/libmujoco.so.* | head -1)")
