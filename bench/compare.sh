@@ -25,7 +25,8 @@ fi
 command -v cc > /dev/null || { echo "bench/compare.sh: needs a C compiler (cc) for bench/mujoco_lockstep.c" >&2; exit 1; }
 mkdir -p "$out"
 cargo build --quiet --release
-target/release/reachlab bench --json --steps "$steps" --repeats 5 > "$out/reachlab.json"
+repeats=5
+target/release/reachlab bench --json --steps "$steps" --repeats "$repeats" > "$out/reachlab.json"
 # MuJoCo's physics in the same lockstep as the VecEnv (bench/mujoco_lockstep.c, built
 # against the anchor venv's libmujoco, the same blocks and rounds as `reachlab bench`):
 # Pusher-v5 as it is, and with five of its env steps per round, about as long as one of
@@ -35,7 +36,8 @@ pusher_xml=$("$python" -c 'import gymnasium, os; print(os.path.join(os.path.dirn
 libmujoco=$(basename "$(ls "$mujoco"/libmujoco.so.* | head -1)")
 cc -O2 -std=c11 -Wall -o "$out/mujoco_lockstep" bench/mujoco_lockstep.c -I"$mujoco/include" -L"$mujoco" \
   -l:"$libmujoco" -Wl,-rpath,"$mujoco" -lpthread
-blocks=50 block_rounds=$((steps / 30))
+# `reachlab bench` runs 10 blocks per repeat of steps / 30 rounds each.
+blocks=$((repeats * 10)) block_rounds=$((steps / 30))
 "$out/mujoco_lockstep" "$pusher_xml" "$blocks" "$block_rounds" 1 > "$out/mujoco_lockstep.json"
 "$out/mujoco_lockstep" "$pusher_xml" "$blocks" $((block_rounds / 5)) 5 > "$out/mujoco_lockstep_5.json"
 OMP_NUM_THREADS=1 taskset -c 0 "$python" - "$anchors" "$out" "$rounds" "$round_steps" <<'PY'

@@ -164,7 +164,7 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
                 assert!(fixed_info.complete && fixed_info.damage.is_none(), "{name}: {:?}", fixed_info.damage);
                 assert_eq!(fixed_info.count("/tf"), info.count("/tf"), "{name}");
                 assert_eq!(fixed.messages, info.channels.iter().map(|c| c.messages).sum::<u64>(), "{name}");
-                if name.contains("of a chunk") || name.contains("in a chunk") {
+                if matches!(name, "flipped byte in a chunk" | "flipped length field of a chunk") {
                     // Only that chunk is lost: the episode's last steps, after it, are kept.
                     assert!(fixed_info.count("/tf") < whole.count("/tf"), "{name}");
                     assert_eq!(fixed_info.time_range_s, whole.time_range_s, "{name}");
