@@ -5,9 +5,10 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use reachlab::RobotModel;
 use reachlab::controllers::{
-    CONTROLLERS, ControlInput, ControlStatus, Controller, Goal, ObstacleDistance, Qp, make_controller,
+    CONTROLLERS, ControlInput, ControlStatus, Controller, ObstacleDistance, Qp, make_controller,
 };
-use reachlab::env::{Sim, SimConfig};
+use reachlab::scene::Goal;
+use reachlab::sim::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 use std::hint::black_box;
 

@@ -7,8 +7,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use reachlab::RobotModel;
 use reachlab::controllers::{ControlInput, make_controller};
-use reachlab::env::{Sim, SimConfig};
-use reachlab::episode::run_episode;
+use reachlab::engine::{Engine, run_episode};
+use reachlab::sim::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 use std::hint::black_box;
 
@@ -49,28 +49,26 @@ fn bench(c: &mut Criterion) {
 
     c.bench_function("forward_kinematics", |b| b.iter(|| model.forward_kinematics(black_box(&q), &mut poses).unwrap()));
 
-    let mut qd = vec![0.0; model.dof()];
+    // One engine step: controller tick, physics, observation, task evaluation, metrics.
+    let mut engine = Engine::new(&model, task, SimConfig::default()).unwrap();
+    let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(1);
     c.bench_function("control_step", |b| {
         b.iter(|| {
-            sim.observe(&mut q, &mut qd).unwrap();
-            model.forward_kinematics(&q, &mut poses).unwrap();
-            let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
-            controller.command(&input, &mut qdot);
-            sim.apply(&qdot).unwrap();
-            sim.step().unwrap();
-            black_box(sim.contacts())
+            if !engine.is_running() {
+                engine.reset(&mut rng, 1, 0, controller.as_mut(), &mut ()).unwrap();
+            }
+            black_box(engine.step(controller.as_mut(), &mut ()).unwrap())
         })
     });
 
     let dir = std::env::temp_dir().join("reachlab-bench");
     let mut group = c.benchmark_group("episode_reach_seed3");
     group.sample_size(20);
-    group.bench_function("no_recording", |b| {
-        b.iter(|| run_episode(&mut sim, task.as_mut(), controller.as_mut(), 3, None).unwrap())
-    });
+    group
+        .bench_function("no_recording", |b| b.iter(|| run_episode(&mut engine, controller.as_mut(), 3, None).unwrap()));
     let file = dir.join("bench.mcap");
     group.bench_function("recording", |b| {
-        b.iter(|| run_episode(&mut sim, task.as_mut(), controller.as_mut(), 3, Some(&file)).unwrap())
+        b.iter(|| run_episode(&mut engine, controller.as_mut(), 3, Some(&file)).unwrap())
     });
     group.finish();
 }

@@ -7,7 +7,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::SeedableRng;
-use reachlab::env::gym::{Autoreset, Env, EnvConfig, VecEnv};
+use reachlab::gym::{Autoreset, Env, EnvConfig, VecEnv};
 
 fn bench(c: &mut Criterion) {
     let mut env = reachlab::make("reach", EnvConfig::default()).unwrap();

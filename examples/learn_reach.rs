@@ -15,7 +15,7 @@
 
 use rand::{RngExt, SeedableRng};
 use reachlab::RobotModel;
-use reachlab::env::gym::{Autoreset, EnvConfig, TaskEnv, VecEnv};
+use reachlab::gym::{Autoreset, EnvConfig, TaskEnv, VecEnv};
 use reachlab::tasks::{Reach, ReachConfig};
 
 /// The target − hand entries of the observation: after q, q̇ (13 each), the hand position

@@ -3,7 +3,7 @@
 //! outcome, the Gymnasium way.
 
 use rand::SeedableRng;
-use reachlab::env::gym::{Env, EnvConfig};
+use reachlab::gym::{Env, EnvConfig};
 
 fn main() -> reachlab::Result<()> {
     let args: Vec<String> = std::env::args().collect();

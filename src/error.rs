@@ -5,6 +5,7 @@ use std::path::PathBuf;
 /// Everything that can go wrong in reachlab, each variant saying what was wrong
 /// and, where there is a choice, what is valid.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A file could not be read or written.
     #[error("{action} '{path}': {source}")]
@@ -37,6 +38,19 @@ pub enum Error {
         name: String,
         /// Every valid name, comma-separated.
         valid: String,
+    },
+    /// The robot's profile lacks a role that a task or controller needs (a gaze frame,
+    /// say).
+    #[error("robot '{robot}' has no {role} frame in its profile, which {needed_by} needs; its frames: [{frames}]")]
+    MissingRole {
+        /// The robot's name.
+        robot: String,
+        /// The role ("gaze").
+        role: &'static str,
+        /// The task or controller that needs it.
+        needed_by: String,
+        /// The robot's frames, comma-separated (one of them could take the role).
+        frames: String,
     },
     /// A vector or matrix had the wrong length.
     #[error("{what} has {got} values; expected {expected}")]
@@ -75,6 +89,21 @@ pub enum Error {
     Interrupted {
         /// Simulated time reached (s).
         time_s: f64,
+    },
+    /// A step with no episode running: before the first reset, or after the episode
+    /// ended (reset to start the next).
+    #[error("no episode is running (before the first reset, or after the episode ended): call reset first")]
+    EpisodeOver,
+    /// The environment was closed; it takes no more resets or steps.
+    #[error("the environment is closed")]
+    Closed,
+    /// An action that is not a valid point of the action space.
+    #[error("invalid {mode} action: {why}")]
+    InvalidAction {
+        /// The action mode (`joint_velocity`, ...).
+        mode: &'static str,
+        /// What is wrong and what is valid.
+        why: String,
     },
     /// An MCAP recording cannot be written or read.
     #[error("recording '{path}': {why}")]

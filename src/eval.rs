@@ -1,10 +1,10 @@
 //! Every controller on every task over the same seeds, summarised cell by cell.
 
 use crate::controllers::make_controller;
-use crate::env::{Sim, SimConfig};
-use crate::episode::{EpisodeMetrics, run_episode};
+use crate::engine::{Engine, EpisodeMetrics, run_episode};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
+use crate::sim::{Sim, SimConfig};
 use crate::tasks::make_task;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -136,14 +136,13 @@ fn run_cell(
     seed: u64,
     record: Option<&Path>,
 ) -> Result<Cell> {
-    let mut sim = Sim::new(model, *sim)?;
-    let mut t = make_task(task, model)?;
+    let mut engine = Engine::new(model, make_task(task, model)?, *sim)?;
     let mut c = make_controller(controller, model)?;
     let mut all = Vec::with_capacity(episodes as usize);
     for i in 0..episodes {
         let s = seed.wrapping_add(i);
         let file: Option<PathBuf> = record.map(|dir| dir.join(task).join(format!("{controller}_seed{s}.mcap")));
-        all.push(run_episode(&mut sim, t.as_mut(), c.as_mut(), s, file.as_deref())?);
+        all.push(run_episode(&mut engine, c.as_mut(), s, file.as_deref())?);
     }
     Ok(Cell::from_episodes(task, controller, &all))
 }

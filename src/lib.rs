@@ -2,18 +2,21 @@
 #![warn(missing_docs)]
 
 pub mod controllers;
-pub mod env;
-pub mod episode;
+pub mod engine;
 pub mod error;
 pub mod eval;
 mod files;
+pub mod gym;
 pub mod ik;
 pub mod model;
 pub mod picture;
 pub mod record;
+pub mod scene;
+pub mod sim;
+mod stop;
 pub mod tasks;
 
-pub use env::gym::make;
+pub use gym::make;
 
 pub use error::{Error, Result};
-pub use model::{JointId, LinkId, RobotModel};
+pub use model::{JointId, LinkId, RobotModel, RobotProfile};

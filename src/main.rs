@@ -44,10 +44,10 @@ fn main() -> ExitCode {
     // SIGINT and SIGTERM end the running episode at its next step, close its recording
     // properly and exit 130; a second signal exits at once.
     let _ = ctrlc::set_handler(|| {
-        if reachlab::episode::stop_requested() {
+        if reachlab::engine::stop_requested() {
             std::process::exit(130);
         }
-        reachlab::episode::request_stop();
+        reachlab::engine::request_stop();
     });
     let result = match cli.command {
         Command::Run(args) => cli::run::run(args),

@@ -31,7 +31,7 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn controller_ticks_and_kinematics_do_not_allocate() {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = reachlab::env::Sim::new(&model, reachlab::env::SimConfig::default()).unwrap();
+    let mut sim = reachlab::sim::Sim::new(&model, reachlab::sim::SimConfig::default()).unwrap();
     let mut task = make_task("reach", &model).unwrap();
     let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(2);
     let mut q = vec![0.0; model.dof()];

@@ -7,12 +7,13 @@ use proptest::prelude::*;
 use reachlab::RobotModel;
 use reachlab::controllers::linalg::DampedInverse;
 use reachlab::controllers::{
-    ControlInput, ControlStatus, Controller, Dls, Gaze, Goal, HandPose, HandPosition, JointLimits, Objective, Pinv,
-    Posture, Priority, make_controller, rest_posture,
+    ControlInput, ControlStatus, Controller, Dls, Gaze, HandPose, HandPosition, JointLimits, Objective, Pinv, Posture,
+    Priority, make_controller,
 };
-use reachlab::env::{Sim, SimConfig};
-use reachlab::episode::run_episode;
+use reachlab::engine::{Engine, run_episode};
 use reachlab::model::LinkPoses;
+use reachlab::scene::Goal;
+use reachlab::sim::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 
 fn humanoid() -> RobotModel {
@@ -89,7 +90,7 @@ fn every_objective_jacobian_matches_finite_differences() {
             (Box::new(HandPosition::new(&model, "hand").unwrap()), 1e-7),
             (Box::new(HandPose::new(&model, "hand").unwrap()), 1e-4),
             (Box::new(Gaze::new(&model, "gaze").unwrap()), 1e-7),
-            (Box::new(Posture::new(rest_posture(&model)).with_weights(vec![0.5; 13])), 1e-7),
+            (Box::new(Posture::new(model.roles().rest.clone()).with_weights(vec![0.5; 13])), 1e-7),
             (Box::new(JointLimits::new(&model, 0.3)), 1e-7),
         ];
         for (objective, tolerance) in objectives.iter_mut() {
@@ -134,7 +135,7 @@ proptest! {
     fn a_null_space_posture_step_lowers_the_cost_and_leaves_the_hand_still(unit in proptest::collection::vec(0.05f64..0.95, 13)) {
         let model = humanoid();
         let q = config(&model, &unit);
-        let posture = Posture::new(rest_posture(&model));
+        let posture = Posture::new(model.roles().rest.clone());
         let j = hand_jacobian(&model, &q);
         let mut inverse = DampedInverse::new(3, 13);
         prop_assume!(inverse.factor(&j, 3, 0.0));
@@ -249,13 +250,12 @@ fn near_a_singularity_pinv_blows_up_while_dls_stays_bounded() {
 #[test]
 fn every_reaching_controller_succeeds_on_seeded_reaches_within_the_limits() {
     let model = humanoid();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     for name in ["pinv", "dls", "nullspace", "todorov", "priority", "minjerk", "qp", "extended"] {
         let mut controller = make_controller(name, &model).unwrap();
         let mut successes = 0;
         for seed in 0..20 {
-            let m = run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, None).unwrap();
+            let m = run_episode(&mut engine, controller.as_mut(), seed, None).unwrap();
             successes += m.success as usize;
             assert!(
                 m.max_limit_violation_rad <= 2e-3,
@@ -395,7 +395,7 @@ fn priority_without_a_hand_target_skips_that_level() {
 fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
     use reachlab::controllers::MinJerk;
     let model = humanoid();
-    let q = reachlab::controllers::rest_posture(&model);
+    let q = model.roles().rest.clone();
     let p = poses(&model, &q);
     let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
     let qd = vec![0.0; 13];
@@ -417,9 +417,10 @@ fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
 /// obstacle (a 5 cm sphere) placed halfway along the straight line from the start hand
 /// position to the target, under `controller`.
 fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
-    use reachlab::controllers::{Obstacle, ObstacleDistance};
-    use reachlab::env::SceneObject;
+    use reachlab::controllers::ObstacleDistance;
     use reachlab::model::Geometry;
+    use reachlab::scene::Obstacle;
+    use reachlab::scene::SceneObject;
     let model = humanoid();
     let (mut sim, task, q) = reach_start(seed);
     let start = poses(&model, &q).get(model.link_id("hand").unwrap()).translation.vector;
@@ -432,7 +433,7 @@ fn closest_approach(controller: &mut dyn Controller, seed: u64) -> f64 {
         geometry: geometry.clone(),
         pose,
         rgba: [1.0, 0.0, 0.0, 1.0],
-        body: reachlab::env::Body::Fixed,
+        body: reachlab::scene::Body::Fixed,
     })
     .unwrap();
     sim.reset(&q).unwrap();
@@ -469,8 +470,9 @@ fn qp_keeps_every_link_clear_of_an_obstacle_that_transpose_hits() {
 
 #[test]
 fn the_obstacle_distance_gradient_matches_finite_differences() {
-    use reachlab::controllers::{Obstacle, ObstacleDistance};
+    use reachlab::controllers::ObstacleDistance;
     use reachlab::model::Geometry;
+    use reachlab::scene::Obstacle;
     let model = humanoid();
     let q = config(&model, &[0.5, 0.5, 0.3, 0.4, 0.5, 0.6, 0.5, 0.4, 0.6, 0.5, 0.5, 0.5, 0.5]);
     let p = poses(&model, &q);
@@ -503,8 +505,9 @@ fn the_obstacle_distance_gradient_matches_finite_differences() {
 
 #[test]
 fn the_active_set_and_interior_point_solvers_agree() {
-    use reachlab::controllers::{Obstacle, Qp};
+    use reachlab::controllers::Qp;
     use reachlab::model::Geometry;
+    use reachlab::scene::Obstacle;
     let model = humanoid();
     let mut state = 0.61f64;
     let mut next = || {
@@ -547,7 +550,7 @@ fn the_active_set_and_interior_point_solvers_agree() {
 fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularities() {
     use reachlab::controllers::Extended;
     let model = humanoid();
-    let rest = rest_posture(&model);
+    let rest = model.roles().rest.clone();
     // Run to convergence on a reachable target, then check the posture gradient has no
     // component left in the task's null space: N ∇H ≈ 0 (what the extra rows demand).
     let mut q = config(&model, &[0.5, 0.5, 0.4, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5]);
@@ -598,10 +601,11 @@ fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularit
 
 #[test]
 fn detour_plans_a_clear_path_over_a_wall_and_passes_through_without_obstacles() {
-    use reachlab::controllers::{Detour, Obstacle, Qp};
+    use reachlab::controllers::{Detour, Qp};
     use reachlab::model::Geometry;
+    use reachlab::scene::Obstacle;
     let model = humanoid();
-    let q = rest_posture(&model);
+    let q = model.roles().rest.clone();
     let p = poses(&model, &q);
     let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
     let target = hand + Vector3::new(0.0, 0.35, 0.0);

@@ -2,9 +2,10 @@
 //! that recordings have, and its panel tree only names panels it configures.
 
 use reachlab::controllers::make_controller;
-use reachlab::env::{Sim, SimConfig};
+use reachlab::engine::Engine;
 use reachlab::model::RobotModel;
 use reachlab::record::TOPICS;
+use reachlab::sim::SimConfig;
 use reachlab::tasks::make_task;
 use serde_json::Value;
 use std::path::Path;
@@ -37,10 +38,9 @@ fn the_foxglove_layout_names_only_what_recordings_have() {
     // A recording's schemas: every field a plot path names must be in its topic's schema.
     let model = RobotModel::humanoid().unwrap();
     let path = Path::new(env!("CARGO_TARGET_TMPDIR")).join("layout_reach.mcap");
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     let mut controller = make_controller("dls", &model).unwrap();
-    reachlab::episode::run_episode(&mut sim, task.as_mut(), controller.as_mut(), 0, Some(&path)).unwrap();
+    reachlab::engine::run_episode(&mut engine, controller.as_mut(), 0, Some(&path)).unwrap();
     let bytes = std::fs::read(&path).unwrap();
     let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
     let schema_of = |topic: &str| {

@@ -2,7 +2,7 @@
 //! invalid actions, the vector env against envs stepped one by one, recording, and the
 //! learning example.
 
-use reachlab::env::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepOutcome, TaskEnv, VecEnv, check_env};
+use reachlab::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepOutcome, TaskEnv, VecEnv, check_env};
 
 #[path = "../examples/learn_reach.rs"]
 #[allow(dead_code)]
@@ -113,10 +113,10 @@ fn hand_velocity_moves_the_hand_and_residual_zero_is_the_controller() {
         }
     };
     let model = reachlab::RobotModel::humanoid().unwrap();
-    let mut sim = reachlab::env::Sim::new(&model, Default::default()).unwrap();
-    let mut task = reachlab::tasks::make_task("reach", &model).unwrap();
+    let task = reachlab::tasks::make_task("reach", &model).unwrap();
+    let mut engine = reachlab::engine::Engine::new(&model, task, Default::default()).unwrap();
     let mut dls = reachlab::controllers::make_controller("dls", &model).unwrap();
-    let m = reachlab::episode::run_episode(&mut sim, task.as_mut(), dls.as_mut(), 4, None).unwrap();
+    let m = reachlab::engine::run_episode(&mut engine, dls.as_mut(), 4, None).unwrap();
     assert_eq!((steps, success), (m.steps, m.success));
 }
 

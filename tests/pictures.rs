@@ -2,10 +2,11 @@
 //! drawn in them, and clear errors for bad times, sizes and files.
 
 use reachlab::controllers::make_controller;
-use reachlab::env::{Sim, SimConfig};
+use reachlab::engine::Engine;
 use reachlab::model::RobotModel;
 use reachlab::picture::{plot, snapshot};
 use reachlab::record::RecordedEpisode;
+use reachlab::sim::SimConfig;
 use reachlab::tasks::make_task;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -19,10 +20,9 @@ fn dir(name: &str) -> PathBuf {
 
 fn record(task: &str, path: &Path) {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task(task, &model).unwrap();
+    let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
     let mut controller = make_controller("qp", &model).unwrap();
-    reachlab::episode::run_episode(&mut sim, task.as_mut(), controller.as_mut(), 3, Some(path)).unwrap();
+    reachlab::engine::run_episode(&mut engine, controller.as_mut(), 3, Some(path)).unwrap();
 }
 
 /// Width, height and RGB(A) pixels of a PNG.

@@ -2,20 +2,20 @@
 //! controller contract every controller must keep.
 
 use reachlab::RobotModel;
-use reachlab::controllers::{ControlInput, ControlStatus, Goal, make_controller};
-use reachlab::env::{Sim, SimConfig};
-use reachlab::episode::run_episode;
+use reachlab::controllers::{ControlInput, ControlStatus, make_controller};
+use reachlab::engine::{Engine, run_episode};
+use reachlab::scene::Goal;
+use reachlab::sim::SimConfig;
 use reachlab::tasks::{Outcome, make_task};
 
 #[test]
 fn transpose_succeeds_on_at_least_90_percent_of_20_seeded_reaches() {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     let mut controller = make_controller("transpose", &model).unwrap();
     let mut successes = 0;
     for seed in 0..20 {
-        let m = run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, None).unwrap();
+        let m = run_episode(&mut engine, controller.as_mut(), seed, None).unwrap();
         assert!(m.max_limit_violation_rad <= 2e-3, "seed {seed}: limit violated by {}", m.max_limit_violation_rad);
         if m.success {
             successes += 1;
@@ -31,16 +31,15 @@ fn transpose_succeeds_on_at_least_90_percent_of_20_seeded_reaches() {
 #[test]
 fn different_seeds_draw_different_targets_and_the_same_seed_the_same() {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     let mut c = make_controller("transpose", &model).unwrap();
-    let a = run_episode(&mut sim, task.as_mut(), c.as_mut(), 1, None).unwrap();
-    let goal_a = task.goal().clone();
-    let b = run_episode(&mut sim, task.as_mut(), c.as_mut(), 1, None).unwrap();
-    assert_eq!(task.goal(), &goal_a);
+    let a = run_episode(&mut engine, c.as_mut(), 1, None).unwrap();
+    let goal_a = engine.task().goal().clone();
+    let b = run_episode(&mut engine, c.as_mut(), 1, None).unwrap();
+    assert_eq!(engine.task().goal(), &goal_a);
     assert_eq!((a.steps, a.final_error.to_bits()), (b.steps, b.final_error.to_bits()));
-    run_episode(&mut sim, task.as_mut(), c.as_mut(), 2, None).unwrap();
-    assert_ne!(task.goal(), &goal_a);
+    run_episode(&mut engine, c.as_mut(), 2, None).unwrap();
+    assert_ne!(engine.task().goal(), &goal_a);
 }
 
 #[test]
@@ -86,10 +85,10 @@ fn invalid_reach_configs_are_rejected_by_field() {
     }
     // A sector entirely below the minimum height can never produce a target.
     let impossible = ReachConfig { elevation: [-1.5, -1.4], min_height: 1.2, ..ReachConfig::default() };
-    let mut task = Reach::new(&model, impossible).unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut engine =
+        Engine::new(&model, Box::new(Reach::new(&model, impossible).unwrap()), SimConfig::default()).unwrap();
     let mut c = make_controller("transpose", &model).unwrap();
-    let err = run_episode(&mut sim, &mut task, c.as_mut(), 0, None).unwrap_err().to_string();
+    let err = run_episode(&mut engine, c.as_mut(), 0, None).unwrap_err().to_string();
     assert!(err.contains("no target in 1000 draws"), "{err}");
 }
 
@@ -99,10 +98,14 @@ fn the_hold_lasts_the_full_hold_time() {
     // needs hold_time = 0.25 s measured from there: at t = 0.28 s, step 14, not step 13.
     use reachlab::tasks::{Reach, ReachConfig};
     let model = RobotModel::humanoid().unwrap();
-    let mut task = Reach::new(&model, ReachConfig { tolerance: 10.0, ..ReachConfig::default() }).unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+    let mut engine = Engine::new(
+        &model,
+        Box::new(Reach::new(&model, ReachConfig { tolerance: 10.0, ..ReachConfig::default() }).unwrap()),
+        SimConfig::default(),
+    )
+    .unwrap();
     let mut c = make_controller("transpose", &model).unwrap();
-    let m = run_episode(&mut sim, &mut task, c.as_mut(), 0, None).unwrap();
+    let m = run_episode(&mut engine, c.as_mut(), 0, None).unwrap();
     assert!(m.success);
     assert_eq!(m.steps, 14);
 }
@@ -112,12 +115,12 @@ fn episodes_report_how_far_the_hard_stops_put_joints_back() {
     // At dt 0.05 the unreachable task's arm, stretched against its stops, gets pushed past
     // them within a step; the hard stops put it back and the episode reports by how much.
     let model = RobotModel::humanoid().unwrap();
-    let mut task = make_task("unreachable", &model).unwrap();
     let mut controller = make_controller("dls", &model).unwrap();
     let coarse = SimConfig { dt: 0.05, substeps: 1, ..SimConfig::default() };
     let mut episode = |hard_joint_stops| {
-        let mut sim = Sim::new(&model, SimConfig { hard_joint_stops, ..coarse }).unwrap();
-        run_episode(&mut sim, task.as_mut(), controller.as_mut(), 1, None).unwrap()
+        let task = make_task("unreachable", &model).unwrap();
+        let mut engine = Engine::new(&model, task, SimConfig { hard_joint_stops, ..coarse }).unwrap();
+        run_episode(&mut engine, controller.as_mut(), 1, None).unwrap()
     };
     let stopped = episode(true);
     assert!(stopped.max_stop_correction_rad > 1e-5, "{}", stopped.max_stop_correction_rad);

@@ -6,9 +6,9 @@ use foxglove::Decode;
 use foxglove::messages::{FrameTransforms, Log, PoseInFrame, PosesInFrame, SceneUpdate};
 use reachlab::RobotModel;
 use reachlab::controllers::make_controller;
-use reachlab::env::{Sim, SimConfig};
-use reachlab::episode::{EpisodeMetrics, run_episode};
+use reachlab::engine::{Engine, EpisodeMetrics, run_episode};
 use reachlab::record::{TOPICS, inspect};
+use reachlab::sim::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -71,10 +71,9 @@ fn dir(name: &str) -> PathBuf {
 
 fn record(seed: u64, path: &Path) -> EpisodeMetrics {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     let mut controller = make_controller("transpose", &model).unwrap();
-    run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, Some(path)).unwrap()
+    run_episode(&mut engine, controller.as_mut(), seed, Some(path)).unwrap()
 }
 
 /// Every message of a file: topic, log time, payload.
@@ -294,7 +293,7 @@ fn the_manipulability_ellipsoid_has_the_singular_values_of_the_linear_jacobian_a
         let (a, _) = ellipsoid(&j);
         a.min() / a.max()
     };
-    let home = reachlab::controllers::rest_posture(&model);
+    let home = model.roles().rest.clone();
     let mut stretched = home.clone();
     stretched[model.joint_id("r_elbow").unwrap().0] = 0.0;
     stretched[model.joint_id("torso_pitch").unwrap().0] = 0.0;
@@ -337,11 +336,10 @@ fn a_recording_path_that_cannot_be_written_fails_before_the_episode_runs() {
     let blocker = out.join("not_a_folder");
     std::fs::write(&blocker, b"a file").unwrap();
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     let mut controller = make_controller("transpose", &model).unwrap();
     let path = blocker.join("episode.mcap");
-    let err = run_episode(&mut sim, task.as_mut(), controller.as_mut(), 0, Some(&path)).unwrap_err().to_string();
+    let err = run_episode(&mut engine, controller.as_mut(), 0, Some(&path)).unwrap_err().to_string();
     assert!(err.contains("cannot create folder") && err.contains("not_a_folder"), "{err}");
-    assert_eq!(sim.time(), 0.0, "the episode ran although it could not be recorded");
+    assert_eq!(engine.sim().time(), 0.0, "the episode ran although it could not be recorded");
 }

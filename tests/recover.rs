@@ -2,9 +2,10 @@
 //! simulated time, `reachlab recover` rewrites the rest as a valid file that still
 //! replays, and every kind of damage gets its own clear error.
 
-use reachlab::env::gym::Env;
-use reachlab::env::gym::EnvConfig;
-use reachlab::record::replay::{Verdict, verify};
+use reachlab::engine::Engine;
+use reachlab::engine::replay::{Verdict, verify};
+use reachlab::gym::Env;
+use reachlab::gym::EnvConfig;
 use reachlab::record::{FLUSH_PERIOD_S, RECOVERED_METADATA, inspect, recover};
 use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
@@ -105,15 +106,14 @@ fn a_recording_process_killed_mid_episode_loses_at_most_a_second_and_is_recovere
 /// One episode recorded by `run_episode`, as bytes.
 fn recording(d: &Path) -> Vec<u8> {
     use reachlab::controllers::make_controller;
-    use reachlab::env::{Sim, SimConfig};
     use reachlab::model::RobotModel;
+    use reachlab::sim::SimConfig;
     use reachlab::tasks::make_task;
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    let mut task = make_task("reach", &model).unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
     let mut controller = make_controller("dls", &model).unwrap();
     let path = d.join("full.mcap");
-    reachlab::episode::run_episode(&mut sim, task.as_mut(), controller.as_mut(), 2, Some(&path)).unwrap();
+    reachlab::engine::run_episode(&mut engine, controller.as_mut(), 2, Some(&path)).unwrap();
     std::fs::read(path).unwrap()
 }
 

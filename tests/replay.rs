@@ -4,11 +4,11 @@
 
 use reachlab::RobotModel;
 use reachlab::controllers::{CONTROLLERS, Controller, MinJerk, Qp, make_controller};
-use reachlab::env::gym::{ActionMode, Env, EnvConfig};
-use reachlab::env::{Sim, SimConfig};
-use reachlab::episode::run_episode;
+use reachlab::engine::replay::{Verdict, recorded_sim_config, verify};
+use reachlab::engine::{Engine, run_episode};
+use reachlab::gym::{ActionMode, Env, EnvConfig};
 use reachlab::record::inspect;
-use reachlab::record::replay::{Verdict, recorded_sim_config, verify};
+use reachlab::sim::SimConfig;
 use reachlab::tasks::{TASKS, make_task, make_task_with};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -23,9 +23,8 @@ fn dir(name: &str) -> PathBuf {
 /// Records one episode of `task` with `config`; returns its steps.
 fn record(config: SimConfig, task: &str, mut controller: Box<dyn Controller>, seed: u64, path: &Path) -> usize {
     let model = RobotModel::humanoid().unwrap();
-    let mut sim = Sim::new(&model, config).unwrap();
-    let mut t = make_task(task, &model).unwrap();
-    run_episode(&mut sim, t.as_mut(), controller.as_mut(), seed, Some(path)).unwrap().steps
+    let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), config).unwrap();
+    run_episode(&mut engine, controller.as_mut(), seed, Some(path)).unwrap().steps
 }
 
 /// The setting `reachlab bench` compares with Pusher-v5 (the head a multibody of its own).
@@ -47,11 +46,11 @@ fn every_task_replays_bit_for_bit_with_its_recorded_parameters() {
         let mut params: BTreeMap<String, String> = make_task(task, &model).unwrap().params().into_iter().collect();
         let limit: f64 = params["time_limit"].parse().unwrap();
         params.insert("time_limit".into(), format!("{}", (0.4 * limit).min(1.5)));
-        let mut t = make_task_with(task, &model, &params).unwrap();
+        let t = make_task_with(task, &model, &params).unwrap();
         let mut c = make_controller(CONTROLLERS[i % CONTROLLERS.len()], &model).unwrap();
-        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let mut engine = Engine::new(&model, t, SimConfig::default()).unwrap();
         let path = out.join(format!("{task}.mcap"));
-        let steps = run_episode(&mut sim, t.as_mut(), c.as_mut(), i as u64, Some(&path)).unwrap().steps;
+        let steps = run_episode(&mut engine, c.as_mut(), i as u64, Some(&path)).unwrap().steps;
         identical(&path, steps);
     }
 }
@@ -222,4 +221,33 @@ fn the_replay_command_says_identical_or_where_it_diverges() {
     let o = run(&["replay", file.to_str().unwrap()]);
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("diverges at step 1") && e.contains("/joint_states"), "{e}");
+}
+
+/// Every recording in `tests/fixtures/recordings` (made by main before the one-engine
+/// redesign: every task, the three physics settings of docs/bench.md, the gym's three
+/// action modes) re-simulates bit for bit: recordings stay replayable across changes of
+/// the code that made them.
+#[test]
+fn recordings_made_before_the_engine_replay_bit_for_bit() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/recordings");
+    let mut checked = 0;
+    for folder in std::fs::read_dir(&root).unwrap() {
+        let folder = folder.unwrap().path();
+        if !folder.is_dir() {
+            continue;
+        }
+        for file in std::fs::read_dir(&folder).unwrap() {
+            let path = file.unwrap().path();
+            if path.extension().is_some_and(|e| e == "mcap") {
+                let verdict = verify(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                assert!(
+                    matches!(verdict, Verdict::Identical { steps } if steps > 0),
+                    "{}: {verdict:?}",
+                    path.display()
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 33, "fixtures found under {}", root.display());
 }

@@ -2,7 +2,7 @@
 
 use rand::rngs::StdRng;
 use rand::{RngExt, SeedableRng};
-use reachlab::env::{Sim, SimConfig, accuracy};
+use reachlab::sim::{Sim, SimConfig, accuracy};
 use reachlab::{LinkId, RobotModel};
 
 fn humanoid() -> RobotModel {

@@ -5,12 +5,14 @@
 use clap::Args;
 use nalgebra::Isometry3;
 use rand::SeedableRng;
-use reachlab::controllers::{CONTROLLERS, ControlInput, ControlStatus, Goal, make_controller};
-use reachlab::env::gym::{Autoreset, Env, EnvConfig, VecEnv};
-use reachlab::env::{Body, SceneObject, Sim, SimConfig, accuracy};
-use reachlab::episode::run_episode;
+use reachlab::controllers::{CONTROLLERS, ControlInput, ControlStatus, make_controller};
+use reachlab::engine::{Engine, run_episode};
 use reachlab::eval::evaluate;
+use reachlab::gym::{Autoreset, Env, EnvConfig, VecEnv};
 use reachlab::model::Geometry;
+use reachlab::scene::Goal;
+use reachlab::scene::{Body, SceneObject};
+use reachlab::sim::{Sim, SimConfig, accuracy};
 use reachlab::tasks::{TaskRng, make_task};
 use reachlab::{Result, RobotModel};
 use serde_json::{Value, json};
@@ -77,7 +79,7 @@ fn env_rate(sim: SimConfig, steps: usize) -> Result<f64> {
 /// the `joint_velocity` actions drawn from s, so the same seed gives the same episodes in
 /// any vector env), on `threads` worker threads besides the caller's.
 struct VecStepper {
-    vec: VecEnv<reachlab::env::gym::TaskEnv>,
+    vec: VecEnv<reachlab::gym::TaskEnv>,
     /// Per env, its cycle of actions.
     streams: Arc<Vec<Vec<Vec<f32>>>>,
     /// One round's actions, `[N × act_dim]`.
@@ -327,13 +329,12 @@ fn thread_cpu_s() -> f64 {
 /// time leaves out and the wall time includes only where it holds the simulation up.
 fn episode_time_s(seed: u64, record: bool) -> Result<(f64, f64)> {
     let model = RobotModel::humanoid()?;
-    let mut sim = Sim::new(&model, SimConfig::default())?;
-    let mut task = make_task("track", &model)?;
+    let mut engine = Engine::new(&model, make_task("track", &model)?, SimConfig::default())?;
     let mut controller = make_controller("dls", &model)?;
     let file = std::env::temp_dir().join(format!("reachlab-bench-{}.mcap", std::process::id()));
     let _ = std::fs::remove_file(&file);
     let (cpu, wall) = (thread_cpu_s(), Instant::now());
-    run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, record.then_some(file.as_path()))?;
+    run_episode(&mut engine, controller.as_mut(), seed, record.then_some(file.as_path()))?;
     let spent = (thread_cpu_s() - cpu, wall.elapsed().as_secs_f64());
     let _ = std::fs::remove_file(&file);
     Ok(spent)

@@ -4,8 +4,8 @@ use super::settings::PhysicsArgs;
 use clap::{Args, ValueEnum};
 use reachlab::Result;
 use reachlab::controllers::CONTROLLERS;
-use reachlab::env::SimConfig;
 use reachlab::eval::{csv, evaluate, markdown, success_grid};
+use reachlab::sim::SimConfig;
 use reachlab::tasks::TASKS;
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! `reachlab list`: every task and controller with parameters, defaults and units.
 
 use reachlab::controllers::{CONTROLLERS, make_controller};
-use reachlab::env::gym::{ActionMode, ENVS, Env, EnvConfig};
+use reachlab::gym::{ActionMode, ENVS, Env, EnvConfig};
 use reachlab::tasks::{TASKS, make_task};
 use reachlab::{Result, RobotModel};
 

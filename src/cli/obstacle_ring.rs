@@ -3,8 +3,9 @@
 //! import the binary's modules).
 
 use nalgebra::{Isometry3, Vector3};
-use reachlab::controllers::{ControlInput, Goal, Obstacle, ObstacleDistance};
+use reachlab::controllers::{ControlInput, ObstacleDistance};
 use reachlab::model::{Geometry, LinkPoses};
+use reachlab::scene::{Goal, Obstacle};
 use reachlab::{Result, RobotModel};
 
 /// `count` fixed 2 cm spheres around the hand, each 4–12 cm from the nearest link: all

@@ -1,7 +1,7 @@
 //! `reachlab replay`: re-simulate a recording from the file alone.
 
 use clap::Args;
-use reachlab::record::replay::{Verdict, rerecord, verify};
+use reachlab::engine::replay::{Verdict, rerecord, verify};
 use reachlab::{Error, Result};
 use std::path::PathBuf;
 

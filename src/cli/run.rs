@@ -3,8 +3,7 @@
 use super::settings::{PhysicsArgs, RunFile, RunSettings, parse_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
-use reachlab::env::Sim;
-use reachlab::episode::{EpisodeMetrics, run_episode, run_live_episode};
+use reachlab::engine::{Engine, EpisodeMetrics, Recorder};
 use reachlab::record::LiveServer;
 use reachlab::tasks::make_task;
 use reachlab::{Error, Result, RobotModel};
@@ -90,7 +89,6 @@ impl RunArgs {
 pub fn run(args: RunArgs) -> Result<()> {
     let s = args.settings()?;
     let model = RobotModel::humanoid()?;
-    let mut task = make_task(&s.task, &model)?;
     let mut controller = make_controller(&s.controller, &model)?;
     for (name, value) in &s.params {
         controller.set_param(name, *value)?;
@@ -100,7 +98,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         wrapped.set_param("duration", duration)?;
         controller = Box::new(wrapped);
     }
-    let mut sim = Sim::new(&model, s.sim)?;
+    let mut engine = Engine::new(&model, make_task(&s.task, &model)?, s.sim)?;
     let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
     // A progress bar on a terminal, once the run has lasted a couple of seconds.
     let bar = indicatif::ProgressBar::with_draw_target(Some(s.episodes), indicatif::ProgressDrawTarget::hidden());
@@ -114,13 +112,10 @@ pub fn run(args: RunArgs) -> Result<()> {
     for i in 0..s.episodes {
         let seed = s.seed.wrapping_add(i);
         let file = s.record.then(|| s.out.join(format!("{}_{}_seed{seed}.mcap", s.task, s.controller)));
-        let metrics = match (&live, &file) {
-            (Some(live), Some(file)) => {
-                run_live_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file, live)
-            }
-            _ => run_episode(&mut sim, task.as_mut(), controller.as_mut(), seed, file.as_deref()),
-        };
-        all.push(metrics?);
+        let mut recorder = file.as_deref().map(|f| Recorder::to_file(f, live.as_ref()));
+        let mut metrics = engine.run_episode(controller.as_mut(), seed, &mut recorder)?;
+        metrics.file = file;
+        all.push(metrics);
         bar.inc(1);
         if !shown && std::io::stderr().is_terminal() && started.elapsed().as_secs_f64() > 2.0 {
             bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());

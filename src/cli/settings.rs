@@ -1,7 +1,7 @@
 //! Settings of `reachlab run`: defaults, then a TOML file (`--config`), then flags.
 
 use clap::Args;
-use reachlab::env::SimConfig;
+use reachlab::sim::SimConfig;
 use reachlab::{Error, Result};
 use serde::Deserialize;
 use std::collections::BTreeMap;

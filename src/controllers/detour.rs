@@ -2,9 +2,10 @@
 //! the waypoints. Pushing toward the goal stalls behind a wall (the task gradient points
 //! into it); a path does not.
 
-use super::{ControlInput, ControlReport, Controller, Goal, Obstacle, Param, positive, set_inner_param};
+use super::{ControlInput, ControlReport, Controller, Param, positive, set_inner_param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
+use crate::scene::{Goal, Obstacle};
 use nalgebra::Vector3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -54,7 +55,7 @@ impl<C: Controller> Detour<C> {
             inner,
             margin: 0.08,
             cell: 0.03,
-            hand: model.link_id("hand")?,
+            hand: model.roles().hand,
             grid: Grid::new(),
             waypoints: Vec::with_capacity(MAX_WAYPOINTS),
             next: 0,

@@ -41,7 +41,7 @@ impl Dls {
             adaptive_below: 0.0,
             singular_below: 1e-3,
             name: "dls",
-            clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
         })
     }
 
@@ -52,7 +52,7 @@ impl Dls {
         Ok(Self {
             singular_below: 1e-4,
             name: "dls_pose",
-            clik: Clik::new(Box::new(HandPose::new(model, "hand")?), model),
+            clik: Clik::new(Box::new(HandPose::new(model, &model.profile().hand)?), model),
             ..Self::new(model)?
         })
     }

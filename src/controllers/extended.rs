@@ -3,7 +3,7 @@
 
 use super::clik::{Clik, norm};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Param};
-use super::{clamp_to_limits, positive, rest_posture, unknown_param};
+use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::{Error, Result};
 use crate::model::{LinkId, LinkPoses, RobotModel};
 use nalgebra::{DMatrix, Matrix3, Vector3};
@@ -43,8 +43,10 @@ impl std::fmt::Debug for Extended {
 }
 
 impl Extended {
-    /// The extended-Jacobian controller for the humanoid's `hand`, J_a = (r_shoulder_pitch,
-    /// r_shoulder_roll, r_elbow), posture toward [`rest_posture`].
+    /// The extended-Jacobian controller for the robot's hand, J_a = the columns of its
+    /// profile's positioning joints (the humanoid's r_shoulder_pitch, r_shoulder_roll,
+    /// r_elbow), or of the three arm joints that span the most at the rest posture
+    /// ([`widest_partition`]) where the profile names none, posture toward the robot's rest posture ([`Roles::rest`](crate::model::Roles::rest)).
     pub fn new(model: &RobotModel) -> Result<Self> {
         let n = model.dof();
         if n < 4 {
@@ -53,15 +55,17 @@ impl Extended {
                 why: format!("needs a redundant robot (n > 3 joints), this one has {n}"),
             });
         }
-        let pick = |name: &str| model.joint_id(name).map(|j| j.0);
-        let partition = [pick("r_shoulder_pitch")?, pick("r_shoulder_roll")?, pick("r_elbow")?];
+        let partition = match model.roles().positioning {
+            Some(joints) => joints,
+            None => widest_partition(model)?,
+        };
         Ok(Self {
             gain: 5.0,
             posture_gain: 1.0,
-            clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
-            hand: model.link_id("hand")?,
+            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            hand: model.roles().hand,
             partition,
-            rest: rest_posture(model),
+            rest: model.roles().rest.clone(),
             poses: model.new_link_poses(),
             full: model.new_jacobian(),
             q: vec![0.0; n],
@@ -97,6 +101,38 @@ impl Extended {
         }
         true
     }
+}
+
+/// The three arm joints ([`Roles::arm`](crate::model::Roles::arm)) whose columns of the
+/// hand's linear Jacobian at the rest posture have the largest |det J_a| relative to
+/// the product of their norms (the most independent directions, whatever the lever
+/// arms), the first such triple in model order. Fails on an arm of fewer than three
+/// joints or one whose every triple is singular there.
+pub fn widest_partition(model: &RobotModel) -> Result<[usize; 3]> {
+    let roles = model.roles();
+    let mut poses = model.new_link_poses();
+    let mut jacobian = model.new_jacobian();
+    model.forward_kinematics(&roles.rest, &mut poses)?;
+    model.jacobian_into(&poses, roles.hand, &Vector3::zeros(), &mut jacobian)?;
+    let arm: Vec<usize> = (0..model.dof()).filter(|&i| roles.arm[i]).collect();
+    let column = |c: usize| Vector3::from_fn(|r, _| jacobian[(r, c)]);
+    let mut best = (0.0, None);
+    for (i, &a) in arm.iter().enumerate() {
+        for (j, &b) in arm.iter().enumerate().skip(i + 1) {
+            for &c in &arm[j + 1..] {
+                let (ca, cb, cc) = (column(a), column(b), column(c));
+                let scale = ca.norm() * cb.norm() * cc.norm();
+                let spread = if scale > 0.0 { ca.cross(&cb).dot(&cc).abs() / scale } else { 0.0 };
+                if spread > best.0 + 1e-12 {
+                    best = (spread, Some([a, b, c]));
+                }
+            }
+        }
+    }
+    best.1.filter(|_| best.0 > PARTITION_TOLERANCE).ok_or_else(|| Error::InvalidValue {
+        what: "extended Jacobian".into(),
+        why: format!("no three of the {} arm joints move the hand independently at the rest posture", arm.len()),
+    })
 }
 
 /// Relative |det J_a| below which the joint partition counts as singular.

@@ -6,7 +6,8 @@ use super::{positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
 
-/// Gaze control with the head joints only (names starting `neck` or `eyes`): the 2-D
+/// Gaze control with the joints of the robot's gaze role only (the humanoid's neck and
+/// eyes): the 2-D
 /// [`Gaze`] objective solved by damped least squares, q̇ = J*(K e), every other joint
 /// still. Follows a moving point, since the error is re-evaluated every tick. Use the
 /// [`Gaze`] objective inside `priority` to gaze and reach at once.
@@ -20,13 +21,13 @@ pub struct GazeController {
 }
 
 impl GazeController {
-    /// A gaze controller for the `gaze` frame of `model`.
+    /// A gaze controller for the gaze frame of `model`'s profile (an error without one).
     pub fn new(model: &RobotModel) -> Result<Self> {
-        let mask = model.joint_names().map(|n| n.starts_with("neck") || n.starts_with("eyes")).collect();
+        let frame = model.gaze_frame("controller 'gaze'")?;
         Ok(Self {
             gain: 10.0,
             lambda: 0.01,
-            clik: Clik::new(Box::new(Gaze::new(model, "gaze")?), model).with_mask(mask),
+            clik: Clik::new(Box::new(Gaze::new(model, frame)?), model).with_mask(model.roles().gaze_joints.clone()),
         })
     }
 }

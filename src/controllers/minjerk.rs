@@ -1,8 +1,9 @@
 //! Minimum-jerk reference for the hand target (Flash & Hogan 1985).
 
-use super::{ControlInput, ControlReport, Controller, Goal, Param, positive, set_inner_param};
+use super::{ControlInput, ControlReport, Controller, Param, positive, set_inner_param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
+use crate::scene::Goal;
 use nalgebra::Vector3;
 
 /// Position and velocity of the minimum-jerk path from `start` to `end` over `duration`
@@ -38,14 +39,7 @@ pub struct MinJerk<C> {
 impl<C: Controller> MinJerk<C> {
     /// Wraps `inner` for the `hand` frame of `model`, T = 1 s.
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
-        Ok(Self {
-            inner,
-            duration: 1.0,
-            hand: model.link_id("hand")?,
-            start: Vector3::zeros(),
-            target: None,
-            elapsed: 0.0,
-        })
+        Ok(Self { inner, duration: 1.0, hand: model.roles().hand, start: Vector3::zeros(), target: None, elapsed: 0.0 })
     }
 }
 

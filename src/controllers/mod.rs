@@ -13,7 +13,6 @@ mod detour;
 mod dls;
 mod extended;
 mod gaze;
-mod goal;
 pub mod linalg;
 mod minjerk;
 mod nullspace;
@@ -26,9 +25,8 @@ mod transpose;
 pub use clamp::clamp_to_limits;
 pub use detour::Detour;
 pub use dls::Dls;
-pub use extended::Extended;
+pub use extended::{Extended, widest_partition};
 pub use gaze::GazeController;
-pub use goal::{Goal, Obstacle};
 pub use minjerk::{MinJerk, min_jerk};
 pub use nullspace::{NullSpace, NullSpaceForm};
 pub use objectives::{DistanceRow, Gaze, HandPose, HandPosition, JointLimits, ObstacleDistance, Posture};
@@ -39,6 +37,7 @@ pub use transpose::Transpose;
 
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
+use crate::scene::Goal;
 use nalgebra::DMatrix;
 
 /// What a controller sees at one control tick.
@@ -244,19 +243,6 @@ pub(crate) fn set_inner_param(inner: &mut dyn Controller, all: &[Param], name: &
 /// The error for an unknown parameter name of a controller.
 pub(crate) fn unknown_param(params: &[Param], name: &str) -> Error {
     Error::UnknownName { kind: "parameter", name: name.to_string(), valid: join_names(params.iter().map(|p| p.name)) }
-}
-
-/// The posture controllers return to (rad): the humanoid's home posture
-/// ([`crate::tasks::HOME`]) for the joints it names, 0 moved into the limits for the rest.
-pub fn rest_posture(model: &RobotModel) -> Vec<f64> {
-    model
-        .joint_names()
-        .zip(model.limits())
-        .map(|(name, lim)| {
-            let home = crate::tasks::HOME.iter().find(|(n, _)| *n == name).map_or(0.0, |(_, v)| *v);
-            lim.clamp_position(home)
-        })
-        .collect()
 }
 
 /// Checks a parameter value is finite and positive (or zero if allowed).

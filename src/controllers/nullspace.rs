@@ -3,7 +3,7 @@
 use super::clik::{Clik, norm};
 use super::linalg::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param, Posture};
-use super::{clamp_to_limits, positive, rest_posture, unknown_param};
+use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
 use nalgebra::DMatrix;
@@ -41,7 +41,7 @@ pub struct NullSpace {
 }
 
 impl NullSpace {
-    /// A controller for the `hand` frame, posture toward [`rest_posture`].
+    /// A controller for the `hand` frame, posture toward the robot's rest posture ([`Roles::rest`](crate::model::Roles::rest)).
     pub fn new(model: &RobotModel, form: NullSpaceForm) -> Result<Self> {
         let n = model.dof();
         Ok(Self {
@@ -52,8 +52,8 @@ impl NullSpace {
             },
             posture_gain: 1.0,
             lambda: 0.02,
-            clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
-            posture: Posture::new(rest_posture(model)),
+            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            posture: Posture::new(model.roles().rest.clone()),
             projector: DMatrix::zeros(n, n),
             inverse: DampedInverse::new(3, n),
             posture_error: vec![0.0; n],

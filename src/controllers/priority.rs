@@ -3,7 +3,7 @@
 use super::clik::{norm, task_manipulability};
 use super::linalg::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, HandPosition, Objective, Param, Posture};
-use super::{clamp_to_limits, positive, rest_posture, unknown_param};
+use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
 use nalgebra::DMatrix;
@@ -97,12 +97,13 @@ impl Priority {
         })
     }
 
-    /// Gaze at the target (`gaze` frame), then hand position (`hand`), then posture.
+    /// Gaze at the target (the profile's gaze frame), then hand position (its hand), then
+    /// the rest posture.
     pub fn default_stack(model: &RobotModel) -> Result<Self> {
         let levels: Vec<(Box<dyn Objective>, f64)> = vec![
-            (Box::new(Gaze::new(model, "gaze")?), 20.0),
-            (Box::new(HandPosition::new(model, "hand")?), 5.0),
-            (Box::new(Posture::new(rest_posture(model))), 1.0),
+            (Box::new(Gaze::new(model, model.gaze_frame("controller 'priority'")?)?), 20.0),
+            (Box::new(HandPosition::new(model, &model.profile().hand)?), 5.0),
+            (Box::new(Posture::new(model.roles().rest.clone())), 1.0),
         ];
         Self::new(model, levels, 1)
     }

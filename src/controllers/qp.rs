@@ -79,7 +79,7 @@ impl Qp {
             safety: 0.03,
             damper_gain: 0.5,
             active_set: true,
-            clik: Clik::new(Box::new(HandPosition::new(model, "hand")?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
             p: DMatrix::zeros(model.dof(), model.dof()),
             c: DVector::zeros(model.dof()),

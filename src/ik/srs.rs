@@ -3,7 +3,7 @@
 
 use super::chain::Chain;
 use crate::error::{Error, Result};
-use crate::model::RobotModel;
+use crate::model::{JointId, RobotModel};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Vector3};
 use std::f64::consts::PI;
 
@@ -57,20 +57,22 @@ fn wrap(a: f64) -> f64 {
 }
 
 impl SrsArm {
-    /// The right arm of `model` (the built-in humanoid or a URDF with the same layout):
-    /// the chain from the link above `r_shoulder_pitch` to `hand`. Fails, saying which
-    /// part differs, if the chain is not that S-R-S layout.
+    /// The arm of `model`'s profile (the built-in humanoid's right arm, or a URDF with
+    /// the same layout): the chain of its last seven arm joints, from the link above the
+    /// first of them to the hand. Fails, saying which part differs, if the chain is not
+    /// that S-R-S layout.
     pub fn right_arm(model: &RobotModel) -> Result<Self> {
-        let shoulder = model.joint_id("r_shoulder_pitch")?;
-        let joint = model
-            .joints()
-            .iter()
-            .find(|j| j.dof == Some(shoulder))
-            .ok_or_else(|| Error::UnknownJoint { name: "r_shoulder_pitch".into(), valid: String::new() })?;
+        let arm: Vec<usize> = (0..model.dof()).filter(|&i| model.roles().arm[i]).collect();
+        let hand = model.profile().hand.clone();
+        let not_srs = |why: String| Error::InvalidValue { what: format!("S-R-S arm to {hand}"), why };
+        let Some(&shoulder) = arm.len().checked_sub(7).and_then(|first| arm.get(first)) else {
+            return Err(not_srs(format!("the profile's arm has {} joints, not at least 7", arm.len())));
+        };
+        let joint = model.joints().iter().find(|j| j.dof == Some(JointId(shoulder)));
+        let Some(joint) = joint else { return Err(not_srs("its first joint is not in the model".into())) };
         let base = model.links()[joint.parent.0].name.clone();
-        let chain = Chain::new(model, &base, "hand")?;
+        let chain = Chain::new(model, &base, &hand)?;
         let (segments, tip) = chain.layout();
-        let not_srs = |why: String| Error::InvalidValue { what: format!("S-R-S arm {base} → hand"), why };
         if segments.len() != 7 {
             return Err(not_srs(format!("{} joints, not 7", segments.len())));
         }

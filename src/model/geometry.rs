@@ -91,3 +91,11 @@ impl Default for Inertial {
         Self { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
     }
 }
+
+/// The f32 pose Rapier and parry take for an f64 isometry (m, unit quaternion).
+pub(crate) fn pose32(iso: &Isometry3<f64>) -> rapier3d::math::Pose {
+    use rapier3d::glamx::{Quat, Vec3};
+    let t = iso.translation.vector.cast::<f32>();
+    let q = iso.rotation.coords.cast::<f32>();
+    rapier3d::math::Pose::from_parts(Vec3::new(t.x, t.y, t.z), Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize())
+}

@@ -7,10 +7,13 @@
 mod generated;
 mod geometry;
 mod kinematics;
+mod profile;
 mod urdf;
 
+pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
 pub use kinematics::{LinkPoses, manipulability};
+pub use profile::{GazeRole, RobotProfile, Roles};
 
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Unit, Vector3};
@@ -126,6 +129,10 @@ pub struct RobotModel {
     joints: Vec<Joint>,
     /// `dofs[i]` = index in `joints` of the joint driving degree of freedom i.
     dofs: Vec<usize>,
+    /// What tasks and controllers need from the robot, by name ([`RobotProfile`]).
+    profile: RobotProfile,
+    /// The profile resolved to ids.
+    roles: Roles,
 }
 
 impl RobotModel {
@@ -143,15 +150,22 @@ impl RobotModel {
     /// Parses and validates URDF text: unique link and joint names, exactly one root,
     /// a tree, unit-normalisable axes, `lower ≤ upper`, positive velocity limits and
     /// efforts, positive masses and positive-definite inertias on every link a joint
-    /// moves, and only revolute, continuous, prismatic or fixed joints.
+    /// moves, and only revolute, continuous, prismatic or fixed joints. Its roles are
+    /// [`RobotProfile::inferred`] until [`RobotModel::with_profile`] gives others.
     pub fn from_urdf_str(text: &str) -> Result<Self> {
         urdf::parse(text)
     }
 
     /// The built-in humanoid (`assets/humanoid.urdf`, compiled into the crate): torso
     /// yaw/pitch, a 7-DoF right arm, neck pan/tilt, eyes tilt/version; 13 DoF.
+    /// Its roles are [`RobotProfile::humanoid`].
     pub fn humanoid() -> Result<Self> {
-        Self::from_urdf_str(HUMANOID_URDF)
+        Self::from_urdf_str(HUMANOID_URDF)?.with_profile(RobotProfile::humanoid())
+    }
+
+    /// The built-in humanoid's robot name (`reachlab_humanoid`).
+    pub fn humanoid_name() -> &'static str {
+        "reachlab_humanoid"
     }
 
     /// Robot name from the URDF.

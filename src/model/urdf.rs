@@ -1,7 +1,9 @@
 //! URDF → [`RobotModel`]: parsing with urdf-rs, then every check a simulator needs,
 //! each failing with a message that names the element and says what is valid.
 
-use super::{Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, Visual};
+use super::{
+    Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, RobotProfile, Roles, Visual,
+};
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
@@ -141,7 +143,20 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
                 .collect::<Result<_>>()?,
         });
     }
-    Ok(RobotModel { name: robot.name, urdf: text.to_string(), links, joints, dofs })
+    let roles = Roles::none(dofs.len());
+    let placeholder = RobotProfile {
+        hand: String::new(),
+        arm_joints: vec![],
+        gaze: None,
+        rest: vec![],
+        postures: vec![],
+        shoulder: String::new(),
+        positioning_joints: vec![],
+    };
+    let model =
+        RobotModel { name: robot.name, urdf: text.to_string(), links, joints, dofs, profile: placeholder, roles };
+    let inferred = RobotProfile::inferred(&model);
+    model.with_profile(inferred)
 }
 
 fn unique_names<'a>(what: &str, names: impl Iterator<Item = &'a str>) -> Result<HashMap<&'a str, usize>> {

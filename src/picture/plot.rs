@@ -115,7 +115,7 @@ fn velocity_panel(area: &Area, e: &RecordedEpisode, t_end: f64) -> std::result::
     chart.configure_mesh().light_line_style(WHITE).x_desc("time (s)").y_desc("q̇ (rad/s)").draw()?;
     for i in 0..e.model.dof() {
         let color = joint_color(i);
-        let series = |field: fn(&crate::record::replay::JointSample) -> &Vec<f64>| {
+        let series = |field: fn(&crate::record::JointSample) -> &Vec<f64>| {
             e.joints.iter().filter_map(move |s| field(s).get(i).map(|v| (seconds(s.time_ns), *v))).collect::<Vec<_>>()
         };
         chart.draw_series(LineSeries::new(series(|s| &s.velocity), color.stroke_width(2)))?;

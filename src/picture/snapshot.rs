@@ -78,7 +78,7 @@ pub fn snapshot(episode: &RecordedEpisode, t: f64, out: &Path, size: (u32, u32))
         solids.push(solid(&shape.geometry, &shape.pose, shape.rgba));
     }
     solids.retain(|s| !s.points.is_empty());
-    let hand = model.link_id("hand").ok();
+    let hand = Some(model.roles().hand);
     let mut path = Vec::new();
     if let Some(hand) = hand {
         for s in episode.joints.iter().take_while(|s| s.time_ns <= state.time_ns) {

@@ -12,9 +12,9 @@
 use super::live::LiveServer;
 use super::writer::{FLUSH_EVERY_S, Recorder, StepFrame, create_file};
 use crate::controllers::ControlReport;
-use crate::env::SceneObject;
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
+use crate::scene::SceneObject;
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

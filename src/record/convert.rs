@@ -1,7 +1,7 @@
 //! nalgebra / scene types → foxglove message types.
 
-use crate::env::SceneObject;
 use crate::model::Geometry;
+use crate::scene::SceneObject;
 use foxglove::messages::{
     Color, CubePrimitive, CylinderPrimitive, Pose, Quaternion, SceneEntity, SpherePrimitive, Timestamp, Vector3,
 };

@@ -39,7 +39,7 @@ pub(crate) struct HandChannels {
 impl HandChannels {
     /// The channels for a model with a `hand` frame (`None` otherwise).
     pub fn new(context: &std::sync::Arc<Context>, model: &RobotModel) -> Option<Self> {
-        let hand = model.link_id("hand").ok()?;
+        let hand = model.roles().hand;
         let entity = SceneEntity {
             frame_id: "world".into(),
             id: "manipulability".into(),

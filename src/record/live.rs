@@ -1,8 +1,8 @@
 //! Serving running episodes to the Foxglove app over its WebSocket protocol, with the
 //! same channels as the recording.
 
-use crate::episode::stop_requested;
 use crate::error::{Error, Result};
+use crate::stop::stop_requested;
 use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{Context, SinkId, WebSocketServer, WebSocketServerHandle};
 use std::sync::{Arc, Mutex, PoisonError};

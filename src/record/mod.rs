@@ -8,23 +8,25 @@
 //! `/reward` (reachlab protobuf messages, see [`messages`]), `/log`
 //! (`foxglove.Log`), and for robots with a `hand` frame `/ee/path`, `/ee/target` and
 //! `/ee/manipulability` (see [`ellipsoid`]). Log time is simulated time from 0. Metadata records `reachlab`
-//! (header) and `episode_summary`; attachment `robot.urdf`. [`replay`] re-simulates a
-//! recording from the file alone and checks it bit for bit.
+//! (header) and `episode_summary`; attachment `robot.urdf`. The engine's
+//! [`replay`](crate::engine::replay) re-simulates a recording from the file alone and
+//! checks it bit for bit.
 
 mod background;
 mod convert;
 mod hand;
+mod joint_states;
 mod live;
 pub mod messages;
 mod protobuf;
 mod reader;
 mod recorded;
 mod recover;
-pub mod replay;
 mod writer;
 
 pub use background::BackgroundRecorder;
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
+pub use joint_states::{JointSample, PROFILE_KEY, attached_model, joint_states, read_urdf};
 pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
 pub use recorded::{RecordedEpisode, RewardSample, Shape};

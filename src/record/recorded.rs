@@ -1,10 +1,10 @@
 //! An episode read back from its recording: the robot, the header, and per step the
 //! joint state, rewards, task error and scene. Behind `reachlab plot` and `snapshot`.
 
+use super::joint_states::{JointSample, attached_model, decode_joint_samples};
 use super::protobuf::Value;
 use super::protobuf::for_each_field;
 use super::reader::{inspect, read_topics};
-use super::replay::{JointSample, attached_model, decode_joint_samples};
 use crate::error::{Error, Result};
 use crate::model::{Geometry, RobotModel};
 use foxglove::Decode;
@@ -66,7 +66,7 @@ impl RecordedEpisode {
         let [joint_messages, reward_messages, scene_messages]: [Vec<_>; 3] =
             data.messages.try_into().unwrap_or_default();
         let joints = decode_joint_samples(path, joint_messages)?;
-        let model = attached_model(path, data.urdf)?;
+        let model = attached_model(path, data.urdf, &header)?;
         let mut reward_names = Vec::new();
         let mut rewards = Vec::new();
         for (ns, data) in reward_messages {

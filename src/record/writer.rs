@@ -5,9 +5,9 @@ use super::hand::HandChannels;
 use super::live::{DescriptionSubscribers, LiveServer};
 use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
 use crate::controllers::ControlReport;
-use crate::env::SceneObject;
 use crate::error::Error;
 use crate::model::RobotModel;
+use crate::scene::SceneObject;
 use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate, log};
 use foxglove::{
     Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,

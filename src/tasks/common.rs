@@ -3,16 +3,12 @@
 
 use super::{Outcome, TaskRng};
 use crate::controllers::linalg::DampedInverse;
-use crate::env::{Body, SceneObject, Sim};
 use crate::error::{Error, Result};
 use crate::model::{Geometry, LinkId, RobotModel};
+use crate::scene::{Body, SceneObject};
+use crate::sim::Sim;
 use nalgebra::{Isometry3, Translation3, Vector3};
 use rand::RngExt;
-
-/// Home posture of the humanoid, by joint name (rad): forearm forward at waist height,
-/// head tilted down toward the table. Joints not named start at 0.
-pub const HOME: &[(&str, f64)] =
-    &[("torso_pitch", 0.1), ("r_shoulder_pitch", 0.2), ("r_shoulder_roll", 0.15), ("r_elbow", 1.3), ("neck_tilt", 0.5)];
 
 /// Height of the table top (m).
 pub const TABLE_TOP: f64 = 0.75;
@@ -63,7 +59,8 @@ pub fn standard_scene(sim: &mut Sim) -> Result<()> {
     sim.add_object(table())
 }
 
-/// The home posture ([`HOME`]) and which joints get start noise (torso and right arm).
+/// Where an episode starts: a posture of the robot's profile, and which joints get
+/// start noise (the arm's, [`Roles::arm`](crate::model::Roles::arm)).
 #[derive(Debug, Clone)]
 pub struct Start {
     /// The posture (rad), model order.
@@ -73,24 +70,17 @@ pub struct Start {
 }
 
 impl Start {
-    /// The humanoid's home posture for `model` (joints [`HOME`] does not name at 0, moved
-    /// into the limits), noise on joints named `torso*` and `r_*`.
+    /// The robot's rest posture, noise on the arm joints.
     pub fn home(model: &RobotModel) -> Self {
-        Self::with(model, HOME)
+        Self { home: model.roles().rest.clone(), noisy: model.roles().arm.clone() }
     }
 
-    /// `HOME` with some joints overridden (rad).
-    pub fn with(model: &RobotModel, posture: &[(&str, f64)]) -> Self {
-        let home = model
-            .joint_names()
-            .zip(model.limits())
-            .map(|(name, lim)| {
-                let value = posture.iter().rev().chain(HOME).find(|(n, _)| *n == name).map_or(0.0, |(_, v)| *v);
-                lim.clamp_position(value)
-            })
-            .collect();
-        let noisy = model.joint_names().map(|n| n.starts_with("torso") || n.starts_with("r_")).collect();
-        Self { home, noisy }
+    /// The profile's posture `name` (over the rest posture), noise on the arm joints it
+    /// does not set; an unknown name is an error listing the postures there are.
+    pub fn posture(model: &RobotModel, name: &str) -> Result<Self> {
+        let (home, set) = model.posture(name)?;
+        let noisy = model.roles().arm.iter().zip(set).map(|(&arm, set)| arm && !set).collect();
+        Ok(Self { home, noisy })
     }
 
     /// Writes home + U(−noise, noise) on the noisy joints, clamped into the limits, into q0.

@@ -2,10 +2,10 @@
 
 use super::common::{self, Start, TARGET_RGBA, marker, non_negative, positive, range};
 use super::{Outcome, Task, TaskRng, TaskView};
-use crate::controllers::Goal;
-use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
+use crate::scene::Goal;
+use crate::sim::Sim;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -90,7 +90,7 @@ impl GazeTask {
             &config,
         )?;
         Ok(Self {
-            gaze: model.link_id("gaze")?,
+            gaze: model.link_id(model.gaze_frame("task 'gaze'")?)?,
             start: Start::home(model),
             config,
             centre: Vector3::zeros(),

@@ -12,7 +12,7 @@ mod reach;
 mod track;
 mod unreachable;
 
-pub use common::{HOME, TABLE_TOP, ground, table};
+pub use common::{TABLE_TOP, ground, table};
 pub use gaze::{GazeConfig, GazeTask};
 pub use obstacles::{Layout, ObstacleConfig, ObstacleReach};
 pub use press::{Contact, Press, PressConfig};
@@ -21,10 +21,11 @@ pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
 pub use unreachable::{Unreachable, UnreachableConfig};
 
-use crate::controllers::Goal;
-use crate::env::{ContactSummary, SceneObject, Sim};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
+use crate::scene::Goal;
+use crate::scene::{ContactSummary, SceneObject};
+use crate::sim::Sim;
 
 /// The random generator of episodes: ChaCha8, whose stream is fixed across platforms and
 /// rand versions (unlike `StdRng`), so a recorded seed reproduces its episode.

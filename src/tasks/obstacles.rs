@@ -4,10 +4,12 @@
 
 use super::common::{self, Hold, OBSTACLE_RGBA, Start, TARGET_RGBA, marker, non_negative, positive};
 use super::{Outcome, Task, TaskRng, TaskView};
-use crate::controllers::{ControlInput, Goal, Obstacle, ObstacleDistance};
-use crate::env::{Body, SceneObject, Sim};
+use crate::controllers::{ControlInput, ObstacleDistance};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
+use crate::scene::{Body, SceneObject};
+use crate::scene::{Goal, Obstacle};
+use crate::sim::Sim;
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -110,7 +112,7 @@ impl ObstacleReach {
             &config,
         )?;
         Ok(Self {
-            hand: model.link_id("hand")?,
+            hand: model.roles().hand,
             home: Start::home(model),
             config,
             goal: Goal::default(),

@@ -3,10 +3,10 @@
 
 use super::common::{self, Start, TABLE_TOP, TARGET_RGBA, marker, non_negative, positive, range};
 use super::{Outcome, Task, TaskRng, TaskView};
-use crate::controllers::Goal;
-use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
+use crate::scene::Goal;
+use crate::sim::Sim;
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -142,7 +142,7 @@ impl Press {
             &config,
         )?;
         Ok(Self {
-            hand: model.link_id("hand")?,
+            hand: model.roles().hand,
             start: Start::home(model),
             config,
             point: Vector3::zeros(),

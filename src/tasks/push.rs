@@ -3,10 +3,11 @@
 
 use super::common::{self, Hold, Start, TABLE_TOP, TARGET_RGBA, marker, non_negative, positive};
 use super::{Outcome, Task, TaskRng, TaskView};
-use crate::controllers::Goal;
-use crate::env::{Body, SceneObject, Sim};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
+use crate::scene::Goal;
+use crate::scene::{Body, SceneObject};
+use crate::sim::Sim;
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -98,7 +99,7 @@ impl Push {
             &config,
         )?;
         Ok(Self {
-            hand: model.link_id("hand")?,
+            hand: model.roles().hand,
             start: Start::home(model),
             config,
             goal_centre: Vector3::zeros(),

@@ -4,10 +4,10 @@
 
 use super::common::{self, Hold, Start, TARGET_RGBA, marker, non_negative, positive, range};
 use super::{Outcome, Task, TaskRng, TaskView};
-use crate::controllers::Goal;
-use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
+use crate::scene::Goal;
+use crate::sim::Sim;
 use nalgebra::{UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -39,10 +39,10 @@ pub struct ReachConfig {
     pub min_travel: f64,
     /// Uniform noise added to the start posture of every arm and torso joint (rad). Default 0.1.
     pub start_noise: f64,
-    /// Joints set away from [`HOME`](super::HOME) at the start, and kept free of noise
-    /// (rad). Default none.
+    /// A posture of the robot's profile to start from instead of its rest posture (the
+    /// joints it sets get no start noise). Default none.
     #[serde(skip_deserializing)]
-    pub start_posture: &'static [(&'static str, f64)],
+    pub start_posture: Option<&'static str>,
     /// If set, the hand's orientation must also come within this angle of the target's
     /// (rad), and targets are hand poses of random postures (home + U(±`posture_noise`) on
     /// the torso and right-arm joints) instead of points of the sector. Default none.
@@ -76,7 +76,7 @@ impl ReachConfig {
             min_height: 0.85,
             min_travel: 0.15,
             start_noise: 0.1,
-            start_posture: &[],
+            start_posture: None,
             orientation_tolerance: None,
             posture_noise: 0.6,
             gaze_tolerance: None,
@@ -99,12 +99,7 @@ impl ReachConfig {
     /// limit (the hand-position Jacobian of the arm alone loses rank), to targets that need
     /// the elbow bent (0.30–0.50 m from the shoulder).
     pub fn singular_start() -> Self {
-        Self {
-            name: "singular_start",
-            radius: [0.30, 0.50],
-            start_posture: &[("r_shoulder_pitch", 0.9), ("r_shoulder_roll", 0.1), ("r_elbow", 0.0)],
-            ..Self::reach()
-        }
+        Self { name: "singular_start", radius: [0.30, 0.50], start_posture: Some("stretched"), ..Self::reach() }
     }
 
     fn check(&self) -> Result<()> {
@@ -165,7 +160,8 @@ const POSE_OBSERVATION: [&str; 10] = [
 pub struct Reach {
     config: ReachConfig,
     hand: LinkId,
-    gaze: LinkId,
+    /// The gaze frame, if the robot has one (its angle observed as 0 without).
+    gaze: Option<LinkId>,
     shoulder: Vector3<f64>,
     start: Start,
     goal: Goal,
@@ -176,17 +172,23 @@ pub struct Reach {
 }
 
 impl Reach {
-    /// A reach task for a model with `hand`, `gaze` and `r_upper_arm` frames (the humanoid).
+    /// A reach task for `model`'s hand, targets about its shoulder (both from its
+    /// profile); with a gaze tolerance the profile needs a gaze frame.
     pub fn new(model: &RobotModel, config: ReachConfig) -> Result<Self> {
         config.check()?;
-        let mut start = Start::with(model, config.start_posture);
-        for (noisy, name) in start.noisy.iter_mut().zip(model.joint_names()) {
-            *noisy &= !config.start_posture.iter().any(|(n, _)| *n == name);
-        }
-        let shoulder = model.frame_pose(&Start::home(model).home, model.link_id("r_upper_arm")?)?.translation.vector;
+        let start = match config.start_posture {
+            Some(name) => Start::posture(model, name)?,
+            None => Start::home(model),
+        };
+        let roles = model.roles();
+        let shoulder = model.frame_pose(&roles.rest, roles.shoulder)?.translation.vector;
+        let gaze = match config.gaze_tolerance {
+            Some(_) => Some(model.link_id(model.gaze_frame(&format!("task '{}'", config.name))?)?),
+            None => roles.gaze,
+        };
         Ok(Self {
-            hand: model.link_id("hand")?,
-            gaze: model.link_id("gaze")?,
+            hand: roles.hand,
+            gaze,
             shoulder,
             start,
             config,
@@ -332,7 +334,7 @@ impl Reach {
         self.error = to_target.norm();
         let rotation =
             self.goal.hand_orientation.map_or(Vector3::zeros(), |r| (r * hand.rotation.inverse()).scaled_axis());
-        let gaze = common::gaze_angle(poses, self.gaze, &self.target);
+        let gaze = self.gaze.map_or(0.0, |g| common::gaze_angle(poses, g, &self.target));
         let o = &mut self.observation;
         o[..3].copy_from_slice(self.target.as_slice());
         o[3..6].copy_from_slice(to_target.as_slice());

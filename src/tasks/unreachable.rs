@@ -4,10 +4,10 @@
 
 use super::common::{self, Hold, Start, TARGET_RGBA, marker, non_negative, positive, range};
 use super::{Outcome, Task, TaskRng, TaskView};
-use crate::controllers::Goal;
-use crate::env::Sim;
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
+use crate::scene::Goal;
+use crate::sim::Sim;
 use nalgebra::Vector3;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
@@ -99,9 +99,9 @@ impl Unreachable {
             &config,
         )?;
         let start = Start::home(model);
-        let shoulder = model.frame_pose(&start.home, model.link_id("r_upper_arm")?)?.translation.vector;
+        let shoulder = model.frame_pose(&start.home, model.roles().shoulder)?.translation.vector;
         Ok(Self {
-            hand: model.link_id("hand")?,
+            hand: model.roles().hand,
             shoulder,
             start,
             config,

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, Vector3};
 
 /// Position objective for the origin of a frame, p(q):
 /// e = y* − p(q) (m, 3 rows), J = J_v(q), the linear rows of its geometric Jacobian
-/// (m/rad). The target y* is [`Goal::hand_position`](crate::controllers::Goal), the
+/// (m/rad). The target y* is [`Goal::hand_position`](crate::scene::Goal), the
 /// feedforward velocity ẏ* is `Goal::hand_velocity` (m/s).
 #[derive(Debug, Clone)]
 pub struct HandPosition {

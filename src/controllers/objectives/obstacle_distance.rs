@@ -113,9 +113,9 @@ impl ObstacleDistance {
             for (oi, obstacle) in input.goal.obstacles.iter().enumerate() {
                 let Some((other, frame)) = Primitive::of(&obstacle.geometry) else { continue };
                 let found = query::contact(
-                    &crate::env::pose32(&world),
+                    &crate::model::pose32(&world),
                     primitive.shape(),
-                    &crate::env::pose32(&(obstacle.pose * frame)),
+                    &crate::model::pose32(&(obstacle.pose * frame)),
                     other.shape(),
                     self.influence as f32,
                 );

@@ -7,6 +7,7 @@
 //! construction as well.
 
 mod action;
+mod action_source;
 mod check;
 mod lockstep;
 mod rollout;
@@ -92,8 +93,13 @@ pub trait Env: Send {
     /// entropy. Returns the seed used when it (re)seeded.
     fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>>;
     /// Applies `action` for one control period and writes the next observation into
-    /// `obs`. Fails on a wrong length, a non-finite entry, a closed env, or a step after
-    /// the episode ended without a reset.
+    /// `obs`. Fails on a wrong length or a non-finite entry ([`Error::InvalidAction`]),
+    /// a closed env ([`Error::Closed`]), or a step after the episode ended without a
+    /// reset ([`Error::EpisodeOver`]).
+    ///
+    /// [`Error::InvalidAction`]: crate::Error::InvalidAction
+    /// [`Error::Closed`]: crate::Error::Closed
+    /// [`Error::EpisodeOver`]: crate::Error::EpisodeOver
     fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome>;
     /// The observation space.
     fn observation_space(&self) -> &BoxSpace;
@@ -105,6 +111,9 @@ pub trait Env: Send {
     fn reward_terms(&self) -> (&[&'static str], &[f64]);
     /// Action entries clipped since the last reset.
     fn clipped_total(&self) -> usize;
+    /// Steps after which an episode is truncated (Gymnasium's `max_episode_steps`):
+    /// ⌈time limit / control period⌉.
+    fn max_episode_steps(&self) -> usize;
     /// The episode generator's state (equal states draw equal episodes).
     fn rng(&self) -> &TaskRng;
     /// Finishes any recording and releases the env; later resets and steps fail. Safe to

@@ -1,26 +1,14 @@
 //! The physics: a Rapier world holding the robot as a fixed-root multibody (one more
 //! per branch with [`SimConfig::split_branches`]) and a scene of objects.
 
+use super::SimConfig;
 use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
 use super::world::{SceneHandle, World, lost};
-use super::{SceneObject, SimConfig};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
+use crate::scene::{ContactSummary, SceneObject};
 use nalgebra::Isometry3;
 use rapier3d::prelude::*;
-
-/// Robot contacts at the last physics step (pairs the solver pushed apart, or overlapping).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ContactSummary {
-    /// Robot-link / scene-object collider pairs in contact.
-    pub robot_scene_pairs: usize,
-    /// Robot-link / robot-link pairs in contact (self-contact).
-    pub self_pairs: usize,
-    /// Deepest penetration among those contacts (m, ≥ 0).
-    pub max_penetration: f64,
-    /// Magnitude of the total contact force on the robot from the scene (N).
-    pub robot_scene_force: f64,
-}
 
 /// A Rapier world built from a [`RobotModel`]: one multibody with a fixed root (or one
 /// per branch, [`SimConfig::split_branches`]), joint
@@ -212,7 +200,7 @@ impl Sim {
         Ok(iso.cast::<f64>() * offset)
     }
 
-    /// Adds a scene object (see [`Body`](super::Body) for how each kind is simulated).
+    /// Adds a scene object (see [`Body`](crate::scene::Body) for how each kind is simulated).
     /// Ids must be unique.
     pub fn add_object(&mut self, object: SceneObject) -> Result<()> {
         if self.scene.iter().any(|o| o.id == object.id) {

@@ -11,7 +11,7 @@ pub enum Body {
     Marker,
     /// A static collider (ground, table, a fixed obstacle).
     Fixed,
-    /// A collider moved by the task through [`Sim::set_object_pose`](super::Sim::set_object_pose)
+    /// A collider moved by the task through [`Sim::set_object_pose`](crate::sim::Sim::set_object_pose)
     /// (kinematic, position-based: Rapier derives its velocity from the motion, so
     /// contacts see a moving surface). An obstacle crossing the workspace.
     Kinematic,

@@ -2,10 +2,11 @@
 //! It is rebuilt from scratch at every reset, so no solver cache, warm start or island
 //! state carries from one episode into the next and a seed alone fixes an episode.
 
+use super::SimConfig;
 use super::rapier_robot::{self, ROBOT_TAG, RapierRobot, SCENE_GROUP, SCENE_TAG};
-use super::{Body, SceneObject, SimConfig};
 use crate::error::{Error, Result};
 use crate::model::{JointLimits, RobotModel};
+use crate::scene::{Body, SceneObject};
 use nalgebra::Isometry3;
 use rapier3d::parry::query;
 use rapier3d::prelude::*;
@@ -112,7 +113,7 @@ impl World {
         let builder = builder
             .collision_groups(InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And))
             .user_data(SCENE_TAG | index as u128);
-        let pose = rapier_robot::pose32(&object.pose);
+        let pose = crate::model::pose32(&object.pose);
         let body = match object.body {
             Body::Marker | Body::Fixed => None,
             Body::Kinematic => Some(RigidBodyBuilder::kinematic_position_based()),
@@ -159,7 +160,7 @@ impl World {
     /// Moves a scene object: a fixed collider is teleported, a kinematic body moves there
     /// during the next step, a dynamic body is teleported and stopped.
     pub fn move_scene_object(&mut self, handle: SceneHandle, pose: &Isometry3<f64>) {
-        let pose32 = rapier_robot::pose32(pose);
+        let pose32 = crate::model::pose32(pose);
         if let Some(body) = handle.body.and_then(|h| self.bodies.get_mut(h)) {
             if body.is_kinematic() {
                 body.set_next_kinematic_position(pose32);

@@ -15,7 +15,7 @@
 
 use super::SimConfig;
 use crate::error::{Error, Result};
-use crate::model::{Geometry, JointKind, RobotModel};
+use crate::model::{Geometry, JointKind, RobotModel, pose32};
 use nalgebra::Isometry3;
 use rapier3d::glamx::{Mat3, Quat, Vec3};
 use rapier3d::prelude::*;
@@ -66,12 +66,6 @@ const MAX_SELF_COLLISION_BODIES: usize = 31;
 
 /// Link pairs closer than this in the reference configuration never collide (m).
 const REFERENCE_CLEARANCE: f32 = 2e-3;
-
-pub(crate) fn pose32(iso: &Isometry3<f64>) -> Pose {
-    let t = iso.translation.vector.cast::<f32>();
-    let q = iso.rotation.coords.cast::<f32>();
-    Pose::from_parts(Vec3::new(t.x, t.y, t.z), Quat::from_xyzw(q.x, q.y, q.z, q.w).normalize())
-}
 
 /// A Rapier collider shape for a primitive geometry (URDF cylinders and capsules lie
 /// along z; Rapier's cylinder along y, hence the extra rotation). Meshes are rejected.

@@ -1,0 +1,199 @@
+//! What an episode did, tallied step by step by the engine.
+
+use super::observer::LimitHit;
+use crate::controllers::{ControlReport, ControlStatus};
+use crate::model::{LinkId, LinkPoses, RobotModel};
+use crate::sim::Sim;
+use crate::tasks::{Outcome, Task, TaskView};
+use nalgebra::Vector3;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// A joint within this distance of a limit has hit it (rad or m).
+const LIMIT_HIT_MARGIN: f64 = 1e-3;
+
+/// What one episode did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EpisodeMetrics {
+    /// Seed of the episode's random draws.
+    pub seed: u64,
+    /// Whether the task ended in success.
+    pub success: bool,
+    /// How it ended ([`Outcome::Running`] for an episode ended early by its caller).
+    pub outcome: Outcome,
+    /// Control steps taken.
+    pub steps: usize,
+    /// Simulated time (s).
+    pub sim_time_s: f64,
+    /// Task error at the end, in `error_unit`.
+    pub final_error: f64,
+    /// Smallest task error during the episode.
+    pub min_error: f64,
+    /// Unit of the task error ("m", "rad", "N").
+    pub error_unit: &'static str,
+    /// Simulated time at which the task terminated in success (s); `None` for a failure
+    /// and for tracking tasks, which are scored at the time limit.
+    pub time_to_success_s: Option<f64>,
+    /// Distance travelled by the robot's hand frame (m).
+    pub path_length_m: f64,
+    /// Control steps that ended with a robot link touching a scene object.
+    pub contact_steps: usize,
+    /// Control steps that ended with two robot links touching each other.
+    pub self_contact_steps: usize,
+    /// Deepest penetration of any contact (m).
+    pub max_penetration_m: f64,
+    /// Largest joint-limit violation at any physics step (rad).
+    pub max_limit_violation_rad: f64,
+    /// Largest distance a hard joint stop put a joint back at any physics step (rad; 0
+    /// with [`SimConfig::hard_joint_stops`](crate::sim::SimConfig::hard_joint_stops) off):
+    /// how far past its stop the solver's step alone would have left it.
+    pub max_stop_correction_rad: f64,
+    /// Times a joint came within 1 mrad of a limit (each logged on `/log`).
+    pub limit_hits: usize,
+    /// RMS over joints and steps of achieved − commanded joint velocity (rad/s).
+    pub rms_velocity_error: f64,
+    /// Fraction of control ticks whose command a controller scaled to fit the limits.
+    pub saturated_fraction: f64,
+    /// Sum of all reward terms over the episode.
+    pub total_reward: f64,
+    /// Wall-clock time of the episode (s).
+    pub wall_time_s: f64,
+    /// The recording, if one was written.
+    pub file: Option<PathBuf>,
+}
+
+impl EpisodeMetrics {
+    /// The metrics as strings, for the `episode_summary` metadata record.
+    pub fn to_map(&self) -> BTreeMap<String, String> {
+        let mut map = BTreeMap::new();
+        if let Ok(serde_json::Value::Object(o)) = serde_json::to_value(self) {
+            for (k, v) in o {
+                let text = match v {
+                    serde_json::Value::String(s) => s,
+                    other => other.to_string(),
+                };
+                map.insert(k, text);
+            }
+        }
+        map
+    }
+}
+
+/// The running sums of an episode (reset to zero at each start).
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    steps: usize,
+    contact_steps: usize,
+    self_contact_steps: usize,
+    max_penetration: f64,
+    min_error: f64,
+    path_length: f64,
+    velocity_err2: f64,
+    saturated: usize,
+    limit_hits: usize,
+    total_reward: f64,
+}
+
+/// What the engine tallies behind [`EpisodeMetrics`] (allocation-free per step).
+pub(super) struct Tally {
+    hand: LinkId,
+    sums: Sums,
+    hand_before: Vector3<f64>,
+    /// Whether each joint is at a limit (a hit counts again only once it has left).
+    at_limit: Vec<bool>,
+    /// The limit hits of the last step.
+    new_hits: Vec<LimitHit>,
+    started: Instant,
+}
+
+impl Tally {
+    pub(super) fn new(model: &RobotModel) -> Self {
+        Self {
+            hand: model.roles().hand,
+            sums: Sums::default(),
+            hand_before: Vector3::zeros(),
+            at_limit: vec![false; model.dof()],
+            new_hits: Vec::with_capacity(model.dof()),
+            started: Instant::now(),
+        }
+    }
+
+    /// Back to zero at the start of an episode whose link poses are `poses` and whose
+    /// task error is `error`.
+    pub(super) fn reset(&mut self, poses: &LinkPoses, error: f64) {
+        self.sums = Sums { min_error: error, ..Sums::default() };
+        self.hand_before = poses.get(self.hand).translation.vector;
+        self.at_limit.fill(false);
+        self.new_hits.clear();
+        self.started = Instant::now();
+    }
+
+    /// Control steps since the reset.
+    pub(super) fn steps(&self) -> usize {
+        self.sums.steps
+    }
+
+    /// Adds one control step: the view after it, the controller's report (if a
+    /// controller ran), the step's reward and the task's error after it.
+    pub(super) fn step(&mut self, view: &TaskView, report: Option<&ControlReport>, reward: f64, error: f64) {
+        let s = &mut self.sums;
+        s.steps += 1;
+        s.contact_steps += usize::from(view.contacts.robot_scene_pairs > 0);
+        s.self_contact_steps += usize::from(view.contacts.self_pairs > 0);
+        s.max_penetration = s.max_penetration.max(view.contacts.max_penetration);
+        s.saturated += usize::from(report.is_some_and(|r| r.status == ControlStatus::Saturated));
+        s.total_reward += reward;
+        s.min_error = s.min_error.min(error);
+        let hand = view.poses.get(self.hand).translation.vector;
+        s.path_length += (hand - self.hand_before).norm();
+        self.hand_before = hand;
+        s.velocity_err2 += view.qd.iter().zip(view.command).map(|(v, c)| (v - c).powi(2)).sum::<f64>();
+        self.new_hits.clear();
+        for (joint, ((&q, lim), at)) in view.q.iter().zip(view.model.limits()).zip(self.at_limit.iter_mut()).enumerate()
+        {
+            let (below, above) = (q - lim.lower, lim.upper - q);
+            if !*at && below.min(above) <= LIMIT_HIT_MARGIN {
+                s.limit_hits += 1;
+                self.new_hits.push(LimitHit { joint, upper: above < below, q });
+            }
+            *at = below.min(above) <= 2.0 * LIMIT_HIT_MARGIN;
+        }
+    }
+
+    /// The joints that hit a limit at the last step.
+    pub(super) fn new_hits(&self) -> &[LimitHit] {
+        &self.new_hits
+    }
+
+    /// The metrics so far, with the task's and the simulator's share.
+    pub(super) fn metrics(&self, seed: u64, outcome: Outcome, task: &dyn Task, sim: &Sim) -> EpisodeMetrics {
+        let s = &self.sums;
+        let n = self.at_limit.len().max(1);
+        EpisodeMetrics {
+            seed,
+            success: task.success(),
+            outcome,
+            steps: s.steps,
+            sim_time_s: sim.time(),
+            final_error: task.error(),
+            min_error: s.min_error,
+            error_unit: task.error_unit(),
+            // Tracking tasks decide success at the time limit: no time to success there.
+            time_to_success_s: (outcome == Outcome::Terminated { success: true }).then(|| sim.time()),
+            path_length_m: s.path_length,
+            contact_steps: s.contact_steps,
+            self_contact_steps: s.self_contact_steps,
+            max_penetration_m: s.max_penetration,
+            max_limit_violation_rad: sim.max_limit_violation(),
+            max_stop_correction_rad: sim.max_stop_correction(),
+            limit_hits: s.limit_hits,
+            rms_velocity_error: (s.velocity_err2 / (s.steps.max(1) * n) as f64).sqrt(),
+            saturated_fraction: s.saturated as f64 / s.steps.max(1) as f64,
+            total_reward: s.total_reward,
+            wall_time_s: self.started.elapsed().as_secs_f64(),
+            file: None,
+        }
+    }
+}

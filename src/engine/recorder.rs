@@ -1,0 +1,128 @@
+//! The MCAP recorder as an observer: one file per episode, written on its own thread,
+//! optionally served live.
+
+use super::{EpisodeMetrics, Observer, ResetEvent, StepEvent};
+use crate::error::{Error, Result};
+use crate::record::{BackgroundRecorder, LiveServer, StepFrame};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Where the next episode goes.
+enum Target {
+    /// This file (each episode overwrites the one before: give one recorder per file).
+    File(PathBuf),
+    /// `DIR/STEM_epK.mcap`, K counting the episodes this recorder started.
+    Folder { dir: PathBuf, stem: String, next: u64 },
+}
+
+/// Records each episode it watches to MCAP ([`BackgroundRecorder`]: the header, the
+/// scene whenever it changes, `/log` lines for the start, every limit hit and the end,
+/// every step, and the summary). With a live server the channels also go to its clients
+/// and the episode runs in real time (one simulated second per wall second).
+pub struct Recorder<'a> {
+    target: Target,
+    live: Option<&'a LiveServer>,
+    current: Option<BackgroundRecorder>,
+    last_file: Option<PathBuf>,
+    scene_recorded: u64,
+    started: Instant,
+}
+
+impl<'a> Recorder<'a> {
+    /// Records the next episode to `path`, served live on `live` if given.
+    pub fn to_file(path: &Path, live: Option<&'a LiveServer>) -> Self {
+        Self::new(Target::File(path.to_path_buf()), live)
+    }
+
+    /// Records every episode to `dir/STEM_epK.mcap` (K = 0, 1, … per recorder).
+    pub fn to_folder(dir: &Path, stem: &str) -> Self {
+        Self::new(Target::Folder { dir: dir.to_path_buf(), stem: stem.to_string(), next: 0 }, None)
+    }
+
+    fn new(target: Target, live: Option<&'a LiveServer>) -> Self {
+        Self { target, live, current: None, last_file: None, scene_recorded: 0, started: Instant::now() }
+    }
+
+    /// The file of the episode recorded last (or being recorded).
+    pub fn last_file(&self) -> Option<&Path> {
+        self.last_file.as_deref()
+    }
+
+    fn next_path(&mut self) -> PathBuf {
+        match &mut self.target {
+            Target::File(path) => path.clone(),
+            Target::Folder { dir, stem, next } => {
+                *next += 1;
+                dir.join(format!("{stem}_ep{}.mcap", *next - 1))
+            }
+        }
+    }
+}
+
+impl Observer for Recorder<'_> {
+    fn on_reset(&mut self, e: &ResetEvent) -> Result<()> {
+        // An episode its caller never ended is closed as it stands.
+        drop(self.current.take());
+        let path = self.next_path();
+        let mut r = BackgroundRecorder::create(&path, e.model, e.source, e.header, self.live)?;
+        self.last_file = Some(path);
+        r.scene(0.0, e.objects)?;
+        r.log(0.0, false, &format!("episode start: task {} source {} seed {}", e.task, e.source, e.seed))?;
+        r.state(0.0, e.q, e.qd, e.command)?;
+        // The header, the scene and the start reach the disk before the first step:
+        // a crash keeps them.
+        r.flush()?;
+        self.current = Some(r);
+        self.scene_recorded = e.scene_revision;
+        self.started = Instant::now();
+        Ok(())
+    }
+
+    fn on_step(&mut self, e: &StepEvent) -> Result<()> {
+        let Some(r) = self.current.as_mut() else { return Ok(()) };
+        for hit in e.limit_hits {
+            let name = e.model.joint_names().nth(hit.joint).unwrap_or("?");
+            let side = if hit.upper { "upper" } else { "lower" };
+            r.log(e.time, false, &format!("limit hit: {name} at its {side} limit (q = {:.4} rad)", hit.q))?;
+        }
+        if e.scene_revision != self.scene_recorded {
+            r.scene(e.time, e.objects)?;
+            self.scene_recorded = e.scene_revision;
+        }
+        r.step(&StepFrame {
+            time: e.time,
+            q: e.q,
+            qd: e.qd,
+            command: e.command,
+            report: e.report,
+            reward_names: e.reward_names,
+            rewards: e.rewards,
+            hand_target: e.hand_target,
+            task_error: e.task_error,
+        })?;
+        if let Some(live) = self.live {
+            live.broadcast_time(e.time);
+            if let Some(wait) = Duration::from_secs_f64(e.time).checked_sub(self.started.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
+        Ok(())
+    }
+
+    fn on_end(&mut self, time: f64, metrics: &EpisodeMetrics, summary: &BTreeMap<String, String>) -> Result<()> {
+        let Some(mut r) = self.current.take() else { return Ok(()) };
+        let line = if metrics.success { "success" } else { "no success" };
+        r.log(time, !metrics.success, &format!("episode end: {line} after {time:.2} s ({} steps)", metrics.steps))?;
+        let mut summary = summary.clone();
+        summary.insert("file".into(), r.path().display().to_string());
+        r.finish(&summary)?;
+        Ok(())
+    }
+
+    fn on_abort(&mut self, time: f64, error: &Error) -> Result<()> {
+        // Dropping the recorder closes the file with everything up to the error.
+        let Some(mut r) = self.current.take() else { return Ok(()) };
+        r.log(time, true, &format!("episode aborted: {error}"))
+    }
+}

@@ -1,0 +1,237 @@
+//! One task as a gym environment: the engine driven by actions.
+
+use super::action_source::ActionSource;
+use super::{ActionMode, BoxSpace, Env, StepOutcome};
+use crate::controllers::make_controller;
+use crate::engine::{Engine, Recorder};
+use crate::error::{Error, Result};
+use crate::model::RobotModel;
+use crate::sim::SimConfig;
+use crate::tasks::{Outcome, Task, TaskRng, make_task};
+use rand::{RngExt, SeedableRng};
+use std::path::PathBuf;
+
+/// How a [`TaskEnv`] runs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct EnvConfig {
+    /// Physics settings (the control period is `dt × substeps`, 0.02 s by default).
+    pub sim: SimConfig,
+    /// What an action means.
+    pub action: ActionMode,
+    /// Record every episode to `DIR/TASK_MODE_epK.mcap` (the same recorder and channels
+    /// as `run`; a [`VecEnv`](super::VecEnv) gives env i the folder `DIR/envI`).
+    pub record: Option<PathBuf>,
+}
+
+/// A task as an environment.
+///
+/// Observation (float32, in this order; [`Env::observation_names`] names each entry):
+/// q (n, rad), q̇ (n, rad/s), hand position (3, m, world), hand orientation (4, unit
+/// quaternion x, y, z, w), then the task's own entries ([`Task::observation_names`]: target
+/// offsets, gaze angle, obstacle distances, contact force, … as the task provides). Bounds
+/// are ±∞ except the quaternion's [−1, 1]. Reward: the sum of the task's terms after the
+/// physics step; `terminated` when the task ends (success or failure), `truncated` at
+/// the task's time limit. Each step is one [`Engine::step`] with the action as its
+/// command source, so an env's episodes are recorded, summarised and stopped exactly as
+/// `run`'s.
+pub struct TaskEnv {
+    engine: Engine,
+    source: ActionSource,
+    recorder: Option<Recorder<'static>>,
+    observation_space: BoxSpace,
+    action_space: BoxSpace,
+    observation_names: Vec<String>,
+    rng: TaskRng,
+    /// The seed given last (or drawn from entropy), and episodes drawn since.
+    seed: Option<u64>,
+    episode: u64,
+    task_obs: Vec<f64>,
+    closed: bool,
+}
+
+/// Builds the env for a registered task name ([`super::ENVS`]) on the humanoid.
+pub fn make(name: &str, config: EnvConfig) -> Result<TaskEnv> {
+    let model = RobotModel::humanoid()?;
+    let task = make_task(name, &model)?;
+    TaskEnv::new(model, task, config)
+}
+
+impl TaskEnv {
+    /// An env for any task on any model (typed constructor: pass a configured task, such
+    /// as `Box::new(Reach::new(&model, ReachConfig::pose())?)`).
+    pub fn new(model: RobotModel, task: Box<dyn Task>, config: EnvConfig) -> Result<Self> {
+        let n = model.dof();
+        let controller = match config.action.controller() {
+            Some(name) => Some(make_controller(name, &model)?),
+            None => None,
+        };
+        match &config.action {
+            ActionMode::HandVelocity { max_speed: x, .. } | ActionMode::Residual { scale: x, .. }
+                if !(x.is_finite() && *x > 0.0) =>
+            {
+                return Err(Error::InvalidValue {
+                    what: format!("{} action scale", config.action.name()),
+                    why: format!("{x} is not a finite value > 0"),
+                });
+            }
+            _ => {}
+        }
+        let mut names: Vec<String> = vec![];
+        for prefix in ["q", "qd"] {
+            let unit = if prefix == "q" { "rad" } else { "rad_s" };
+            names.extend(model.joint_names().map(|j| format!("{prefix}.{j}_{unit}")));
+        }
+        names
+            .extend(["hand_x_m", "hand_y_m", "hand_z_m", "hand_qx", "hand_qy", "hand_qz", "hand_qw"].map(String::from));
+        names.extend(task.observation_names().iter().map(|s| s.to_string()));
+        let dim = names.len();
+        let (mut low, mut high) = (vec![f32::NEG_INFINITY; dim], vec![f32::INFINITY; dim]);
+        for i in 2 * n + 3..2 * n + 7 {
+            (low[i], high[i]) = (-1.0, 1.0);
+        }
+        let recorder = config
+            .record
+            .as_ref()
+            .map(|dir| Recorder::to_folder(dir, &format!("{}_{}", task.name(), config.action.name())));
+        let act_dim = config.action.dim(n);
+        Ok(Self {
+            observation_space: BoxSpace::new(low, high)?,
+            action_space: BoxSpace::unit(act_dim),
+            observation_names: names,
+            rng: TaskRng::seed_from_u64(0),
+            seed: None,
+            episode: 0,
+            task_obs: vec![0.0; task.observation_names().len()],
+            closed: false,
+            source: ActionSource::new(config.action, controller, act_dim),
+            recorder,
+            engine: Engine::new(&model, task, config.sim)?,
+        })
+    }
+
+    /// The task.
+    pub fn task(&self) -> &dyn Task {
+        self.engine.task()
+    }
+
+    /// The engine: the simulator (scene, contacts, time), the robot and the episode so far.
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The action mode.
+    pub fn action_mode(&self) -> &ActionMode {
+        &self.source.mode
+    }
+
+    fn check_open(&self, obs: &[f32]) -> Result<()> {
+        if self.closed {
+            return Err(Error::Closed);
+        }
+        if obs.len() != self.observation_space.dim() {
+            return Err(Error::Dimension {
+                what: "observation buffer".into(),
+                got: obs.len(),
+                expected: self.observation_space.dim(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Writes the observation at the current state.
+    fn write_obs(&mut self, obs: &mut [f32]) {
+        let e = &self.engine;
+        let hand = e.poses().get(e.model().roles().hand);
+        let (t, r) = (hand.translation.vector, hand.rotation.coords);
+        e.task().observe(&mut self.task_obs);
+        let values = e.q().iter().chain(e.qd()).chain(t.as_slice()).chain(r.as_slice()).chain(&self.task_obs);
+        for (o, v) in obs.iter_mut().zip(values) {
+            *o = *v as f32;
+        }
+    }
+}
+
+/// Dropping an env mid-episode still finishes its recording (with the summary so far).
+impl Drop for TaskEnv {
+    fn drop(&mut self) {
+        let _ = self.engine.end(&mut self.source, &mut self.recorder);
+    }
+}
+
+impl Env for TaskEnv {
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>> {
+        self.check_open(obs)?;
+        self.engine.end(&mut self.source, &mut self.recorder)?;
+        let used = match (seed, self.seed) {
+            (Some(s), _) => Some(s),
+            (None, None) => Some(rand::rng().random::<u64>()),
+            (None, Some(_)) => None,
+        };
+        if let Some(s) = used {
+            self.rng = TaskRng::seed_from_u64(s);
+            self.seed = Some(s);
+            self.episode = 0;
+        } else {
+            self.episode += 1;
+        }
+        let seed = self.seed.unwrap_or(0);
+        self.engine.reset(&mut self.rng, seed, self.episode, &mut self.source, &mut self.recorder)?;
+        self.write_obs(obs);
+        Ok(used)
+    }
+
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
+        self.check_open(obs)?;
+        if !self.engine.is_running() {
+            return Err(Error::EpisodeOver);
+        }
+        self.source.set(action)?;
+        let step = self.engine.step(&mut self.source, &mut self.recorder)?;
+        self.write_obs(obs);
+        Ok(StepOutcome {
+            reward: step.reward,
+            terminated: matches!(step.outcome, Outcome::Terminated { .. }),
+            truncated: step.outcome == Outcome::Truncated,
+            success: step.success,
+            clipped: self.source.clipped_now,
+            time_s: step.time_s,
+            status: step.status,
+        })
+    }
+
+    fn observation_space(&self) -> &BoxSpace {
+        &self.observation_space
+    }
+
+    fn action_space(&self) -> &BoxSpace {
+        &self.action_space
+    }
+
+    fn observation_names(&self) -> &[String] {
+        &self.observation_names
+    }
+
+    fn reward_terms(&self) -> (&[&'static str], &[f64]) {
+        (self.engine.task().reward_terms(), self.engine.rewards())
+    }
+
+    fn clipped_total(&self) -> usize {
+        self.source.clipped_total
+    }
+
+    fn max_episode_steps(&self) -> usize {
+        self.engine.max_steps()
+    }
+
+    fn rng(&self) -> &TaskRng {
+        &self.rng
+    }
+
+    fn close(&mut self) -> Result<()> {
+        if !self.closed {
+            self.closed = true;
+            self.engine.end(&mut self.source, &mut self.recorder)?;
+        }
+        Ok(())
+    }
+}

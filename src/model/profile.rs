@@ -1,0 +1,258 @@
+//! Robot roles as data: what tasks and controllers need from a robot, named once per
+//! robot, so no task, controller, recorder or gym code names a link of one.
+
+use super::{JointId, LinkId, RobotModel};
+use crate::error::{Error, Result, join_names};
+use serde::{Deserialize, Serialize};
+
+/// The roles of a robot's frames and joints, by URDF name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobotProfile {
+    /// The end-effector frame: its origin is what reaching tasks place and hand
+    /// objectives drive (the humanoid's `hand`).
+    pub hand: String,
+    /// The joints that carry the hand (arm and any torso joints): tasks perturb these
+    /// at the start of an episode.
+    pub arm_joints: Vec<String>,
+    /// The frame that looks and the joints that aim it, if the robot has them.
+    pub gaze: Option<GazeRole>,
+    /// The rest posture by joint name (rad or m): where episodes start and posture
+    /// objectives return. Joints it does not name rest at 0, moved into their limits.
+    pub rest: Vec<(String, f64)>,
+    /// Other named postures, each by joint name over the rest posture (rad or m): the
+    /// humanoid's `stretched` (arm straight forward and down, elbow at its limit) is
+    /// where `singular_start` begins.
+    pub postures: Vec<(String, Vec<(String, f64)>)>,
+    /// The frame reaching targets are drawn about (the humanoid's right shoulder,
+    /// `r_upper_arm`).
+    pub shoulder: String,
+    /// Three arm joints that position the hand (the humanoid's shoulder pitch and roll
+    /// and elbow), where a method needs a square 3×3 block of the hand's Jacobian (the
+    /// extended-Jacobian controller); empty to let the method choose.
+    pub positioning_joints: Vec<String>,
+}
+
+/// A frame whose +x axis is a line of sight, and the joints that aim it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GazeRole {
+    /// The camera frame (line of sight = its +x axis).
+    pub frame: String,
+    /// The joints a gaze controller moves (the humanoid's neck and eyes).
+    pub joints: Vec<String>,
+}
+
+impl RobotProfile {
+    /// The built-in humanoid's roles: hand `hand`; arm = the torso and right-arm joints;
+    /// gaze frame `gaze` aimed by the neck and eyes; rest with the forearm forward at
+    /// waist height and the head tilted down toward the table.
+    pub fn humanoid() -> Self {
+        let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect();
+        Self {
+            hand: "hand".into(),
+            arm_joints: names(&[
+                "torso_yaw",
+                "torso_pitch",
+                "r_shoulder_pitch",
+                "r_shoulder_roll",
+                "r_shoulder_yaw",
+                "r_elbow",
+                "r_wrist_pronation",
+                "r_wrist_pitch",
+                "r_wrist_yaw",
+            ]),
+            gaze: Some(GazeRole {
+                frame: "gaze".into(),
+                joints: names(&["neck_pan", "neck_tilt", "eyes_tilt", "eyes_version"]),
+            }),
+            rest: posture(&[
+                ("torso_pitch", 0.1),
+                ("r_shoulder_pitch", 0.2),
+                ("r_shoulder_roll", 0.15),
+                ("r_elbow", 1.3),
+                ("neck_tilt", 0.5),
+            ]),
+            postures: vec![(
+                "stretched".into(),
+                posture(&[("r_shoulder_pitch", 0.9), ("r_shoulder_roll", 0.1), ("r_elbow", 0.0)]),
+            )],
+            shoulder: "r_upper_arm".into(),
+            positioning_joints: names(&["r_shoulder_pitch", "r_shoulder_roll", "r_elbow"]),
+        }
+    }
+
+    /// The roles read off a model that comes without a profile: the hand is the tip of
+    /// the chain with the most moving joints (the first such leaf in model order), the
+    /// arm is every moving joint on its way from the root, the shoulder the link its
+    /// first joint moves, no gaze role, rest at 0, no other postures.
+    pub fn inferred(model: &RobotModel) -> Self {
+        let chain = |link: usize| {
+            let mut joints = vec![];
+            let mut at = model.links()[link].parent_joint;
+            while let Some(j) = at {
+                let joint = &model.joints()[j];
+                if joint.dof.is_some() {
+                    joints.push(joint.name.clone());
+                }
+                at = model.links()[joint.parent.0].parent_joint;
+            }
+            joints.reverse();
+            joints
+        };
+        let (tip, arm) = (0..model.links().len())
+            .map(|l| (l, chain(l)))
+            .fold((0, vec![]), |best, (l, arm)| if arm.len() > best.1.len() { (l, arm) } else { best });
+        let shoulder = arm
+            .first()
+            .and_then(|first| model.joints().iter().find(|j| &j.name == first))
+            .map_or(model.links()[0].name.clone(), |j| model.links()[j.child.0].name.clone());
+        Self {
+            hand: model.links()[tip].name.clone(),
+            arm_joints: arm,
+            gaze: None,
+            rest: vec![],
+            postures: vec![],
+            shoulder,
+            positioning_joints: vec![],
+        }
+    }
+}
+
+/// A posture by joint name, from a literal.
+fn posture(values: &[(&str, f64)]) -> Vec<(String, f64)> {
+    values.iter().map(|(n, v)| (n.to_string(), *v)).collect()
+}
+
+/// A profile resolved against its model: ids and per-joint vectors, computed once.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Roles {
+    /// The hand frame.
+    pub hand: LinkId,
+    /// The gaze frame, if the robot has one.
+    pub gaze: Option<LinkId>,
+    /// Per joint (model order): whether it carries the hand.
+    pub arm: Vec<bool>,
+    /// Per joint (model order): whether it aims the gaze (all false without a gaze role).
+    pub gaze_joints: Vec<bool>,
+    /// The rest posture (rad or m, model order), inside the limits.
+    pub rest: Vec<f64>,
+    /// The frame reaching targets are drawn about.
+    pub shoulder: LinkId,
+    /// The three positioning joints (model indices), if the profile names them.
+    pub positioning: Option<[usize; 3]>,
+}
+
+impl Roles {
+    /// Resolves every name of `profile` on `model`; an unknown frame or joint is an error
+    /// that lists the valid names, as is a rest value that is not finite.
+    /// Roles that name nothing yet (the hand at the root), for a model being built.
+    pub(super) fn none(dof: usize) -> Self {
+        let none = vec![false; dof];
+        Self {
+            hand: LinkId(0),
+            gaze: None,
+            arm: none.clone(),
+            gaze_joints: none,
+            rest: vec![0.0; dof],
+            shoulder: LinkId(0),
+            positioning: None,
+        }
+    }
+
+    pub(super) fn resolve(model: &RobotModel, profile: &RobotProfile) -> Result<Self> {
+        let mask = |names: &[String]| -> Result<Vec<bool>> {
+            let mut mask = vec![false; model.dof()];
+            for name in names {
+                let JointId(i) = model.joint_id(name)?;
+                mask[i] = true;
+            }
+            Ok(mask)
+        };
+        let zero: Vec<f64> = model.limits().map(|lim| lim.clamp_position(0.0)).collect();
+        let rest = overlay(model, &zero, "rest", &profile.rest)?;
+        for (name, values) in &profile.postures {
+            overlay(model, &rest, name, values)?;
+        }
+        if !matches!(profile.positioning_joints.len(), 0 | 3) {
+            return Err(Error::InvalidValue {
+                what: "positioning joints of the robot profile".into(),
+                why: format!("{} joints given; give three, or none", profile.positioning_joints.len()),
+            });
+        }
+        Ok(Self {
+            shoulder: model.link_id(&profile.shoulder)?,
+            positioning: match profile.positioning_joints.as_slice() {
+                [a, b, c] => Some([model.joint_id(a)?.0, model.joint_id(b)?.0, model.joint_id(c)?.0]),
+                _ => None,
+            },
+            hand: model.link_id(&profile.hand)?,
+            gaze: profile.gaze.as_ref().map(|g| model.link_id(&g.frame)).transpose()?,
+            arm: mask(&profile.arm_joints)?,
+            gaze_joints: profile.gaze.as_ref().map_or_else(|| Ok(vec![false; model.dof()]), |g| mask(&g.joints))?,
+            rest,
+        })
+    }
+}
+
+/// `base` with the joints `values` names set to their values, moved into the limits; an
+/// unknown joint or a value that is not finite is an error naming the posture.
+fn overlay(model: &RobotModel, base: &[f64], posture: &str, values: &[(String, f64)]) -> Result<Vec<f64>> {
+    let mut q = base.to_vec();
+    for (name, value) in values {
+        if !value.is_finite() {
+            return Err(Error::InvalidValue {
+                what: format!("posture '{posture}', joint '{name}'"),
+                why: format!("{value} is not finite"),
+            });
+        }
+        let JointId(i) = model.joint_id(name)?;
+        q[i] = model.limits().nth(i).map_or(*value, |lim| lim.clamp_position(*value));
+    }
+    Ok(q)
+}
+
+impl RobotModel {
+    /// The model with `profile`'s roles, checked against its frames and joints.
+    pub fn with_profile(mut self, profile: RobotProfile) -> Result<Self> {
+        self.roles = Roles::resolve(&self, &profile)?;
+        self.profile = profile;
+        Ok(self)
+    }
+
+    /// The roles by name.
+    pub fn profile(&self) -> &RobotProfile {
+        &self.profile
+    }
+
+    /// The roles resolved to ids.
+    pub fn roles(&self) -> &Roles {
+        &self.roles
+    }
+
+    /// The named posture of the profile over the rest posture (rad or m, model order),
+    /// and which joints it sets; an error listing the postures there are.
+    pub fn posture(&self, name: &str) -> Result<(Vec<f64>, Vec<bool>)> {
+        let values = self.profile.postures.iter().find(|(n, _)| n == name).map(|(_, v)| v).ok_or_else(|| {
+            Error::UnknownName {
+                kind: "posture",
+                name: name.to_string(),
+                valid: join_names(self.profile.postures.iter().map(|(n, _)| n.as_str())),
+            }
+        })?;
+        let mut set = vec![false; self.dof()];
+        for (joint, _) in values {
+            set[self.joint_id(joint)?.0] = true;
+        }
+        Ok((overlay(self, &self.roles.rest, name, values)?, set))
+    }
+
+    /// The gaze frame's name, or an error naming `needed_by` when the robot has no gaze
+    /// role.
+    pub fn gaze_frame(&self, needed_by: &str) -> Result<&str> {
+        self.profile.gaze.as_ref().map(|g| g.frame.as_str()).ok_or_else(|| Error::MissingRole {
+            robot: self.name.clone(),
+            role: "gaze",
+            needed_by: needed_by.to_string(),
+            frames: join_names(self.links.iter().map(|l| l.name.as_str())),
+        })
+    }
+}

@@ -1,0 +1,83 @@
+//! Reading a recording's `/joint_states` and its robot back.
+
+use super::protobuf::for_each_field;
+use super::reader::read_topics;
+use super::writer::URDF_ATTACHMENT;
+use crate::error::{Error, Result};
+use crate::model::{RobotModel, RobotProfile};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One recorded `/joint_states` message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointSample {
+    /// Log time (ns, simulated).
+    pub time_ns: u64,
+    /// Joint positions (rad or m).
+    pub position: Vec<f64>,
+    /// Joint velocities (rad/s or m/s).
+    pub velocity: Vec<f64>,
+    /// The command in force (rad/s or m/s).
+    pub command: Vec<f64>,
+}
+
+fn damaged(path: &Path, why: String) -> Error {
+    Error::Recording { path: path.to_path_buf(), why }
+}
+
+/// The robot of a recording: its URDF attachment (the bytes [`read_urdf`] returns) with
+/// the roles its header records (`robot.profile`, JSON). A recording made before
+/// profiles were recorded is the humanoid's, whose roles are [`RobotProfile::humanoid`].
+pub fn attached_model(path: &Path, urdf: Option<Vec<u8>>, header: &BTreeMap<String, String>) -> Result<RobotModel> {
+    let urdf = urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
+    let model = RobotModel::from_urdf_str(&String::from_utf8_lossy(&urdf))?;
+    let profile = match header.get(PROFILE_KEY) {
+        Some(json) => serde_json::from_str(json)
+            .map_err(|e| damaged(path, format!("its header's `{PROFILE_KEY}` does not parse: {e}")))?,
+        None if model.name() == RobotModel::humanoid_name() => RobotProfile::humanoid(),
+        None => return Ok(model),
+    };
+    model.with_profile(profile)
+}
+
+/// The header key of the robot's roles ([`RobotProfile`] as JSON).
+pub const PROFILE_KEY: &str = "robot.profile";
+
+/// The `/joint_states` messages of a recording, decoded.
+pub fn joint_states(path: &Path) -> Result<Vec<JointSample>> {
+    let mut data = read_topics(path, &["/joint_states"])?;
+    decode_joint_samples(path, std::mem::take(&mut data.messages[0]))
+}
+
+/// `/joint_states` messages (log time, payload) decoded; `path` names the file in the error.
+pub(crate) fn decode_joint_samples(path: &Path, messages: Vec<(u64, Vec<u8>)>) -> Result<Vec<JointSample>> {
+    messages
+        .into_iter()
+        .map(|(time_ns, data)| {
+            decode_joint_states(&data).map(|(position, velocity, command)| JointSample {
+                time_ns,
+                position,
+                velocity,
+                command,
+            })
+        })
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| damaged(path, "a /joint_states message does not decode".into()))
+}
+
+/// Fields 3, 4, 5 (position, velocity, command) of a `JointStates` protobuf message.
+fn decode_joint_states(data: &[u8]) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let [mut p, mut v, mut c] = [Vec::new(), Vec::new(), Vec::new()];
+    for_each_field(data, |field, value| match field {
+        3 => value.doubles(&mut p),
+        4 => value.doubles(&mut v),
+        5 => value.doubles(&mut c),
+        _ => {}
+    })?;
+    Some((p, v, c))
+}
+
+/// The bytes of a recording's URDF attachment, if it has one.
+pub fn read_urdf(path: &Path) -> Result<Option<Vec<u8>>> {
+    Ok(read_topics(path, &[])?.urdf)
+}

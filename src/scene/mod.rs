@@ -1,0 +1,10 @@
+//! The vocabulary tasks, controllers, the simulator and the recorder share: the objects
+//! of a scene, what a task asks of a controller (its [`Goal`]), and the robot's contacts.
+
+mod contacts;
+mod goal;
+mod object;
+
+pub use contacts::ContactSummary;
+pub use goal::{Goal, Obstacle};
+pub use object::{Body, SceneObject};
