@@ -2,7 +2,9 @@
 //! invalid actions, the vector env against envs stepped one by one, recording, and the
 //! learning example.
 
+use reachlab::Error;
 use reachlab::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepOutcome, TaskEnv, VecEnv, check_env};
+use reachlab::tasks::ResetOptions;
 
 #[path = "../examples/learn_reach.rs"]
 #[allow(dead_code)]
@@ -173,6 +175,7 @@ fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes_on_any_
                 let done = o.terminated || o.truncated;
                 assert_eq!(s.has_final[i], mode == Autoreset::SameStep && done);
                 finals += usize::from(s.has_final[i]);
+                assert_eq!(s.reset_only[i], mode == Autoreset::NextStep && was_done[i], "env {i} step {t}");
                 if mode == Autoreset::NextStep && was_done[i] {
                     let blank = StepOutcome { reward: 0.0, terminated: false, truncated: false, ..*o };
                     assert_eq!(*o, blank, "the step after the end only resets");
@@ -185,6 +188,7 @@ fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes_on_any_
         match mode {
             Autoreset::SameStep => assert_eq!(finals, n, "each env ended once and kept its final observation"),
             Autoreset::NextStep => assert_eq!(idle, n, "each env spent one step resetting"),
+            Autoreset::Disabled => unreachable!(),
         }
     }
 }
@@ -377,4 +381,108 @@ fn the_learned_reaching_policy_beats_random_actions_on_held_out_seeds() {
         r.learned_success,
         r.random_success
     );
+}
+
+#[test]
+fn reset_options_fix_the_target_and_the_start_posture_and_replay_bit_for_bit() {
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("gym_reset_options");
+    let _ = std::fs::remove_dir_all(&out);
+    let config = EnvConfig { record: Some(out.clone()), ..EnvConfig::default() };
+    let mut e = reachlab::make("reach", config).unwrap();
+    let model = reachlab::RobotModel::humanoid().unwrap();
+    let mut posture = model.roles().rest.clone();
+    posture[5] = 0.9; // r_elbow
+    let options = ResetOptions { target: Some([0.45, -0.25, 1.05]), start_posture: Some(posture.clone()) };
+    let (obs, _) = e.reset_with(Some(3), &options).unwrap();
+    let q: Vec<f64> = obs[..13].iter().map(|&v| f64::from(v)).collect();
+    let target: Vec<f32> = obs[33..36].to_vec();
+    assert_eq!(target, [0.45f32, -0.25, 1.05], "the observed target is the one given");
+    for (got, want) in q.iter().zip(&posture) {
+        assert!((got - want).abs() < 1e-6, "start posture {q:?} against {posture:?}");
+    }
+    // The drawn episode of seed 3 starts elsewhere.
+    let (drawn, _) = reachlab::make("reach", EnvConfig::default()).unwrap().reset(Some(3)).unwrap();
+    assert_ne!(drawn[33..36], obs[33..36]);
+    for _ in 0..30 {
+        e.step(&[0.2; 13]).unwrap();
+    }
+    e.close().unwrap();
+    let file = out.join("reach_joint_velocity_ep0.mcap");
+    let header = reachlab::record::inspect(&file).unwrap().header().cloned().unwrap();
+    assert!(header["reset_options"].contains("start_posture"), "{header:?}");
+    let verdict = reachlab::engine::replay::verify(&file).unwrap();
+    assert_eq!(verdict, reachlab::engine::replay::Verdict::Identical { steps: 30 });
+    // What a task cannot take, and a posture outside the limits, are errors.
+    let mut push = reachlab::make("push", EnvConfig::default()).unwrap();
+    let err = push.reset_with(Some(0), &options).unwrap_err().to_string();
+    assert!(err.contains("push") && err.contains("no reset options"), "{err}");
+    posture[5] = 9.0;
+    let bad = ResetOptions { start_posture: Some(posture), ..ResetOptions::default() };
+    let err = e.reset_with(Some(0), &bad).err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(err.contains("closed"), "a closed env refuses even good options: {err}");
+    let mut fresh = reachlab::make("reach", EnvConfig::default()).unwrap();
+    let err = fresh.reset_with(Some(0), &bad).unwrap_err().to_string();
+    assert!(err.contains("r_elbow") && err.contains("outside its limits"), "{err}");
+}
+
+#[test]
+fn errors_are_variants_a_caller_can_match() {
+    let mut e = env("reach", ActionMode::JointVelocity);
+    assert!(matches!(e.step(&[0.0; 13]), Err(Error::EpisodeOver)), "a step before reset");
+    e.reset(Some(0)).unwrap();
+    assert!(matches!(e.step(&[0.0; 12]), Err(Error::InvalidAction { mode: "joint_velocity", .. })));
+    assert!(matches!(e.step(&[f32::NAN; 13]), Err(Error::InvalidAction { .. })));
+    while !matches!(e.step(&[0.0; 13]), Ok(s) if s.terminated || s.truncated) {}
+    assert!(matches!(e.step(&[0.0; 13]), Err(Error::EpisodeOver)), "a step after the end");
+    e.close().unwrap();
+    assert!(matches!(e.reset(Some(0)), Err(Error::Closed)));
+    assert!(matches!(e.step(&[0.0; 13]), Err(Error::Closed)));
+}
+
+#[test]
+fn max_episode_steps_is_the_time_limit_over_the_control_period() {
+    let e = env("reach", ActionMode::JointVelocity);
+    let limit = e.task().time_limit();
+    assert_eq!(e.max_episode_steps(), (limit / 0.02).round() as usize);
+    let vec = VecEnv::make("reach", 2, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    assert_eq!(vec.max_episode_steps(), e.max_episode_steps());
+    assert_eq!(vec.single_observation_space(), e.observation_space());
+    assert_eq!(vec.single_action_space(), e.action_space());
+}
+
+#[test]
+fn with_autoreset_disabled_a_finished_env_waits_for_reset_mask() {
+    let (n, dim) = (2, 13);
+    let mut vec = VecEnv::make("reach", n, EnvConfig::default(), Autoreset::Disabled).unwrap();
+    vec.reset(Some(1)).unwrap();
+    // Env 0 runs to its time limit or success; env 1 is reset every step so it never ends.
+    let mut ended = None;
+    for t in 0..vec.max_episode_steps() {
+        let s = vec.step(&vec![0.0; n * dim]).unwrap();
+        if s.outcomes[0].terminated || s.outcomes[0].truncated {
+            ended = Some(t);
+            break;
+        }
+        vec.reset_mask(&[false, true], None).unwrap();
+    }
+    assert!(ended.is_some(), "env 0 never ended");
+    let err = vec.step(&vec![0.0; n * dim]).unwrap_err();
+    assert!(matches!(err, Error::EpisodeOver), "{err}");
+    vec.reset_mask(&[true, false], None).unwrap();
+    let s = vec.step(&vec![0.0; n * dim]).unwrap();
+    assert!(!s.reset_only[0] && s.outcomes[0].time_s > 0.0, "a reset env steps again");
+}
+
+#[test]
+fn render_draws_the_robot_and_scene_as_an_rgb_array() {
+    let mut e = env("obstacle_wall", ActionMode::JointVelocity);
+    e.reset(Some(0)).unwrap();
+    let a = e.render().unwrap();
+    assert_eq!((a.width, a.height, a.data.len()), (960, 320, 960 * 320 * 3));
+    let coloured = a.data.chunks(3).filter(|p| p != &[255, 255, 255]).count();
+    assert!(coloured > 960 * 320 / 20, "only {coloured} pixels drawn");
+    for _ in 0..20 {
+        e.step(&[1.0; 13]).unwrap();
+    }
+    assert_ne!(e.render().unwrap(), a, "the picture follows the state");
 }

@@ -15,8 +15,8 @@ const LAYERS: &[&[&str]] = &[
     &["scene", "ik"],
     &["controllers", "sim"],
     &["tasks", "record"],
-    &["engine"],
-    &["gym", "eval", "picture"],
+    &["engine", "picture"],
+    &["gym", "eval"],
 ];
 
 /// Every `crate::NAME` a module's code (not its comments) mentions, by module.

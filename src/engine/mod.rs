@@ -35,10 +35,14 @@ use crate::controllers::{ControlInput, ControlReport, ControlStatus};
 use crate::error::{Error, Result};
 use crate::model::{LinkPoses, RobotModel};
 use crate::sim::{Sim, SimConfig};
-use crate::tasks::{Outcome, Task, TaskRng, TaskView};
+use crate::tasks::{Outcome, ResetOptions, Task, TaskRng, TaskView};
 use metrics::Tally;
 use rand::SeedableRng;
 use std::path::Path;
+
+/// The header key of an episode's reset options ([`ResetOptions`] as JSON), present
+/// only when some were given.
+pub const RESET_OPTIONS_KEY: &str = "reset_options";
 
 /// What one control step did (`Copy`, allocation-free).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,9 +117,24 @@ impl Engine {
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<()> {
+        self.reset_with(rng, seed, episode_since_seed, &ResetOptions::default(), source, observer)
+    }
+
+    /// [`Engine::reset`], then `options` replace what they fix of the drawn episode
+    /// ([`Task::apply_options`]); the header records them, so replay does the same.
+    pub fn reset_with(
+        &mut self,
+        rng: &mut TaskRng,
+        seed: u64,
+        episode_since_seed: u64,
+        options: &ResetOptions,
+        source: &mut (impl CommandSource + ?Sized),
+        observer: &mut (impl Observer + ?Sized),
+    ) -> Result<()> {
         self.end(source, observer)?;
         (self.seed, self.episode_since_seed) = (seed, episode_since_seed);
         self.task.reset(rng, &mut self.sim, &mut self.q)?;
+        self.task.apply_options(options, &mut self.sim, &mut self.q)?;
         self.sim.reset(&self.q)?;
         source.restart();
         self.sim.observe(&mut self.q, &mut self.qd)?;
@@ -123,7 +142,12 @@ impl Engine {
         self.rewards.fill(0.0);
         self.outcome = Outcome::Running;
         self.tally.reset(&self.poses, self.task.error());
-        let header = episode_header(&self.sim, self.task.as_ref(), source, seed, episode_since_seed);
+        let mut header = episode_header(&self.sim, self.task.as_ref(), source, seed, episode_since_seed);
+        if !options.is_empty()
+            && let Ok(json) = serde_json::to_string(options)
+        {
+            header.insert(RESET_OPTIONS_KEY.into(), json);
+        }
         observer.on_reset(&ResetEvent {
             model: &self.model,
             header: &header,
@@ -251,7 +275,20 @@ impl Engine {
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<EpisodeMetrics> {
         let mut rng = TaskRng::seed_from_u64(seed);
-        self.reset(&mut rng, seed, 0, source, observer)?;
+        self.run(&mut rng, seed, 0, &ResetOptions::default(), source, observer)
+    }
+
+    /// [`Engine::reset_with`], then steps until the episode ends; its metrics.
+    pub fn run(
+        &mut self,
+        rng: &mut TaskRng,
+        seed: u64,
+        episode_since_seed: u64,
+        options: &ResetOptions,
+        source: &mut (impl CommandSource + ?Sized),
+        observer: &mut (impl Observer + ?Sized),
+    ) -> Result<EpisodeMetrics> {
+        self.reset_with(rng, seed, episode_since_seed, options, source, observer)?;
         while self.running {
             self.step(source, observer)?;
         }

@@ -1,12 +1,12 @@
 //! Re-simulating a recorded episode from the file alone, and comparing every state.
 
-use super::{CommandSource, Engine, EpisodeMetrics, Observer, ResetEvent, StepEvent, run_episode};
+use super::{CommandSource, Engine, EpisodeMetrics, Observer, RESET_OPTIONS_KEY, Recorder, ResetEvent, StepEvent};
 use crate::controllers::{ControlInput, ControlReport, Controller, MinJerk, make_controller};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
 use crate::record::{JointSample, attached_model, inspect, joint_states, read_urdf};
 use crate::sim::{Sim, SimConfig};
-use crate::tasks::{TaskRng, make_task_with};
+use crate::tasks::{ResetOptions, TaskRng, make_task_with};
 use rand::SeedableRng;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -55,6 +55,8 @@ pub struct Rebuilt {
     pub seed: u64,
     /// Episodes drawn from the seed before the recorded one.
     pub episode_since_seed: u64,
+    /// What the episode's reset fixed instead of drawing it.
+    pub options: ResetOptions,
 }
 
 fn damaged(path: &Path, why: String) -> Error {
@@ -101,13 +103,18 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
         None => 0,
         Some(k) => k.parse().map_err(|_| damaged(path, format!("its episode_since_seed '{k}' is not a number")))?,
     };
+    let options: ResetOptions = match header.get(RESET_OPTIONS_KEY) {
+        None => ResetOptions::default(),
+        Some(json) => serde_json::from_str(json)
+            .map_err(|e| damaged(path, format!("its `{RESET_OPTIONS_KEY}` does not parse: {e}")))?,
+    };
     let mut sim_scratch = Sim::new(&model, sim_config)?;
     let mut scratch_task = make_task_with(get("task")?, &model, &section("task."))?;
     let mut q = vec![0.0; model.dof()];
     for _ in 0..episode_since_seed {
         scratch_task.reset(&mut rng, &mut sim_scratch, &mut q)?;
     }
-    Ok(Rebuilt { engine: Engine::new(&model, task, sim_config)?, controller, rng, seed, episode_since_seed })
+    Ok(Rebuilt { engine: Engine::new(&model, task, sim_config)?, controller, rng, seed, episode_since_seed, options })
 }
 
 /// The simulator settings a recording's header (its `sim.*` keys) stands for. A setting
@@ -242,7 +249,7 @@ pub fn verify(path: &Path) -> Result<Verdict> {
     if samples.is_empty() {
         return Err(damaged(path, "it has no /joint_states messages".into()));
     }
-    let Rebuilt { mut engine, mut controller, mut rng, seed, episode_since_seed } = rebuild(path)?;
+    let Rebuilt { mut engine, mut controller, mut rng, seed, episode_since_seed, options } = rebuild(path)?;
     let mut compare = Compare {
         samples: &samples,
         names: engine.model().joint_names().map(String::from).collect(),
@@ -253,7 +260,7 @@ pub fn verify(path: &Path) -> Result<Verdict> {
         Some(c) => c,
         None => &mut recorded,
     };
-    engine.reset(&mut rng, seed, episode_since_seed, source, &mut compare)?;
+    engine.reset_with(&mut rng, seed, episode_since_seed, &options, source, &mut compare)?;
     // A recording cut short (an interrupted run) is compared as far as it goes.
     while engine.is_running() && engine.steps() + 1 < samples.len() && compare.divergence.is_none() {
         engine.step(source, &mut compare)?;
@@ -268,9 +275,12 @@ pub fn verify(path: &Path) -> Result<Verdict> {
 /// change, say). Gym episodes cannot be re-recorded this way: their actions came from a
 /// policy.
 pub fn rerecord(path: &Path, out: &Path) -> Result<EpisodeMetrics> {
-    let Rebuilt { mut engine, controller, seed, .. } = rebuild(path)?;
+    let Rebuilt { mut engine, controller, mut rng, seed, episode_since_seed, options } = rebuild(path)?;
     let mut controller = controller.ok_or_else(|| {
         damaged(path, "it is a gym episode (actions from a policy): `replay --verify` checks it, `--out` needs a controller episode".into())
     })?;
-    run_episode(&mut engine, controller.as_mut(), seed, Some(out))
+    let mut recorder = Recorder::to_file(out, None);
+    let mut metrics = engine.run(&mut rng, seed, episode_since_seed, &options, controller.as_mut(), &mut recorder)?;
+    metrics.file = Some(out.to_path_buf());
+    Ok(metrics)
 }

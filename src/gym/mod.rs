@@ -25,7 +25,8 @@ pub use vec_env::{Autoreset, VecEnv, VecStep};
 
 use crate::controllers::ControlStatus;
 use crate::error::Result;
-use crate::tasks::TaskRng;
+use crate::picture::RgbImage;
+use crate::tasks::{ResetOptions, TaskRng};
 
 /// Names accepted by [`make`]: one env per task.
 pub const ENVS: &[&str] = crate::tasks::TASKS;
@@ -90,8 +91,13 @@ pub struct Step {
 pub trait Env: Send {
     /// Starts an episode, writing the first observation into `obs`. Re-seeds the
     /// episode generator only when given a seed; the first reset without one seeds from
-    /// entropy. Returns the seed used when it (re)seeded.
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>>;
+    /// entropy. `options` fix what they name instead of drawing it (a target, a start
+    /// posture; Gymnasium's `reset(options=…)`). Returns the seed used when it (re)seeded.
+    fn reset_with_into(&mut self, seed: Option<u64>, options: &ResetOptions, obs: &mut [f32]) -> Result<Option<u64>>;
+    /// [`Env::reset_with_into`] without options.
+    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>> {
+        self.reset_with_into(seed, &ResetOptions::default(), obs)
+    }
     /// Applies `action` for one control period and writes the next observation into
     /// `obs`. Fails on a wrong length or a non-finite entry ([`Error::InvalidAction`]),
     /// a closed env ([`Error::Closed`]), or a step after the episode ended without a
@@ -116,14 +122,23 @@ pub trait Env: Send {
     fn max_episode_steps(&self) -> usize;
     /// The episode generator's state (equal states draw equal episodes).
     fn rng(&self) -> &TaskRng;
+    /// The current state as an RGB picture (Gymnasium's `render()` with
+    /// `render_mode="rgb_array"`): the robot and the scene from the front, the right
+    /// side and above, as `reachlab snapshot` draws them.
+    fn render(&self) -> Result<RgbImage>;
     /// Finishes any recording and releases the env; later resets and steps fail. Safe to
     /// call twice.
     fn close(&mut self) -> Result<()>;
 
     /// [`Env::reset_into`] into a fresh buffer, with the info.
     fn reset(&mut self, seed: Option<u64>) -> Result<(Vec<f32>, Info)> {
+        self.reset_with(seed, &ResetOptions::default())
+    }
+
+    /// [`Env::reset_with_into`] into a fresh buffer, with the info.
+    fn reset_with(&mut self, seed: Option<u64>, options: &ResetOptions) -> Result<(Vec<f32>, Info)> {
         let mut obs = vec![0.0; self.observation_space().dim()];
-        let used = self.reset_into(seed, &mut obs)?;
+        let used = self.reset_with_into(seed, options, &mut obs)?;
         let (names, _) = self.reward_terms();
         let info = Info {
             seed: used,

@@ -6,10 +6,14 @@ use crate::controllers::make_controller;
 use crate::engine::{Engine, Recorder};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
+use crate::picture::{self, RgbImage};
 use crate::sim::SimConfig;
-use crate::tasks::{Outcome, Task, TaskRng, make_task};
+use crate::tasks::{Outcome, ResetOptions, Task, TaskRng, make_task};
 use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
+
+/// Size of [`Env::render`]'s picture (pixels): three 320 × 320 views side by side.
+pub const RENDER_SIZE: (u32, u32) = (960, 320);
 
 /// How a [`TaskEnv`] runs.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -159,7 +163,7 @@ impl Drop for TaskEnv {
 }
 
 impl Env for TaskEnv {
-    fn reset_into(&mut self, seed: Option<u64>, obs: &mut [f32]) -> Result<Option<u64>> {
+    fn reset_with_into(&mut self, seed: Option<u64>, options: &ResetOptions, obs: &mut [f32]) -> Result<Option<u64>> {
         self.check_open(obs)?;
         self.engine.end(&mut self.source, &mut self.recorder)?;
         let used = match (seed, self.seed) {
@@ -175,7 +179,7 @@ impl Env for TaskEnv {
             self.episode += 1;
         }
         let seed = self.seed.unwrap_or(0);
-        self.engine.reset(&mut self.rng, seed, self.episode, &mut self.source, &mut self.recorder)?;
+        self.engine.reset_with(&mut self.rng, seed, self.episode, options, &mut self.source, &mut self.recorder)?;
         self.write_obs(obs);
         Ok(used)
     }
@@ -225,6 +229,11 @@ impl Env for TaskEnv {
 
     fn rng(&self) -> &TaskRng {
         &self.rng
+    }
+
+    fn render(&self) -> Result<RgbImage> {
+        let e = &self.engine;
+        picture::render(e.model(), e.q(), e.sim().objects(), RENDER_SIZE)
     }
 
     fn close(&mut self) -> Result<()> {

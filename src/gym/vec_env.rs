@@ -4,7 +4,7 @@
 use super::lockstep::Lockstep;
 use super::rollout::{Rollout, RolloutPolicy, Trace};
 use super::vec_slot::{IDLE, Job, Policy, Slot};
-use super::{Env, EnvConfig, StepOutcome, TaskEnv, make};
+use super::{BoxSpace, Env, EnvConfig, StepOutcome, TaskEnv, make};
 use crate::error::{Error, Result};
 use std::sync::Arc;
 
@@ -19,6 +19,9 @@ pub enum Autoreset {
     /// observation of the next episode, with the final observation in
     /// [`VecStep::final_obs`] and the flags of the episode that ended.
     SameStep,
+    /// A finished env stays finished: stepping it is an error
+    /// ([`Error::EpisodeOver`]) until the caller resets it with [`VecEnv::reset_mask`].
+    Disabled,
 }
 
 /// One vector step: views into the vector env's buffers, valid until its next call.
@@ -33,6 +36,10 @@ pub struct VecStep<'a> {
     pub final_obs: &'a [f32],
     /// Whether env i's episode ended at this step and it was reset (`SameStep`).
     pub has_final: &'a [bool],
+    /// Whether env i only reset at this step, its action ignored (`NextStep`, the step
+    /// after its episode ended): its outcome is all zero and false, its observation the
+    /// first of the next episode.
+    pub reset_only: &'a [bool],
 }
 
 /// N environments of the same spaces; observations live in one contiguous
@@ -51,6 +58,7 @@ pub struct VecEnv<E: Env + 'static> {
     obs: Vec<f32>,
     final_obs: Vec<f32>,
     has_final: Vec<bool>,
+    reset_only: Vec<bool>,
     outcomes: Vec<StepOutcome>,
     /// The steps of the last [`VecEnv::rollout`], `[N × T]` rows.
     rollout: Trace,
@@ -58,6 +66,8 @@ pub struct VecEnv<E: Env + 'static> {
     seeds: Vec<Option<u64>>,
     obs_dim: usize,
     act_dim: usize,
+    single_observation_space: BoxSpace,
+    single_action_space: BoxSpace,
 }
 
 impl VecEnv<TaskEnv> {
@@ -106,11 +116,14 @@ impl<E: Env + 'static> VecEnv<E> {
             obs: vec![0.0; n * obs_dim],
             final_obs: vec![0.0; n * obs_dim],
             has_final: vec![false; n],
+            reset_only: vec![false; n],
             outcomes: vec![IDLE; n],
             rollout: Trace::default(),
             seeds: vec![None; n],
             obs_dim,
             act_dim,
+            single_observation_space: obs_space,
+            single_action_space: act_space,
         })
     }
 
@@ -138,6 +151,22 @@ impl<E: Env + 'static> VecEnv<E> {
     /// from entropy at its first reset without a seed.
     pub fn seeds(&self) -> &[Option<u64>] {
         &self.seeds
+    }
+
+    /// One env's observation space (Gymnasium's `single_observation_space`; the batch
+    /// is N rows of it).
+    pub fn single_observation_space(&self) -> &BoxSpace {
+        &self.single_observation_space
+    }
+
+    /// One env's action space (Gymnasium's `single_action_space`).
+    pub fn single_action_space(&self) -> &BoxSpace {
+        &self.single_action_space
+    }
+
+    /// Steps after which each env's episode is truncated.
+    pub fn max_episode_steps(&self) -> usize {
+        self.with_env(0, |e| e.max_episode_steps()).unwrap_or(0)
     }
 
     /// Observation entries per env.
@@ -190,7 +219,13 @@ impl<E: Env + 'static> VecEnv<E> {
         }
         self.pool.run();
         self.collect(true)?;
-        Ok(VecStep { obs: &self.obs, outcomes: &self.outcomes, final_obs: &self.final_obs, has_final: &self.has_final })
+        Ok(VecStep {
+            obs: &self.obs,
+            outcomes: &self.outcomes,
+            final_obs: &self.final_obs,
+            has_final: &self.has_final,
+            reset_only: &self.reset_only,
+        })
     }
 
     /// Steps every env `steps` times, its steps back to back on one thread (env i on
@@ -253,6 +288,7 @@ impl<E: Env + 'static> VecEnv<E> {
             if stepped {
                 self.outcomes[i] = slot.outcome;
                 self.has_final[i] = slot.has_final;
+                self.reset_only[i] = slot.reset_only;
                 if slot.has_final {
                     self.final_obs[rows].copy_from_slice(&slot.final_obs);
                 }

@@ -43,6 +43,8 @@ pub(super) struct Slot<E> {
     pub final_obs: Vec<f32>,
     pub outcome: StepOutcome,
     pub has_final: bool,
+    /// Only reset at the last step (`NextStep`).
+    pub reset_only: bool,
     /// Ended its episode at the last step and resets at the next (`NextStep`).
     pending: bool,
     /// The seed of the last reset, if it reported one.
@@ -67,6 +69,7 @@ impl<E: Env> Slot<E> {
             final_obs: vec![0.0; obs_dim],
             outcome: IDLE,
             has_final: false,
+            reset_only: false,
             pending: false,
             seed: None,
             result: None,
@@ -97,6 +100,7 @@ impl<E: Env> Slot<E> {
     /// Steps the env, or resets it if its episode ended at the last step (`NextStep`).
     fn step(&mut self) -> Result<()> {
         self.has_final = false;
+        self.reset_only = self.pending;
         if self.pending {
             self.pending = false;
             self.outcome = IDLE;
@@ -106,6 +110,7 @@ impl<E: Env> Slot<E> {
         if self.outcome.terminated || self.outcome.truncated {
             match self.mode {
                 Autoreset::NextStep => self.pending = true,
+                Autoreset::Disabled => {}
                 Autoreset::SameStep => {
                     self.final_obs.copy_from_slice(&self.obs);
                     self.has_final = true;

@@ -1,13 +1,14 @@
 //! Pictures of a recorded episode, as PNG files drawn with plotters (no system
 //! libraries; the DejaVu Sans font is compiled in): [`plot`] draws the episode's time
-//! series, [`snapshot`] the arm and scene at one moment.
+//! series, [`snapshot`] the arm and scene at one moment, [`render`] the same views of a
+//! live state into memory.
 
 mod plot;
 mod silhouette;
 mod snapshot;
 
 pub use plot::plot;
-pub use snapshot::snapshot;
+pub use snapshot::{RgbImage, render, snapshot};
 
 use crate::error::{Error, Result};
 use crate::record::RecordedEpisode;

@@ -2,10 +2,11 @@
 //! orthographic views.
 
 use super::silhouette::{convex_hull, surface_points};
-use super::{canvas, drawing_error, episode_title};
+use super::{canvas, check_size, drawing_error, episode_title, register_font};
 use crate::error::{Error, Result};
-use crate::model::Geometry;
+use crate::model::{Geometry, RobotModel};
 use crate::record::RecordedEpisode;
+use crate::scene::SceneObject;
 use nalgebra::{Isometry3, Vector3};
 use plotters::prelude::*;
 use std::path::Path;
@@ -66,34 +67,82 @@ pub fn snapshot(episode: &RecordedEpisode, t: f64, out: &Path, size: (u32, u32))
         why: "the recording has no joint state".into(),
     })?;
     let model = &episode.model;
+    let shapes = episode.scene_at(t).iter().map(|s| (s.id.as_str(), &s.geometry, &s.pose, s.rgba));
+    let solids = solids(model, &state.position, shapes)?;
     let mut poses = model.new_link_poses();
-    model.forward_kinematics(&state.position, &mut poses)?;
+    let hand = model.roles().hand;
+    let mut path = Vec::new();
+    for s in episode.joints.iter().take_while(|s| s.time_ns <= state.time_ns) {
+        if model.forward_kinematics(&s.position, &mut poses).is_ok() {
+            path.push(poses.get(hand).translation.vector);
+        }
+    }
+    let title = format!("{} · t = {:.2} s", episode_title(episode), state.time_ns as f64 * 1e-9);
+    let root = canvas(out, size, &title)?;
+    draw_views(&root, &solids, &path).map_err(|e| drawing_error(out, e))?;
+    root.present().map_err(|e| drawing_error(out, e))
+}
+
+/// An RGB picture in memory: `width × height` pixels, row by row from the top, 3 bytes
+/// (red, green, blue) each.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RgbImage {
+    /// Pixels per row.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// `width × height × 3` bytes.
+    pub data: Vec<u8>,
+}
+
+/// The robot at `q` and the scene `objects` (the ground left out) in the
+/// three views of [`snapshot`], drawn into memory (what a gym env's `render` returns).
+pub fn render(model: &RobotModel, q: &[f64], objects: &[SceneObject], size: (u32, u32)) -> Result<RgbImage> {
+    let what = Path::new("render");
+    check_size(what, size)?;
+    register_font();
+    let shapes = objects.iter().map(|o| (o.id.as_str(), &o.geometry, &o.pose, o.rgba));
+    let solids = solids(model, q, shapes)?;
+    let mut data = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut data, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| drawing_error(what, e))?;
+        draw_views(&root, &solids, &[]).map_err(|e| drawing_error(what, e))?;
+        root.present().map_err(|e| drawing_error(what, e))?;
+    }
+    Ok(RgbImage { width: size.0, height: size.1, data })
+}
+
+/// Every link's visual shapes at `q` and every scene shape but the ground, as solids.
+fn solids<'a>(
+    model: &RobotModel,
+    q: &[f64],
+    shapes: impl Iterator<Item = (&'a str, &'a Geometry, &'a Isometry3<f64>, [f32; 4])>,
+) -> Result<Vec<Solid>> {
+    let poses = model.link_poses(q)?;
     let mut solids = Vec::new();
     for (link, pose) in model.links().iter().zip(poses.as_slice()) {
         for visual in &link.visuals {
             solids.push(solid(&visual.geometry, &(pose * visual.origin), visual.rgba));
         }
     }
-    for shape in episode.scene_at(t).iter().filter(|s| s.id != "ground") {
-        solids.push(solid(&shape.geometry, &shape.pose, shape.rgba));
+    for (_, geometry, pose, rgba) in shapes.filter(|(id, ..)| *id != "ground") {
+        solids.push(solid(geometry, pose, rgba));
     }
     solids.retain(|s| !s.points.is_empty());
-    let hand = Some(model.roles().hand);
-    let mut path = Vec::new();
-    if let Some(hand) = hand {
-        for s in episode.joints.iter().take_while(|s| s.time_ns <= state.time_ns) {
-            if model.forward_kinematics(&s.position, &mut poses).is_ok() {
-                path.push(poses.get(hand).translation.vector);
-            }
-        }
-    }
+    Ok(solids)
+}
 
-    let title = format!("{} · t = {:.2} s", episode_title(episode), state.time_ns as f64 * 1e-9);
-    let root = canvas(out, size, &title)?;
+/// The front, side and top views side by side on `root`.
+fn draw_views<DB: DrawingBackend>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    solids: &[Solid],
+    path: &[Vector3<f64>],
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     for (area, view) in root.split_evenly((1, 3)).iter().zip([View::Front, View::Side, View::Top]) {
-        draw_view(area, view, &solids, &path).map_err(|e| drawing_error(out, e))?;
+        draw_view(area, view, solids, path)?;
     }
-    root.present().map_err(|e| drawing_error(out, e))
+    Ok(())
 }
 
 fn solid(geometry: &Geometry, pose: &Isometry3<f64>, rgba: [f32; 4]) -> Solid {

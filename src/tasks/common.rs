@@ -100,6 +100,22 @@ impl Start {
     }
 }
 
+/// Checks a caller's start posture (n finite values inside the joint limits) and writes
+/// it into `q0`; an error names the first joint that is off and its range.
+pub fn set_start_posture(model: &RobotModel, posture: &[f64], q0: &mut [f64]) -> Result<()> {
+    model.check_joint_vector("start posture", posture)?;
+    for ((&q, lim), name) in posture.iter().zip(model.limits()).zip(model.joint_names()) {
+        if !(lim.lower..=lim.upper).contains(&q) {
+            return Err(Error::InvalidValue {
+                what: format!("start posture of joint {name}"),
+                why: format!("{q} is outside its limits [{}, {}]", lim.lower, lim.upper),
+            });
+        }
+    }
+    q0.copy_from_slice(posture);
+    Ok(())
+}
+
 /// Success by holding: the error must stay within a tolerance for a hold time, counted
 /// from the first sample inside.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

@@ -23,8 +23,7 @@ pub use unreachable::{Unreachable, UnreachableConfig};
 
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
-use crate::scene::Goal;
-use crate::scene::{ContactSummary, SceneObject};
+use crate::scene::{ContactSummary, Goal, SceneObject};
 use crate::sim::Sim;
 
 /// The random generator of episodes: ChaCha8, whose stream is fixed across platforms and
@@ -77,6 +76,26 @@ impl<'a> TaskView<'a> {
     }
 }
 
+/// What a caller may fix at a reset instead of drawing it (Gymnasium's `reset(options=…)`):
+/// the task draws its episode from the seed as always, then these replace what they
+/// name. A task that cannot take one says so ([`Task::apply_options`]).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ResetOptions {
+    /// The hand target (m, world) instead of the drawn one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub target: Option<[f64; 3]>,
+    /// The start posture (rad or m, model order, inside the limits) instead of the drawn one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_posture: Option<Vec<f64>>,
+}
+
+impl ResetOptions {
+    /// Whether it fixes nothing.
+    pub fn is_empty(&self) -> bool {
+        self.target.is_none() && self.start_posture.is_none()
+    }
+}
+
 /// Whether an episode goes on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -120,6 +139,18 @@ pub trait Task: Send {
     /// Starts an episode: sets up the scene in `sim` (objects, target marker), draws the
     /// goal from `rng`, and writes the initial configuration into `q0` (rad).
     fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()>;
+    /// After [`Task::reset`]: replaces what `options` fixes (the target, the start
+    /// posture in `q0`) and updates the scene and observation to match. The default
+    /// accepts only empty options; a task that takes some documents which.
+    fn apply_options(&mut self, options: &ResetOptions, _sim: &mut Sim, _q0: &mut [f64]) -> Result<()> {
+        if options.is_empty() {
+            return Ok(());
+        }
+        Err(Error::InvalidValue {
+            what: format!("reset options of task {}", self.name()),
+            why: "this task takes no reset options (the reach tasks take `target` and `start_posture`)".into(),
+        })
+    }
     /// Called before each control tick at simulated time `time` (s): moves the goal and
     /// any scene object that follows a path. Static tasks do nothing.
     fn update(&mut self, _time: f64, _sim: &mut Sim) -> Result<()> {

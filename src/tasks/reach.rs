@@ -3,8 +3,8 @@
 //! the target in view) and `singular_start` (position, from a stretched arm).
 
 use super::common::{self, Hold, Start, TARGET_RGBA, marker, non_negative, positive, range};
-use super::{Outcome, Task, TaskRng, TaskView};
-use crate::error::Result;
+use super::{Outcome, ResetOptions, Task, TaskRng, TaskView};
+use crate::error::{Error, Result};
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
 use crate::sim::Sim;
@@ -286,6 +286,30 @@ impl Task for Reach {
         self.measure(&model.link_poses(q0)?);
         common::standard_scene(sim)?;
         sim.add_object(marker("target", target, self.config.tolerance, TARGET_RGBA))
+    }
+
+    /// Takes `target` (the hand's; the gaze's too; a pose target keeps its drawn
+    /// orientation) and `start_posture`.
+    fn apply_options(&mut self, options: &ResetOptions, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
+        let model = sim.model().clone();
+        if let Some(posture) = &options.start_posture {
+            common::set_start_posture(&model, posture, q0)?;
+        }
+        if let Some(target) = options.target {
+            let target = Vector3::from(target);
+            if !target.iter().all(|v| v.is_finite()) {
+                return Err(Error::InvalidValue {
+                    what: format!("reset target of task {}", self.config.name),
+                    why: format!("{target:?} is not finite"),
+                });
+            }
+            self.target = target;
+            self.goal.hand_position = Some(target);
+            self.goal.gaze_point = Some(target);
+            sim.place(marker("target", target, self.config.tolerance, TARGET_RGBA))?;
+        }
+        self.measure(&model.link_poses(q0)?);
+        Ok(())
     }
 
     fn goal(&self) -> &Goal {
