@@ -12,9 +12,6 @@ use reachlab::sim::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 use std::hint::black_box;
 
-#[path = "../src/cli/obstacle_ring.rs"]
-mod obstacle_ring;
-
 fn bench(c: &mut Criterion) {
     let model = RobotModel::humanoid().unwrap();
     let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
@@ -48,7 +45,7 @@ fn bench(c: &mut Criterion) {
     });
     // The QP with obstacle dampers: the same 10 spheres 4–12 cm from the arm as
     // `reachlab bench`'s `qp_10_obstacles`.
-    let obstacles = obstacle_ring::clear_obstacles(&model, &q, &poses, task.goal(), 10).unwrap();
+    let obstacles = reachlab::bench::clear_obstacles(&model, &q, &poses, task.goal(), 10).unwrap();
     let goal = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
     let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: &goal, dt: 0.02 };
     let mut gauge = ObstacleDistance::new(&model, 0.15, 16);

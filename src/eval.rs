@@ -71,7 +71,9 @@ impl Cell {
     }
 }
 
-fn median(v: &mut [f64]) -> Option<f64> {
+/// The median of `v` (sorted in place): the middle value, or the mean of the middle two
+/// for an even count; `None` when empty. The one median every reachlab figure uses.
+pub fn median(v: &mut [f64]) -> Option<f64> {
     if v.is_empty() {
         return None;
     }

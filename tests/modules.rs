@@ -17,6 +17,7 @@ const LAYERS: &[&[&str]] = &[
     &["tasks", "record"],
     &["engine", "picture"],
     &["gym", "eval"],
+    &["bench"],
 ];
 
 /// Every `crate::NAME` a module's code (not its comments) mentions, by module.

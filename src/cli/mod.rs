@@ -6,7 +6,6 @@ pub mod ik;
 pub mod inspect;
 pub mod kin;
 pub mod list;
-pub mod obstacle_ring;
 pub mod plot;
 pub mod recover;
 pub mod replay;

@@ -1,12 +1,12 @@
 //! The obstacle scene of the QP tick benchmarks, shared by `reachlab bench` and the
-//! criterion bench `controllers` (which includes this file by path, as a bench cannot
-//! import the binary's modules).
+//! criterion bench `controllers`.
 
+use crate::controllers::{ControlInput, ObstacleDistance};
+use crate::error::{Error, Result};
+use crate::model::RobotModel;
+use crate::model::{Geometry, LinkPoses};
+use crate::scene::{Goal, Obstacle};
 use nalgebra::{Isometry3, Vector3};
-use reachlab::controllers::{ControlInput, ObstacleDistance};
-use reachlab::model::{Geometry, LinkPoses};
-use reachlab::scene::{Goal, Obstacle};
-use reachlab::{Result, RobotModel};
 
 /// `count` fixed 2 cm spheres around the hand, each 4–12 cm from the nearest link: all
 /// within the QP's 15 cm influence distance, none inside its 3 cm safety distance, so
@@ -19,7 +19,7 @@ pub fn clear_obstacles(
     goal: &Goal,
     count: usize,
 ) -> Result<Vec<Obstacle>> {
-    let hand = poses.get(model.link_id("hand")?).translation.vector;
+    let hand = poses.get(model.roles().hand).translation.vector;
     let qd = vec![0.0; q.len()];
     let mut gauge = ObstacleDistance::new(model, 0.15, 16);
     let mut chosen = Vec::new();
@@ -38,5 +38,5 @@ pub fn clear_obstacles(
             }
         }
     }
-    Err(reachlab::Error::Sim(format!("found only {} of {count} clear obstacle spots around the hand", chosen.len())))
+    Err(Error::Sim(format!("found only {} of {count} clear obstacle spots around the hand", chosen.len())))
 }

@@ -1,0 +1,152 @@
+//! One-thread rates: env steps, physics steps, controller ticks, recording's cost.
+
+use super::{clear_obstacles, median};
+use crate::controllers::{CONTROLLERS, ControlInput, ControlStatus, make_controller};
+use crate::engine::{Engine, run_episode};
+use crate::error::{Error, Result};
+use crate::gym::{Env, EnvConfig};
+use crate::model::{Geometry, RobotModel};
+use crate::scene::{Body, Goal, SceneObject};
+use crate::sim::{Sim, SimConfig};
+use crate::tasks::{TaskRng, make_task};
+use nalgebra::Isometry3;
+use rand::SeedableRng;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Env steps per second of `reach` with `joint_velocity` actions (pre-generated uniform
+/// samples, as the MuJoCo anchor does), finished episodes reset inside the timing.
+pub fn env_rate(sim: SimConfig, steps: usize) -> Result<f64> {
+    let mut env = crate::gym::make("reach", EnvConfig { sim, ..Default::default() })?;
+    let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
+    let actions: Vec<Vec<f32>> = (0..1000).map(|_| env.action_space().sample(&mut rng)).collect();
+    let mut obs = vec![0.0; env.observation_space().dim()];
+    env.reset_into(Some(0), &mut obs)?;
+    let started = Instant::now();
+    for k in 0..steps {
+        let s = env.step_into(&actions[k % actions.len()], &mut obs)?;
+        if s.terminated || s.truncated {
+            env.reset_into(None, &mut obs)?;
+        }
+    }
+    Ok(steps as f64 / started.elapsed().as_secs_f64())
+}
+
+/// A fixed 3 cm sphere, the i-th of a ring around the humanoid's right forearm.
+fn obstacle_sphere(i: usize) -> SceneObject {
+    let a = i as f64 * 0.7;
+    SceneObject {
+        id: format!("obstacle{i}"),
+        geometry: Geometry::Sphere { radius: 0.03 },
+        pose: Isometry3::translation(0.45 + 0.1 * a.cos(), -0.25 + 0.1 * a.sin(), 0.9 + 0.01 * i as f64),
+        rgba: [0.8, 0.2, 0.2, 1.0],
+        body: Body::Fixed,
+    }
+}
+
+/// Median µs of one physics step (one substep of the default dt) of `model` with
+/// `obstacles` fixed spheres, every joint swinging back and forth at 0.1 of its limit.
+pub fn physics_step_us(model: &RobotModel, obstacles: usize, steps: usize) -> Result<f64> {
+    let mut sim = Sim::new(model, SimConfig { substeps: 1, ..SimConfig::default() })?;
+    for i in 0..obstacles {
+        sim.add_object(obstacle_sphere(i))?;
+    }
+    sim.reset(&model.mid_configuration())?;
+    let forward: Vec<f64> = model.limits().map(|l| 0.1 * l.velocity).collect();
+    let back: Vec<f64> = forward.iter().map(|v| -v).collect();
+    let started = Instant::now();
+    for k in 0..steps {
+        sim.apply(if k % 100 < 50 { &forward } else { &back })?;
+        sim.step()?;
+    }
+    Ok(started.elapsed().as_secs_f64() * 1e6 / steps as f64)
+}
+
+/// µs per control tick (median of 5 blocks of `ticks`) of every controller at the start
+/// of a `reach` episode, and of
+/// the QP with 10 obstacle spheres near the arm (`qp_10_obstacles`, see
+/// [`clear_obstacles`]).
+pub fn control_ticks(ticks: usize) -> Result<BTreeMap<String, f64>> {
+    let model = RobotModel::humanoid()?;
+    let mut sim = Sim::new(&model, SimConfig::default())?;
+    // The goal at the start of `task`'s seed-1 episode, and the arm's configuration there.
+    let mut start = |task: &str| -> Result<(Goal, Vec<f64>)> {
+        let mut task = make_task(task, &model)?;
+        let mut q = vec![0.0; model.dof()];
+        task.reset(&mut <TaskRng as SeedableRng>::seed_from_u64(1), &mut sim, &mut q)?;
+        Ok((task.goal().clone(), q))
+    };
+    let (reach, q) = start("reach")?;
+    // dls_pose needs a hand orientation, which `reach` does not set: it gets
+    // `reach_pose`'s goal, timed at the same configuration.
+    let (reach_pose, _) = start("reach_pose")?;
+    let qd = vec![0.0; model.dof()];
+    let mut poses = model.new_link_poses();
+    model.forward_kinematics(&q, &mut poses)?;
+    let obstacles = clear_obstacles(&model, &q, &poses, &reach, 10)?;
+    let crowded = Goal { obstacles: obstacles.into(), ..reach.clone() };
+    let mut qdot = vec![0.0; model.dof()];
+    let mut out = BTreeMap::new();
+    let goal_for = |name: &str| if name == "dls_pose" { &reach_pose } else { &reach };
+    let cases =
+        CONTROLLERS.iter().map(|&name| (name, name, goal_for(name))).chain([("qp_10_obstacles", "qp", &crowded)]);
+    for (label, name, goal) in cases {
+        let mut c = make_controller(name, &model)?;
+        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal, dt: 0.02 };
+        if c.command(&input, &mut qdot).status == ControlStatus::Infeasible {
+            return Err(Error::Sim(format!(
+                "{label}: the benchmark's goal is infeasible, so its tick would time nothing"
+            )));
+        }
+        let blocks = (0..5).map(|_| {
+            let started = Instant::now();
+            for _ in 0..ticks {
+                std::hint::black_box(c.command(&input, &mut qdot));
+            }
+            started.elapsed().as_secs_f64() * 1e6 / ticks as f64
+        });
+        out.insert(label.to_string(), median(blocks.collect()));
+    }
+    Ok(out)
+}
+
+/// CPU time this thread has used (s): unlike wall time, it leaves out the time the OS
+/// (or a VM's host) gave the core to someone else.
+fn thread_cpu_s() -> f64 {
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec into the valid, exclusively borrowed `t`.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    if ok { t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64 } else { f64::NAN }
+}
+
+/// This thread's CPU time and the wall time (s) of one `track` episode (5 s) under
+/// `dls` from `seed`, recorded or not (to a new file, as `reachlab run` writes them).
+/// Recording's encoding, compression and writing run on its own thread, which the CPU
+/// time leaves out and the wall time includes only where it holds the simulation up.
+fn episode_time_s(seed: u64, record: bool) -> Result<(f64, f64)> {
+    let model = RobotModel::humanoid()?;
+    let mut engine = Engine::new(&model, make_task("track", &model)?, SimConfig::default())?;
+    let mut controller = make_controller("dls", &model)?;
+    let file = std::env::temp_dir().join(format!("reachlab-bench-{}.mcap", std::process::id()));
+    let _ = std::fs::remove_file(&file);
+    let (cpu, wall) = (thread_cpu_s(), Instant::now());
+    run_episode(&mut engine, controller.as_mut(), seed, record.then_some(file.as_path()))?;
+    let spent = (thread_cpu_s() - cpu, wall.elapsed().as_secs_f64());
+    let _ = std::fs::remove_file(&file);
+    Ok(spent)
+}
+
+/// Recording's cost as a fraction of an unrecorded episode's: (recorded − unrecorded) /
+/// unrecorded, on the simulation thread's CPU time and on wall time, the median over
+/// 20 × `repeats` interleaved pairs of episodes (this VM's speed moves by tens of
+/// percent from one episode to the next, so it takes many pairs).
+pub fn recording_overhead(repeats: usize) -> Result<(f64, f64)> {
+    let (mut cpu, mut wall) = (Vec::new(), Vec::new());
+    for seed in 0..20 * repeats.max(1) as u64 {
+        let bare = episode_time_s(seed % 4, false)?;
+        let recorded = episode_time_s(seed % 4, true)?;
+        cpu.push(recorded.0 / bare.0 - 1.0);
+        wall.push(recorded.1 / bare.1 - 1.0);
+    }
+    Ok((median(cpu), median(wall)))
+}
