@@ -50,7 +50,7 @@ def pusher():
     return bench_env("Pusher-v5", steps, sample_in_loop=False)[0][0]
 
 keys = [
-    ("reach, control period 0.05 s, dt 0.01 × 5 (default dt)", "env_steps_per_s_at_0_05_s", 0.05),
+    ("reach, control period 0.05 s, dt 0.01 × 5", "env_steps_per_s_at_0_05_s", 0.05),
     ("reach, control period 0.05 s, dt 0.05 × 1 (one physics step)", "env_steps_per_s_at_0_05_s_one_step", 0.05),
     ("reach, control period 0.05 s, dt 0.05 × 1, split branches", "env_steps_per_s_at_0_05_s_split", 0.05),
     ("reach, control period 0.02 s (reachlab's default)", "env_steps_per_s", 0.02),

@@ -66,8 +66,10 @@ fn rapier_link_poses_equal_model_fk_after_reset_and_while_moving() {
 #[test]
 fn split_branches_gives_each_side_branch_its_own_multibody() {
     let split = SimConfig { split_branches: true, ..SimConfig::default() };
+    let whole = SimConfig { split_branches: false, ..SimConfig::default() };
     let multibodies = |model: &RobotModel, config| Sim::new(model, config).unwrap().multibodies();
-    assert_eq!(multibodies(&humanoid(), SimConfig::default()), 1);
+    assert_eq!(multibodies(&humanoid(), whole), 1);
+    assert_eq!(multibodies(&humanoid(), SimConfig::default()), 2, "split by default");
     assert_eq!(multibodies(&humanoid(), split), 2, "trunk and arm, then neck and eyes");
     assert_eq!(multibodies(&RobotModel::serial_arm(7).unwrap(), split), 1, "a chain has no branches");
     // A base with three single-joint legs, one of them two joints long: it stays on the
@@ -242,12 +244,16 @@ fn generated_arms_have_the_asked_joints_and_simulate() {
         let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
         sim.reset(&model.mid_configuration()).unwrap();
         sim.apply(&vec![0.5; dof]).unwrap();
-        sim.step().unwrap();
         let (mut q, mut qd) = (vec![0.0; dof], vec![0.0; dof]);
-        sim.observe(&mut q, &mut qd).unwrap();
+        for _ in 0..2 {
+            sim.step().unwrap();
+            sim.observe(&mut q, &mut qd).unwrap();
+        }
         assert!(q.iter().chain(&qd).all(|x| x.is_finite()), "{dof} DoF: {q:?} {qd:?}");
-        // A short arm tracks at once; 32 links need more torque than their 200 N·m
-        // to reach 0.5 rad/s in one step, so the base joints lag.
+        // A short arm tracks within two control steps from rest (within one at dt 0.01
+        // × 2; at one physics step of 0.02 s the joint carrying six links reaches 0.43
+        // rad/s in the first); 32 links need more torque than their 200 N·m to reach
+        // 0.5 rad/s that soon, so the base joints lag.
         if dof <= 7 {
             assert!(qd.iter().all(|v| (v - 0.5).abs() < 0.05), "{dof} DoF: {qd:?}");
         }

@@ -144,7 +144,7 @@ fn the_same_seed_gives_a_bit_identical_rollout_and_other_seeds_differ() {
 /// this test and copying the hash it prints.
 #[test]
 fn one_rollout_matches_its_golden_hash() {
-    const GOLDEN: u64 = 0xd531c8817792abcd;
+    const GOLDEN: u64 = 0x7c7344e130f92a68;
     let (_, mut engine, mut c) = setup("obstacle_pole");
     let r = rollout(&mut engine, c.as_mut(), 3, 100);
     assert_eq!(r.hash, GOLDEN, "the obstacle_pole/qp seed-3 rollout changed: hash {:#018x}", r.hash);
@@ -222,18 +222,23 @@ fn farthest_reported_touch(task: &str, config: SimConfig) -> f64 {
 }
 
 /// A robot–scene contact the simulator reports is a touch: after every step that reports
-/// one, a link is within 2 mm of the scene (the solver stops a link about 1 mm short of
-/// a surface). With Rapier's contact recycling (`SimConfig::contact_recycling`) stale
-/// contact points push on links 1–3 cm away, and the obstacle tasks count that as a
-/// collision.
+/// one, a link is near the scene. At dt 0.01 (the solver stops a link about 1 mm short
+/// of a surface) within 2 mm; at the default one physics step of 0.02 s within 5 mm
+/// (measured 3.8 mm in `push`, 4.3 mm in `obstacle_pole`: a speculative contact pushes
+/// over a longer step before the shapes meet). With Rapier's contact recycling
+/// (`SimConfig::contact_recycling`) stale contact points push on links farther away
+/// (7–29 mm), and the obstacle tasks count that as a collision.
 #[test]
 fn a_reported_scene_contact_is_a_touch() {
+    let fine = SimConfig { dt: 0.01, substeps: 2, split_branches: false, ..SimConfig::default() };
     let recycling = SimConfig { contact_recycling: true, ..SimConfig::default() };
     for task in ["obstacle_moving", "obstacle_pole", "push"] {
         let far = farthest_reported_touch(task, SimConfig::default());
-        assert!(far < 2e-3, "{task}: a contact was reported with every link {:.1} mm from the scene", 1e3 * far);
+        assert!(far < 5e-3, "{task}: a contact was reported with every link {:.1} mm from the scene", 1e3 * far);
+        let near = farthest_reported_touch(task, fine);
+        assert!(near < 2e-3, "{task} at dt 0.01: a contact {:.1} mm from the scene", 1e3 * near);
         let stale = farthest_reported_touch(task, recycling);
-        assert!(stale > 5e-3, "{task}: with recycling, the farthest reported touch was {:.1} mm", 1e3 * stale);
+        assert!(stale > 6e-3, "{task}: with recycling, the farthest reported touch was {:.1} mm", 1e3 * stale);
     }
 }
 

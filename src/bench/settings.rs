@@ -8,9 +8,10 @@ use crate::sim::{SimConfig, accuracy};
 use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// The default physics at a control period of dt × substeps (s).
+/// The default physics at a control period of dt × substeps (s), every branch on the
+/// trunk's multibody (split branches off).
 pub fn at(dt: f64, substeps: u32) -> SimConfig {
-    SimConfig { dt, substeps, ..SimConfig::default() }
+    SimConfig { dt, substeps, split_branches: false, ..SimConfig::default() }
 }
 
 /// The setting `reachlab bench` compares with Pusher-v5 (control period 0.05 s): one
@@ -19,20 +20,21 @@ pub fn pusher_setting() -> SimConfig {
     SimConfig { split_branches: true, ..at(0.05, 1) }
 }
 
-/// The settings `--settings` compares: the default, one physics step per control step
-/// at both periods, the steps in between, fewer sweeps, split branches, Rapier's
+/// The settings `--settings` compares: the defaults until 2026-12-18 (dt 0.01 × 2), one
+/// physics step per control step at both periods (at 0.02 s with split branches: the
+/// default), the steps in between, fewer sweeps, split branches, Rapier's
 /// shorter-sighted or recycled contacts, and two solver iterations (substeps).
 pub fn candidate_settings() -> [SimConfig; 15] {
-    let (default, pusher) = (SimConfig::default(), pusher_setting());
+    let (old, pusher) = (at(0.01, 2), pusher_setting());
     let sweeps =
         |pgs, stabilization| SimConfig { pgs_iterations: pgs, stabilization_iterations: stabilization, ..at(0.05, 1) };
     [
-        default,
-        SimConfig { split_branches: true, ..default },
-        SimConfig { contact_prediction: 0.01, ..default },
-        SimConfig { contact_recycling: true, ..default },
+        old,
+        SimConfig { split_branches: true, ..old },
+        SimConfig { contact_prediction: 0.01, ..old },
+        SimConfig { contact_recycling: true, ..old },
         at(0.02, 1),
-        SimConfig { split_branches: true, ..at(0.02, 1) },
+        SimConfig::default(),
         at(0.01, 5),
         at(0.025, 2),
         at(0.05, 1),

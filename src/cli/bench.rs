@@ -178,8 +178,8 @@ pub fn run(args: BenchArgs) -> Result<()> {
     let default = SimConfig::default();
     // (key suffix, label, setting); the first is the default.
     let settings = [
-        ("", "0.02 s (dt 0.01 × 2)", default),
-        ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", SimConfig { substeps: 5, ..default }),
+        ("", "0.02 s (the default: dt 0.02 × 1, split branches)", default),
+        ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", at(0.01, 5)),
         ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", at(0.05, 1)),
         ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", pusher_setting()),
     ];

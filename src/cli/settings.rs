@@ -133,10 +133,10 @@ impl RunFile {
 /// The physics flags `reachlab run` and `reachlab eval` share.
 #[derive(Args, Debug, Clone, Default)]
 pub struct PhysicsArgs {
-    /// Physics step (s) [default: 0.01].
+    /// Physics step (s) [default: 0.02].
     #[arg(long)]
     dt: Option<f64>,
-    /// Physics steps per control step; the control period is dt × substeps [default: 2].
+    /// Physics steps per control step; the control period is dt × substeps [default: 1].
     #[arg(long)]
     substeps: Option<u32>,
     /// Rapier solver iterations per physics step, each a substep that re-linearises the
@@ -144,9 +144,12 @@ pub struct PhysicsArgs {
     #[arg(long)]
     solver_iterations: Option<u32>,
     /// Simulate each side branch of the robot (the humanoid's head) as a multibody of
-    /// its own (`SimConfig::split_branches`).
+    /// its own (`SimConfig::split_branches`; the default).
     #[arg(long)]
     split_branches: bool,
+    /// Keep every branch on the trunk's multibody (the defaults until 2026-12-18).
+    #[arg(long, conflicts_with = "split_branches")]
+    no_split_branches: bool,
     /// Distance (m) within which Rapier keeps speculative contacts, in [0, 0.1]
     /// (`SimConfig::contact_prediction`) [default: 0.02].
     #[arg(long)]
@@ -163,7 +166,7 @@ impl PhysicsArgs {
         sim.dt = self.dt.unwrap_or(sim.dt);
         sim.substeps = self.substeps.unwrap_or(sim.substeps);
         sim.solver_iterations = self.solver_iterations.unwrap_or(sim.solver_iterations);
-        sim.split_branches |= self.split_branches;
+        sim.split_branches = (sim.split_branches || self.split_branches) && !self.no_split_branches;
         sim.contact_prediction = self.contact_prediction.unwrap_or(sim.contact_prediction);
         sim.contact_recycling |= self.contact_recycling;
     }

@@ -3,13 +3,16 @@
 use serde::{Deserialize, Serialize};
 
 /// How the physics runs. Defaults come from measurements on the 13-DoF humanoid
-/// (DESIGN.md): cost per physics step hardly depends on dt, so a moderate dt with few
-/// outer solver iterations and more internal sweeps buys tracking cheaply.
+/// (DESIGN.md, docs/bench.md): cost per physics step hardly depends on dt, so one physics
+/// step of 0.02 s per control step, few outer solver iterations and more internal sweeps
+/// buy tracking cheaply. The defaults until 2026-12-18 were dt 0.01 × 2 substeps without
+/// split branches, 2.8× slower per env step and no more accurate on any criterion of
+/// docs/bench.md; recordings keep the settings they ran with in their header.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SimConfig {
-    /// Physics step (s). Default 0.01.
+    /// Physics step (s). Default 0.02.
     pub dt: f64,
-    /// Physics steps per control step. Default 2, so the control period is 0.02 s (50 Hz).
+    /// Physics steps per control step. Default 1, so the control period is 0.02 s (50 Hz).
     pub substeps: u32,
     /// Outer solver iterations per physics step: Rapier's substeps, each re-linearising
     /// the contacts at the bodies' new poses. Default 1 (each costs a full multibody
@@ -48,7 +51,7 @@ pub struct SimConfig {
     #[serde(default)]
     pub hard_joint_stops: bool,
     /// Whether each side branch of the robot's tree is a multibody of its own (default
-    /// false). Of the moving subtrees leaving one body, the one with the most degrees of
+    /// true). Of the moving subtrees leaving one body, the one with the most degrees of
     /// freedom stays on the trunk; each other one (the humanoid's neck and eyes) hangs
     /// from a body of its own that is put back on the body it grows from after every
     /// physics step. Rapier's multibody step costs about links × DoF², so the humanoid
@@ -76,8 +79,8 @@ pub struct SimConfig {
     /// riding on its body. Default false: every pair's contacts are determined afresh at
     /// every physics step. With recycling, stale contacts pushed on links 1–3 cm away from
     /// the scene, which the obstacle tasks counted as collisions, and the penetration read
-    /// can be up to 5 cm stale; without it every reported contact has a link within 1.3 mm
-    /// of the scene. Turning it off costs 2.5–7 % of an env step (docs/bench.md).
+    /// can be up to 5 cm stale; without it every reported contact has a link within 4.3 mm
+    /// of the scene at the default dt (1.3 mm at dt 0.01). Turning it off costs 2.5–7 % of an env step (docs/bench.md).
     /// Recordings made before this switch existed ran with it on.
     #[serde(default = "rapier_recycling")]
     pub contact_recycling: bool,
@@ -98,8 +101,8 @@ fn rapier_recycling() -> bool {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
-            dt: 0.01,
-            substeps: 2,
+            dt: 0.02,
+            substeps: 1,
             solver_iterations: 1,
             pgs_iterations: 16,
             stabilization_iterations: 4,
@@ -109,7 +112,7 @@ impl Default for SimConfig {
             armature: 0.01,
             gravity_z: -9.81,
             hard_joint_stops: true,
-            split_branches: false,
+            split_branches: true,
             contact_prediction: rapier_prediction(),
             contact_recycling: false,
         }
@@ -117,11 +120,14 @@ impl Default for SimConfig {
 }
 
 impl SimConfig {
-    /// The values a recording's missing `sim.*` keys take on replay: the defaults, but
-    /// with every switch added after the first recordings off, since a recording that
-    /// lacks one ran without it, and Rapier's own contact prediction and recycling.
+    /// The values a recording's missing `sim.*` keys take on replay: the defaults the
+    /// first recordings ran with (dt 0.01 × 2), with every switch added after them off,
+    /// since a recording that lacks one ran without it, and Rapier's own contact
+    /// prediction and recycling.
     pub fn recorded_preset() -> Self {
         Self {
+            dt: 0.01,
+            substeps: 2,
             hard_joint_stops: false,
             split_branches: false,
             contact_prediction: rapier_prediction(),
