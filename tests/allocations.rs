@@ -1,5 +1,6 @@
-//! Controller ticks (all but the QP, whose solver allocates), forward kinematics and
-//! batch IK iterations allocate nothing (counted by a global allocator in this test binary).
+//! Every controller's tick (the QP and the detour around it on their active-set path;
+//! only the QP's Clarabel fallback allocates), forward kinematics and batch IK
+//! iterations allocate nothing (counted by a global allocator in this test binary).
 
 use reachlab::RobotModel;
 use reachlab::controllers::{CONTROLLERS, ControlInput, make_controller};
@@ -40,7 +41,7 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     let mut poses = model.new_link_poses();
     let mut jacobian = model.new_jacobian();
     let mut qdot = vec![0.0; model.dof()];
-    let hand = model.link_id("hand").unwrap();
+    let hand = model.roles().hand;
     // The QP and detour (which wraps it) are checked below, on their active-set path.
     for name in CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n)) {
         let mut controller = make_controller(name, &model).unwrap();
@@ -55,20 +56,23 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
         assert_eq!(count, 0, "{name}: {count} allocations in 10 ticks");
     }
     // The QP's active-set path (q̇ = 0 feasible) allocates nothing either, obstacles
-    // and dampers included; only its Clarabel fallback does.
-    for name in ["reach", "obstacle_pole", "obstacle_window"] {
+    // and dampers included; only its Clarabel fallback does. So does the detour around
+    // it once its plan is made (the first tick, the warm-up).
+    for (controller, name) in
+        ["qp", "detour"].iter().flat_map(|c| ["reach", "obstacle_pole", "obstacle_window"].map(|t| (*c, t)))
+    {
         let mut task = make_task(name, &model).unwrap();
         task.reset(&mut rng, &mut sim, &mut q).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
-        let mut qp = make_controller("qp", &model).unwrap();
+        let mut c = make_controller(controller, &model).unwrap();
         let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
-        qp.command(&input, &mut qdot);
+        c.command(&input, &mut qdot);
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..10 {
-            qp.command(&input, &mut qdot);
+            c.command(&input, &mut qdot);
         }
         let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        assert_eq!(count, 0, "qp on {name}: {count} allocations in 10 ticks");
+        assert_eq!(count, 0, "{controller} on {name}: {count} allocations in 10 ticks");
     }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     model.forward_kinematics(&q, &mut poses).unwrap();

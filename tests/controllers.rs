@@ -393,24 +393,58 @@ fn priority_without_a_hand_target_skips_that_level() {
 
 #[test]
 fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
-    use reachlab::controllers::MinJerk;
+    use reachlab::controllers::{MinJerk, min_jerk};
     let model = humanoid();
     let q = model.roles().rest.clone();
     let p = poses(&model, &q);
-    let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
+    let hand = p.get(model.roles().hand).translation.vector;
     let qd = vec![0.0; 13];
     let mut c = MinJerk::new(Dls::new(&model).unwrap(), &model).unwrap();
     let mut out = vec![0.0; 13];
-    let mut moved = 0.0;
-    // A target drifting 2 mm per tick: the reference must keep moving, not restart.
-    for k in 0..25 {
-        let target = hand + Vector3::new(0.2 + 0.002 * k as f64, 0.0, 0.0);
+    let tick = |c: &mut MinJerk<Dls>, target: Vector3<f64>, out: &mut [f64]| {
         let goal = Goal { hand_position: Some(target), ..Goal::default() };
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 };
-        c.command(&input, &mut out);
-        moved = out.iter().map(|v| v.abs()).sum::<f64>();
+        c.command(&ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 }, out);
+    };
+    // What the wrapped dls commands toward a reference x moving at v.
+    let inner = |x: Vector3<f64>, v: Vector3<f64>| {
+        let goal = Goal { hand_position: Some(x), hand_velocity: Some(v), ..Goal::default() };
+        let mut out = vec![0.0; 13];
+        Dls::new(&model)
+            .unwrap()
+            .command(&ControlInput { model: &model, q: &q, qd: &qd, poses: &p, goal: &goal, dt: 0.02 }, &mut out);
+        out
+    };
+    let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9);
+    // A target drifting 2 mm per tick: the reference keeps its timing and moves along.
+    let first = hand + Vector3::new(0.2, 0.0, 0.0);
+    let mut elapsed = 0.0;
+    for k in 0..25 {
+        let target = first + Vector3::new(0.002 * k as f64, 0.0, 0.0);
+        tick(&mut c, target, &mut out);
+        let (x, v) = min_jerk(&hand, &target, 1.0, elapsed);
+        assert!(close(&out, &inner(x, v)), "tick {k}: the drifting target restarted the reference");
+        elapsed += 0.02;
     }
-    assert!(moved > 0.1, "the reference froze under a drifting target");
+    // Held until the movement is over: the reference rests on the target.
+    let held = first + Vector3::new(0.048, 0.0, 0.0);
+    for _ in 0..40 {
+        tick(&mut c, held, &mut out);
+    }
+    assert!(close(&out, &inner(held, Vector3::zeros())), "the reference did not arrive");
+    // A jump of 30 cm starts a new movement from where the reference is: at the jump
+    // the reference has not moved, half a movement later it is halfway, on the
+    // minimum-jerk path from the old target to the new one.
+    let jumped = hand + Vector3::new(0.1, 0.3, 0.0);
+    tick(&mut c, jumped, &mut out);
+    assert!(close(&out, &inner(held, Vector3::zeros())), "the jump moved the reference at once");
+    assert!(!close(&out, &inner(jumped, Vector3::zeros())), "the jump was treated as drift");
+    let mut elapsed = 0.02;
+    for _ in 1..25 {
+        tick(&mut c, jumped, &mut out);
+        elapsed += 0.02;
+    }
+    let (x, v) = min_jerk(&held, &jumped, 1.0, elapsed - 0.02);
+    assert!(close(&out, &inner(x, v)), "half a movement after the jump the reference is off its path");
 }
 
 /// Min distance (m) between any robot link and the obstacle over a reach, with the
@@ -539,7 +573,8 @@ fn the_active_set_and_interior_point_solvers_agree() {
         assert_eq!(ra.status, rb.status);
         let gap = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         // The interior point stops at its default tolerances and μ = 1e-3 leaves P
-        // ill-conditioned: its q̇ is within ~1e-4 rad/s (0.01 % of a 1 rad/s limit).
+        // ill-conditioned: its q̇ is within 1e-3 rad/s (0.1 % of a 1 rad/s limit;
+        // measured up to 5.6e-4 over these 20 problems).
         assert!(gap < 1e-3, "solutions differ by {gap} rad/s");
         active_dampers += (ra.status == ControlStatus::Saturated) as usize;
     }

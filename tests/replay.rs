@@ -152,6 +152,15 @@ fn gym_episodes_replay_from_their_recorded_commands_including_later_ones_of_a_st
             identical(&out.join(format!("gaze_{}_ep{episode}.mcap", mode.name())), k);
         }
     }
+    // The recorded commands are the input here, so what is compared is the motion they
+    // caused: another episode of the stream under the same commands diverges.
+    let moved = out.join("moved.mcap");
+    std::fs::copy(out.join("gaze_joint_velocity_ep1.mcap"), &moved).unwrap();
+    patch(&moved, b"episode_since_seed\x01\x00\x00\x001", b"episode_since_seed\x01\x00\x00\x000");
+    match verify(&moved).unwrap() {
+        Verdict::Diverged(d) => assert!(d.field.starts_with("position") || d.field.starts_with("velocity"), "{d:?}"),
+        other => panic!("the first episode's start replayed as the second's: {other:?}"),
+    }
 }
 
 /// Replaces `from` by `to` (same length) once in a file.

@@ -167,7 +167,8 @@ fn joint_limits_hold_under_commands_that_push_past_them() {
     // Full speed toward one end of every joint for 3 s, then toward the other.
     let worst = accuracy::limit_overshoot(&humanoid(), SimConfig::default(), 3.0).unwrap().overshoot_rad;
     eprintln!("worst limit overshoot: {worst:.2e} rad");
-    assert!(worst <= 2e-3, "limit exceeded by {worst} rad");
+    // The hard stops put a joint back on its stop (measured 4.8e-8 rad, f32 rounding).
+    assert!(worst <= 1e-5, "limit exceeded by {worst} rad");
 }
 
 #[test]
@@ -197,7 +198,8 @@ fn the_arm_holds_still_under_gravity_with_a_zero_command() {
     sim.observe(&mut q, &mut qd).unwrap();
     let drift = q.iter().zip(&q0).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     eprintln!("drift after 2 s: {drift:.2e} rad");
-    assert!(drift < 0.01, "the arm sagged {drift} rad");
+    // Measured 3.7e-4 rad at the default physics.
+    assert!(drift < 1e-3, "the arm sagged {drift} rad");
 }
 
 #[test]

@@ -176,10 +176,13 @@ impl CommandSource for RecordedCommands<'_> {
 }
 
 /// Compares every state the engine reaches with the recorded one, bit for bit, and
-/// keeps the first difference.
+/// keeps the first difference. The commands are compared only where a controller made
+/// them again: replaying a gym episode applies the recorded ones, so comparing them
+/// would check nothing.
 struct Compare<'a> {
     samples: &'a [JointSample],
     names: Vec<String>,
+    commands: bool,
     divergence: Option<Divergence>,
 }
 
@@ -195,7 +198,8 @@ impl Compare<'_> {
             ("velocity", &sample.velocity, qd),
             ("command", &sample.command, command),
         ];
-        for (field, recorded, replayed) in fields {
+        let compared = if self.commands { 3 } else { 2 };
+        for (field, recorded, replayed) in fields.into_iter().take(compared) {
             let differs = |field: String, recorded: f64, replayed: f64| Divergence {
                 step,
                 time_s,
@@ -243,7 +247,8 @@ impl Observer for Compare<'_> {
 /// Re-simulates a recording from the file alone (robot, task, controller, simulator
 /// settings and seed from its header and attachment) and compares every recorded
 /// `/joint_states` — positions, velocities and commands — bit for bit. Gym episodes
-/// apply their recorded commands instead of a controller.
+/// apply their recorded commands instead of a controller (so their positions and
+/// velocities are compared, not the commands they were given).
 pub fn verify(path: &Path) -> Result<Verdict> {
     let samples = joint_states(path)?;
     if samples.is_empty() {
@@ -253,6 +258,7 @@ pub fn verify(path: &Path) -> Result<Verdict> {
     let mut compare = Compare {
         samples: &samples,
         names: engine.model().joint_names().map(String::from).collect(),
+        commands: controller.is_some(),
         divergence: None,
     };
     let mut recorded = RecordedCommands { samples: &samples, next: 1 };

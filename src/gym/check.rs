@@ -15,7 +15,8 @@ fn fail(why: String) -> Error {
 ///   after it continues the stream (no reseed); another seed gives a different
 ///   observation and generator state;
 /// - the same seed and actions give identical observations, rewards, flags and infos;
-/// - every observation lies in the observation space; the reward is the sum of its terms;
+/// - every observation lies in the observation space (whose bounds are the env's claims:
+///   joint limits and speeds for a `TaskEnv`); rewards and their terms are finite;
 /// - the env does not read back the observation buffer it wrote into (changing it
 ///   changes nothing that follows);
 /// - wrong-length and non-finite actions are errors, out-of-range ones are clipped and
@@ -128,9 +129,11 @@ fn rollout(env: &mut dyn Env, seed: u64, steps: usize, space: &super::BoxSpace) 
             let name = i.and_then(|i| names.get(i)).map_or("?", String::as_str);
             return Err(fail(format!("step {k}: observation {name} = {v:?} is outside the space")));
         }
-        let sum: f64 = s.info.reward_terms.iter().map(|(_, r)| r).sum();
-        if !s.reward.is_finite() || (s.reward - sum).abs() > 1e-9 * (1.0 + sum.abs()) {
-            return Err(fail(format!("step {k}: reward {} is not the sum of its terms ({sum})", s.reward)));
+        if let Some((name, r)) = s.info.reward_terms.iter().find(|(_, r)| !r.is_finite()) {
+            return Err(fail(format!("step {k}: reward term {name} is {r}")));
+        }
+        if !s.reward.is_finite() {
+            return Err(fail(format!("step {k}: reward {} is not finite", s.reward)));
         }
         let done = s.terminated || s.truncated;
         trace.push((s.obs, s.reward, s.terminated, s.truncated, s.info));

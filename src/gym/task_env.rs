@@ -12,6 +12,14 @@ use crate::tasks::{Outcome, ResetOptions, Task, TaskRng, make_task};
 use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
 
+/// How far past a joint limit the observation space reaches (rad or m): the hard stops
+/// keep joints on their limits (seen: 2.4e-8 past under random actions).
+const POSITION_MARGIN: f64 = 1e-3;
+/// The observation space's joint speeds, as a multiple of each joint's velocity limit:
+/// commands stay within 1×, contacts kick joints faster (seen: 1.8× under random
+/// actions in every task and action mode).
+const VELOCITY_MARGIN: f64 = 3.0;
+
 /// Size of [`Env::render`]'s picture (pixels): three 320 × 320 views side by side.
 pub const RENDER_SIZE: (u32, u32) = (960, 320);
 
@@ -32,8 +40,9 @@ pub struct EnvConfig {
 /// Observation (float32, in this order; [`Env::observation_names`] names each entry):
 /// q (n, rad), q̇ (n, rad/s), hand position (3, m, world), hand orientation (4, unit
 /// quaternion x, y, z, w), then the task's own entries ([`Task::observation_names`]: target
-/// offsets, gaze angle, obstacle distances, contact force, … as the task provides). Bounds
-/// are ±∞ except the quaternion's [−1, 1]. Reward: the sum of the task's terms after the
+/// offsets, gaze angle, obstacle distances, contact force, … as the task provides). Bounds:
+/// q within each joint's limits (+1 mrad), q̇ within 3× its velocity limit (contacts
+/// kick joints past the commanded speed), the quaternion in [−1, 1], the rest ±∞. Reward: the sum of the task's terms after the
 /// physics step; `terminated` when the task ends (success or failure), `truncated` at
 /// the task's time limit. Each step is one [`Engine::step`] with the action as its
 /// command source, so an env's episodes are recorded, summarised and stopped exactly as
@@ -90,6 +99,11 @@ impl TaskEnv {
         names.extend(task.observation_names().iter().map(|s| s.to_string()));
         let dim = names.len();
         let (mut low, mut high) = (vec![f32::NEG_INFINITY; dim], vec![f32::INFINITY; dim]);
+        for (i, lim) in model.limits().enumerate() {
+            (low[i], high[i]) = ((lim.lower - POSITION_MARGIN) as f32, (lim.upper + POSITION_MARGIN) as f32);
+            let fastest = (VELOCITY_MARGIN * lim.velocity) as f32;
+            (low[n + i], high[n + i]) = (-fastest, fastest);
+        }
         for i in 2 * n + 3..2 * n + 7 {
             (low[i], high[i]) = (-1.0, 1.0);
         }
