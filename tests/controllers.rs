@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use reachlab::RobotModel;
-use reachlab::controllers::linalg::DampedInverse;
+use reachlab::ik::DampedInverse;
 use reachlab::controllers::{
     ControlInput, ControlStatus, Controller, Dls, Gaze, HandPose, HandPosition, JointLimits, Objective, Pinv, Posture,
     Priority, make_controller,

@@ -13,7 +13,6 @@ mod detour;
 mod dls;
 mod extended;
 mod gaze;
-pub mod linalg;
 mod minjerk;
 mod nullspace;
 pub mod objectives;

@@ -1,7 +1,7 @@
 //! Main task plus posture in its null space.
 
 use super::clik::{Clik, norm};
-use super::linalg::DampedInverse;
+use crate::ik::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param, Posture};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;

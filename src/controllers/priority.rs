@@ -1,7 +1,7 @@
 //! Strict hierarchical task priority over any number of levels.
 
 use super::clik::{norm, task_manipulability};
-use super::linalg::DampedInverse;
+use crate::ik::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, HandPosition, Objective, Param, Posture};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;

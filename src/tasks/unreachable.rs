@@ -166,7 +166,7 @@ impl Task for Unreachable {
                 common::uniform(rng, c.azimuth),
                 common::uniform(rng, c.elevation),
             );
-            let (closest, _) = common::hand_ik(&model, self.hand, &target, &starts, 300)?;
+            let (closest, _) = crate::ik::hand_position_ik(&model, self.hand, &target, &starts, 300)?;
             if closest >= c.min_gap {
                 found = Some((target, closest));
                 break;
