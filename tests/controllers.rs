@@ -5,12 +5,12 @@
 use nalgebra::{DMatrix, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use reachlab::RobotModel;
-use reachlab::ik::DampedInverse;
 use reachlab::controllers::{
     ControlInput, ControlStatus, Controller, Dls, Gaze, HandPose, HandPosition, JointLimits, Objective, Pinv, Posture,
     Priority, make_controller,
 };
 use reachlab::engine::{Engine, run_episode};
+use reachlab::ik::DampedInverse;
 use reachlab::model::LinkPoses;
 use reachlab::scene::Goal;
 use reachlab::sim::{Sim, SimConfig};

@@ -1,8 +1,8 @@
 //! The shared core of the resolved-rate controllers: evaluate one objective, then
 //! q̇ = J* (ẋ_d + K e) with a damped inverse J* (CLIK, Siciliano).
 
-use crate::ik::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Objective, clamp_to_limits};
+use crate::ik::DampedInverse;
 use crate::model::RobotModel;
 use crate::model::manipulability;
 use nalgebra::DMatrix;

@@ -1,10 +1,10 @@
 //! Main task plus posture in its null space.
 
 use super::clik::{Clik, norm};
-use crate::ik::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param, Posture};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
+use crate::ik::DampedInverse;
 use crate::model::RobotModel;
 use nalgebra::DMatrix;
 

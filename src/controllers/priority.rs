@@ -1,10 +1,10 @@
 //! Strict hierarchical task priority over any number of levels.
 
 use super::clik::{norm, task_manipulability};
-use crate::ik::DampedInverse;
 use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, HandPosition, Objective, Param, Posture};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
+use crate::ik::DampedInverse;
 use crate::model::RobotModel;
 use nalgebra::DMatrix;
 

@@ -23,6 +23,6 @@ pub use chain::Chain;
 pub use damped::DampedInverse;
 pub use dense::MAX_DOF;
 pub use method::{METHODS, Method};
-pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, pose_error, pose_from_rows};
 pub use position::hand_position_ik;
+pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, pose_error, pose_from_rows};
 pub use srs::SrsArm;

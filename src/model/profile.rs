@@ -98,7 +98,10 @@ impl RobotProfile {
             joints.reverse();
             joints
         };
+        let is_parent: Vec<bool> =
+            (0..model.links().len()).map(|l| model.joints().iter().any(|j| j.parent.0 == l)).collect();
         let (tip, arm) = (0..model.links().len())
+            .filter(|&l| !is_parent[l])
             .map(|l| (l, chain(l)))
             .fold((0, vec![]), |best, (l, arm)| if arm.len() > best.1.len() { (l, arm) } else { best });
         let shoulder = arm

@@ -250,7 +250,6 @@ pub fn gaze_angle(poses: &crate::model::LinkPoses, gaze: LinkId, point: &Vector3
     if norm < 1e-9 { std::f64::consts::FRAC_PI_2 } else { (sight.dot(&to_point) / norm).clamp(-1.0, 1.0).acos() }
 }
 
-
 /// A config's fields as (name, value) pairs, each value in JSON (strings bare).
 pub fn params_of(config: &impl serde::Serialize) -> Vec<(String, String)> {
     let text = |v: serde_json::Value| match v {

@@ -288,7 +288,8 @@ impl Task for ObstacleReach {
         let ball_velocity = Vector3::new(0.0, 0.0, -FALL_SPEED);
         for _ in 0..common::MAX_DRAWS {
             let (start, target, objects) = self.layout(rng);
-            let (miss, q) = crate::ik::hand_position_ik(&model, self.hand, &start, std::slice::from_ref(&self.home.home), 200)?;
+            let (miss, q) =
+                crate::ik::hand_position_ik(&model, self.hand, &start, std::slice::from_ref(&self.home.home), 200)?;
             if miss > 1e-3 {
                 continue;
             }
