@@ -5,27 +5,14 @@
 //! `cargo bench --bench physics`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 use reachlab::RobotModel;
 use reachlab::controllers::{ControlReport, ControlStatus};
-use reachlab::model::Geometry;
 use reachlab::record::{Recorder, StepFrame};
-use reachlab::scene::{Body, SceneObject};
 use reachlab::sim::{Sim, SimConfig};
 use reachlab::tasks::make_task;
 use std::collections::BTreeMap;
 use std::hint::black_box;
-
-fn sphere(i: usize) -> SceneObject {
-    let a = i as f64 * 0.7;
-    SceneObject {
-        id: format!("obstacle{i}"),
-        geometry: Geometry::Sphere { radius: 0.03 },
-        pose: Isometry3::translation(0.45 + 0.1 * a.cos(), -0.25 + 0.1 * a.sin(), 0.9 + 0.01 * i as f64),
-        rgba: [0.8, 0.2, 0.2, 1.0],
-        body: Body::Fixed,
-    }
-}
 
 fn stepping(c: &mut Criterion, name: &str, sim: &mut Sim) {
     let model = sim.model().clone();
@@ -59,7 +46,7 @@ fn bench(c: &mut Criterion) {
     for n in [5usize, 50] {
         let mut sim = Sim::new(&model, one_substep).unwrap();
         for i in 0..n {
-            sim.add_object(sphere(i)).unwrap();
+            sim.add_object(reachlab::bench::obstacle_sphere(i)).unwrap();
         }
         sim.reset(&model.mid_configuration()).unwrap();
         stepping(c, &format!("physics_step_{n}_obstacles"), &mut sim);

@@ -56,11 +56,12 @@ struct Collect<'a> {
 
 impl Observer for Collect<'_> {
     fn on_step(&mut self, e: &StepEvent) -> reachlab::Result<()> {
-        assert!(e.rewards.iter().all(|r| r.is_finite()), "rewards not all finite: {:?}", e.rewards);
-        fnv(&mut self.out.hash, e.q);
-        fnv(&mut self.out.hash, e.qd);
-        fnv(&mut self.out.hash, e.rewards);
-        self.out.rewards.push(e.rewards.to_vec());
+        let f = &e.frame;
+        assert!(f.rewards.iter().all(|r| r.is_finite()), "rewards not all finite: {:?}", f.rewards);
+        fnv(&mut self.out.hash, f.q);
+        fnv(&mut self.out.hash, f.qd);
+        fnv(&mut self.out.hash, f.rewards);
+        self.out.rewards.push(f.rewards.to_vec());
         self.out.outcome = e.outcome;
         Ok(())
     }

@@ -11,7 +11,7 @@ mod settings;
 
 pub use obstacle_ring::clear_obstacles;
 pub use parallel::{PARALLEL_BLOCKS_PER_REPEAT, Parallel, block_rounds, parallel};
-pub use rates::{control_ticks, env_rate, physics_step_us, recording_overhead};
+pub use rates::{control_ticks, env_rate, obstacle_sphere, physics_step_us, recording_overhead};
 pub use settings::{SettingsRow, at, candidate_settings, pusher_setting, settings_row};
 
 use crate::error::Result;

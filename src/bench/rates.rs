@@ -33,7 +33,7 @@ pub fn env_rate(sim: SimConfig, steps: usize) -> Result<f64> {
 }
 
 /// A fixed 3 cm sphere, the i-th of a ring around the humanoid's right forearm.
-fn obstacle_sphere(i: usize) -> SceneObject {
+pub fn obstacle_sphere(i: usize) -> SceneObject {
     let a = i as f64 * 0.7;
     SceneObject {
         id: format!("obstacle{i}"),

@@ -34,6 +34,7 @@ pub use source::{CommandSource, describe_controller};
 use crate::controllers::{ControlInput, ControlReport, ControlStatus};
 use crate::error::{Error, Result};
 use crate::model::{LinkPoses, RobotModel};
+use crate::record::StepFrame;
 use crate::sim::{Sim, SimConfig};
 use crate::tasks::{Outcome, ResetOptions, Task, TaskRng, TaskView};
 use metrics::Tally;
@@ -229,15 +230,17 @@ impl Engine {
         observer.on_step(&StepEvent {
             model: &self.model,
             step: steps,
-            time: self.sim.time(),
-            q: &self.q,
-            qd: &self.qd,
-            command: self.sim.command(),
-            report: &shown,
-            reward_names: self.task.reward_terms(),
-            rewards: &self.rewards,
-            hand_target: self.task.goal().hand_position,
-            task_error: self.task.error(),
+            frame: StepFrame {
+                time: self.sim.time(),
+                q: &self.q,
+                qd: &self.qd,
+                command: self.sim.command(),
+                report: &shown,
+                reward_names: self.task.reward_terms(),
+                rewards: &self.rewards,
+                hand_target: self.task.goal().hand_position,
+                task_error: self.task.error(),
+            },
             objects: self.sim.objects(),
             scene_revision: self.sim.scene_revision(),
             limit_hits: self.tally.new_hits(),
@@ -275,20 +278,16 @@ impl Engine {
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<EpisodeMetrics> {
         let mut rng = TaskRng::seed_from_u64(seed);
-        self.run(&mut rng, seed, 0, &ResetOptions::default(), source, observer)
+        self.reset(&mut rng, seed, 0, source, observer)?;
+        self.run_to_end(source, observer)
     }
 
-    /// [`Engine::reset_with`], then steps until the episode ends; its metrics.
-    pub fn run(
+    /// Steps until the episode ends (nothing when none runs); its metrics.
+    pub fn run_to_end(
         &mut self,
-        rng: &mut TaskRng,
-        seed: u64,
-        episode_since_seed: u64,
-        options: &ResetOptions,
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<EpisodeMetrics> {
-        self.reset_with(rng, seed, episode_since_seed, options, source, observer)?;
         while self.running {
             self.step(source, observer)?;
         }

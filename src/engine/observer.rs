@@ -1,12 +1,11 @@
 //! What watches an episode: the MCAP recorder, the live view, a replay's comparison.
 
 use super::EpisodeMetrics;
-use crate::controllers::ControlReport;
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
+use crate::record::StepFrame;
 use crate::scene::SceneObject;
 use crate::tasks::Outcome;
-use nalgebra::Vector3;
 use std::collections::BTreeMap;
 
 /// A joint that came within 1 mrad of a limit at a step (counted again only after it
@@ -53,25 +52,11 @@ pub struct StepEvent<'a> {
     pub model: &'a RobotModel,
     /// Control steps since the reset, this one included (1 for the first).
     pub step: usize,
-    /// Simulated time after the step (s).
-    pub time: f64,
-    /// Joint positions read from the simulator (rad).
-    pub q: &'a [f64],
-    /// Joint velocities read from the simulator (rad/s).
-    pub qd: &'a [f64],
-    /// The command applied during the step (rad/s, after the simulator's clamp).
-    pub command: &'a [f64],
-    /// The controller's report (for a command straight from an action or a recording:
-    /// status ok, the task's error, manipulability NaN, the command's norm).
-    pub report: &'a ControlReport,
-    /// Reward term names, in the order of `rewards`.
-    pub reward_names: &'a [&'static str],
-    /// Reward terms of the step.
-    pub rewards: &'a [f64],
-    /// The task's hand target, if it has one (m, world).
-    pub hand_target: Option<Vector3<f64>>,
-    /// The task's main error after the step (its unit).
-    pub task_error: f64,
+    /// The step as the recorder writes it: time after the step (s), the state read back,
+    /// the command applied, the controller's report (for a command straight from an
+    /// action or a recording: status ok, the task's error, manipulability NaN, the
+    /// command's norm), the reward terms, the hand target and the task's error.
+    pub frame: StepFrame<'a>,
     /// The scene after the step.
     pub objects: &'a [SceneObject],
     /// Counts changes of scene poses ([`Sim::scene_revision`](crate::sim::Sim::scene_revision)).

@@ -3,7 +3,7 @@
 
 use super::{EpisodeMetrics, Observer, ResetEvent, StepEvent};
 use crate::error::{Error, Result};
-use crate::record::{BackgroundRecorder, LiveServer, StepFrame};
+use crate::record::{BackgroundRecorder, LiveServer};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -81,29 +81,20 @@ impl Observer for Recorder<'_> {
 
     fn on_step(&mut self, e: &StepEvent) -> Result<()> {
         let Some(r) = self.current.as_mut() else { return Ok(()) };
+        let time = e.frame.time;
         for hit in e.limit_hits {
             let name = e.model.joint_names().nth(hit.joint).unwrap_or("?");
             let side = if hit.upper { "upper" } else { "lower" };
-            r.log(e.time, false, &format!("limit hit: {name} at its {side} limit (q = {:.4} rad)", hit.q))?;
+            r.log(time, false, &format!("limit hit: {name} at its {side} limit (q = {:.4} rad)", hit.q))?;
         }
         if e.scene_revision != self.scene_recorded {
-            r.scene(e.time, e.objects)?;
+            r.scene(time, e.objects)?;
             self.scene_recorded = e.scene_revision;
         }
-        r.step(&StepFrame {
-            time: e.time,
-            q: e.q,
-            qd: e.qd,
-            command: e.command,
-            report: e.report,
-            reward_names: e.reward_names,
-            rewards: e.rewards,
-            hand_target: e.hand_target,
-            task_error: e.task_error,
-        })?;
+        r.step(&e.frame)?;
         if let Some(live) = self.live {
-            live.broadcast_time(e.time);
-            if let Some(wait) = Duration::from_secs_f64(e.time).checked_sub(self.started.elapsed()) {
+            live.broadcast_time(time);
+            if let Some(wait) = Duration::from_secs_f64(time).checked_sub(self.started.elapsed()) {
                 std::thread::sleep(wait);
             }
         }

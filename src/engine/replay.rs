@@ -228,12 +228,12 @@ impl Observer for Compare<'_> {
         Ok(())
     }
     fn on_step(&mut self, e: &StepEvent) -> Result<()> {
-        self.check(e.step, e.q, e.qd, e.command);
+        self.check(e.step, e.frame.q, e.frame.qd, e.frame.command);
         let recorded_steps = self.samples.len() - 1;
         if self.divergence.is_none() && e.outcome.is_done() && e.step < recorded_steps {
             self.divergence = Some(Divergence {
                 step: e.step,
-                time_s: e.time,
+                time_s: e.frame.time,
                 channel: "episode",
                 field: "length (steps)".into(),
                 recorded: recorded_steps as f64,
@@ -286,7 +286,8 @@ pub fn rerecord(path: &Path, out: &Path) -> Result<EpisodeMetrics> {
         damaged(path, "it is a gym episode (actions from a policy): `replay --verify` checks it, `--out` needs a controller episode".into())
     })?;
     let mut recorder = Recorder::to_file(out, None);
-    let mut metrics = engine.run(&mut rng, seed, episode_since_seed, &options, controller.as_mut(), &mut recorder)?;
+    engine.reset_with(&mut rng, seed, episode_since_seed, &options, controller.as_mut(), &mut recorder)?;
+    let mut metrics = engine.run_to_end(controller.as_mut(), &mut recorder)?;
     metrics.file = Some(out.to_path_buf());
     Ok(metrics)
 }
