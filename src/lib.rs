@@ -6,6 +6,7 @@ pub mod controllers;
 pub mod engine;
 pub mod error;
 pub mod eval;
+mod fields;
 mod files;
 pub mod gym;
 pub mod ik;

@@ -103,6 +103,24 @@ fn a_toml_config_sets_the_run_and_flags_override_it() {
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && err.contains("controler") && err.contains("valid keys"), "{err}");
+    assert!(err.contains("episodes") && err.contains("pgs_iterations"), "run and simulator keys both listed: {err}");
+    // Any simulator setting by name, through the parser a recording's header goes
+    // through; a flag given on the command line wins over the file.
+    std::fs::write(&config, "episodes = 1\npgs_iterations = 8\nsplit_branches = false\ndt = 0.05\n").unwrap();
+    let out = d.join("logs");
+    let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--dt", "0.01", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file = out.join("reach_transpose_seed0.mcap");
+    let header = reachlab::record::inspect(&file).unwrap().header().cloned().unwrap();
+    let get = |k: &str| header.get(k).cloned().unwrap_or_default();
+    assert_eq!(
+        (get("sim.pgs_iterations"), get("sim.split_branches"), get("sim.dt")),
+        ("8".into(), "false".into(), "0.01".into())
+    );
+    std::fs::write(&config, "pgs_iterations = \"many\"\n").unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("simulator settings") && err.contains("many"), "{err}");
     std::fs::write(&config, "[params]\nlamda = 0.1\ncontroller = 1\n").unwrap();
     let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--controller", "dls"]);
     assert!(!o.status.success());

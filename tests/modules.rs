@@ -10,7 +10,7 @@ use std::path::Path;
 /// layer or a later one.
 const LAYERS: &[&[&str]] = &[
     &["error", "stop"],
-    &["files"],
+    &["files", "fields"],
     &["model"],
     &["scene", "ik"],
     &["controllers", "sim"],

@@ -64,7 +64,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
     let mut sim = SimConfig::default();
-    args.physics.apply(&mut sim);
+    args.physics.apply(&mut sim)?;
     let cells = evaluate(&tasks, &controllers, &sim, args.episodes, args.seed, record, threads)?;
     match args.format {
         Format::Md => print!("{}", markdown(&cells)),

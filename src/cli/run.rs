@@ -60,7 +60,7 @@ impl RunArgs {
     fn settings(&self) -> Result<RunSettings> {
         let mut s = RunSettings::default();
         if let Some(path) = &self.config {
-            RunFile::load(path)?.apply(&mut s);
+            RunFile::load(path)?.apply(&mut s)?;
         }
         if let Some(v) = &self.task {
             s.task = v.clone();
@@ -81,7 +81,7 @@ impl RunArgs {
         if self.min_jerk.is_some() {
             s.min_jerk = self.min_jerk;
         }
-        self.physics.apply(&mut s.sim);
+        self.physics.apply(&mut s.sim)?;
         Ok(s)
     }
 }

@@ -40,7 +40,8 @@ impl Default for RunSettings {
     }
 }
 
-/// The TOML file: any subset of the settings, for example
+/// The TOML file: any subset of the settings, and any `SimConfig` field by name (the
+/// same parser as the flags and a recording's header), for example
 ///
 /// ```toml
 /// task = "reach"
@@ -56,12 +57,12 @@ impl Default for RunSettings {
 /// split_branches = true  # optional: the head as a multibody of its own
 /// contact_prediction = 0.01  # optional: speculative-contact distance (m)
 /// contact_recycling = true   # optional: let Rapier reuse contact points
+/// pgs_iterations = 8     # optional: any other SimConfig field too
 /// [params]
 /// lambda = 0.05
 /// gain = 5.0
 /// ```
 #[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RunFile {
     task: Option<String>,
     controller: Option<String>,
@@ -72,13 +73,14 @@ pub struct RunFile {
     out: Option<PathBuf>,
     record: Option<bool>,
     min_jerk: Option<f64>,
-    dt: Option<f64>,
-    substeps: Option<u32>,
-    solver_iterations: Option<u32>,
-    split_branches: Option<bool>,
-    contact_prediction: Option<f64>,
-    contact_recycling: Option<bool>,
+    /// Every other key is a simulator setting (`SimConfig`'s fields), checked by
+    /// [`SimConfig::with_settings`].
+    #[serde(flatten)]
+    sim: BTreeMap<String, toml::Value>,
 }
+
+/// The run file's own keys (the simulator's come from `SimConfig`).
+const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, min_jerk, [params]";
 
 impl RunFile {
     /// Reads and parses a run file; errors name the file and the bad key or value.
@@ -88,17 +90,25 @@ impl RunFile {
             path: path.to_path_buf(),
             source,
         })?;
-        toml::from_str(&text).map_err(|e| Error::InvalidValue {
+        let invalid = |why: String| Error::InvalidValue {
             what: format!("config '{}'", path.display()),
-            why: format!(
-                "{}; valid keys: task, controller, episodes, seed, out, record, min_jerk, dt, substeps, solver_iterations, split_branches, contact_prediction, contact_recycling, [params]",
-                e.to_string().trim_end()
-            ),
-        })
+            why: format!("{why}; valid keys: {RUN_KEYS}, and the simulator settings of `SimConfig`"),
+        };
+        let file: Self = toml::from_str(&text).map_err(|e| invalid(e.to_string().trim_end().to_string()))?;
+        // Unknown keys land among the simulator settings: check them here, by name.
+        let sim = file.sim_settings();
+        SimConfig::default().with_settings(&sim).map_err(|e| invalid(e.to_string()))?;
+        Ok(file)
+    }
+
+    /// The simulator settings of the file, as JSON text by name.
+    fn sim_settings(&self) -> BTreeMap<String, String> {
+        self.sim.iter().map(|(k, v)| (k.clone(), serde_json::to_string(v).unwrap_or_default())).collect()
     }
 
     /// Applies the file's values over `settings`.
-    pub fn apply(self, settings: &mut RunSettings) {
+    pub fn apply(self, settings: &mut RunSettings) -> Result<()> {
+        settings.sim = settings.sim.with_settings(&self.sim_settings())?;
         if let Some(v) = self.task {
             settings.task = v;
         }
@@ -121,12 +131,7 @@ impl RunFile {
         if self.min_jerk.is_some() {
             settings.min_jerk = self.min_jerk;
         }
-        settings.sim.dt = self.dt.unwrap_or(settings.sim.dt);
-        settings.sim.substeps = self.substeps.unwrap_or(settings.sim.substeps);
-        settings.sim.solver_iterations = self.solver_iterations.unwrap_or(settings.sim.solver_iterations);
-        settings.sim.split_branches = self.split_branches.unwrap_or(settings.sim.split_branches);
-        settings.sim.contact_prediction = self.contact_prediction.unwrap_or(settings.sim.contact_prediction);
-        settings.sim.contact_recycling = self.contact_recycling.unwrap_or(settings.sim.contact_recycling);
+        Ok(())
     }
 }
 
@@ -161,14 +166,23 @@ pub struct PhysicsArgs {
 }
 
 impl PhysicsArgs {
-    /// Sets the given flags in `sim`, leaving the rest as they are.
-    pub fn apply(&self, sim: &mut SimConfig) {
-        sim.dt = self.dt.unwrap_or(sim.dt);
-        sim.substeps = self.substeps.unwrap_or(sim.substeps);
-        sim.solver_iterations = self.solver_iterations.unwrap_or(sim.solver_iterations);
-        sim.split_branches = (sim.split_branches || self.split_branches) && !self.no_split_branches;
-        sim.contact_prediction = self.contact_prediction.unwrap_or(sim.contact_prediction);
-        sim.contact_recycling |= self.contact_recycling;
+    /// Sets the given flags in `sim` ([`SimConfig::with_settings`]), leaving the rest.
+    pub fn apply(&self, sim: &mut SimConfig) -> Result<()> {
+        let mut given = BTreeMap::new();
+        let mut set = |key: &str, value: Option<String>| {
+            if let Some(v) = value {
+                given.insert(key.to_string(), v);
+            }
+        };
+        set("dt", self.dt.map(|v| v.to_string()));
+        set("substeps", self.substeps.map(|v| v.to_string()));
+        set("solver_iterations", self.solver_iterations.map(|v| v.to_string()));
+        set("split_branches", self.split_branches.then(|| "true".into()));
+        set("split_branches", self.no_split_branches.then(|| "false".into()));
+        set("contact_prediction", self.contact_prediction.map(|v| v.to_string()));
+        set("contact_recycling", self.contact_recycling.then(|| "true".into()));
+        *sim = sim.with_settings(&given)?;
+        Ok(())
     }
 }
 

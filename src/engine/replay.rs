@@ -121,7 +121,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
 /// the header lacks was added after the recording was made and takes the value it ran
 /// with ([`SimConfig::recorded_preset`]); an unknown or malformed one is an error.
 pub fn recorded_sim_config(header: &BTreeMap<String, String>) -> Result<SimConfig> {
-    crate::tasks::common::config_from("simulator", &SimConfig::recorded_preset(), &section(header, "sim."))
+    SimConfig::recorded_preset().with_settings(&section(header, "sim."))
 }
 
 /// The header's keys that start with `prefix`, without it.

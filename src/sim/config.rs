@@ -136,6 +136,15 @@ impl SimConfig {
         }
     }
 
+    /// These settings with the fields named in `settings` replaced (values in JSON, as a
+    /// recording's `sim.*` header keys hold them): what the command line's flags, a
+    /// TOML run file and a recording's header all go through. An unknown name or an
+    /// ill-typed value is an error that lists the settings; ranges are checked by
+    /// [`Sim::new`](crate::sim::Sim::new).
+    pub fn with_settings(&self, settings: &std::collections::BTreeMap<String, String>) -> crate::Result<Self> {
+        crate::fields::with_fields("simulator settings", "setting", self, settings)
+    }
+
     /// Control period: `dt × substeps` (s).
     pub fn control_dt(&self) -> f64 {
         self.dt * self.substeps as f64

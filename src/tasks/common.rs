@@ -262,25 +262,14 @@ pub fn params_of(config: &impl serde::Serialize) -> Vec<(String, String)> {
     }
 }
 
-/// `preset` with the fields named in `params` replaced (values in JSON, as
-/// [`params_of`] writes them; a bare string is taken as a JSON string). Unknown names
-/// and values of the wrong type are errors naming the field. Fields the preset fixes
-/// (its name, a start posture) keep the preset's value.
+/// `preset` with the fields named in `params` replaced (the one settings parser: values
+/// in JSON, as [`params_of`] writes them). Unknown names and values of the wrong
+/// type are errors naming the field. Fields the preset fixes (its name, a start
+/// posture) keep the preset's value.
 pub fn config_from<C: serde::Serialize + serde::de::DeserializeOwned>(
     task: &str,
     preset: &C,
     params: &std::collections::BTreeMap<String, String>,
 ) -> Result<C> {
-    let invalid = |why: String| Error::InvalidValue { what: format!("{task} task parameters"), why };
-    let mut value = serde_json::to_value(preset).map_err(|e| invalid(e.to_string()))?;
-    let fields = value.as_object_mut().ok_or_else(|| invalid("the config is not a struct".into()))?;
-    let valid = fields.keys().cloned().collect::<Vec<_>>().join(", ");
-    for (key, text) in params {
-        let parsed = serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String(text.clone()));
-        match fields.get_mut(key) {
-            Some(slot) => *slot = parsed,
-            None => return Err(invalid(format!("unknown parameter '{key}'; parameters: [{valid}]"))),
-        }
-    }
-    serde_json::from_value(value).map_err(|e| invalid(e.to_string()))
+    crate::fields::with_fields(&format!("{task} task parameters"), "parameter", preset, params)
 }

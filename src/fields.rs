@@ -1,0 +1,30 @@
+//! Settings given by name, laid over a struct: the one parser behind task parameters,
+//! simulator settings from the command line, a TOML run file and a recording's header.
+
+use crate::error::{Error, Result};
+use std::collections::BTreeMap;
+
+/// `preset` with the fields named in `fields` replaced: each value is JSON text (as a
+/// recording's header and [`serde_json::to_string`] write it; a bare word is taken as a
+/// JSON string). An unknown name or a value of the wrong type is an error that names it
+/// and lists the valid names (`what` says what is being set, `noun` what one field is:
+/// "invalid simulator settings: unknown setting 'dtt'; settings: [dt, substeps, …]").
+pub fn with_fields<C: serde::Serialize + serde::de::DeserializeOwned>(
+    what: &str,
+    noun: &str,
+    preset: &C,
+    fields: &BTreeMap<String, String>,
+) -> Result<C> {
+    let invalid = |why: String| Error::InvalidValue { what: what.to_string(), why };
+    let mut value = serde_json::to_value(preset).map_err(|e| invalid(e.to_string()))?;
+    let slots = value.as_object_mut().ok_or_else(|| invalid("the settings are not a struct".into()))?;
+    let valid = slots.keys().cloned().collect::<Vec<_>>().join(", ");
+    for (key, text) in fields {
+        let parsed = serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String(text.clone()));
+        match slots.get_mut(key) {
+            Some(slot) => *slot = parsed,
+            None => return Err(invalid(format!("unknown {noun} '{key}'; {noun}s: [{valid}]"))),
+        }
+    }
+    serde_json::from_value(value).map_err(|e| invalid(e.to_string()))
+}
