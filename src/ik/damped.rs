@@ -4,11 +4,12 @@
 //! - J* = Jᵀ (J Jᵀ + λ² I)⁻¹ (the pseudoinverse J⁺ when λ = 0 and J has full row rank),
 //! - N = I − J* J, the (damped) null-space projector.
 //!
-//! The k×k system is solved by an in-place Cholesky factorisation, which fails when a
-//! pivot of J Jᵀ + λ² I falls below 1e-12 of its largest diagonal entry: at (or within
-//! rounding of) a singularity with λ = 0. Every method checks sizes and does nothing
+//! The k×k system is solved by the crate's one dense Cholesky factorisation
+//! ([`dense`](super::dense)), which fails here when a pivot of J Jᵀ + λ² I falls below
+//! 1e-12 of its largest diagonal entry: at (or within rounding of) a singularity with λ = 0. Every method checks sizes and does nothing
 //! (returning false) on a mismatch or without a successful factorisation.
 
+use super::dense::{cholesky_factor_above, cholesky_substitute};
 use nalgebra::{DMatrix, DVector};
 
 /// Relative pivot below which J Jᵀ + λ² I counts as singular.
@@ -17,8 +18,9 @@ const PIVOT_TOLERANCE: f64 = 1e-12;
 /// Scratch space for damped inverses of Jacobians with up to `k` rows and `n` columns.
 #[derive(Debug, Clone)]
 pub struct DampedInverse {
-    /// Cholesky factor L of J Jᵀ + λ² I (lower triangle), k×k.
-    factor: DMatrix<f64>,
+    /// Cholesky factor L of J Jᵀ + λ² I (lower triangle), k×k row-major in the first k²
+    /// entries of a buffer for the largest k.
+    factor: Vec<f64>,
     /// Right-hand sides, k×n (columns of J for the projector).
     rhs: DMatrix<f64>,
     /// A k-vector.
@@ -31,7 +33,7 @@ impl DampedInverse {
     /// Buffers for Jacobians of at most `max_rows` rows and exactly `n` columns.
     pub fn new(max_rows: usize, n: usize) -> Self {
         Self {
-            factor: DMatrix::zeros(max_rows, max_rows),
+            factor: vec![0.0; max_rows * max_rows],
             rhs: DMatrix::zeros(max_rows, n),
             y: DVector::zeros(max_rows),
             rows: 0,
@@ -43,59 +45,24 @@ impl DampedInverse {
     /// it is not positive definite (J rank deficient and λ = 0).
     pub fn factor(&mut self, j: &DMatrix<f64>, k: usize, lambda: f64) -> bool {
         self.factored = false;
-        if k == 0 || k > self.factor.nrows() || k > j.nrows() || j.ncols() != self.rhs.ncols() || !lambda.is_finite() {
+        let max_rows = self.y.len();
+        if k == 0 || k > max_rows || k > j.nrows() || j.ncols() != self.rhs.ncols() || !lambda.is_finite() {
             return false;
         }
         self.rows = k;
-        let l = &mut self.factor;
+        let l = &mut self.factor[..k * k];
         for a in 0..k {
             for b in 0..=a {
                 let mut s = j.row(a).dot(&j.row(b));
                 if a == b {
                     s += lambda * lambda;
                 }
-                l[(a, b)] = s;
+                l[a * k + b] = s;
             }
         }
-        let scale = (0..k).map(|a| l[(a, a)]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
-        for c in 0..k {
-            let mut d = l[(c, c)];
-            for p in 0..c {
-                d -= l[(c, p)] * l[(c, p)];
-            }
-            if d.is_nan() || d <= PIVOT_TOLERANCE * scale {
-                return false;
-            }
-            let d = d.sqrt();
-            l[(c, c)] = d;
-            for r in c + 1..k {
-                let mut s = l[(r, c)];
-                for p in 0..c {
-                    s -= l[(r, p)] * l[(c, p)];
-                }
-                l[(r, c)] = s / d;
-            }
-        }
-        self.factored = true;
-        true
-    }
-
-    /// Solves (L Lᵀ) x = b in place on the first `rows` entries of `b`.
-    fn solve_in_place(factor: &DMatrix<f64>, rows: usize, b: &mut [f64]) {
-        for r in 0..rows {
-            let mut s = b[r];
-            for p in 0..r {
-                s -= factor[(r, p)] * b[p];
-            }
-            b[r] = s / factor[(r, r)];
-        }
-        for r in (0..rows).rev() {
-            let mut s = b[r];
-            for p in r + 1..rows {
-                s -= factor[(p, r)] * b[p];
-            }
-            b[r] = s / factor[(r, r)];
-        }
+        let scale = (0..k).map(|a| l[a * k + a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+        self.factored = cholesky_factor_above(l, k, PIVOT_TOLERANCE * scale);
+        self.factored
     }
 
     /// out = J* v = Jᵀ (J Jᵀ + λ² I)⁻¹ v, after a successful [`DampedInverse::factor`] of `j`
@@ -106,7 +73,7 @@ impl DampedInverse {
             return false;
         }
         self.y.as_mut_slice()[..k].copy_from_slice(&v[..k]);
-        Self::solve_in_place(&self.factor, k, &mut self.y.as_mut_slice()[..k]);
+        cholesky_substitute(&self.factor[..k * k], k, &mut self.y.as_mut_slice()[..k]);
         for (c, o) in out.iter_mut().enumerate() {
             *o = (0..k).map(|r| j[(r, c)] * self.y[r]).sum();
         }
@@ -124,7 +91,7 @@ impl DampedInverse {
             for r in 0..k {
                 self.y[r] = j[(r, c)];
             }
-            Self::solve_in_place(&self.factor, k, &mut self.y.as_mut_slice()[..k]);
+            cholesky_substitute(&self.factor[..k * k], k, &mut self.y.as_mut_slice()[..k]);
             for r in 0..k {
                 self.rhs[(r, c)] = self.y[r];
             }

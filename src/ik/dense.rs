@@ -18,12 +18,18 @@ pub fn cholesky_solve(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
 /// Overwrites the lower triangle of the symmetric positive definite n×n `a` (row-major)
 /// with L, A = L Lᵀ. False if A is not positive definite.
 pub fn cholesky_factor(a: &mut [f64], n: usize) -> bool {
+    cholesky_factor_above(a, n, 0.0)
+}
+
+/// [`cholesky_factor`], failing also where a pivot (the square of a diagonal entry of L)
+/// is at most `min_pivot`: numerically singular, not only indefinite.
+pub fn cholesky_factor_above(a: &mut [f64], n: usize, min_pivot: f64) -> bool {
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {
             d -= a[j * n + k] * a[j * n + k];
         }
-        if d <= 0.0 || !d.is_finite() {
+        if d <= min_pivot || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
