@@ -24,7 +24,7 @@ pub struct Gaze {
 }
 
 impl Gaze {
-    /// Objective for frame `frame` (default use: `"gaze"`, line of sight = its +x axis).
+    /// Objective for frame `frame` (the profile's gaze frame; line of sight = its +x axis).
     pub fn new(model: &RobotModel, frame: &str) -> Result<Self> {
         Ok(Self { link: model.link_id(frame)?, full: model.new_jacobian() })
     }

@@ -15,7 +15,7 @@ pub struct HandPose {
 }
 
 impl HandPose {
-    /// Objective for frame `frame` (default use: `"hand"`).
+    /// Objective for frame `frame` (controllers pass the profile's hand).
     pub fn new(model: &RobotModel, frame: &str) -> Result<Self> {
         Ok(Self { link: model.link_id(frame)? })
     }

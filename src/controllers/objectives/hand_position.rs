@@ -16,7 +16,7 @@ pub struct HandPosition {
 }
 
 impl HandPosition {
-    /// Objective for the origin of frame `frame` (default use: `"hand"`).
+    /// Objective for the origin of frame `frame` (controllers pass the profile's hand).
     pub fn new(model: &RobotModel, frame: &str) -> Result<Self> {
         Ok(Self { link: model.link_id(frame)?, full: model.new_jacobian() })
     }
