@@ -132,3 +132,32 @@ fn episodes_report_how_far_the_hard_stops_put_joints_back() {
     assert_eq!(free.max_stop_correction_rad, 0.0);
     assert!(free.max_limit_violation_rad > 0.0, "without the stops the step leaves the joint past its stop");
 }
+
+/// A robot standing elsewhere (its profile's base) reaches as well: targets are drawn
+/// about its own shoulder, so they move with it, and its recording, which carries the
+/// profile, replays bit for bit.
+#[test]
+fn a_moved_robot_reaches_targets_about_its_own_shoulder_and_replays() {
+    let home = RobotModel::humanoid().unwrap();
+    let base = reachlab::model::Base { xyz: [0.0, 0.3, 0.0], rpy: [0.0, 0.0, 0.0] };
+    let moved = home.clone().with_profile(reachlab::RobotProfile { base, ..home.profile().clone() }).unwrap();
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("reach_moved");
+    let mut dls = make_controller("dls", &moved).unwrap();
+    let mut successes = 0;
+    for seed in 0..5 {
+        let mut at_home = Engine::new(&home, make_task("reach", &home).unwrap(), SimConfig::default()).unwrap();
+        let mut there = Engine::new(&moved, make_task("reach", &moved).unwrap(), SimConfig::default()).unwrap();
+        run_episode(&mut at_home, dls.as_mut(), seed, None).unwrap();
+        let path = dir.join(format!("moved{seed}.mcap"));
+        let m = run_episode(&mut there, dls.as_mut(), seed, Some(&path)).unwrap();
+        successes += usize::from(m.success);
+        let shift = there.task().goal().hand_position.unwrap() - at_home.task().goal().hand_position.unwrap();
+        assert!(
+            (shift - nalgebra::Vector3::new(0.0, 0.3, 0.0)).norm() < 1e-9,
+            "seed {seed}: target moved by {shift:?}"
+        );
+        let verdict = reachlab::engine::replay::verify(&path).unwrap();
+        assert_eq!(verdict, reachlab::engine::replay::Verdict::Identical { steps: m.steps }, "seed {seed}");
+    }
+    assert!(successes >= 4, "{successes}/5 reaches from the moved base");
+}

@@ -33,8 +33,25 @@ fn pose_gap(model: &RobotModel, sim: &Sim) -> (f64, f64) {
 #[test]
 fn rapier_link_poses_equal_model_fk_after_reset_and_while_moving() {
     let mut rng = StdRng::seed_from_u64(11);
-    for (robot, split_branches) in [("humanoid", false), ("humanoid", true), ("ur5", false), ("panda", false)] {
+    // The UR5 also on a moved base: standing 0.3 m forward, 0.8 m up, turned 90° about z.
+    let moved = |model: RobotModel| {
+        let base = reachlab::model::Base { xyz: [0.3, 0.0, 0.8], rpy: [0.0, 0.0, std::f64::consts::FRAC_PI_2] };
+        let profile = reachlab::RobotProfile { base, ..model.profile().clone() };
+        model.with_profile(profile).unwrap()
+    };
+    for (robot, split_branches, on_a_base) in [
+        ("humanoid", false, false),
+        ("humanoid", true, false),
+        ("ur5", false, false),
+        ("ur5", false, true),
+        ("panda", false, false),
+    ] {
         let model = RobotModel::from_urdf_file(format!("{}/assets/{robot}.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
+        let model = if on_a_base { moved(model) } else { model };
+        if on_a_base {
+            let root = model.link_poses(&model.mid_configuration()).unwrap().as_slice()[0];
+            assert!((root.translation.vector - nalgebra::Vector3::new(0.3, 0.0, 0.8)).norm() < 1e-12);
+        }
         let mut sim = Sim::new(&model, SimConfig { split_branches, ..SimConfig::default() }).unwrap();
         let (mut worst_p, mut worst_r) = (0.0f64, 0.0f64);
         for _ in 0..10 {

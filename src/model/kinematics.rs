@@ -60,13 +60,14 @@ impl RobotModel {
     }
 
     /// World pose of every link at `q` (n values in model order, rad or m), written into
-    /// `out`. Fails only if `q` has the wrong length.
+    /// `out`, the root at the profile's base pose ([`Roles::base`](super::Roles::base)).
+    /// Fails only if `q` has the wrong length.
     pub fn forward_kinematics(&self, q: &[f64], out: &mut LinkPoses) -> Result<()> {
         if q.len() != self.dof() {
             return Err(Error::Dimension { what: "configuration q".into(), got: q.len(), expected: self.dof() });
         }
         out.poses.resize(self.links.len(), Isometry3::identity());
-        out.poses[0] = Isometry3::identity();
+        out.poses[0] = self.roles().base;
         for joint in &self.joints {
             out.poses[joint.child.0] = out.poses[joint.parent.0] * joint.transform(q);
         }

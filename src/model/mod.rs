@@ -13,7 +13,7 @@ mod urdf;
 pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
 pub use kinematics::{LinkPoses, manipulability};
-pub use profile::{GazeRole, RobotProfile, Roles};
+pub use profile::{Base, GazeRole, RobotProfile, Roles};
 
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Unit, Vector3};

@@ -3,6 +3,7 @@
 
 use super::{JointId, LinkId, RobotModel};
 use crate::error::{Error, Result, join_names};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 
 /// The roles of a robot's frames and joints, by URDF name.
@@ -30,6 +31,37 @@ pub struct RobotProfile {
     /// and elbow), where a method needs a square 3×3 block of the hand's Jacobian (the
     /// extended-Jacobian controller); empty to let the method choose.
     pub positioning_joints: Vec<String>,
+    /// Where the robot stands: the world pose of its root link, as a URDF `<origin>`
+    /// (position m, then roll, pitch, yaw rad, fixed axes x, y, z). Forward kinematics,
+    /// the simulator and the recordings' `world` frame all start there; tasks place
+    /// their targets about the robot's own frames. Default zero (the humanoid's).
+    #[serde(default)]
+    pub base: Base,
+}
+
+/// A world pose as a URDF `<origin>`: `xyz` (m) and `rpy` (rad: roll about x, pitch
+/// about y, yaw about z, fixed axes, R = Rz(yaw) Ry(pitch) Rx(roll)).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Base {
+    /// Position (m).
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    pub rpy: [f64; 3],
+}
+
+impl Base {
+    /// The pose as an isometry, or an error if a value is not finite.
+    fn isometry(&self) -> Result<Isometry3<f64>> {
+        if let Some(v) = self.xyz.iter().chain(&self.rpy).find(|v| !v.is_finite()) {
+            return Err(Error::InvalidValue {
+                what: "base pose of the robot profile".into(),
+                why: format!("{v} is not finite; give xyz (m) and rpy (rad)"),
+            });
+        }
+        let [x, y, z] = self.xyz;
+        let [roll, pitch, yaw] = self.rpy;
+        Ok(Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(roll, pitch, yaw)))
+    }
 }
 
 /// A frame whose +x axis is a line of sight, and the joints that aim it.
@@ -77,6 +109,7 @@ impl RobotProfile {
             )],
             shoulder: "r_upper_arm".into(),
             positioning_joints: names(&["r_shoulder_pitch", "r_shoulder_roll", "r_elbow"]),
+            base: Base::default(),
         }
     }
 
@@ -116,6 +149,7 @@ impl RobotProfile {
             postures: vec![],
             shoulder,
             positioning_joints: vec![],
+            base: Base::default(),
         }
     }
 }
@@ -142,11 +176,11 @@ pub struct Roles {
     pub shoulder: LinkId,
     /// The three positioning joints (model indices), if the profile names them.
     pub positioning: Option<[usize; 3]>,
+    /// World pose of the root link ([`RobotProfile::base`]).
+    pub base: Isometry3<f64>,
 }
 
 impl Roles {
-    /// Resolves every name of `profile` on `model`; an unknown frame or joint is an error
-    /// that lists the valid names, as is a rest value that is not finite.
     /// Roles that name nothing yet (the hand at the root), for a model being built.
     pub(super) fn none(dof: usize) -> Self {
         let none = vec![false; dof];
@@ -158,9 +192,12 @@ impl Roles {
             rest: vec![0.0; dof],
             shoulder: LinkId(0),
             positioning: None,
+            base: Isometry3::identity(),
         }
     }
 
+    /// Resolves every name of `profile` on `model`; an unknown frame or joint is an error
+    /// that lists the valid names, as is a rest value that is not finite.
     pub(super) fn resolve(model: &RobotModel, profile: &RobotProfile) -> Result<Self> {
         let mask = |names: &[String]| -> Result<Vec<bool>> {
             let mut mask = vec![false; model.dof()];
@@ -183,6 +220,7 @@ impl Roles {
         }
         Ok(Self {
             shoulder: model.link_id(&profile.shoulder)?,
+            base: profile.base.isometry()?,
             positioning: match profile.positioning_joints.as_slice() {
                 [a, b, c] => Some([model.joint_id(a)?.0, model.joint_id(b)?.0, model.joint_id(c)?.0]),
                 _ => None,

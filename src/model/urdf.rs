@@ -152,6 +152,7 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
         postures: vec![],
         shoulder: String::new(),
         positioning_joints: vec![],
+        base: Default::default(),
     };
     let model =
         RobotModel { name: robot.name, urdf: text.to_string(), links, joints, dofs, profile: placeholder, roles };

@@ -180,8 +180,8 @@ impl Recorder {
             timestamp: Some(timestamp(0.0)),
             parent_frame_id: "world".into(),
             child_frame_id: model.links()[0].name.clone(),
-            translation: Some(convert::vector(&nalgebra::Vector3::zeros())),
-            rotation: Some(convert::quaternion(&nalgebra::UnitQuaternion::identity())),
+            translation: Some(convert::vector(&model.roles().base.translation.vector)),
+            rotation: Some(convert::quaternion(&model.roles().base.rotation)),
         }];
         transforms.extend(model.joints().iter().map(|j| FrameTransform {
             timestamp: Some(timestamp(0.0)),
