@@ -105,6 +105,10 @@ pub enum Error {
         /// What is wrong and what is valid.
         why: String,
     },
+    /// The reader of standard output went away (a closed pipe: `reachlab list | head -1`);
+    /// the command stops quietly, as Unix tools do.
+    #[error("standard output was closed")]
+    OutputClosed,
     /// An MCAP recording cannot be written or read.
     #[error("recording '{path}': {why}")]
     Recording {

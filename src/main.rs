@@ -43,8 +43,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     // SIGINT and SIGTERM end the running episode at its next step, close its recording
     // properly and exit 130; a second signal exits at once.
+    static SIGNALS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let _ = ctrlc::set_handler(|| {
-        if reachlab::engine::stop_requested() {
+        if SIGNALS.fetch_add(1, std::sync::atomic::Ordering::Relaxed) > 0 {
             std::process::exit(130);
         }
         reachlab::engine::request_stop();
@@ -64,6 +65,9 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // The reader went away (`reachlab list | head -1`): stop quietly, with the
+        // status a process killed by SIGPIPE has, as Unix tools do.
+        Err(reachlab::Error::OutputClosed) => ExitCode::from(141),
         Err(e @ reachlab::Error::Interrupted { .. }) => {
             eprintln!("stopped: {e}");
             ExitCode::from(130)

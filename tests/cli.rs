@@ -389,3 +389,59 @@ fn bench_scaling_covers_every_size() {
         }
     }
 }
+
+/// A reader that goes away ends the command quietly with the status of SIGPIPE, as
+/// `cat` does (`reachlab list | head -1`); a device that takes no output is an error
+/// that says so (`> /dev/full`). Both used to panic with exit 101.
+#[test]
+fn output_that_cannot_be_written_is_no_panic() {
+    use std::process::Stdio;
+    let recording =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/recordings/default/reach_dls_seed7.mcap");
+    for args in [vec!["list"], vec!["inspect", recording.to_str().unwrap()]] {
+        // A pipe whose reader is gone before the command writes its first line.
+        let mut fds = [0; 2];
+        // SAFETY: pipe writes two new descriptors into `fds`; the read end is closed at
+        // once and the write end is owned by the File from then on.
+        let writer = unsafe {
+            assert_eq!(libc::pipe(fds.as_mut_ptr()), 0);
+            libc::close(fds[0]);
+            <std::fs::File as std::os::fd::FromRawFd>::from_raw_fd(fds[1])
+        };
+        let o = Command::new(env!("CARGO_BIN_EXE_reachlab"))
+            .args(&args)
+            .stdout(writer)
+            .stderr(Stdio::piped())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(141), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(o.stderr.is_empty(), "{args:?} said: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    if Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_reachlab")).arg("list").stdout(full).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains("standard output") && err.contains("No space left"), "{err}");
+    }
+}
+
+/// Lists and sizes that mean nothing are refused with what is valid, instead of being
+/// quietly reinterpreted (`--tasks ''` ran no task, `reach,,reach` ran reach twice,
+/// `bench --steps 0` became 100).
+#[test]
+fn nonsense_lists_and_sizes_are_refused() {
+    for (args, says) in [
+        (vec!["eval", "--tasks", ""], "empty name"),
+        (vec!["eval", "--tasks", "reach,,push"], "empty name"),
+        (vec!["eval", "--tasks", "reach,reach"], "given twice"),
+        (vec!["eval", "--controllers", "dls,", "--tasks", "reach"], "empty name"),
+        (vec!["bench", "--steps", "0"], "at least 100 steps"),
+        (vec!["bench", "--repeats", "0"], "1 repeat"),
+    ] {
+        let o = reachlab(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

@@ -161,6 +161,12 @@ fn gym_episodes_replay_from_their_recorded_commands_including_later_ones_of_a_st
         Verdict::Diverged(d) => assert!(d.field.starts_with("position") || d.field.starts_with("velocity"), "{d:?}"),
         other => panic!("the first episode's start replayed as the second's: {other:?}"),
     }
+    // A malformed count is an error that names it (it used to become 0).
+    let bad = out.join("bad_count.mcap");
+    std::fs::copy(out.join("gaze_joint_velocity_ep1.mcap"), &bad).unwrap();
+    patch(&bad, b"episode_since_seed\x01\x00\x00\x001", b"episode_since_seed\x01\x00\x00\x00x");
+    let err = verify(&bad).unwrap_err().to_string();
+    assert!(err.contains("episode_since_seed") && err.contains("'x'"), "{err}");
 }
 
 /// Replaces `from` by `to` (same length) once in a file.

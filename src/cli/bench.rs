@@ -17,10 +17,10 @@ pub struct BenchArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
-    /// Env steps per measurement.
+    /// Env steps per measurement (at least 100).
     #[arg(long, default_value_t = 3000)]
     steps: usize,
-    /// Repeats of each measurement (the median is reported).
+    /// Repeats of each measurement, the median reported (at least 1).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
     /// Instead: speed and accuracy (velocity tracking, limit overshoot, push/press/slide
@@ -43,20 +43,20 @@ fn run_settings(args: &BenchArgs) -> Result<()> {
         .map(|config| Ok(json!(settings_row(config, args.steps, args.repeats)?)))
         .collect::<Result<Vec<Value>>>()?;
     if args.json {
-        println!(
+        out!(
             "{}",
             serde_json::to_string_pretty(&json!({ "machine": machine(), "settings": rows })).unwrap_or_default()
         );
         return Ok(());
     }
-    println!(
+    out!(
         "| control period (s) | dt (s) | substeps | solver iterations × PGS / stabilisation sweeps | split branches | contact prediction (m) | contact recycling | env steps/s | µs/step | ms per simulated s | velocity tracking RMS | limit overshoot (rad) | hard-stop correction (rad) | push / press / slide success (%) | their limit violation (rad) | their max penetration (mm) |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    out!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
         let s = |k: &str| r["success_pct"][k].as_f64().unwrap_or(f64::NAN);
-        println!(
+        out!(
             "| {} | {} | {} | {} × {} / {} | {} | {} | {} | {:.0} | {:.0} | {:.1} | {:.2} % | {:.1e} | {:.1e} | {:.0} / {:.0} / {:.0} | {:.1e} | {:.1} |",
             f("control_period_s"),
             f("dt_s"),
@@ -88,7 +88,7 @@ fn yes_no(flag: &Value) -> &'static str {
 }
 
 fn run_scaling(args: &BenchArgs) -> Result<()> {
-    let (steps, repeats) = (args.steps.max(100), args.repeats);
+    let (steps, repeats) = (args.steps, args.repeats);
     let mut dof = Vec::new();
     for n in [7usize, 13, 20, 32] {
         let model = RobotModel::serial_arm(n)?;
@@ -112,24 +112,24 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
     }
     let out = json!({ "machine": machine(), "dof": dof, "obstacles": obstacles, "envs": envs });
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        out!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
         return Ok(());
     }
     let us = |v: &Value| v["physics_step_us"].as_f64().unwrap_or(f64::NAN);
-    println!("| generated arm DoF | physics step (µs) |\n|---|---|");
+    out!("| generated arm DoF | physics step (µs) |\n|---|---|");
     for r in &dof {
-        println!("| {} | {:.1} |", r["dof"], us(r));
+        out!("| {} | {:.1} |", r["dof"], us(r));
     }
-    println!("\n| humanoid + fixed spheres | physics step (µs) |\n|---|---|");
+    out!("\n| humanoid + fixed spheres | physics step (µs) |\n|---|---|");
     for r in &obstacles {
-        println!("| {} | {:.1} |", r["obstacles"], us(r));
+        out!("| {} | {:.1} |", r["obstacles"], us(r));
     }
-    println!(
+    out!(
         "\n| `reach` envs in a VecEnv | env steps/s | ÷ one thread | rollout ÷ one thread | free threads ÷ one thread | VecEnv ÷ free threads |\n|---|---|---|---|---|---|"
     );
     for r in &envs {
         let f = |k: &str| r[k].as_f64().unwrap_or(f64::NAN);
-        println!(
+        out!(
             "| {} | {:.0} | {:.2}× | {:.2}× | {:.2}× | {:.0} % |",
             r["envs"],
             f("env_steps_per_s"),
@@ -145,12 +145,12 @@ fn run_scaling(args: &BenchArgs) -> Result<()> {
 /// Prints the `reach` rates: `out` as JSON, or a line per control period.
 fn print_rates(as_json: bool, out: &Value, rates: &[(&str, f64, f64)], repeats: usize, steps: usize) -> Result<()> {
     if as_json {
-        println!("{}", serde_json::to_string_pretty(out).unwrap_or_default());
+        out!("{}", serde_json::to_string_pretty(out).unwrap_or_default());
         return Ok(());
     }
-    println!("reach, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
+    out!("reach, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
     for (label, rate, period) in rates {
-        println!(
+        out!(
             "  control period {label}: {rate:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
             1e6 / rate,
             1e3 / (rate * period)
@@ -168,13 +168,22 @@ fn machine() -> Value {
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
+    if args.steps < 100 || args.repeats == 0 {
+        return Err(reachlab::Error::InvalidValue {
+            what: "bench measurement size".into(),
+            why: format!(
+                "--steps {} --repeats {}: give at least 100 steps and 1 repeat (fewer measure nothing)",
+                args.steps, args.repeats
+            ),
+        });
+    }
     if args.settings {
         return run_settings(&args);
     }
     if args.scaling {
         return run_scaling(&args);
     }
-    let (steps, repeats) = (args.steps.max(100), args.repeats.max(1));
+    let (steps, repeats) = (args.steps, args.repeats);
     let default = SimConfig::default();
     // (key suffix, label, setting); the first is the default.
     let settings = [
@@ -233,11 +242,11 @@ pub fn run(args: BenchArgs) -> Result<()> {
         ]);
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        out!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
         return Ok(());
     }
     print_rates(false, &out, &rates, repeats, steps)?;
-    println!(
+    out!(
         "VecEnv of 2: {:.0} env steps/s, {:.2}× one thread ({:.2}× as a rollout); the same envs on two free threads: {:.2}× (VecEnv {:.0} % of that; medians of {} interleaved blocks)",
         two.vec_env_steps_per_s,
         two.vec_env_speedup,
@@ -246,15 +255,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
         100.0 * two.vec_env_efficiency,
         blocks
     );
-    println!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
-    println!(
+    out!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
+    out!(
         "recording (track, dls): {:+.1} % of the simulation thread's CPU time, {:+.1} % wall time per episode",
         100.0 * overhead.0,
         100.0 * overhead.1
     );
-    println!("control tick (13 DoF, reach start):");
+    out!("control tick (13 DoF, reach start):");
     for (name, us) in &ticks {
-        println!("  {name:<16} {us:8.1} µs");
+        out!("  {name:<16} {us:8.1} µs");
     }
     Ok(())
 }

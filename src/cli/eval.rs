@@ -2,11 +2,11 @@
 
 use super::settings::PhysicsArgs;
 use clap::{Args, ValueEnum};
-use reachlab::Result;
 use reachlab::controllers::CONTROLLERS;
 use reachlab::eval::{csv, evaluate, markdown, success_grid};
 use reachlab::sim::SimConfig;
 use reachlab::tasks::TASKS;
+use reachlab::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -49,17 +49,32 @@ pub struct EvalArgs {
     threads: Option<usize>,
 }
 
-fn names(list: &str, all: &[&str]) -> Vec<String> {
+/// The names of a comma-separated list, or every name for `all`. An empty list, an
+/// empty entry or a name given twice is an error saying what is valid.
+fn names(flag: &str, list: &str, all: &[&str]) -> Result<Vec<String>> {
     if list == "all" {
-        all.iter().map(|s| s.to_string()).collect()
-    } else {
-        list.split(',').map(|s| s.trim().to_string()).filter(|s| !s.is_empty()).collect()
+        return Ok(all.iter().map(|s| s.to_string()).collect());
     }
+    let invalid = |why: String| Error::InvalidValue {
+        what: format!("--{flag}"),
+        why: format!("{why}; give names separated by commas, from: {}, or all", all.join(", ")),
+    };
+    let mut names: Vec<String> = vec![];
+    for name in list.split(',').map(str::trim) {
+        if name.is_empty() {
+            return Err(invalid(format!("'{list}' has an empty name")));
+        }
+        if names.iter().any(|n| n == name) {
+            return Err(invalid(format!("'{name}' is given twice")));
+        }
+        names.push(name.to_string());
+    }
+    Ok(names)
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    let tasks = names(&args.tasks, TASKS);
-    let controllers = names(&args.controllers, CONTROLLERS);
+    let tasks = names("tasks", &args.tasks, TASKS)?;
+    let controllers = names("controllers", &args.controllers, CONTROLLERS)?;
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
@@ -67,11 +82,11 @@ pub fn run(args: EvalArgs) -> Result<()> {
     args.physics.apply(&mut sim)?;
     let cells = evaluate(&tasks, &controllers, &sim, args.episodes, args.seed, record, threads)?;
     match args.format {
-        Format::Md => print!("{}", markdown(&cells)),
-        Format::Grid => print!("{}", success_grid(&cells)),
-        Format::Csv => print!("{}", csv(&cells)),
+        Format::Md => out!("{}", markdown(&cells).trim_end()),
+        Format::Grid => out!("{}", success_grid(&cells).trim_end()),
+        Format::Csv => out!("{}", csv(&cells).trim_end()),
         Format::Json => {
-            println!("{}", serde_json::json!({ "cells": cells, "episodes": args.episodes, "seed": args.seed }))
+            out!("{}", serde_json::json!({ "cells": cells, "episodes": args.episodes, "seed": args.seed }))
         }
     }
     eprintln!(

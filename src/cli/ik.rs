@@ -116,7 +116,7 @@ pub fn run(args: IkArgs) -> Result<()> {
         path: args.out.clone(),
         source,
     })?;
-    println!(
+    out!(
         "{}: {} problems, {:.2} % solved, mean {:.2} iterations, mean {:.1} µs per problem → {}",
         solver.options().method.label(),
         rows.len(),

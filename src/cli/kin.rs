@@ -49,7 +49,7 @@ pub fn run(args: KinArgs) -> Result<()> {
         }));
     }
     let joints: Vec<&str> = model.joint_names().collect();
-    println!("{}", json!({ "joints": joints, "frame": args.frame, "results": results }));
+    out!("{}", json!({ "joints": joints, "frame": args.frame, "results": results }));
     Ok(())
 }
 

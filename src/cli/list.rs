@@ -7,32 +7,32 @@ use reachlab::{Result, RobotModel};
 
 pub fn run() -> Result<()> {
     let model = RobotModel::humanoid()?;
-    println!("controllers:");
+    out!("controllers:");
     for name in CONTROLLERS {
         let c = make_controller(name, &model)?;
-        println!("  {name}");
+        out!("  {name}");
         for p in c.params() {
-            println!("    --param {}={}   [{}] {}", p.name, p.value, p.unit, p.doc);
+            out!("    --param {}={}   [{}] {}", p.name, p.value, p.unit, p.doc);
         }
     }
-    println!("tasks:");
+    out!("tasks:");
     for name in TASKS {
         let t = make_task(name, &model)?;
-        println!("  {name}: {}", t.description());
-        println!("    time limit {} s · error in {}", t.time_limit(), t.error_unit());
-        println!("    rewards: {}", t.reward_terms().join(", "));
-        println!("    observation: {}", t.observation_names().join(", "));
+        out!("  {name}: {}", t.description());
+        out!("    time limit {} s · error in {}", t.time_limit(), t.error_unit());
+        out!("    rewards: {}", t.reward_terms().join(", "));
+        out!("    observation: {}", t.observation_names().join(", "));
         for (k, v) in t.params() {
-            println!("    {k} = {v}");
+            out!("    {k} = {v}");
         }
     }
-    println!("gym envs (reachlab::make(NAME, config)): one per task");
+    out!("gym envs (reachlab::make(NAME, config)): one per task");
     for name in ENVS {
         let env = reachlab::make(name, EnvConfig::default())?;
-        println!("  {name}: observation [{}] float32", env.observation_space().dim());
+        out!("  {name}: observation [{}] float32", env.observation_space().dim());
     }
     let modes = [ActionMode::JointVelocity, ActionMode::hand_velocity(), ActionMode::residual()];
     let modes: Vec<String> = modes.iter().map(|m| format!("{} [{}]", m.name(), m.dim(13))).collect();
-    println!("  action modes: {}", modes.join(", "));
+    out!("  action modes: {}", modes.join(", "));
     Ok(())
 }

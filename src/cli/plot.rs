@@ -24,6 +24,6 @@ pub struct PlotArgs {
 pub fn run(args: PlotArgs) -> Result<()> {
     let episode = RecordedEpisode::load(&args.file)?;
     plot(&episode, &args.out, (args.width, args.height))?;
-    println!("wrote {} ({}×{})", args.out.display(), args.width, args.height);
+    out!("wrote {} ({}×{})", args.out.display(), args.width, args.height);
     Ok(())
 }

@@ -21,18 +21,18 @@ pub fn run(args: RecoverArgs) -> Result<()> {
     let out = args.out.unwrap_or_else(|| recovered_path(&args.file));
     let r = recover(&args.file, &out)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
+        out!("{}", serde_json::to_string_pretty(&r).unwrap_or_default());
         return Ok(());
     }
     match (&r.damage, r.readable_until_s) {
-        (None, _) => println!("{} was complete: nothing lost", r.source.display()),
-        (Some(d), Some(t)) => println!(
+        (None, _) => out!("{} was complete: nothing lost", r.source.display()),
+        (Some(d), Some(t)) => out!(
             "{}: {d}\nreadable until t = {t:.3} s; at most {:.1} s of simulated time after that was lost",
             r.source.display(),
             r.lost_at_most_s
         ),
-        (Some(d), None) => println!("{}: {d}\nno message was readable", r.source.display()),
+        (Some(d), None) => out!("{}: {d}\nno message was readable", r.source.display()),
     }
-    println!("wrote {} messages to {} (complete, indexed)", r.messages, r.out.display());
+    out!("wrote {} messages to {} (complete, indexed)", r.messages, r.out.display());
     Ok(())
 }

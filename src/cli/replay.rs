@@ -23,19 +23,19 @@ pub struct ReplayArgs {
 pub fn run(args: ReplayArgs) -> Result<()> {
     if let Some(out) = &args.out {
         let m = rerecord(&args.file, out)?;
-        println!("re-recorded {} steps to {}", m.steps, out.display());
+        out!("re-recorded {} steps to {}", m.steps, out.display());
         if !args.verify {
             return Ok(());
         }
     }
     let verdict = verify(&args.file)?;
     if args.json {
-        println!("{}", serde_json::json!({ "file": args.file, "verdict": verdict }));
+        out!("{}", serde_json::json!({ "file": args.file, "verdict": verdict }));
     }
     match verdict {
         Verdict::Identical { steps } => {
             if !args.json {
-                println!("identical: {steps} steps");
+                out!("identical: {steps} steps");
             }
             Ok(())
         }

@@ -123,12 +123,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         }
     }
     bar.finish_and_clear();
-    if args.json {
-        print_json(&all);
-    } else {
-        print_table(&s, &all);
-    }
-    Ok(())
+    if args.json { print_json(&all) } else { print_table(&s, &all) }
 }
 
 /// Starts the live server and waits for the first client.
@@ -159,7 +154,7 @@ fn success_rate(all: &[EpisodeMetrics]) -> f64 {
     all.iter().filter(|m| m.success).count() as f64 / all.len().max(1) as f64
 }
 
-fn print_json(all: &[EpisodeMetrics]) {
+fn print_json(all: &[EpisodeMetrics]) -> Result<()> {
     let episodes: Vec<_> = all
         .iter()
         .map(|m| {
@@ -182,17 +177,27 @@ fn print_json(all: &[EpisodeMetrics]) {
         })
         .collect();
     let out = serde_json::json!({ "episodes": episodes, "success_rate": success_rate(all) });
-    println!("{out}");
+    out!("{out}");
+    Ok(())
 }
 
-fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) {
-    println!("task {} · controller {} · {} episodes from seed {}", s.task, s.controller, all.len(), s.seed);
-    println!(
+fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) -> Result<()> {
+    out!("task {} · controller {} · {} episodes from seed {}", s.task, s.controller, all.len(), s.seed);
+    out!(
         "{:>6} {:>8} {:>6} {:>8} {:>10} {:>10} {:>7} {:>8} {:>9} {:>8}  file",
-        "seed", "success", "steps", "t_s", "final_err", "min_err", "path_m", "contacts", "limit_mr", "qd_err"
+        "seed",
+        "success",
+        "steps",
+        "t_s",
+        "final_err",
+        "min_err",
+        "path_m",
+        "contacts",
+        "limit_mr",
+        "qd_err"
     );
     for m in all {
-        println!(
+        out!(
             "{:>6} {:>8} {:>6} {:>8.2} {:>10} {:>10} {:>7.3} {:>8} {:>9.2} {:>8.4}  {}",
             m.seed,
             if m.success { "yes" } else { "no" },
@@ -208,11 +213,10 @@ fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) {
         );
     }
     let mut times: Vec<f64> = all.iter().filter_map(|m| m.time_to_success_s).collect();
-    times.sort_by(f64::total_cmp);
-    let median = if times.is_empty() { "-".into() } else { format!("{:.2} s", times[times.len() / 2]) };
+    let median = reachlab::eval::median(&mut times).map_or("-".into(), |t| format!("{t:.2} s"));
     let wall: f64 = all.iter().map(|m| m.wall_time_s).sum();
     let sim: f64 = all.iter().map(|m| m.sim_time_s).sum();
-    println!(
+    out!(
         "success {}/{} ({:.0} %) · median time to success {median} · mean final error {:.4} {} · {:.2} s simulated in {:.2} s wall",
         all.iter().filter(|m| m.success).count(),
         all.len(),
@@ -222,4 +226,5 @@ fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) {
         sim,
         wall
     );
+    Ok(())
 }

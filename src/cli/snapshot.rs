@@ -29,6 +29,6 @@ pub fn run(args: SnapshotArgs) -> Result<()> {
     let episode = RecordedEpisode::load(&args.file)?;
     let t = args.t.unwrap_or_else(|| episode.duration_s());
     snapshot(&episode, t, &args.out, (args.width, args.height))?;
-    println!("wrote {} ({}×{}, t = {t:.3} s)", args.out.display(), args.width, args.height);
+    out!("wrote {} ({}×{}, t = {t:.3} s)", args.out.display(), args.width, args.height);
     Ok(())
 }

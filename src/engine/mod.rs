@@ -192,7 +192,7 @@ impl Engine {
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<StepResult> {
-        if stop_requested() {
+        if crate::stop::take_stop() {
             return Err(Error::Interrupted { time_s: self.sim.time() });
         }
         self.task.update(self.sim.time(), &mut self.sim)?;

@@ -2,7 +2,7 @@
 //! same channels as the recording.
 
 use crate::error::{Error, Result};
-use crate::stop::stop_requested;
+use crate::stop::take_stop;
 use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{Context, SinkId, WebSocketServer, WebSocketServerHandle};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -78,7 +78,7 @@ impl LiveServer {
     /// SIGTERM.
     pub fn wait_for_client(&self) -> Result<()> {
         while self.clients() == 0 {
-            if stop_requested() {
+            if take_stop() {
                 return Err(Error::Interrupted { time_s: 0.0 });
             }
             std::thread::sleep(Duration::from_millis(20));
