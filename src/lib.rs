@@ -7,7 +7,7 @@ pub mod engine;
 pub mod error;
 pub mod eval;
 mod fields;
-mod files;
+pub mod files;
 pub mod gym;
 pub mod ik;
 pub mod model;

@@ -176,7 +176,7 @@ record = false
     .unwrap();
     let o = reachlab(&["run", "--config", config.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("dt") && err.contains("(0, 0.1]"), "{err}");
+    assert!(!o.status.success() && err.contains("dt") && err.contains("[0.0001, 0.1]"), "{err}");
     std::fs::write(&config, "contact_recycling = true\nsolver_iterations = 3\n").unwrap();
     let header = recorded_sim(&["run", "--config", config.to_str().unwrap(), "--out", out]);
     assert_eq!(header.get("sim.contact_recycling").map(String::as_str), Some("true"));
@@ -438,10 +438,41 @@ fn nonsense_lists_and_sizes_are_refused() {
         (vec!["eval", "--controllers", "dls,", "--tasks", "reach"], "empty name"),
         (vec!["bench", "--steps", "0"], "at least 100 steps"),
         (vec!["bench", "--repeats", "0"], "1 repeat"),
+        (vec!["run", "--controller", "qp", "--param", "active_set=2", "--no-record"], "neither 1"),
+        (vec!["run", "--dt", "1e-9", "--no-record"], "[0.0001, 0.1]"),
     ] {
         let o = reachlab(&args);
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(1), "{args:?}: {err}");
         assert!(err.contains(says), "{args:?}: {err}");
+    }
+}
+
+/// No command writes over its own input, however the output is named (`./X.mcap`, an
+/// absolute path, a hard link): `recover X.mcap --out ./X.mcap` used to overwrite the
+/// damaged file it was recovering.
+#[test]
+fn no_command_writes_over_its_input() {
+    let d = tmp("cli_own_input");
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/recordings/default/reach_dls_seed7.mcap");
+    let input = d.join("X.mcap");
+    std::fs::copy(&fixture, &input).unwrap();
+    let linked = d.join("link.mcap");
+    std::fs::hard_link(&input, &linked).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    let absolute = input.to_str().unwrap().to_string();
+    let cases: Vec<Vec<&str>> = vec![
+        vec!["recover", "X.mcap", "--out", "./X.mcap"],
+        vec!["recover", "X.mcap", "--out", &absolute],
+        vec!["recover", "X.mcap", "--out", "link.mcap"],
+        vec!["replay", "X.mcap", "--out", "./X.mcap"],
+        vec!["plot", "X.mcap", "--out", "./X.mcap"],
+        vec!["snapshot", "X.mcap", "--out", "X.mcap"],
+    ];
+    for args in cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_reachlab")).args(&args).current_dir(&d).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("is the input"), "{args:?}: {err}");
+        assert_eq!(std::fs::read(&input).unwrap(), before, "{args:?} changed its input");
     }
 }

@@ -191,5 +191,5 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
     // Recovering onto the damaged file itself is refused.
     let source = d.join("truncated_chunk.mcap");
     let e = recover(&source, &source).unwrap_err().to_string();
-    assert!(e.contains("damaged file itself"), "{e}");
+    assert!(e.contains("is the input") && e.contains("itself"), "{e}");
 }

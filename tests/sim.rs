@@ -280,3 +280,25 @@ fn generated_arms_have_the_asked_joints_and_simulate() {
     let err = RobotModel::serial_arm(0).unwrap_err().to_string();
     assert!(err.contains("1–64"), "{err}");
 }
+
+/// Settings whose cost never ends are refused with the value and the valid range
+/// (`run --dt 1e-9` used to run forever), as are unphysical ones.
+#[test]
+fn absurd_or_unphysical_settings_are_refused_with_the_range() {
+    let model = humanoid();
+    let d = SimConfig::default();
+    for (config, says) in [
+        (SimConfig { dt: 1e-9, ..d }, "dt"),
+        (SimConfig { dt: 0.5, ..d }, "dt"),
+        (SimConfig { dt: f64::NAN, ..d }, "dt"),
+        (SimConfig { substeps: 0, ..d }, "substeps"),
+        (SimConfig { substeps: 100_000, ..d }, "substeps"),
+        (SimConfig { solver_iterations: 1000, ..d }, "solver_iterations"),
+        (SimConfig { pgs_iterations: 1_000_000, ..d }, "pgs_iterations"),
+        (SimConfig { dt: 0.02, substeps: 60, ..d }, "control period"),
+        (SimConfig { motor_factor: -1.0, ..d }, "motor_factor"),
+    ] {
+        let err = Sim::new(&model, config).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(err.contains(says) && err.contains("must be"), "{config:?}: {err}");
+    }
+}

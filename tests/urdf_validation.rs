@@ -166,3 +166,18 @@ fn the_humanoid_has_thirteen_joints_and_its_frames() {
         m.link_id(f).unwrap();
     }
 }
+
+/// Deeply nested XML is refused before parsing (20,000 levels used to overflow the XML
+/// parser's stack and abort the process; 200,000 spun for minutes first).
+#[test]
+fn deeply_nested_xml_is_a_clear_error_not_a_crash() {
+    for levels in [150, 20_000, 200_000] {
+        let urdf =
+            format!("<robot name=\"deep\">{}{}</robot>", "<link name=\"a\">".repeat(levels), "</link>".repeat(levels));
+        let err = RobotModel::from_urdf_str(&urdf).unwrap_err().to_string();
+        assert!(err.contains("nested more than 100 deep"), "{levels}: {err}");
+    }
+    // Comments, declarations and self-closing tags do not count as levels.
+    let flat = "<?xml version=\"1.0\"?><!-- c --><robot name=\"flat\"><link name=\"l\"/></robot>";
+    assert!(RobotModel::from_urdf_str(flat).is_ok());
+}

@@ -64,6 +64,7 @@ pub fn run(args: IkArgs) -> Result<()> {
         None => RobotModel::humanoid()?,
     };
     let chain = Chain::new(&model, &args.base, &args.tip)?;
+    reachlab::files::check_not_input(&args.problems, &args.out, "ik --out")?;
     let text = std::fs::read_to_string(&args.problems).map_err(|source| Error::Io {
         action: "cannot read problems",
         path: args.problems.clone(),

@@ -22,6 +22,7 @@ pub struct PlotArgs {
 }
 
 pub fn run(args: PlotArgs) -> Result<()> {
+    reachlab::files::check_not_input(&args.file, &args.out, "plot --out")?;
     let episode = RecordedEpisode::load(&args.file)?;
     plot(&episode, &args.out, (args.width, args.height))?;
     out!("wrote {} ({}×{})", args.out.display(), args.width, args.height);

@@ -26,6 +26,7 @@ pub struct SnapshotArgs {
 }
 
 pub fn run(args: SnapshotArgs) -> Result<()> {
+    reachlab::files::check_not_input(&args.file, &args.out, "snapshot --out")?;
     let episode = RecordedEpisode::load(&args.file)?;
     let t = args.t.unwrap_or_else(|| episode.duration_s());
     snapshot(&episode, t, &args.out, (args.width, args.height))?;

@@ -134,7 +134,13 @@ impl Controller for Qp {
             }
             "safety" => self.safety = positive(name, value, true)?,
             "damper_gain" => self.damper_gain = positive(name, value, false)?,
-            "active_set" => self.active_set = positive(name, value, true)? != 0.0,
+            "active_set" if value == 0.0 || value == 1.0 => self.active_set = value == 1.0,
+            "active_set" => {
+                return Err(crate::Error::InvalidValue {
+                    what: format!("parameter {name}"),
+                    why: format!("{value} is neither 1 (the dense active-set solver) nor 0 (Clarabel)"),
+                });
+            }
             _ => return Err(unknown_param(&self.params(), name)),
         }
         Ok(())

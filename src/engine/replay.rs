@@ -281,6 +281,7 @@ pub fn verify(path: &Path) -> Result<Verdict> {
 /// change, say). Gym episodes cannot be re-recorded this way: their actions came from a
 /// policy.
 pub fn rerecord(path: &Path, out: &Path) -> Result<EpisodeMetrics> {
+    crate::files::check_not_input(path, out, "replay --out")?;
     let Rebuilt { mut engine, controller, mut rng, seed, episode_since_seed, options } = rebuild(path)?;
     let mut controller = controller.ok_or_else(|| {
         damaged(path, "it is a gym episode (actions from a policy): `replay --verify` checks it, `--out` needs a controller episode".into())

@@ -15,7 +15,49 @@ fn invalid(msg: String) -> Error {
     Error::InvalidUrdf(msg)
 }
 
+/// Deepest element nesting a URDF may have. A URDF is at most about six levels deep
+/// (robot, link, visual, geometry, mesh); the XML parser recurses per level, and 20,000
+/// levels overflow its stack.
+const MAX_NESTING: usize = 100;
+
+/// Largest URDF text accepted (bytes): real robots are well under 1 MB.
+const MAX_URDF_BYTES: usize = 64 << 20;
+
+/// Refuses text the XML parser could not survive: too large, or nested deeper than
+/// [`MAX_NESTING`] (counted from the tags alone, before any parsing).
+fn check_shape(text: &str) -> Result<()> {
+    if text.len() > MAX_URDF_BYTES {
+        return Err(Error::UrdfParse(format!(
+            "the text is {} MB; at most {} MB are read",
+            text.len() >> 20,
+            MAX_URDF_BYTES >> 20
+        )));
+    }
+    let (mut depth, mut deepest) = (0usize, 0usize);
+    let bytes = text.as_bytes();
+    for (i, _) in text.match_indices('<') {
+        match bytes.get(i + 1) {
+            Some(b'/') => depth = depth.saturating_sub(1),
+            Some(b'?' | b'!') => {}
+            _ => {
+                let end = text[i..].find('>').map_or(text.len(), |e| i + e);
+                if !text[i..end].ends_with('/') {
+                    depth += 1;
+                    deepest = deepest.max(depth);
+                }
+            }
+        }
+        if deepest > MAX_NESTING {
+            return Err(Error::UrdfParse(format!(
+                "elements are nested more than {MAX_NESTING} deep (near byte {i}); a URDF needs about six levels"
+            )));
+        }
+    }
+    Ok(())
+}
+
 pub(super) fn parse(text: &str) -> Result<RobotModel> {
+    check_shape(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfParse(e.to_string()))?;
     if robot.links.is_empty() {
         return Err(invalid("the robot has no <link>".into()));

@@ -45,12 +45,7 @@ fn failed(path: &Path, e: impl std::fmt::Display) -> Error {
 /// times and sequence numbers, metadata, attachments, and a [`RECOVERED_METADATA`]
 /// record. `out` must differ from `source`; `source` is never modified.
 pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
-    if source == out {
-        return Err(Error::InvalidValue {
-            what: "recover output".into(),
-            why: format!("{} is the damaged file itself; write the recovered file elsewhere", out.display()),
-        });
-    }
+    crate::files::check_not_input(source, out, "recover output")?;
     let bytes = read_mcap(source)?;
     let summary = mcap::Summary::read(&bytes).ok().flatten();
     let source_complete = summary.is_some();

@@ -357,31 +357,60 @@ impl Sim {
 /// Largest lead of the position reference over the measured joint position (rad).
 const MAX_REFERENCE_LEAD: f64 = 0.05;
 
+/// The settings a simulator accepts: physical values, and costs that end (a dt below
+/// 0.1 ms, or more than 100 substeps or 16 solver iterations, would make one simulated
+/// second cost over ten thousand multibody updates).
 fn check_config(c: &SimConfig) -> Result<()> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     let non_negative = |x: f64| x.is_finite() && x >= 0.0;
-    let checks = [
-        ("dt", positive(c.dt) && c.dt <= 0.1, "must be in (0, 0.1] s"),
-        ("substeps", c.substeps >= 1, "must be at least 1"),
-        ("solver_iterations", c.solver_iterations >= 1, "must be at least 1"),
-        ("pgs_iterations", c.pgs_iterations >= 1, "must be at least 1"),
-        ("motor_factor", positive(c.motor_factor), "must be finite and > 0"),
-        ("drift_correction", non_negative(c.drift_correction), "must be finite and ≥ 0 (1/s)"),
+    let checks: [(&str, bool, String, &str); 12] = [
+        ("dt", c.dt.is_finite() && (1e-4..=0.1).contains(&c.dt), c.dt.to_string(), "must be in [0.0001, 0.1] s"),
+        ("substeps", (1..=100).contains(&c.substeps), c.substeps.to_string(), "must be 1 to 100"),
+        (
+            "solver_iterations",
+            (1..=16).contains(&c.solver_iterations),
+            c.solver_iterations.to_string(),
+            "must be 1 to 16",
+        ),
+        ("pgs_iterations", (1..=256).contains(&c.pgs_iterations), c.pgs_iterations.to_string(), "must be 1 to 256"),
+        (
+            "stabilization_iterations",
+            c.stabilization_iterations <= 256,
+            c.stabilization_iterations.to_string(),
+            "must be 0 to 256",
+        ),
+        ("motor_factor", positive(c.motor_factor), c.motor_factor.to_string(), "must be finite and > 0"),
+        (
+            "drift_correction",
+            non_negative(c.drift_correction),
+            c.drift_correction.to_string(),
+            "must be finite and ≥ 0 (1/s)",
+        ),
         (
             "limit_approach_time",
             c.limit_approach_time.is_finite() && c.limit_approach_time >= c.dt,
+            c.limit_approach_time.to_string(),
             "must be finite and ≥ dt (s)",
         ),
-        ("armature", non_negative(c.armature), "must be finite and ≥ 0 (kg·m²)"),
-        ("gravity_z", c.gravity_z.is_finite(), "must be finite (m/s²)"),
+        ("armature", non_negative(c.armature), c.armature.to_string(), "must be finite and ≥ 0 (kg·m²)"),
+        ("gravity_z", c.gravity_z.is_finite(), c.gravity_z.to_string(), "must be finite (m/s²)"),
         (
             "contact_prediction",
             c.contact_prediction.is_finite() && (0.0..=0.1).contains(&c.contact_prediction),
+            c.contact_prediction.to_string(),
             "must be in [0, 0.1] m",
         ),
+        (
+            "control period",
+            c.control_dt() <= 1.0,
+            format!("{} s (dt × substeps)", c.control_dt()),
+            "must be at most 1 s",
+        ),
     ];
-    match checks.iter().find(|(_, ok, _)| !ok) {
-        Some((what, _, why)) => Err(Error::InvalidValue { what: format!("sim config {what}"), why: (*why).into() }),
+    match checks.iter().find(|(_, ok, _, _)| !ok) {
+        Some((what, _, given, valid)) => {
+            Err(Error::InvalidValue { what: format!("sim config {what}"), why: format!("{given}: {valid}") })
+        }
         None => Ok(()),
     }
 }
