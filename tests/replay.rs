@@ -266,3 +266,25 @@ fn recordings_made_before_the_engine_replay_bit_for_bit() {
     }
     assert_eq!(checked, 33, "fixtures found under {}", root.display());
 }
+
+/// An edited episode summary is found: replay checks it against the re-simulated
+/// episode's metrics (it used to go unnoticed).
+#[test]
+fn an_edited_episode_summary_is_a_divergence() {
+    let out = dir("replay_summary");
+    let model = RobotModel::humanoid().unwrap();
+    let path = out.join("reach.mcap");
+    let steps = record(SimConfig::default(), "reach", make_controller("dls", &model).unwrap(), 1, &path);
+    identical(&path, steps);
+    let mut bytes = std::fs::read(&path).unwrap();
+    let key = b"min_error";
+    let at = bytes.windows(key.len()).rposition(|w| w == key).expect("min_error in the summary") + key.len();
+    let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
+    let last = at + 4 + len - 1;
+    bytes[last] = if bytes[last] == b'1' { b'2' } else { b'1' };
+    std::fs::write(&path, bytes).unwrap();
+    match verify(&path).unwrap() {
+        Verdict::Diverged(d) => assert!(d.channel == "episode_summary" && d.field.starts_with("min_error"), "{d:?}"),
+        other => panic!("an edited summary replayed as {other:?}"),
+    }
+}

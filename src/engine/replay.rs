@@ -246,9 +246,10 @@ impl Observer for Compare<'_> {
 
 /// Re-simulates a recording from the file alone (robot, task, controller, simulator
 /// settings and seed from its header and attachment) and compares every recorded
-/// `/joint_states` — positions, velocities and commands — bit for bit. Gym episodes
-/// apply their recorded commands instead of a controller (so their positions and
-/// velocities are compared, not the commands they were given).
+/// `/joint_states` — positions, velocities and commands — bit for bit, then the
+/// episode summary against the re-simulated one. Gym episodes apply their recorded
+/// commands instead of a controller (so their positions and velocities are compared,
+/// not the commands they were given).
 pub fn verify(path: &Path) -> Result<Verdict> {
     let samples = joint_states(path)?;
     if samples.is_empty() {
@@ -271,9 +272,40 @@ pub fn verify(path: &Path) -> Result<Verdict> {
     while engine.is_running() && engine.steps() + 1 < samples.len() && compare.divergence.is_none() {
         engine.step(source, &mut compare)?;
     }
+    if compare.divergence.is_none()
+        && let Some(summary) = inspect(path)?.summary()
+    {
+        let mut replayed = engine.metrics().to_map();
+        source.summarise(&mut replayed);
+        compare.divergence = summary_divergence(summary, &replayed, engine.steps(), engine.sim().time());
+    }
     Ok(match compare.divergence {
         Some(d) => Verdict::Diverged(d),
         None => Verdict::Identical { steps: engine.steps() },
+    })
+}
+
+/// The first entry of a recorded episode summary that the re-simulated episode's does
+/// not reproduce (wall time and the file's name aside; entries only one side has, as
+/// in summaries written by earlier versions, are skipped).
+fn summary_divergence(
+    recorded: &BTreeMap<String, String>,
+    replayed: &BTreeMap<String, String>,
+    step: usize,
+    time_s: f64,
+) -> Option<Divergence> {
+    let (key, value, again) = recorded
+        .iter()
+        .filter(|(k, _)| !["wall_time_s", "file"].contains(&k.as_str()))
+        .find_map(|(k, v)| replayed.get(k).filter(|r| *r != v).map(|r| (k, v, r)))?;
+    let number = |text: &str| text.parse().unwrap_or(f64::NAN);
+    Some(Divergence {
+        step,
+        time_s,
+        channel: "episode_summary",
+        field: format!("{key} (recorded {value}, replayed {again})"),
+        recorded: number(value),
+        replayed: number(again),
     })
 }
 
