@@ -426,6 +426,9 @@ fn output_that_cannot_be_written_is_no_panic() {
     }
 }
 
+/// A recording every test may read (never written to).
+const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/recordings/default/reach_dls_seed7.mcap");
+
 /// Lists and sizes that mean nothing are refused with what is valid, instead of being
 /// quietly reinterpreted (`--tasks ''` ran no task, `reach,,reach` ran reach twice,
 /// `bench --steps 0` became 100).
@@ -440,6 +443,8 @@ fn nonsense_lists_and_sizes_are_refused() {
         (vec!["bench", "--repeats", "0"], "1 repeat"),
         (vec!["run", "--controller", "qp", "--param", "active_set=2", "--no-record"], "neither 1"),
         (vec!["run", "--dt", "1e-9", "--no-record"], "[0.0001, 0.1]"),
+        (vec!["plot", FIXTURE, "--out", "/tmp"], "is a folder"),
+        (vec!["snapshot", FIXTURE, "--out", "arm.jpg"], "does not end in .png"),
     ] {
         let o = reachlab(&args);
         let err = String::from_utf8_lossy(&o.stderr);

@@ -181,3 +181,15 @@ fn deeply_nested_xml_is_a_clear_error_not_a_crash() {
     let flat = "<?xml version=\"1.0\"?><!-- c --><robot name=\"flat\"><link name=\"l\"/></robot>";
     assert!(RobotModel::from_urdf_str(flat).is_ok());
 }
+
+/// A value that is not a number names its element and attribute (the XML parser only
+/// said "invalid float literal").
+#[test]
+fn a_value_that_is_not_a_number_names_its_element() {
+    let urdf = r#"<robot name="r"><link name="a"><inertial><mass value="heavy"/></inertial></link></robot>"#;
+    let err = RobotModel::from_urdf_str(urdf).unwrap_err().to_string();
+    assert!(err.contains(r#"<mass value="heavy">"#) && err.contains("not a number"), "{err}");
+    let urdf = r#"<robot name="r"><link name="a"><visual><origin xyz="0 0 x"/><geometry><sphere radius="0.1"/></geometry></visual></link></robot>"#;
+    let err = RobotModel::from_urdf_str(urdf).unwrap_err().to_string();
+    assert!(err.contains(r#"<origin xyz="0 0 x">"#), "{err}");
+}

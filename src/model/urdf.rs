@@ -56,9 +56,52 @@ fn check_shape(text: &str) -> Result<()> {
     Ok(())
 }
 
+/// The URDF attributes that hold numbers, by element (a list of them where several).
+const NUMERIC: &[(&str, &[&str])] = &[
+    ("mass", &["value"]),
+    ("inertia", &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]),
+    ("origin", &["xyz", "rpy"]),
+    ("axis", &["xyz"]),
+    ("limit", &["lower", "upper", "effort", "velocity"]),
+    ("dynamics", &["damping", "friction"]),
+    ("box", &["size"]),
+    ("cylinder", &["radius", "length"]),
+    ("capsule", &["radius", "length"]),
+    ("sphere", &["radius"]),
+    ("color", &["rgba"]),
+    ("mesh", &["scale"]),
+];
+
+/// The first numeric attribute whose value is not a list of numbers: (element,
+/// attribute, value, byte offset). What the XML parser's "invalid float literal" means.
+fn first_bad_number(text: &str) -> Option<(&str, &str, &str, usize)> {
+    for (i, _) in text.match_indices('<') {
+        let tag = &text[i + 1..text[i..].find('>').map_or(text.len(), |e| i + e)];
+        let name = tag.split(|c: char| c.is_whitespace() || c == '/').next().unwrap_or("");
+        let Some((_, attributes)) = NUMERIC.iter().find(|(element, _)| *element == name) else { continue };
+        for attribute in *attributes {
+            let Some(at) = tag.find(&format!(" {attribute}=\"")).or_else(|| tag.find(&format!("\t{attribute}=\"")))
+            else {
+                continue;
+            };
+            let start = at + attribute.len() + 3;
+            let value = &tag[start..tag[start..].find('"').map_or(tag.len(), |e| start + e)];
+            if value.split_whitespace().any(|v| v.parse::<f64>().is_err()) {
+                return Some((name, attribute, value, i));
+            }
+        }
+    }
+    None
+}
+
 pub(super) fn parse(text: &str) -> Result<RobotModel> {
     check_shape(text)?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfParse(e.to_string()))?;
+    let robot = urdf_rs::read_from_string(text).map_err(|e| match first_bad_number(text) {
+        Some((element, attribute, value, at)) => Error::UrdfParse(format!(
+            "<{element} {attribute}=\"{value}\"> (near byte {at}) is not a number; {attribute} takes decimal numbers"
+        )),
+        None => Error::UrdfParse(e.to_string()),
+    })?;
     if robot.links.is_empty() {
         return Err(invalid("the robot has no <link>".into()));
     }

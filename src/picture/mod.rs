@@ -23,6 +23,14 @@ pub const SIDE_RANGE: [u32; 2] = [200, 8000];
 /// top: the drawing area below the title.
 fn canvas<'a>(out: &'a Path, size: (u32, u32), title: &str) -> Result<DrawingArea<BitMapBackend<'a>, Shift>> {
     check_size(out, size)?;
+    let png = out.extension().is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if out.is_dir() || !png {
+        let what = if out.is_dir() { "is a folder" } else { "does not end in .png" };
+        return Err(Error::Picture {
+            path: out.to_path_buf(),
+            why: format!("{what}: pictures are PNG files, give a name such as episode.png"),
+        });
+    }
     crate::files::create_parent(out)?;
     register_font();
     let root = BitMapBackend::new(out, size).into_drawing_area();
