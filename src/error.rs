@@ -105,6 +105,13 @@ pub enum Error {
         /// What is wrong and what is valid.
         why: String,
     },
+    /// A stop was requested (SIGINT or SIGTERM) during work that is not an episode (a
+    /// batch of IK problems); what was finished is kept, as `done` says.
+    #[error("stopped after {done}")]
+    Stopped {
+        /// What was finished and where it went.
+        done: String,
+    },
     /// The reader of standard output went away (a closed pipe: `reachlab list | head -1`);
     /// the command stops quietly, as Unix tools do.
     #[error("standard output was closed")]

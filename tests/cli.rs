@@ -302,7 +302,7 @@ fn a_signal_stops_the_run_and_closes_the_recording_properly() {
                 "--out",
                 out.to_str().unwrap(),
             ])
-            .stdout(std::process::Stdio::null())
+            .stdout(std::process::Stdio::piped())
             .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
@@ -318,6 +318,9 @@ fn a_signal_stops_the_run_and_closes_the_recording_properly() {
         let stderr = String::from_utf8_lossy(&output.stderr);
         assert_eq!(output.status.code(), Some(130), "{signal}: {stderr}");
         assert!(stderr.contains("stopped: interrupted"), "{stderr}");
+        // The table of the episodes finished before the signal.
+        let table = String::from_utf8_lossy(&output.stdout);
+        assert!(table.contains("task track · controller dls") && table.contains("success "), "{signal}: {table}");
         let files: Vec<_> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().path()).collect();
         assert!(files.len() >= 2 && files.len() < 500, "{} files", files.len());
         for f in &files {
@@ -480,4 +483,38 @@ fn no_command_writes_over_its_input() {
         assert!(!o.status.success() && err.contains("is the input"), "{args:?}: {err}");
         assert_eq!(std::fs::read(&input).unwrap(), before, "{args:?} changed its input");
     }
+}
+
+/// A signal stops a batch of IK problems within a moment, even in the middle of a search
+/// that would run for hours, and the problems finished are written, marked as stopped
+/// (the first signal used to be ignored and the second wrote nothing).
+#[cfg(unix)]
+#[test]
+fn a_signal_stops_ik_and_keeps_the_problems_done() {
+    let d = tmp("cli_ik_signal");
+    let problems = d.join("problems.json");
+    // A reachable pose first (q = 0), then poses 10 m away that no search reaches.
+    let reachable = "[0,1,0,0.81725, 1,0,0,0.19145, 0,0,-1,-0.005491, 0,0,0,1]";
+    let far = "[1,0,0,10, 0,1,0,10, 0,0,1,10, 0,0,0,1]";
+    std::fs::write(&problems, format!(r#"{{"targets": [{reachable}, {far}, {far}], "q0": [[0,0,0,0,0,0]]}}"#)).unwrap();
+    let out = d.join("results.json");
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/ur5.urdf");
+    let child = Command::new(env!("CARGO_BIN_EXE_reachlab"))
+        .args(["ik", "--urdf", urdf, "--base", "base_link", "--tip", "ee_link", "--problems"])
+        .arg(&problems)
+        .args(["--out", out.to_str().unwrap(), "--searches", "1", "--iters", "2000000000"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Long enough to start and solve the first problem (from q0 it is solved at once).
+    std::thread::sleep(std::time::Duration::from_millis(1000));
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("stopped after 1 of 3 problems"), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["results"].as_array().unwrap().len(), 1, "{v}");
+    assert!(v["stopped"].as_str().unwrap().contains("1 of 3"), "{v}");
 }

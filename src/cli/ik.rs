@@ -1,5 +1,6 @@
 //! `reachlab ik`: batch inverse kinematics for a file of target poses.
 
+use super::progress::Progress;
 use clap::Args;
 use reachlab::ik::{Chain, IkOptions, IkResult, IkSolver, METHODS, Method, pose_from_rows};
 use reachlab::{Error, Result, RobotModel};
@@ -93,12 +94,28 @@ pub fn run(args: IkArgs) -> Result<()> {
     let mut result = IkResult::new(solver.chain().dof());
     let mut rows = Vec::with_capacity(targets.len());
     let mut times = Vec::with_capacity(targets.len());
+    let mut progress = Progress::new(targets.len() as u64, "problems");
+    let mut stopped = false;
     for target in &targets {
         let started = Instant::now();
-        solver.solve_into(target, &problems.q0, &mut result)?;
+        // Ctrl-C: the problems done so far are written, marked, and the command stops.
+        if reachlab::engine::stop_requested() {
+            stopped = true;
+            break;
+        }
+        match solver.solve_into(target, &problems.q0, &mut result) {
+            Ok(()) => {}
+            Err(Error::Stopped { .. }) => {
+                stopped = true;
+                break;
+            }
+            Err(e) => return Err(e),
+        }
         times.push(started.elapsed().as_secs_f64() * 1e6);
         rows.push(result.clone());
+        progress.inc();
     }
+    drop(progress);
     let summary = summarize(&rows, &times);
     let out = json!({
         "method": solver.options().method.label(),
@@ -111,6 +128,7 @@ pub fn run(args: IkArgs) -> Result<()> {
             "residual": r.residual, "q": r.q, "status": r.status,
         })).collect::<Vec<_>>(),
         "summary": summary,
+        "stopped": stopped.then(|| format!("by a signal after {} of {} problems", rows.len(), targets.len())),
     });
     std::fs::write(&args.out, serde_json::to_string_pretty(&out).unwrap_or_default()).map_err(|source| Error::Io {
         action: "cannot write results",
@@ -126,6 +144,11 @@ pub fn run(args: IkArgs) -> Result<()> {
         summary["mean_time_us"].as_f64().unwrap_or(f64::NAN),
         args.out.display()
     );
+    if stopped {
+        return Err(Error::Stopped {
+            done: format!("{} of {} problems, written to {}", rows.len(), targets.len(), args.out.display()),
+        });
+    }
     Ok(())
 }
 
@@ -135,12 +158,7 @@ fn summarize(rows: &[IkResult], times: &[f64]) -> serde_json::Value {
     let solved: Vec<&IkResult> = rows.iter().filter(|r| r.success).collect();
     let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
     let mut iterations: Vec<f64> = solved.iter().map(|r| r.iterations as f64).collect();
-    iterations.sort_by(f64::total_cmp);
-    let median = match iterations.len() {
-        0 => f64::NAN,
-        k if k % 2 == 1 => iterations[k / 2],
-        k => 0.5 * (iterations[k / 2 - 1] + iterations[k / 2]),
-    };
+    let median = reachlab::eval::median(&mut iterations).unwrap_or(f64::NAN);
     let searches: Vec<f64> = solved.iter().map(|r| r.searches as f64).collect();
     json!({
         "problems": rows.len(),

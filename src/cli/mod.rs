@@ -16,6 +16,7 @@ pub mod kin;
 pub mod list;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod recover;
 pub mod replay;
 pub mod run;

@@ -1,5 +1,6 @@
 //! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
 
+use super::progress::Progress;
 use super::settings::{PhysicsArgs, RunFile, RunSettings, parse_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
@@ -7,7 +8,6 @@ use reachlab::engine::{Engine, EpisodeMetrics, Recorder};
 use reachlab::record::LiveServer;
 use reachlab::tasks::make_task;
 use reachlab::{Error, Result, RobotModel};
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -100,30 +100,34 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let mut engine = Engine::new(&model, make_task(&s.task, &model)?, s.sim)?;
     let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
-    // A progress bar on a terminal, once the run has lasted a couple of seconds.
-    let bar = indicatif::ProgressBar::with_draw_target(Some(s.episodes), indicatif::ProgressDrawTarget::hidden());
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} episodes {elapsed} (eta {eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    let started = std::time::Instant::now();
-    let mut shown = false;
+    let mut progress = Progress::new(s.episodes, "episodes");
     let mut all = Vec::new();
+    let mut stopped = None;
     for i in 0..s.episodes {
         let seed = s.seed.wrapping_add(i);
         let file = s.record.then(|| s.out.join(format!("{}_{}_seed{seed}.mcap", s.task, s.controller)));
         let mut recorder = file.as_deref().map(|f| Recorder::to_file(f, live.as_ref()));
-        let mut metrics = engine.run_episode(controller.as_mut(), seed, &mut recorder)?;
-        metrics.file = file;
-        all.push(metrics);
-        bar.inc(1);
-        if !shown && std::io::stderr().is_terminal() && started.elapsed().as_secs_f64() > 2.0 {
-            bar.set_draw_target(indicatif::ProgressDrawTarget::stderr());
-            shown = true;
+        match engine.run_episode(controller.as_mut(), seed, &mut recorder) {
+            Ok(mut metrics) => {
+                metrics.file = file;
+                all.push(metrics);
+            }
+            // Ctrl-C: the table of the episodes done, then the stop.
+            Err(e @ Error::Interrupted { .. }) => {
+                stopped = Some(e);
+                break;
+            }
+            Err(e) => return Err(e),
         }
+        progress.inc();
     }
-    bar.finish_and_clear();
-    if args.json { print_json(&all) } else { print_table(&s, &all) }
+    drop(progress);
+    if args.json {
+        print_json(&all)?
+    } else {
+        print_table(&s, &all)?
+    }
+    stopped.map_or(Ok(()), Err)
 }
 
 /// Starts the live server and waits for the first client.

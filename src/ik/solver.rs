@@ -129,6 +129,9 @@ pub fn pose_error(t: &Isometry3<f64>, target: &Isometry3<f64>) -> [f64; 6] {
     [dp.x, dp.y, dp.z, a.x, a.y, a.z]
 }
 
+/// Iterations between two looks at the stop request ([`crate::engine::request_stop`]).
+const STOP_CHECK_EVERY: usize = 1024;
+
 /// Solves IK problems on one chain. Holds the random generator for starts, so a
 /// sequence of problems is reproducible from the seed. No heap allocation per
 /// iteration or per problem (with [`IkSolver::solve_into`]).
@@ -223,6 +226,9 @@ impl IkSolver {
                 out.status = IkStatus::Converged;
                 return Ok(());
             }
+            if crate::stop::take_stop() {
+                return Err(Error::Stopped { done: format!("{} searches of this problem", s + 1) });
+            }
         }
         Ok(())
     }
@@ -239,6 +245,10 @@ impl IkSolver {
         // E is evaluated at the start and after each of up to `iters` steps; every
         // evaluation counts as an iteration (as in the paper's solvers).
         for k in 0..=o.iters {
+            // A stop request ends the search within a few thousand iterations.
+            if k % STOP_CHECK_EVERY == STOP_CHECK_EVERY - 1 && crate::stop::stop_requested() {
+                return false;
+            }
             out.iterations += 1;
             let t = self.chain.pose_and_jacobian(q, &mut j[..6 * n]);
             let e = pose_error(&t, target);
