@@ -136,12 +136,32 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
     let middle_of_first_data_chunk = (data_chunks[0].chunk_start_offset + data_chunks[0].chunk_length / 2) as usize;
     // A chunk record is an opcode byte and a u64 length: byte 8 is the length's highest.
     let first_data_chunk_length = data_chunks[0].chunk_start_offset as usize + 8;
-    let cases: [(&str, Vec<u8>, &str); 6] = [
+    // A chunk's compression name: after the opcode, length, start and end times,
+    // uncompressed size and CRC, a u32 length and the name itself.
+    let damaged_compression = {
+        let mut b = bytes.clone();
+        let at = data_chunks[0].chunk_start_offset as usize + 1 + 8 + 8 + 8 + 8 + 4 + 4;
+        assert_eq!(&b[at..at + 4], b"zstd");
+        b[at + 2] = b'x';
+        b
+    };
+    // The summary section's first Schema record (opcode 3), found from the footer's
+    // summary_start, with a byte of its data flipped: it still parses.
+    let summary_schema = {
+        let footer = len - 8 - 29;
+        let start = u64::from_le_bytes(bytes[footer + 9..footer + 17].try_into().unwrap()) as usize;
+        let schema = start + bytes[start..].iter().position(|&b| b == 3).unwrap();
+        let length = u64::from_le_bytes(bytes[schema + 1..schema + 9].try_into().unwrap()) as usize;
+        flipped(schema + 9 + length - 2) // inside its data, the last field
+    };
+    let cases: [(&str, Vec<u8>, &str); 8] = [
         ("wrong magic", [b"NOTMCAP!".as_slice(), &bytes[8..]].concat(), "not an MCAP file"),
         ("truncated header", bytes[..20].to_vec(), "truncated: the file (20 bytes) ends inside a record"),
         ("truncated chunk", bytes[..len * 2 / 3].to_vec(), "truncated"),
         ("flipped byte in a chunk", flipped(middle_of_first_data_chunk), "corrupt chunk"),
         ("flipped length field of a chunk", flipped(first_data_chunk_length), "corrupt record length"),
+        ("damaged compression field of a chunk", damaged_compression, "corrupt chunk"),
+        ("flipped byte in a summary schema", summary_schema, "corrupt summary section"),
         ("flipped length field in the summary", flipped(len - 30), "corrupt record"),
     ];
     let whole = {
@@ -164,13 +184,18 @@ fn each_kind_of_damage_gets_its_own_error_and_recover_keeps_what_is_readable() {
                 assert!(fixed_info.complete && fixed_info.damage.is_none(), "{name}: {:?}", fixed_info.damage);
                 assert_eq!(fixed_info.count("/tf"), info.count("/tf"), "{name}");
                 assert_eq!(fixed.messages, info.channels.iter().map(|c| c.messages).sum::<u64>(), "{name}");
-                if matches!(name, "flipped byte in a chunk" | "flipped length field of a chunk") {
+                if matches!(
+                    name,
+                    "flipped byte in a chunk"
+                        | "flipped length field of a chunk"
+                        | "damaged compression field of a chunk"
+                ) {
                     // Only that chunk is lost: the episode's last steps, after it, are kept.
                     assert!(fixed_info.count("/tf") < whole.count("/tf"), "{name}");
                     assert_eq!(fixed_info.time_range_s, whole.time_range_s, "{name}");
                     let damage = fixed.damage.clone().unwrap_or_default();
                     let span = match name {
-                        "flipped byte in a chunk" => {
+                        "flipped byte in a chunk" | "damaged compression field of a chunk" => {
                             format!("from t = {:.3} to", data_chunks[0].message_start_time as f64 * 1e-9)
                         }
                         // Reading goes on exactly at the next chunk.

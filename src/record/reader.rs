@@ -65,8 +65,9 @@ impl RecordingInfo {
 pub fn inspect(path: &Path) -> Result<RecordingInfo> {
     let bytes = read_mcap(path)?;
     let summary = mcap::Summary::read(&bytes).ok().flatten();
-    let complete = summary.is_some();
-    let mut damage = None;
+    let summary_damage = summary_crc_damage(&bytes).map(|(_, why)| why);
+    let complete = summary.is_some() && summary_damage.is_none();
+    let mut damage = summary_damage;
     let mut topics: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `channels`
     let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
     let mut channels: Vec<ChannelInfo> = Vec::new();
@@ -193,12 +194,43 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
     Ok(TopicData { messages, urdf })
 }
 
+/// Where the summary section's bytes no longer match the CRC the footer keeps for them:
+/// the section's first byte and what is wrong (`None` for a file without a footer or
+/// whose writer stored no CRC): the MCAP
+/// summary CRC covers the section up to and including the footer's
+/// `summary_offset_start`. A flipped byte in a summary Schema record parses, so only
+/// the CRC shows it.
+pub(super) fn summary_crc_damage(bytes: &[u8]) -> Option<(usize, String)> {
+    // Footer: opcode, u64 length (20), summary_start u64, summary_offset_start u64,
+    // summary_crc u32; then the closing magic.
+    let footer = bytes.len().checked_sub(mcap::MAGIC.len() + 29)?;
+    if bytes[footer] != mcap::records::op::FOOTER {
+        return None;
+    }
+    let u64_at = |i: usize| bytes.get(i..i + 8).and_then(|b| b.try_into().ok()).map(u64::from_le_bytes);
+    let start = usize::try_from(u64_at(footer + 9)?).ok()?;
+    let saved = u32::from_le_bytes(bytes.get(footer + 25..footer + 29)?.try_into().ok()?);
+    if saved == 0 || start == 0 || start > footer {
+        return None;
+    }
+    let computed = crc32fast::hash(&bytes[start..footer + 25]);
+    (computed != saved).then(|| {
+        let why = format!(
+            "corrupt summary section at bytes {start}–{} of {}: its CRC is {computed:#010x}, the footer says {saved:#010x}; the data before it is readable (`reachlab recover` rewrites it)",
+            footer + 29,
+            bytes.len()
+        );
+        (start, why)
+    })
+}
+
 /// Largest record (or decompressed chunk) the reader accepts: a corrupt length field
 /// must not make it allocate without bound.
 const RECORD_LIMIT: usize = 256 << 20;
 
 /// Calls `f` on every readable record in file order, chunks decompressed. A chunk whose
-/// contents are corrupt (its CRC or its compression) but whose length field is intact is
+/// contents are corrupt (its CRC, its compressed bytes or the name of its compression)
+/// but whose length field is intact is
 /// skipped, and reading goes on with the record after it. At a corrupt length field,
 /// reading goes on at the next whole chunk that checks out (its CRC and compression),
 /// if there is one. Reading stops at the end or at damage it cannot step over (a
@@ -277,7 +309,14 @@ fn next_chunk(bytes: &[u8], from: usize) -> Option<usize> {
 /// Whether `e` is damage inside a chunk's payload (the chunk's length field is not at fault).
 fn chunk_contents_damaged(e: &mcap::McapError) -> bool {
     use mcap::McapError as E;
-    matches!(e, E::BadChunkCrc { .. } | E::DecompressionError(_) | E::UnexpectedEoc | E::ChunkTooLarge(_))
+    matches!(
+        e,
+        E::BadChunkCrc { .. }
+            | E::DecompressionError(_)
+            | E::UnsupportedCompression(_)
+            | E::UnexpectedEoc
+            | E::ChunkTooLarge(_)
+    )
 }
 
 /// Reads the records in `records` (whole top-level records, or the rest of a file), calling
@@ -317,7 +356,10 @@ fn describe_damage(e: &mcap::McapError, at: usize, len: usize) -> String {
         E::UnexpectedEof | E::UnexpectedEoc => {
             format!("truncated: the file ({len} bytes) ends inside a record; {hint}")
         }
-        E::BadChunkCrc { .. } | E::DecompressionError(_) | E::BadAttachmentCrc { .. } => {
+        E::BadChunkCrc { .. }
+        | E::DecompressionError(_)
+        | E::UnsupportedCompression(_)
+        | E::BadAttachmentCrc { .. } => {
             format!("corrupt chunk or attachment near byte {at} of {len} ({e}); {hint}")
         }
         E::RecordTooLarge { .. } | E::ChunkTooLarge(_) => {

@@ -47,7 +47,14 @@ fn failed(path: &Path, e: impl std::fmt::Display) -> Error {
 pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     crate::files::check_not_input(source, out, "recover output")?;
     let bytes = read_mcap(source)?;
-    let summary = mcap::Summary::read(&bytes).ok().flatten();
+    // A summary section whose CRC fails is left out: the records come from the data
+    // section alone, as for a file whose writer never closed it.
+    let summary_damage = super::reader::summary_crc_damage(&bytes);
+    let bytes = match &summary_damage {
+        Some((start, _)) => &bytes[..*start],
+        None => &bytes[..],
+    };
+    let summary = mcap::Summary::read(bytes).ok().flatten();
     let source_complete = summary.is_some();
     let file = std::fs::File::create(out).map_err(|e| Error::Io {
         action: "cannot create recovered file",
@@ -102,7 +109,7 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
         }
         Ok(())
     };
-    let read = for_each_record(&bytes, |record| {
+    let read = for_each_record(bytes, |record| {
         if write_error.is_none() {
             write_error = copy(record).err();
         }
@@ -110,10 +117,11 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     if let Some(e) = write_error {
         return Err(failed(out, e));
     }
-    let mut damage = match read {
-        Err(d) => Some(d),
-        Ok(()) if !source_complete => Some("no summary section: the writer did not close the file".into()),
-        Ok(()) => None,
+    let mut damage = match (read, summary_damage) {
+        (Err(d), _) => Some(d),
+        (Ok(()), Some((_, why))) => Some(why),
+        (Ok(()), None) if !source_complete => Some("no summary section: the writer did not close the file".into()),
+        (Ok(()), None) => None,
     };
     if orphans > 0 {
         let what = format!("{orphans} messages left out: their channel was defined in a skipped chunk");
