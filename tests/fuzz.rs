@@ -105,9 +105,8 @@ proptest! {
         let mut env = reachlab::make("obstacle_pole", EnvConfig { action, ..EnvConfig::default() }).unwrap();
         env.reset(Some(0)).unwrap();
         for a in &actions {
-            match env.step(a) {
-                Ok(s) => prop_assert!(env.observation_space().contains(&s.obs)),
-                Err(_) => {}
+            if let Ok(s) = env.step(a) {
+                prop_assert!(env.observation_space().contains(&s.obs));
             }
         }
     }
