@@ -277,6 +277,11 @@ pub fn verify(path: &Path) -> Result<Verdict> {
     {
         let mut replayed = engine.metrics().to_map();
         source.summarise(&mut replayed);
+        // Replayed commands come without the controller's reports, whose saturation the
+        // recorded summary counted.
+        if controller.is_none() {
+            replayed.remove("saturated_fraction");
+        }
         compare.divergence = summary_divergence(summary, &replayed, engine.steps(), engine.sim().time());
     }
     Ok(match compare.divergence {
