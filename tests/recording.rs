@@ -343,3 +343,57 @@ fn a_recording_path_that_cannot_be_written_fails_before_the_episode_runs() {
     assert!(err.contains("cannot create folder") && err.contains("not_a_folder"), "{err}");
     assert_eq!(engine.sim().time(), 0.0, "the episode ran although it could not be recorded");
 }
+
+/// A disk that fills up mid-run: the error says the disk is full and names the file;
+/// every earlier recording is complete and the one being written is recoverable. (A
+/// 200 kB tmpfs, so it needs root, as CI has; elsewhere the test says it is skipped.)
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_is_said_so_and_loses_no_finished_recording() {
+    let disk = Path::new(env!("CARGO_TARGET_TMPDIR")).join("full_disk");
+    std::fs::create_dir_all(&disk).unwrap();
+    let mounted = std::process::Command::new("mount")
+        .args(["-t", "tmpfs", "-o", "size=200k", "tmpfs"])
+        .arg(&disk)
+        .status()
+        .is_ok_and(|s| s.success());
+    // SAFETY: geteuid has no preconditions.
+    if !mounted && unsafe { libc::geteuid() } != 0 {
+        eprintln!("skipped: mounting a small tmpfs needs root");
+        return;
+    }
+    assert!(mounted, "root could not mount a tmpfs at {}", disk.display());
+    struct Unmount<'a>(&'a Path);
+    impl Drop for Unmount<'_> {
+        fn drop(&mut self) {
+            let _ = std::process::Command::new("umount").arg(self.0).status();
+        }
+    }
+    let _unmount = Unmount(&disk);
+    let model = RobotModel::humanoid().unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
+    let mut dls = make_controller("dls", &model).unwrap();
+    let mut finished = vec![];
+    let err = (0..10)
+        .find_map(|seed| {
+            let path = disk.join(format!("seed{seed}.mcap"));
+            match run_episode(&mut engine, dls.as_mut(), seed, Some(&path)) {
+                Ok(_) => {
+                    finished.push(path);
+                    None
+                }
+                Err(e) => Some((path, e.to_string())),
+            }
+        })
+        .expect("200 kB held ten episodes");
+    let (current, message) = err;
+    assert!(message.contains("disk is full") && message.contains(current.to_str().unwrap()), "{message}");
+    assert!(!finished.is_empty(), "not even one episode fitted");
+    for f in &finished {
+        let info = inspect(f).unwrap();
+        assert!(info.complete && info.damage.is_none(), "{}: {:?}", f.display(), info.damage);
+    }
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("full_disk_recovered.mcap");
+    let recovered = reachlab::record::recover(&current, &out).unwrap();
+    assert!(recovered.messages > 0, "nothing of the episode the disk filled in was kept");
+}

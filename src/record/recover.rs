@@ -2,7 +2,7 @@
 //! indexed MCAP file.
 
 use super::reader::{for_each_record, read_mcap, summary_channels};
-use super::writer::FLUSH_PERIOD_S;
+use super::writer::{FLUSH_PERIOD_S, recording_error};
 use crate::error::{Error, Result};
 use mcap::records::{Metadata, Record};
 use serde::Serialize;
@@ -35,10 +35,6 @@ pub struct Recovery {
     pub lost_at_most_s: f64,
 }
 
-fn failed(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Recording { path: path.to_path_buf(), why: e.to_string() }
-}
-
 /// Reads every record of `source` up to the first damaged one (a killed writer leaves
 /// a partial chunk at the end) and writes them to `out` as a complete MCAP file (zstd
 /// chunks, summary, chunk and message indexes): schemas, channels, messages with their
@@ -62,7 +58,7 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
         source: e,
     })?;
     let options = mcap::WriteOptions::new().compression(Some(mcap::Compression::Zstd)).profile("");
-    let mut writer = options.create(BufWriter::new(file)).map_err(|e| failed(out, e))?;
+    let mut writer = options.create(BufWriter::new(file)).map_err(|e| recording_error(out, e))?;
     let (mut messages, mut last_ns) = (0u64, None::<u64>);
     // Schemas and channels copied so far: a skipped chunk can take definitions with it,
     // and what refers to them is left out (and counted).
@@ -71,13 +67,15 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     // left out for a lost definition.
     for c in summary.as_ref().map(summary_channels).unwrap_or_default() {
         let schema = match &c.schema {
-            Some(s) => writer.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data).map_err(|e| failed(out, e))?,
+            Some(s) => {
+                writer.add_schema_with_id(s.id, &s.name, &s.encoding, &s.data).map_err(|e| recording_error(out, e))?
+            }
             None => 0,
         };
         schemas.insert(schema);
         writer
             .add_channel_with_id(c.id, schema, &c.topic, &c.message_encoding, &c.metadata)
-            .map_err(|e| failed(out, e))?;
+            .map_err(|e| recording_error(out, e))?;
         channels.insert(c.id);
     }
     let mut write_error = None;
@@ -115,7 +113,7 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
         }
     });
     if let Some(e) = write_error {
-        return Err(failed(out, e));
+        return Err(recording_error(out, e));
     }
     let mut damage = match (read, summary_damage) {
         (Err(d), _) => Some(d),
@@ -138,8 +136,10 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     if let Some(t) = readable_until_s {
         note.insert("readable_until_s".into(), format!("{t}"));
     }
-    writer.write_metadata(&Metadata { name: RECOVERED_METADATA.into(), metadata: note }).map_err(|e| failed(out, e))?;
-    writer.finish().map_err(|e| failed(out, e))?;
+    writer
+        .write_metadata(&Metadata { name: RECOVERED_METADATA.into(), metadata: note })
+        .map_err(|e| recording_error(out, e))?;
+    writer.finish().map_err(|e| recording_error(out, e))?;
     Ok(Recovery {
         source: source.to_path_buf(),
         out: out.to_path_buf(),

@@ -107,8 +107,24 @@ struct LiveLink {
     payload: Vec<u8>,
 }
 
-fn recording_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Recording { path: path.to_path_buf(), why: e.to_string() }
+/// A recording error naming the file: what `e` says, with the causes under it (an MCAP
+/// error alone says only "I/O error from writing"), and a full disk said as one.
+pub(crate) fn recording_error(path: &Path, e: impl std::error::Error + 'static) -> Error {
+    let mut why = e.to_string();
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(&e);
+    while let Some(c) = cause {
+        if let Some(io) = c.downcast_ref::<std::io::Error>()
+            && io.kind() == std::io::ErrorKind::StorageFull
+        {
+            why = format!("the disk is full ({io}); what was written before is recoverable with `reachlab recover`");
+            break;
+        }
+        if !std::ptr::addr_eq(c, &e) {
+            why = format!("{why}: {c}");
+        }
+        cause = c.source();
+    }
+    Error::Recording { path: path.to_path_buf(), why }
 }
 
 impl Recorder {
@@ -230,10 +246,10 @@ impl Recorder {
     pub fn state(&mut self, t: f64, q: &[f64], qd: &[f64], command: &[f64]) -> Result<(), Error> {
         let n = self.model.dof();
         if q.len() != n || qd.len() != n || command.len() != n {
-            return Err(recording_error(
-                &self.path,
-                format!("state of {}/{}/{} values for a robot with {n} joints", q.len(), qd.len(), command.len()),
-            ));
+            return Err(Error::Recording {
+                path: self.path.clone(),
+                why: format!("state of {}/{}/{} values for a robot with {n} joints", q.len(), qd.len(), command.len()),
+            });
         }
         let (ns, stamp) = (nanos(t), timestamp(t));
         self.tf_msg.transforms[0].timestamp = Some(stamp);
@@ -331,7 +347,8 @@ impl Recorder {
     /// Writes the `episode_summary` metadata record and closes the file (summary and
     /// index), reporting any write error.
     pub fn finish(mut self, summary: &BTreeMap<String, String>) -> Result<PathBuf, Error> {
-        let handle = self.handle.take().ok_or_else(|| recording_error(&self.path, "already closed"))?;
+        let closed = || Error::Recording { path: self.path.clone(), why: "already closed".into() };
+        let handle = self.handle.take().ok_or_else(closed)?;
         handle.write_metadata(SUMMARY_METADATA, summary.clone()).map_err(|e| recording_error(&self.path, e))?;
         handle.close().map_err(|e| recording_error(&self.path, e))?;
         Ok(self.path.clone())
