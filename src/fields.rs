@@ -17,8 +17,9 @@ pub fn with_fields<C: serde::Serialize + serde::de::DeserializeOwned>(
 ) -> Result<C> {
     let invalid = |why: String| Error::InvalidValue { what: what.to_string(), why };
     let mut value = serde_json::to_value(preset).map_err(|e| invalid(e.to_string()))?;
+    let valid = value.as_object().map(|o| o.keys().cloned().collect::<Vec<_>>().join(", ")).unwrap_or_default();
+    let preset_value = value.clone();
     let slots = value.as_object_mut().ok_or_else(|| invalid("the settings are not a struct".into()))?;
-    let valid = slots.keys().cloned().collect::<Vec<_>>().join(", ");
     for (key, text) in fields {
         let parsed = serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String(text.clone()));
         match slots.get_mut(key) {
@@ -26,5 +27,17 @@ pub fn with_fields<C: serde::Serialize + serde::de::DeserializeOwned>(
             None => return Err(invalid(format!("unknown {noun} '{key}'; {noun}s: [{valid}]"))),
         }
     }
-    serde_json::from_value(value).map_err(|e| invalid(e.to_string()))
+    serde_json::from_value(value).map_err(|e| {
+        // Name the field: the first whose value alone does not fit.
+        let bad = fields.iter().find(|(key, text)| {
+            let mut one = preset_value.clone();
+            let parsed = serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String((*text).clone()));
+            one[key.as_str()] = parsed;
+            serde_json::from_value::<C>(one).is_err()
+        });
+        match bad {
+            Some((key, text)) => invalid(format!("{noun} '{key}' = {text}: {e}")),
+            None => invalid(e.to_string()),
+        }
+    })
 }

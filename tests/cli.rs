@@ -446,6 +446,8 @@ fn nonsense_lists_and_sizes_are_refused() {
         (vec!["bench", "--repeats", "0"], "1 repeat"),
         (vec!["run", "--controller", "qp", "--param", "active_set=2", "--no-record"], "neither 1"),
         (vec!["run", "--dt", "1e-9", "--no-record"], "[0.0001, 0.1]"),
+        (vec!["run", "--controller", "qp", "--param", "safety=0.3", "--no-record"], "not below influence"),
+        (vec!["run", "--controller", "detour", "--param", "safety=0.3", "--no-record"], "not below influence"),
         (vec!["plot", FIXTURE, "--out", "/tmp"], "is a folder"),
         (vec!["snapshot", FIXTURE, "--out", "arm.jpg"], "does not end in .png"),
     ] {

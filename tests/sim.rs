@@ -302,3 +302,15 @@ fn absurd_or_unphysical_settings_are_refused_with_the_range() {
         assert!(err.contains(says) && err.contains("must be"), "{config:?}: {err}");
     }
 }
+
+/// A setting of the wrong type names the setting (a recording's header, the run file and
+/// the flags go through the same parser); serde alone said only what type it expected.
+#[test]
+fn a_setting_of_the_wrong_type_names_the_setting() {
+    let given = std::collections::BTreeMap::from([("substeps".to_string(), "\"two\"".to_string())]);
+    let err = SimConfig::default().with_settings(&given).unwrap_err().to_string();
+    assert!(err.contains("setting 'substeps'") && err.contains("two"), "{err}");
+    let header = std::collections::BTreeMap::from([("sim.dt".to_string(), "fast".to_string())]);
+    let err = reachlab::engine::replay::recorded_sim_config(&header).unwrap_err().to_string();
+    assert!(err.contains("setting 'dt'") && err.contains("fast"), "{err}");
+}

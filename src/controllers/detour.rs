@@ -254,6 +254,10 @@ impl<C: Controller> Controller for Detour<C> {
         Ok(())
     }
 
+    fn validate(&self) -> Result<()> {
+        self.inner.validate()
+    }
+
     fn inner(&self) -> Option<&'static str> {
         Some(self.inner.name())
     }

@@ -66,6 +66,10 @@ impl<C: Controller> Controller for MinJerk<C> {
         Ok(())
     }
 
+    fn validate(&self) -> Result<()> {
+        self.inner.validate()
+    }
+
     fn inner(&self) -> Option<&'static str> {
         Some(self.inner.name())
     }

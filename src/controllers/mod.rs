@@ -159,6 +159,12 @@ pub trait Controller: Send {
     fn set_param(&mut self, name: &str, value: f64) -> Result<()>;
     /// Clears internal state at the start of an episode.
     fn reset(&mut self) {}
+    /// Checks that the parameters, taken together, make a law that can command (each is
+    /// checked alone when set; a pair such as the QP's safety and influence distances
+    /// only once all are set). The engine calls it at every reset.
+    fn validate(&self) -> Result<()> {
+        Ok(())
+    }
     /// The registry name of a wrapped controller, for wrappers such as [`MinJerk`].
     fn inner(&self) -> Option<&'static str> {
         None
@@ -182,6 +188,9 @@ impl Controller for Box<dyn Controller> {
     }
     fn reset(&mut self) {
         (**self).reset()
+    }
+    fn validate(&self) -> Result<()> {
+        (**self).validate()
     }
     fn inner(&self) -> Option<&'static str> {
         (**self).inner()

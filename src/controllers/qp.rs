@@ -146,6 +146,19 @@ impl Controller for Qp {
         Ok(())
     }
 
+    fn validate(&self) -> Result<()> {
+        if self.safety >= self.influence {
+            return Err(crate::Error::InvalidValue {
+                what: "qp parameters safety and influence".into(),
+                why: format!(
+                    "safety {} m is not below influence {} m: the dampers would leave no room to move (give safety < influence)",
+                    self.safety, self.influence
+                ),
+            });
+        }
+        Ok(())
+    }
+
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
         let n = self.clik.jacobian.ncols();

@@ -133,6 +133,7 @@ impl Engine {
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<()> {
         self.end(source, observer)?;
+        source.check()?;
         (self.seed, self.episode_since_seed) = (seed, episode_since_seed);
         self.task.reset(rng, &mut self.sim, &mut self.q)?;
         self.task.apply_options(options, &mut self.sim, &mut self.q)?;

@@ -1,6 +1,7 @@
 //! What produces the joint-velocity command of a control step.
 
 use crate::controllers::{ControlInput, ControlReport, Controller};
+use crate::error::Result;
 use std::collections::BTreeMap;
 
 /// Writes the command of each control step: a controller, a gym action mode, or a
@@ -11,6 +12,11 @@ pub trait CommandSource {
     fn source_name(&self) -> &str;
     /// Forgets any state at the start of an episode.
     fn restart(&mut self) {}
+    /// Says, before an episode starts, why this source cannot command (a controller's
+    /// parameters that do not go together); fine by default.
+    fn check(&self) -> Result<()> {
+        Ok(())
+    }
     /// Writes the command q̇ (rad/s or m/s, n values, model order) for the state in
     /// `input` into `command`. Returns the controller's report when a controller
     /// produced it, `None` when the command came straight from an action or a recording.
@@ -30,6 +36,9 @@ impl<C: Controller + ?Sized> CommandSource for C {
     }
     fn restart(&mut self) {
         Controller::reset(self)
+    }
+    fn check(&self) -> Result<()> {
+        Controller::validate(self)
     }
     fn write_command(&mut self, input: &ControlInput, command: &mut [f64]) -> Option<ControlReport> {
         Some(Controller::command(self, input, command))

@@ -58,6 +58,10 @@ impl CommandSource for ActionSource {
         self.controller.as_ref().map_or(self.mode.name(), |c| c.name())
     }
 
+    fn check(&self) -> Result<()> {
+        self.controller.as_ref().map_or(Ok(()), |c| c.validate())
+    }
+
     fn restart(&mut self) {
         self.clipped_now = 0;
         self.clipped_total = 0;
