@@ -213,3 +213,20 @@ mod planar_2link;
 fn the_planar_two_link_example_matches_the_numerical_solver() {
     planar_2link::main().unwrap();
 }
+
+/// A target a thousand kilometres away or more is refused by name: its error overflowed
+/// and the solver reported `"residual": null`.
+#[test]
+fn a_target_beyond_any_reach_is_refused() {
+    let far = [1.0, 0.0, 0.0, 1e300, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let err = reachlab::ik::pose_from_rows("target 0", &far).unwrap_err().to_string();
+    assert!(err.contains("target 0") && err.contains("m from the base"), "{err}");
+    let near = [1.0, 0.0, 0.0, 1e5, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let target = reachlab::ik::pose_from_rows("target 1", &near).unwrap();
+    let (_, chain) = ur5();
+    let result = IkSolver::new(chain, IkOptions { searches: 1, iters: 5, ..Default::default() })
+        .unwrap()
+        .solve(&target, &[])
+        .unwrap();
+    assert!(result.residual.is_finite() && !result.success, "{result:?}");
+}

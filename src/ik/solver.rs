@@ -90,8 +90,8 @@ impl IkResult {
 }
 
 /// A row-major 4×4 homogeneous transform (16 numbers) as an isometry. The rotation
-/// block must be orthonormal with determinant +1 (to 1e-6) and the last row 0 0 0 1;
-/// `what` names the value in the error.
+/// block must be orthonormal with determinant +1 (to 1e-6), the last row 0 0 0 1, and the
+/// position within [`MAX_TARGET_DISTANCE`] of the base; `what` names the value in the error.
 pub fn pose_from_rows(what: &str, m: &[f64]) -> Result<Isometry3<f64>> {
     let bad = |why: String| Error::InvalidValue { what: what.into(), why };
     if m.len() != 16 {
@@ -105,9 +105,19 @@ pub fn pose_from_rows(what: &str, m: &[f64]) -> Result<Isometry3<f64>> {
     if !orthonormal || (m[12], m[13], m[14], m[15]) != (0.0, 0.0, 0.0, 1.0) {
         return Err(bad("not a rigid transform (orthonormal rotation, det +1, last row 0 0 0 1)".into()));
     }
+    let reach = (m[3] * m[3] + m[7] * m[7] + m[11] * m[11]).sqrt();
+    if reach > MAX_TARGET_DISTANCE {
+        return Err(bad(format!(
+            "its position is {reach:e} m from the base; targets farther than {MAX_TARGET_DISTANCE:e} m are refused (their error overflows)"
+        )));
+    }
     let rotation = nalgebra::UnitQuaternion::from_matrix(&r);
     Ok(Isometry3::from_parts(nalgebra::Translation3::new(m[3], m[7], m[11]), rotation))
 }
+
+/// Farthest target position accepted (m from the chain's base): beyond it ½‖e‖² of any
+/// robot overflows or loses every digit of its arm's contribution.
+pub const MAX_TARGET_DISTANCE: f64 = 1e6;
 
 /// e = [t* − t; angle-axis of R* Rᵀ] in base axes (Robotics Toolbox `angle_axis`,
 /// including its handling of R* Rᵀ symmetric: zero for a trace > 0, else π/2 (diag + 1)).
