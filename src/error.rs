@@ -107,7 +107,7 @@ pub enum Error {
     },
     /// A stop was requested (SIGINT or SIGTERM) during work that is not an episode (a
     /// batch of IK problems); what was finished is kept, as `done` says.
-    #[error("stopped after {done}")]
+    #[error("stopped by a signal after {done}")]
     Stopped {
         /// What was finished and where it went.
         done: String,

@@ -107,6 +107,8 @@ pub fn evaluate(
     }
     let pairs: Vec<(&String, &String)> = tasks.iter().flat_map(|t| controllers.iter().map(move |c| (t, c))).collect();
     let next = AtomicUsize::new(0);
+    // A stop request ends every worker's episode at its next step, and no new cell starts.
+    let generation = crate::stop::stop_generation();
     let mut done: Vec<(usize, Result<Cell>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.clamp(1, pairs.len().max(1)))
             .map(|_| {
@@ -115,6 +117,9 @@ pub fn evaluate(
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some((task, controller)) = pairs.get(i) else { break cells };
+                        if crate::stop::stopped_since(generation) {
+                            break cells;
+                        }
                         cells.push((i, run_cell(&model, task, controller, sim, episodes, seed, record)));
                     }
                 })
@@ -122,6 +127,12 @@ pub fn evaluate(
             .collect();
         workers.into_iter().flat_map(|w| w.join().unwrap_or_default()).collect()
     });
+    if crate::stop::stopped_since(generation) {
+        let finished = done.iter().filter(|(_, cell)| cell.is_ok()).count();
+        return Err(Error::Stopped {
+            done: format!("{finished} of {} task × controller cells; every recording written is complete", pairs.len()),
+        });
+    }
     if done.len() != pairs.len() {
         return Err(Error::Sim(format!("an evaluation worker panicked; {} of {} cells ran", done.len(), pairs.len())));
     }

@@ -68,7 +68,11 @@ fn main() -> ExitCode {
         // The reader went away (`reachlab list | head -1`): stop quietly, with the
         // status a process killed by SIGPIPE has, as Unix tools do.
         Err(reachlab::Error::OutputClosed) => ExitCode::from(141),
-        Err(e @ (reachlab::Error::Interrupted { .. } | reachlab::Error::Stopped { .. })) => {
+        Err(e @ reachlab::Error::Stopped { .. }) => {
+            eprintln!("{e}");
+            ExitCode::from(130)
+        }
+        Err(e @ reachlab::Error::Interrupted { .. }) => {
             eprintln!("stopped: {e}");
             ExitCode::from(130)
         }

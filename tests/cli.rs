@@ -515,7 +515,7 @@ fn a_signal_stops_ik_and_keeps_the_problems_done() {
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(130), "{stderr}");
-    assert!(stderr.contains("stopped after 1 of 3 problems"), "{stderr}");
+    assert!(stderr.contains("stopped by a signal after 1 of 3 problems"), "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["results"].as_array().unwrap().len(), 1, "{v}");
     assert!(v["stopped"].as_str().unwrap().contains("1 of 3"), "{v}");

@@ -96,10 +96,11 @@ pub fn run(args: IkArgs) -> Result<()> {
     let mut times = Vec::with_capacity(targets.len());
     let mut progress = Progress::new(targets.len() as u64, "problems");
     let mut stopped = false;
+    let generation = reachlab::engine::stop_generation();
     for target in &targets {
         let started = Instant::now();
         // Ctrl-C: the problems done so far are written, marked, and the command stops.
-        if reachlab::engine::stop_requested() {
+        if reachlab::engine::stopped_since(generation) {
             stopped = true;
             break;
         }

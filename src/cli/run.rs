@@ -103,7 +103,13 @@ pub fn run(args: RunArgs) -> Result<()> {
     let mut progress = Progress::new(s.episodes, "episodes");
     let mut all = Vec::new();
     let mut stopped = None;
+    let generation = reachlab::engine::stop_generation();
     for i in 0..s.episodes {
+        // A stop between two episodes ends the run too.
+        if reachlab::engine::stopped_since(generation) {
+            stopped = Some(Error::Interrupted { time_s: 0.0 });
+            break;
+        }
         let seed = s.seed.wrapping_add(i);
         let file = s.record.then(|| s.out.join(format!("{}_{}_seed{seed}.mcap", s.task, s.controller)));
         let mut recorder = file.as_deref().map(|f| Recorder::to_file(f, live.as_ref()));

@@ -24,7 +24,7 @@ mod recorder;
 pub mod replay;
 mod source;
 
-pub use crate::stop::{request_stop, stop_requested};
+pub use crate::stop::{request_stop, stop_generation, stopped_since};
 pub use header::episode_header;
 pub use metrics::EpisodeMetrics;
 pub use observer::{LimitHit, Observer, ResetEvent, StepEvent};
@@ -78,6 +78,8 @@ pub struct Engine {
     running: bool,
     seed: u64,
     episode_since_seed: u64,
+    /// The stop generation when the episode started ([`stop_generation`]).
+    stop_generation: u64,
 }
 
 impl Engine {
@@ -99,6 +101,7 @@ impl Engine {
             running: false,
             seed: 0,
             episode_since_seed: 0,
+            stop_generation: stop_generation(),
             model: model.clone(),
             sim,
             task,
@@ -135,6 +138,7 @@ impl Engine {
         self.end(source, observer)?;
         source.check()?;
         (self.seed, self.episode_since_seed) = (seed, episode_since_seed);
+        self.stop_generation = stop_generation();
         self.task.reset(rng, &mut self.sim, &mut self.q)?;
         self.task.apply_options(options, &mut self.sim, &mut self.q)?;
         self.sim.reset(&self.q)?;
@@ -193,7 +197,7 @@ impl Engine {
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
     ) -> Result<StepResult> {
-        if crate::stop::take_stop() {
+        if stopped_since(self.stop_generation) {
             return Err(Error::Interrupted { time_s: self.sim.time() });
         }
         self.task.update(self.sim.time(), &mut self.sim)?;

@@ -139,7 +139,7 @@ pub fn pose_error(t: &Isometry3<f64>, target: &Isometry3<f64>) -> [f64; 6] {
     [dp.x, dp.y, dp.z, a.x, a.y, a.z]
 }
 
-/// Iterations between two looks at the stop request ([`crate::engine::request_stop`]).
+/// Iterations between two looks at the stop requests ([`crate::engine::request_stop`]).
 const STOP_CHECK_EVERY: usize = 1024;
 
 /// Solves IK problems on one chain. Holds the random generator for starts, so a
@@ -220,6 +220,7 @@ impl IkSolver {
         out.residual = f64::INFINITY;
         out.status = IkStatus::NotConverged;
         let mut q = [0.0; MAX_DOF];
+        let generation = crate::stop::stop_generation();
         for s in 0..self.options.searches {
             match starts.get(s) {
                 Some(q0) => q[..n].copy_from_slice(q0),
@@ -231,20 +232,21 @@ impl IkSolver {
                 }
             }
             out.searches = s + 1;
-            if self.search(target, &mut q[..n], out) {
+            if self.search(target, &mut q[..n], out, generation) {
                 out.success = true;
                 out.status = IkStatus::Converged;
                 return Ok(());
             }
-            if crate::stop::take_stop() {
+            if crate::stop::stopped_since(generation) {
                 return Err(Error::Stopped { done: format!("{} searches of this problem", s + 1) });
             }
         }
         Ok(())
     }
 
-    /// One search from `q`: true on success (then `out.q`, `out.residual` hold it).
-    fn search(&self, target: &Isometry3<f64>, q: &mut [f64], out: &mut IkResult) -> bool {
+    /// One search from `q`: true on success (then `out.q`, `out.residual` hold it); given
+    /// up when a stop is requested after `generation`.
+    fn search(&self, target: &Isometry3<f64>, q: &mut [f64], out: &mut IkResult, generation: u64) -> bool {
         let n = q.len();
         let o = &self.options;
         let w = &o.weights;
@@ -256,7 +258,7 @@ impl IkSolver {
         // evaluation counts as an iteration (as in the paper's solvers).
         for k in 0..=o.iters {
             // A stop request ends the search within a few thousand iterations.
-            if k % STOP_CHECK_EVERY == STOP_CHECK_EVERY - 1 && crate::stop::stop_requested() {
+            if k % STOP_CHECK_EVERY == STOP_CHECK_EVERY - 1 && crate::stop::stopped_since(generation) {
                 return false;
             }
             out.iterations += 1;

@@ -2,7 +2,7 @@
 //! same channels as the recording.
 
 use crate::error::{Error, Result};
-use crate::stop::take_stop;
+use crate::stop::{stop_generation, stopped_since};
 use foxglove::websocket::{Capability, ChannelView, Client, ServerListener};
 use foxglove::{Context, SinkId, WebSocketServer, WebSocketServerHandle};
 use std::sync::{Arc, Mutex, PoisonError};
@@ -77,8 +77,9 @@ impl LiveServer {
     /// Blocks until a client connects, or fails with [`Error::Interrupted`] on SIGINT or
     /// SIGTERM.
     pub fn wait_for_client(&self) -> Result<()> {
+        let generation = stop_generation();
         while self.clients() == 0 {
-            if take_stop() {
+            if stopped_since(generation) {
                 return Err(Error::Interrupted { time_s: 0.0 });
             }
             std::thread::sleep(Duration::from_millis(20));
