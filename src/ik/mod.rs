@@ -24,5 +24,5 @@ pub use damped::DampedInverse;
 pub use dense::MAX_DOF;
 pub use method::{METHODS, Method};
 pub use position::hand_position_ik;
-pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, pose_error, pose_from_rows};
+pub use solver::{IkOptions, IkResult, IkSolver, IkStatus, MAX_TARGET_DISTANCE, pose_error, pose_from_rows};
 pub use srs::SrsArm;
