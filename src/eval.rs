@@ -10,6 +10,21 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+/// The controller that solves `task` best in the eval grid (docs/eval.md): what the
+/// conformance suite and the soak run each task under. `dls` for a name it does not know.
+pub fn best_controller(task: &str) -> &'static str {
+    match task {
+        "reach_pose" => "dls_pose",
+        "gaze" => "gaze",
+        "reach_gaze" => "priority",
+        "obstacle_wall" | "obstacle_window" | "obstacle_moving" => "detour",
+        "obstacle_pole" | "slide" => "qp",
+        "unreachable" => "transpose",
+        "singular_start" => "nullspace",
+        _ => "dls",
+    }
+}
+
 /// What one controller did on one task over `episodes` seeded episodes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Cell {

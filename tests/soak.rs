@@ -12,20 +12,6 @@ use reachlab::gym::{ActionMode, Env, EnvConfig};
 use reachlab::tasks::TASKS;
 use std::path::Path;
 
-/// The controller that solves each task (the eval grid's best).
-fn best(task: &str) -> &'static str {
-    match task {
-        "reach_pose" => "dls_pose",
-        "gaze" => "gaze",
-        "reach_gaze" => "priority",
-        "obstacle_wall" | "obstacle_window" | "obstacle_moving" => "detour",
-        "obstacle_pole" | "slide" => "qp",
-        "unreachable" => "transpose",
-        "singular_start" => "nullspace",
-        _ => "dls",
-    }
-}
-
 /// Resident memory of this process (kB), from /proc (0 where there is none).
 fn rss_kb() -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
@@ -53,7 +39,7 @@ fn every_task_survives_random_saturating_and_oscillating_actions() {
             middle_kb = rss_kb();
         }
         let dir = out.join(format!("{task}_{pattern}"));
-        let action = ActionMode::Residual { controller: best(task).into(), scale: 0.3 };
+        let action = ActionMode::Residual { controller: reachlab::eval::best_controller(task).into(), scale: 0.3 };
         let mut env =
             reachlab::make(task, EnvConfig { action, record: Some(dir.clone()), ..EnvConfig::default() }).unwrap();
         env.reset(Some(r as u64)).unwrap();

@@ -10,20 +10,6 @@ use reachlab::engine::{Engine, Observer, StepEvent, run_episode};
 use reachlab::sim::SimConfig;
 use reachlab::tasks::{Outcome, TASKS, Task, TaskRng, make_task};
 
-/// The controller that solves each task (the eval table's best), for the rollouts below.
-fn solver(task: &str) -> &'static str {
-    match task {
-        "reach_pose" => "dls_pose",
-        "gaze" => "gaze",
-        "reach_gaze" => "priority",
-        "obstacle_wall" | "obstacle_window" | "obstacle_moving" => "detour",
-        "obstacle_pole" | "slide" => "qp",
-        "unreachable" => "transpose",
-        "singular_start" => "nullspace",
-        _ => "dls",
-    }
-}
-
 /// One rollout of up to `max_steps` control steps: its outcome, per-step rewards, the
 /// observations (reset first), a hash of every state, and the initial configuration.
 struct Rollout {
@@ -101,7 +87,7 @@ fn rollout(engine: &mut Engine, controller: &mut dyn Controller, seed: u64, max_
 fn setup(name: &str) -> (RobotModel, Engine, Box<dyn Controller>) {
     let model = RobotModel::humanoid().unwrap();
     let engine = Engine::new(&model, make_task(name, &model).unwrap(), SimConfig::default()).unwrap();
-    let controller = make_controller(solver(name), &model).unwrap();
+    let controller = make_controller(reachlab::eval::best_controller(name), &model).unwrap();
     (model, engine, controller)
 }
 
@@ -173,7 +159,7 @@ fn every_task_has_a_controller_that_succeeds_on_at_least_80_percent() {
         let (_, mut engine, mut c) = setup(name);
         let successes = (0..5).filter(|&s| run_episode(&mut engine, c.as_mut(), s, None).unwrap().success);
         let successes = successes.count();
-        assert!(successes >= 4, "{name}: {} succeeded on only {successes}/5", solver(name));
+        assert!(successes >= 4, "{name}: {} succeeded on only {successes}/5", reachlab::eval::best_controller(name));
     }
 }
 
