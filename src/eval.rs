@@ -124,6 +124,7 @@ pub fn evaluate(
     let next = AtomicUsize::new(0);
     // A stop request ends every worker's episode at its next step, and no new cell starts.
     let generation = crate::stop::stop_generation();
+    let seeds: Vec<u64> = (0..episodes).map(|i| seed.wrapping_add(i)).collect();
     let mut done: Vec<(usize, Result<Cell>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.clamp(1, pairs.len().max(1)))
             .map(|_| {
@@ -135,7 +136,7 @@ pub fn evaluate(
                         if crate::stop::stopped_since(generation) {
                             break cells;
                         }
-                        cells.push((i, run_cell(&model, task, controller, sim, episodes, seed, record)));
+                        cells.push((i, run_cell(&model, task, controller, sim, &seeds, record, generation)));
                     }
                 })
             })
@@ -155,20 +156,24 @@ pub fn evaluate(
     done.into_iter().map(|(_, cell)| cell).collect()
 }
 
+/// One task × controller over `seeds`, stopped by a request after `generation`.
 fn run_cell(
     model: &RobotModel,
     task: &str,
     controller: &str,
     sim: &SimConfig,
-    episodes: u64,
-    seed: u64,
+    seeds: &[u64],
     record: Option<&Path>,
+    generation: u64,
 ) -> Result<Cell> {
     let mut engine = Engine::new(model, make_task(task, model)?, *sim)?;
     let mut c = make_controller(controller, model)?;
-    let mut all = Vec::with_capacity(episodes as usize);
-    for i in 0..episodes {
-        let s = seed.wrapping_add(i);
+    let mut all = Vec::with_capacity(seeds.len());
+    for &s in seeds {
+        // A stop between two episodes ends the cell too.
+        if crate::stop::stopped_since(generation) {
+            return Err(Error::Interrupted { time_s: 0.0 });
+        }
         let file: Option<PathBuf> = record.map(|dir| dir.join(task).join(format!("{controller}_seed{s}.mcap")));
         all.push(run_episode(&mut engine, c.as_mut(), s, file.as_deref())?);
     }

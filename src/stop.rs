@@ -5,8 +5,9 @@
 //! A request stops the work under way when it is made, and only that: each piece of
 //! work notes the [`stop_generation`] when it starts and stops once it has moved on, so
 //! a process that embeds reachlab runs its later episodes normally after one Ctrl-C.
-//! A loop that starts new work (one episode after another) notes the generation once,
-//! at its own start, so a request between two pieces still ends it.
+//! A loop that starts new work (one episode after another: `run`, `eval`, `ik`) notes
+//! the generation once, at its own start, and checks it before each piece, so a request
+//! between two pieces still ends it.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 

@@ -142,6 +142,7 @@ impl Engine {
         self.task.reset(rng, &mut self.sim, &mut self.q)?;
         self.task.apply_options(options, &mut self.sim, &mut self.q)?;
         self.sim.reset(&self.q)?;
+        self.command.fill(0.0);
         source.restart();
         self.sim.observe(&mut self.q, &mut self.qd)?;
         self.model.forward_kinematics(&self.q, &mut self.poses)?;

@@ -39,9 +39,9 @@ pub struct ResetEvent<'a> {
     pub scene_revision: u64,
     /// Joint positions (rad or m).
     pub q: &'a [f64],
-    /// Joint velocities (rad/s).
+    /// Joint velocities (rad/s or m/s).
     pub qd: &'a [f64],
-    /// The command in force (rad/s; zero after a reset).
+    /// The command in force (rad/s or m/s; zero after a reset).
     pub command: &'a [f64],
 }
 

@@ -85,7 +85,7 @@ impl Observer for Recorder<'_> {
         for hit in e.limit_hits {
             let name = e.model.joint_names().nth(hit.joint).unwrap_or("?");
             let side = if hit.upper { "upper" } else { "lower" };
-            r.log(time, false, &format!("limit hit: {name} at its {side} limit (q = {:.4} rad)", hit.q))?;
+            r.log(time, false, &format!("limit hit: {name} at its {side} limit (q = {:.4})", hit.q))?;
         }
         if e.scene_revision != self.scene_recorded {
             r.scene(time, e.objects)?;

@@ -19,7 +19,8 @@ pub struct Divergence {
     pub step: usize,
     /// Simulated time of the step (s).
     pub time_s: f64,
-    /// The channel that differs (`/joint_states`, or `episode` for the episode's length).
+    /// The channel that differs (`/joint_states`, `episode` for the episode's length, or
+    /// `episode_summary` for a summary entry).
     pub channel: &'static str,
     /// The field, with the joint (`position[5] (r_elbow)`).
     pub field: String,
@@ -58,6 +59,10 @@ pub struct Rebuilt {
     /// What the episode's reset fixed instead of drawing it.
     pub options: ResetOptions,
 }
+
+/// Most episodes of a seeded stream replay draws again to reach a recorded one (a
+/// million resets take minutes; a damaged header must not make replay run for days).
+const MAX_EPISODES_SINCE_SEED: u64 = 1_000_000;
 
 fn damaged(path: &Path, why: String) -> Error {
     Error::Recording { path: path.to_path_buf(), why }
@@ -103,6 +108,14 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
         None => 0,
         Some(k) => k.parse().map_err(|_| damaged(path, format!("its episode_since_seed '{k}' is not a number")))?,
     };
+    if episode_since_seed > MAX_EPISODES_SINCE_SEED {
+        return Err(damaged(
+            path,
+            format!(
+                "its episode_since_seed {episode_since_seed} is more than {MAX_EPISODES_SINCE_SEED} episodes to draw again"
+            ),
+        ));
+    }
     let options: ResetOptions = match header.get(RESET_OPTIONS_KEY) {
         None => ResetOptions::default(),
         Some(json) => serde_json::from_str(json)

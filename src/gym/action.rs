@@ -9,7 +9,8 @@ pub enum ActionMode {
     JointVelocity,
     /// d = 3: a Cartesian hand velocity v = a · `max_speed` (m/s, world), executed by the
     /// named controller (as robosuite's OSC): its goal is the task's, with the hand target
-    /// moved to p_hand + v Δt and the hand velocity v.
+    /// at the hand itself (no position error) and the hand velocity v, so the command is
+    /// the feed-forward q̇ = J* v.
     HandVelocity {
         /// Registry name of the controller that executes the hand velocity.
         controller: String,

@@ -64,8 +64,9 @@ impl RecordingInfo {
 /// [`RecordingInfo::damage`] with everything before the damage.
 pub fn inspect(path: &Path) -> Result<RecordingInfo> {
     let bytes = read_mcap(path)?;
-    let summary = mcap::Summary::read(&bytes).ok().flatten();
     let summary_damage = summary_crc_damage(&bytes).map(|(_, why)| why);
+    // A summary that fails its CRC is not trusted for the channel list either.
+    let summary = mcap::Summary::read(&bytes).ok().flatten().filter(|_| summary_damage.is_none());
     let complete = summary.is_some() && summary_damage.is_none();
     let mut damage = summary_damage;
     let mut topics: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `channels`
@@ -195,12 +196,12 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
 }
 
 /// Where the summary section's bytes no longer match the CRC the footer keeps for them:
-/// the section's first byte and what is wrong (`None` for a file without a footer or
+/// where the data section ends (when a DataEnd record confirms it) and what is wrong (`None` for a file without a footer or
 /// whose writer stored no CRC): the MCAP
 /// summary CRC covers the section up to and including the footer's
 /// `summary_offset_start`. A flipped byte in a summary Schema record parses, so only
 /// the CRC shows it.
-pub(super) fn summary_crc_damage(bytes: &[u8]) -> Option<(usize, String)> {
+pub(super) fn summary_crc_damage(bytes: &[u8]) -> Option<(Option<usize>, String)> {
     // Footer: opcode, u64 length (20), summary_start u64, summary_offset_start u64,
     // summary_crc u32; then the closing magic.
     let footer = bytes.len().checked_sub(mcap::MAGIC.len() + 29)?;
@@ -220,7 +221,12 @@ pub(super) fn summary_crc_damage(bytes: &[u8]) -> Option<(usize, String)> {
             footer + 29,
             bytes.len()
         );
-        (start, why)
+        // The footer's summary_start is not covered by the CRC: trust it as the end of
+        // the data section only where a DataEnd record (opcode, length 4, CRC) ends there.
+        let data_end = start.checked_sub(13).filter(|&d| {
+            bytes[d] == mcap::records::op::DATA_END && u64_at(d + 1) == Some(4)
+        });
+        (data_end.map(|_| start), why)
     })
 }
 

@@ -47,10 +47,11 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     // section alone, as for a file whose writer never closed it.
     let summary_damage = super::reader::summary_crc_damage(&bytes);
     let bytes = match &summary_damage {
-        Some((start, _)) => &bytes[..*start],
-        None => &bytes[..],
+        Some((Some(data_end), _)) => &bytes[..*data_end],
+        _ => &bytes[..],
     };
-    let summary = mcap::Summary::read(bytes).ok().flatten();
+    let trusted = summary_damage.is_none();
+    let summary = mcap::Summary::read(bytes).ok().flatten().filter(|_| trusted);
     let source_complete = summary.is_some();
     let file = std::fs::File::create(out).map_err(|e| Error::Io {
         action: "cannot create recovered file",
