@@ -16,12 +16,13 @@ pub fn with_fields<C: serde::Serialize + serde::de::DeserializeOwned>(
     fields: &BTreeMap<String, String>,
 ) -> Result<C> {
     let invalid = |why: String| Error::InvalidValue { what: what.to_string(), why };
+    let parse = |text: &String| serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String(text.clone()));
     let mut value = serde_json::to_value(preset).map_err(|e| invalid(e.to_string()))?;
     let valid = value.as_object().map(|o| o.keys().cloned().collect::<Vec<_>>().join(", ")).unwrap_or_default();
     let preset_value = value.clone();
     let slots = value.as_object_mut().ok_or_else(|| invalid("the settings are not a struct".into()))?;
     for (key, text) in fields {
-        let parsed = serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String(text.clone()));
+        let parsed = parse(text);
         match slots.get_mut(key) {
             Some(slot) => *slot = parsed,
             None => return Err(invalid(format!("unknown {noun} '{key}'; {noun}s: [{valid}]"))),
@@ -31,8 +32,7 @@ pub fn with_fields<C: serde::Serialize + serde::de::DeserializeOwned>(
         // Name the field: the first whose value alone does not fit.
         let bad = fields.iter().find(|(key, text)| {
             let mut one = preset_value.clone();
-            let parsed = serde_json::from_str(text).unwrap_or_else(|_| serde_json::Value::String((*text).clone()));
-            one[key.as_str()] = parsed;
+            one[key.as_str()] = parse(text);
             serde_json::from_value::<C>(one).is_err()
         });
         match bad {

@@ -77,7 +77,6 @@ pub struct Engine {
     outcome: Outcome,
     running: bool,
     seed: u64,
-    episode_since_seed: u64,
     /// The stop generation when the episode started ([`stop_generation`]).
     stop_generation: u64,
 }
@@ -100,7 +99,6 @@ impl Engine {
             outcome: Outcome::Running,
             running: false,
             seed: 0,
-            episode_since_seed: 0,
             stop_generation: stop_generation(),
             model: model.clone(),
             sim,
@@ -137,7 +135,7 @@ impl Engine {
     ) -> Result<()> {
         self.end(source, observer)?;
         source.check()?;
-        (self.seed, self.episode_since_seed) = (seed, episode_since_seed);
+        self.seed = seed;
         self.stop_generation = stop_generation();
         self.task.reset(rng, &mut self.sim, &mut self.q)?;
         self.task.apply_options(options, &mut self.sim, &mut self.q)?;

@@ -4,7 +4,7 @@ use super::{CommandSource, Engine, EpisodeMetrics, Observer, RESET_OPTIONS_KEY, 
 use crate::controllers::{ControlInput, ControlReport, Controller, MinJerk, make_controller};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
-use crate::record::{JointSample, attached_model, inspect, joint_states, read_urdf};
+use crate::record::{JointSample, attached_model, damaged, inspect, joint_states, read_urdf};
 use crate::sim::{Sim, SimConfig};
 use crate::tasks::{ResetOptions, TaskRng, make_task_with};
 use rand::SeedableRng;
@@ -63,10 +63,6 @@ pub struct Rebuilt {
 /// Most episodes of a seeded stream replay draws again to reach a recorded one (a
 /// million resets take minutes; a damaged header must not make replay run for days).
 const MAX_EPISODES_SINCE_SEED: u64 = 1_000_000;
-
-fn damaged(path: &Path, why: String) -> Error {
-    Error::Recording { path: path.to_path_buf(), why }
-}
 
 /// Rebuilds robot, simulator, task, controller and generator from a recording. Fails,
 /// saying why, for a file written by another reachlab version, one without a header or

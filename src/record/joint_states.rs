@@ -21,7 +21,8 @@ pub struct JointSample {
     pub command: Vec<f64>,
 }
 
-fn damaged(path: &Path, why: String) -> Error {
+/// A recording error: the file and what is wrong with it.
+pub(crate) fn damaged(path: &Path, why: String) -> Error {
     Error::Recording { path: path.to_path_buf(), why }
 }
 

@@ -26,6 +26,7 @@ mod writer;
 
 pub use background::BackgroundRecorder;
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
+pub(crate) use joint_states::damaged;
 pub use joint_states::{JointSample, PROFILE_KEY, attached_model, joint_states, read_urdf};
 pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};

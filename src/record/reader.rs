@@ -64,10 +64,8 @@ impl RecordingInfo {
 /// [`RecordingInfo::damage`] with everything before the damage.
 pub fn inspect(path: &Path) -> Result<RecordingInfo> {
     let bytes = read_mcap(path)?;
-    let summary_damage = summary_crc_damage(&bytes).map(|(_, why)| why);
-    // A summary that fails its CRC is not trusted for the channel list either.
-    let summary = mcap::Summary::read(&bytes).ok().flatten().filter(|_| summary_damage.is_none());
-    let complete = summary.is_some() && summary_damage.is_none();
+    let SummaryCheck { summary, damage: summary_damage, .. } = check_summary(&bytes);
+    let complete = summary.is_some();
     let mut damage = summary_damage;
     let mut topics: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `channels`
     let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
@@ -195,13 +193,32 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
     Ok(TopicData { messages, urdf })
 }
 
+/// A file's summary section as far as it can be trusted.
+pub(super) struct SummaryCheck {
+    /// The summary, if the file has one that passes its CRC.
+    pub summary: Option<mcap::Summary>,
+    /// What is wrong with the summary section, if its CRC fails.
+    pub damage: Option<String>,
+    /// Where the data section ends, when the summary is damaged and a DataEnd record
+    /// confirms the footer's offset (what `recover` reads up to).
+    pub data_end: Option<usize>,
+}
+
+/// The summary of `bytes` if it passes its CRC; otherwise none, with the damage.
+pub(super) fn check_summary(bytes: &[u8]) -> SummaryCheck {
+    match summary_crc_damage(bytes) {
+        Some((data_end, why)) => SummaryCheck { summary: None, damage: Some(why), data_end },
+        None => SummaryCheck { summary: mcap::Summary::read(bytes).ok().flatten(), damage: None, data_end: None },
+    }
+}
+
 /// Where the summary section's bytes no longer match the CRC the footer keeps for them:
 /// where the data section ends (when a DataEnd record confirms it) and what is wrong (`None` for a file without a footer or
 /// whose writer stored no CRC): the MCAP
 /// summary CRC covers the section up to and including the footer's
 /// `summary_offset_start`. A flipped byte in a summary Schema record parses, so only
 /// the CRC shows it.
-pub(super) fn summary_crc_damage(bytes: &[u8]) -> Option<(Option<usize>, String)> {
+fn summary_crc_damage(bytes: &[u8]) -> Option<(Option<usize>, String)> {
     // Footer: opcode, u64 length (20), summary_start u64, summary_offset_start u64,
     // summary_crc u32; then the closing magic.
     let footer = bytes.len().checked_sub(mcap::MAGIC.len() + 29)?;

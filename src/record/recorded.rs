@@ -5,7 +5,7 @@ use super::joint_states::{JointSample, attached_model, decode_joint_samples};
 use super::protobuf::Value;
 use super::protobuf::for_each_field;
 use super::reader::{inspect, read_topics};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::{Geometry, RobotModel};
 use foxglove::Decode;
 use foxglove::messages::{Pose, SceneUpdate};
@@ -60,7 +60,7 @@ impl RecordedEpisode {
     /// Reads a recording. A damaged file is an error that says what was damaged (use
     /// `reachlab recover` first); so is one without the robot attachment.
     pub fn load(path: &Path) -> Result<Self> {
-        let damaged = |why: String| Error::Recording { path: path.to_path_buf(), why };
+        let damaged = |why: String| super::damaged(path, why);
         let header = inspect(path)?.header().cloned().unwrap_or_default();
         let data = read_topics(path, &["/joint_states", "/reward", "/scene"])?;
         let [joint_messages, reward_messages, scene_messages]: [Vec<_>; 3] =

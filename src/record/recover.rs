@@ -1,7 +1,7 @@
 //! Recovering what a killed writer left: every completed chunk, rewritten as a valid,
 //! indexed MCAP file.
 
-use super::reader::{for_each_record, read_mcap, summary_channels};
+use super::reader::{SummaryCheck, check_summary, for_each_record, read_mcap, summary_channels};
 use super::writer::{FLUSH_PERIOD_S, recording_error};
 use crate::error::{Error, Result};
 use mcap::records::{Metadata, Record};
@@ -45,13 +45,8 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     let bytes = read_mcap(source)?;
     // A summary section whose CRC fails is left out: the records come from the data
     // section alone, as for a file whose writer never closed it.
-    let summary_damage = super::reader::summary_crc_damage(&bytes);
-    let bytes = match &summary_damage {
-        Some((Some(data_end), _)) => &bytes[..*data_end],
-        _ => &bytes[..],
-    };
-    let trusted = summary_damage.is_none();
-    let summary = mcap::Summary::read(bytes).ok().flatten().filter(|_| trusted);
+    let SummaryCheck { summary, damage: summary_damage, data_end } = check_summary(&bytes);
+    let bytes = data_end.map_or(&bytes[..], |end| &bytes[..end]);
     let source_complete = summary.is_some();
     let file = std::fs::File::create(out).map_err(|e| Error::Io {
         action: "cannot create recovered file",
@@ -118,7 +113,7 @@ pub fn recover(source: &Path, out: &Path) -> Result<Recovery> {
     }
     let mut damage = match (read, summary_damage) {
         (Err(d), _) => Some(d),
-        (Ok(()), Some((_, why))) => Some(why),
+        (Ok(()), Some(why)) => Some(why),
         (Ok(()), None) if !source_complete => Some("no summary section: the writer did not close the file".into()),
         (Ok(()), None) => None,
     };
