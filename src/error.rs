@@ -23,6 +23,16 @@ pub enum Error {
     /// The URDF parses but describes a robot reachlab cannot use.
     #[error("invalid URDF: {0}")]
     InvalidUrdf(String),
+    /// A URDF mesh file that cannot be found, read or used.
+    #[error("mesh '{filename}' of link '{link}': {why}")]
+    Mesh {
+        /// The URDF `filename` attribute.
+        filename: String,
+        /// The link whose geometry it is.
+        link: String,
+        /// What was wrong, and where it was looked for.
+        why: String,
+    },
     /// A frame (link) name that the model does not have.
     #[error("frame '{name}' not found; frames: [{valid}]")]
     UnknownFrame {

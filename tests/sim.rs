@@ -152,7 +152,7 @@ fn a_new_sim_starts_inside_the_joint_limits() {
 }
 
 #[test]
-fn robots_with_more_bodies_than_collision_groups_still_build() {
+fn robots_with_more_bodies_than_collision_groups_still_collide_with_themselves() {
     // A 40-link chain, every link with a sphere: more than the 31 self-collision groups.
     let mut urdf = String::from(r#"<robot name="chain"><link name="l0"/>"#);
     for i in 1..=40 {
@@ -167,8 +167,15 @@ fn robots_with_more_bodies_than_collision_groups_still_build() {
     urdf += "</robot>";
     let model = RobotModel::from_urdf_str(&urdf).unwrap();
     let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-    assert!(!sim.self_collision());
     sim.step().unwrap();
+    assert_eq!(sim.contacts().self_pairs, 0, "a straight chain touches only its neighbours");
+    // Curled into a circle of about 30 links, link 31 overlaps link 1 (centres 15 mm
+    // apart, radii 10 mm).
+    sim.reset(&[std::f64::consts::TAU / 30.3; 40]).unwrap();
+    // Contacts are found at the start of a step, so the first one after a reset has none.
+    sim.step().unwrap();
+    sim.step().unwrap();
+    assert!(sim.contacts().self_pairs > 0, "links 1 and 31 overlap but do not collide");
 }
 
 #[test]

@@ -4,7 +4,7 @@ use super::{CommandSource, Engine, EpisodeMetrics, Observer, RESET_OPTIONS_KEY, 
 use crate::controllers::{ControlInput, ControlReport, Controller, MinJerk, make_controller};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
-use crate::record::{JointSample, attached_model, damaged, inspect, joint_states, read_urdf};
+use crate::record::{JointSample, attached_model, damaged, inspect, joint_states, read_robot};
 use crate::sim::{Sim, SimConfig};
 use crate::tasks::{ResetOptions, TaskRng, make_task_with};
 use rand::SeedableRng;
@@ -81,7 +81,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
             ),
         ));
     }
-    let model = attached_model(path, read_urdf(path)?, header)?;
+    let model = attached_model(path, read_robot(path)?, header)?;
     if get("robot")? != model.name() {
         return Err(damaged(
             path,

@@ -30,17 +30,21 @@ pub enum Geometry {
         /// Length of the cylindrical part (m).
         length: f64,
     },
-    /// A mesh file. Kept so kinematics work for any URDF; the simulator rejects it
-    /// (use primitives or convex hulls for collision).
+    /// A mesh file (STL, OBJ or DAE). The simulator collides with its convex hull.
     Mesh {
         /// The URDF `filename` attribute.
         filename: String,
+        /// The URDF `scale` attribute, per axis (1 when not given).
+        scale: [f64; 3],
+        /// The triangles, scaled: `None` when the model was read without meshes
+        /// ([`UrdfOptions::meshes`](super::UrdfOptions::meshes)), which kinematics do not need.
+        mesh: Option<std::sync::Arc<super::TriangleMesh>>,
     },
 }
 
 impl Geometry {
     /// Signed distance from a point given in the shape's frame to its surface (m;
-    /// negative inside). `None` for a mesh. Exact for spheres, capsules and cylinders;
+    /// negative inside). `None` for a mesh (see [`Geometry::Mesh`]). Exact for spheres, capsules and cylinders;
     /// for boxes the exact Euclidean distance outside and −(depth to the nearest face) inside.
     pub fn signed_distance(&self, p: &Vector3<f64>) -> Option<f64> {
         // Distance to an axis-aligned box of half extents h centred at the origin (2-D or 3-D).

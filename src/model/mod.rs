@@ -7,13 +7,20 @@
 mod generated;
 mod geometry;
 mod kinematics;
+mod mesh;
+mod package;
 mod profile;
+mod repair;
 mod urdf;
 
 pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
 pub use kinematics::{LinkPoses, manipulability};
+pub use mesh::{MAX_MESH_TRIANGLES, TriangleMesh};
+pub use package::{PACKAGE_PATH_VARS, resolve as resolve_mesh_path};
 pub use profile::{Base, GazeRole, RobotProfile, Roles};
+pub use repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, MIN_GYRATION, MIN_MASS, Repair};
+pub use urdf::{UrdfOptions, mesh_key};
 
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Unit, Vector3};
@@ -133,27 +140,64 @@ pub struct RobotModel {
     profile: RobotProfile,
     /// The profile resolved to ids.
     roles: Roles,
+    /// What was changed so the robot can be simulated.
+    repairs: Vec<Repair>,
 }
 
 impl RobotModel {
-    /// Reads and validates a URDF file. See [`RobotModel::from_urdf_str`].
+    /// Reads and validates a URDF file and its meshes, with [`UrdfOptions::default`]
+    /// (repairs allowed, meshes read). See [`RobotModel::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        Self::load(path, &UrdfOptions::default())
+    }
+
+    /// Reads and validates a URDF file: meshes with relative paths are found next to it,
+    /// `package://` meshes in the packages around it and on the search path
+    /// ([`resolve_mesh_path`]).
+    pub fn load(path: impl AsRef<std::path::Path>, options: &UrdfOptions) -> Result<Self> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
             action: "cannot read URDF",
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_urdf_str(&text)
+        urdf::parse(&text, path.parent(), options)
     }
 
-    /// Parses and validates URDF text: unique link and joint names, exactly one root,
-    /// a tree, unit-normalisable axes, `lower ≤ upper`, positive velocity limits and
-    /// efforts, positive masses and positive-definite inertias on every link a joint
-    /// moves, and only revolute, continuous, prismatic or fixed joints. Its roles are
-    /// [`RobotProfile::inferred`] until [`RobotModel::with_profile`] gives others.
+    /// Parses and validates URDF text (meshes only from `package://` search paths,
+    /// absolute paths and [`UrdfOptions::embedded`]): unique link and joint names,
+    /// exactly one root, a tree, unit-normalisable axes, `lower ≤ upper`, and only
+    /// revolute, continuous, prismatic or fixed joints. What a simulator needs and real
+    /// URDFs often lack (masses, valid inertias, velocity and effort limits) is repaired
+    /// and listed in [`RobotModel::repairs`], or refused with [`UrdfOptions::strict`].
+    /// Its roles are [`RobotProfile::inferred`] until [`RobotModel::with_profile`] gives others.
+    pub fn from_urdf_str_with(text: &str, options: &UrdfOptions) -> Result<Self> {
+        urdf::parse(text, None, options)
+    }
+
+    /// [`RobotModel::from_urdf_str_with`] with [`UrdfOptions::default`].
     pub fn from_urdf_str(text: &str) -> Result<Self> {
-        urdf::parse(text)
+        Self::from_urdf_str_with(text, &UrdfOptions::default())
+    }
+
+    /// What was changed, while reading the URDF, so the robot can be simulated (empty
+    /// for a well-kept URDF); each a warning to show the user.
+    pub fn repairs(&self) -> &[Repair] {
+        &self.repairs
+    }
+
+    /// Every mesh the model's links use, by [`mesh_key`], each once.
+    pub fn meshes(&self) -> std::collections::BTreeMap<String, &std::sync::Arc<TriangleMesh>> {
+        let shapes = self
+            .links
+            .iter()
+            .flat_map(|l| l.collisions.iter().map(|c| &c.1).chain(l.visuals.iter().map(|v| &v.geometry)));
+        shapes
+            .filter_map(|g| match g {
+                Geometry::Mesh { filename, scale, mesh: Some(mesh) } => Some((mesh_key(filename, scale), mesh)),
+                _ => None,
+            })
+            .collect()
     }
 
     /// The built-in humanoid (`assets/humanoid.urdf`, compiled into the crate): torso

@@ -1,12 +1,64 @@
 //! URDF → [`RobotModel`]: parsing with urdf-rs, then every check a simulator needs,
 //! each failing with a message that names the element and says what is valid.
 
+use super::repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, Repairs};
 use super::{
-    Geometry, Inertial, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, RobotProfile, Roles, Visual,
+    Geometry, Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, RobotProfile, Roles, TriangleMesh,
+    Visual, mesh, package,
 };
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::borrow::Cow;
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// How a URDF is read: repairs or refusals, and where its meshes come from.
+#[derive(Debug, Clone)]
+pub struct UrdfOptions {
+    /// Refuse what would otherwise be repaired ([`Repair`](super::Repair)). Default false.
+    pub strict: bool,
+    /// Read the mesh files (needed to simulate a robot with mesh collisions and to draw
+    /// its meshes; kinematics need none). Default true.
+    pub meshes: bool,
+    /// Directories searched first for `package://` packages (see [`package::resolve`]).
+    pub package_path: Vec<PathBuf>,
+    /// Meshes already read, by [`mesh_key`]: a recording's embedded meshes, used instead
+    /// of files.
+    pub embedded: HashMap<String, Arc<TriangleMesh>>,
+}
+
+impl Default for UrdfOptions {
+    fn default() -> Self {
+        Self { strict: false, meshes: true, package_path: vec![], embedded: HashMap::new() }
+    }
+}
+
+/// The key a mesh is embedded under: its URDF filename and scale.
+pub fn mesh_key(filename: &str, scale: &[f64; 3]) -> String {
+    format!("{filename} {} {} {}", scale[0], scale[1], scale[2])
+}
+
+/// `<texture/>` elements without a `filename`, which urdfdom ignores and urdf-rs
+/// refuses: the text without them (textures play no part here).
+fn without_bare_textures(text: &str) -> Cow<'_, str> {
+    let bare = |tag: &str| !tag.contains("filename");
+    let mut out = String::new();
+    let mut last = 0;
+    for (i, _) in text.match_indices("<texture") {
+        let Some(end) = text[i..].find('>').map(|e| i + e + 1) else { break };
+        let tag = &text[i..end];
+        if tag.ends_with("/>") && bare(tag) {
+            out.push_str(&text[last..i]);
+            last = end;
+        }
+    }
+    if last == 0 {
+        return Cow::Borrowed(text);
+    }
+    out.push_str(&text[last..]);
+    Cow::Owned(out)
+}
 
 /// Default colour of a visual without a material (grey).
 const DEFAULT_RGBA: [f32; 4] = [0.7, 0.7, 0.7, 1.0];
@@ -94,9 +146,12 @@ fn first_bad_number(text: &str) -> Option<(&str, &str, &str, usize)> {
     None
 }
 
-pub(super) fn parse(text: &str) -> Result<RobotModel> {
+/// Reads URDF text; `urdf_dir` is the directory of its file, where relative mesh paths
+/// and the packages around it are found.
+pub(super) fn parse(text: &str, urdf_dir: Option<&Path>, options: &UrdfOptions) -> Result<RobotModel> {
     check_shape(text)?;
-    let robot = urdf_rs::read_from_string(text).map_err(|e| match first_bad_number(text) {
+    let mut repairs = Repairs { strict: options.strict, list: vec![] };
+    let robot = urdf_rs::read_from_string(&without_bare_textures(text)).map_err(|e| match first_bad_number(text) {
         Some((element, attribute, value, at)) => Error::UrdfParse(format!(
             "<{element} {attribute}=\"{value}\"> (near byte {at}) is not a number; {attribute} takes decimal numbers"
         )),
@@ -193,7 +248,7 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
                     child: LinkId(links.len()),
                     origin: pose(&j.origin, &format!("joint '{}' <origin>", j.name))?,
                     axis: axis(j, kind)?,
-                    limits: limits(j, kind)?,
+                    limits: limits(j, kind, &mut repairs)?,
                     damping: j.dynamics.as_ref().map_or(0.0, |d| d.damping),
                     dof,
                 });
@@ -204,14 +259,19 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
         links.push(Link {
             name: src.name.clone(),
             parent_joint: parent,
-            inertial: inertial(src, moving)?,
+            inertial: {
+                let i = &src.inertial.inertia;
+                let frame = pose(&src.inertial.origin, &format!("link '{}' <inertial><origin>", src.name))?;
+                let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+                repairs.inertial(&src.name, src.inertial.mass.value, tensor, frame, moving)?
+            },
             collisions: src
                 .collision
                 .iter()
                 .map(|c| {
                     Ok((
                         pose(&c.origin, &format!("link '{}' <collision>", src.name))?,
-                        geometry(&c.geometry, &src.name)?,
+                        geometry(&c.geometry, &src.name, urdf_dir, options)?,
                     ))
                 })
                 .collect::<Result<_>>()?,
@@ -221,7 +281,7 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
                 .map(|v| {
                     Ok(Visual {
                         origin: pose(&v.origin, &format!("link '{}' <visual>", src.name))?,
-                        geometry: geometry(&v.geometry, &src.name)?,
+                        geometry: geometry(&v.geometry, &src.name, urdf_dir, options)?,
                         rgba: colour(v.material.as_ref(), &robot.materials),
                     })
                 })
@@ -239,8 +299,16 @@ pub(super) fn parse(text: &str) -> Result<RobotModel> {
         positioning_joints: vec![],
         base: Default::default(),
     };
-    let model =
-        RobotModel { name: robot.name, urdf: text.to_string(), links, joints, dofs, profile: placeholder, roles };
+    let model = RobotModel {
+        name: robot.name,
+        urdf: text.to_string(),
+        links,
+        joints,
+        dofs,
+        profile: placeholder,
+        roles,
+        repairs: repairs.list,
+    };
     let inferred = RobotProfile::inferred(&model);
     model.with_profile(inferred)
 }
@@ -307,7 +375,7 @@ fn axis(j: &urdf_rs::Joint, kind: JointKind) -> Result<Unit<Vector3<f64>>> {
     })
 }
 
-fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
+fn limits(j: &urdf_rs::Joint, kind: JointKind, repairs: &mut Repairs) -> Result<JointLimits> {
     let l = &j.limit;
     let (lower, upper) = match kind {
         JointKind::Fixed => {
@@ -330,59 +398,16 @@ fn limits(j: &urdf_rs::Joint, kind: JointKind) -> Result<JointLimits> {
             (l.lower, l.upper)
         }
     };
-    for (name, v) in [("velocity", l.velocity), ("effort", l.effort)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(invalid(format!(
-                "joint '{}' has <limit {name}=\"{v}\">; a moving joint needs a positive finite {name} limit",
-                j.name
-            )));
-        }
-    }
-    Ok(JointLimits { lower, upper, velocity: l.velocity, effort: l.effort })
+    let (velocity_unit, effort_unit, default_velocity) = match kind {
+        JointKind::Prismatic => ("m/s", "N", DEFAULT_VELOCITY[1]),
+        _ => ("rad/s", "N·m", DEFAULT_VELOCITY[0]),
+    };
+    let velocity = repairs.limit(&j.name, "velocity", l.velocity, default_velocity, velocity_unit)?;
+    let effort = repairs.limit(&j.name, "effort", l.effort, DEFAULT_EFFORT, effort_unit)?;
+    Ok(JointLimits { lower, upper, velocity, effort })
 }
 
-fn inertial(link: &urdf_rs::Link, moving: bool) -> Result<Inertial> {
-    let src = &link.inertial;
-    let mass = src.mass.value;
-    let i = &src.inertia;
-    let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
-    if !mass.is_finite() || mass < 0.0 {
-        return Err(invalid(format!("link '{}' has mass {mass}; a mass must be finite and ≥ 0 kg", link.name)));
-    }
-    if let Some(x) = tensor.iter().find(|x| !x.is_finite()) {
-        return Err(invalid(format!("link '{}' has an inertia entry {x}; inertias must be finite (kg·m²)", link.name)));
-    }
-    if mass == 0.0 {
-        if moving {
-            return Err(invalid(format!(
-                "link '{}' is moved by a joint but has no mass; give it <inertial> with a positive <mass> and inertia",
-                link.name
-            )));
-        }
-        return Ok(Inertial::default());
-    }
-    let frame = pose(&src.origin, &format!("link '{}' <inertial><origin>", link.name))?;
-    let eig = tensor.symmetric_eigen().eigenvalues;
-    let (a, b, c) = (eig[0], eig[1], eig[2]);
-    let scale = a.abs().max(b.abs()).max(c.abs()).max(f64::MIN_POSITIVE);
-    if a.min(b).min(c) <= 1e-12 * scale || a.min(b).min(c) <= 0.0 {
-        return Err(invalid(format!(
-            "link '{}' has an inertia that is not positive definite (principal moments {:.3e}, {:.3e}, {:.3e} kg·m²)",
-            link.name, a, b, c
-        )));
-    }
-    let slack = 1e-9 * scale;
-    if a + b < c - slack || a + c < b - slack || b + c < a - slack {
-        return Err(invalid(format!(
-            "link '{}' has principal moments {:.3e}, {:.3e}, {:.3e} kg·m² that violate the triangle inequality (no rigid body has them)",
-            link.name, a, b, c
-        )));
-    }
-    let r = frame.rotation.to_rotation_matrix();
-    Ok(Inertial { mass, com: frame.translation.vector, inertia: r.matrix() * tensor * r.matrix().transpose() })
-}
-
-fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
+fn geometry(g: &urdf_rs::Geometry, link: &str, urdf_dir: Option<&Path>, options: &UrdfOptions) -> Result<Geometry> {
     let positive = |v: f64, what: &str| {
         if v.is_finite() && v > 0.0 {
             Ok(v)
@@ -407,7 +432,23 @@ fn geometry(g: &urdf_rs::Geometry, link: &str) -> Result<Geometry> {
             radius: positive(*radius, "capsule radius")?,
             length: positive(*length, "capsule length")?,
         },
-        urdf_rs::Geometry::Mesh { filename, .. } => Geometry::Mesh { filename: filename.clone() },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let scale = scale.map_or([1.0; 3], |s| s.0);
+            if let Some(v) = scale.iter().find(|v| !(v.is_finite() && **v != 0.0)) {
+                return Err(invalid(format!(
+                    "link '{link}' has mesh '{filename}' with scale {v}; a scale is finite and not 0"
+                )));
+            }
+            let mesh = match options.embedded.get(&mesh_key(filename, &scale)) {
+                Some(mesh) => Some(mesh.clone()),
+                None if options.meshes => {
+                    let path = package::resolve(filename, link, urdf_dir, &options.package_path)?;
+                    Some(mesh::read(filename, link, &path, scale)?)
+                }
+                None => None,
+            };
+            Geometry::Mesh { filename: filename.clone(), scale, mesh }
+        }
     })
 }
 

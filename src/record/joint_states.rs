@@ -4,7 +4,7 @@ use super::protobuf::for_each_field;
 use super::reader::read_topics;
 use super::writer::URDF_ATTACHMENT;
 use crate::error::{Error, Result};
-use crate::model::{RobotModel, RobotProfile};
+use crate::model::{RobotModel, RobotProfile, TriangleMesh, UrdfOptions};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -26,12 +26,19 @@ pub(crate) fn damaged(path: &Path, why: String) -> Error {
     Error::Recording { path: path.to_path_buf(), why }
 }
 
-/// The robot of a recording: its URDF attachment (the bytes [`read_urdf`] returns) with
-/// the roles its header records (`robot.profile`, JSON). A recording made before
-/// profiles were recorded is the humanoid's, whose roles are [`RobotProfile::humanoid`].
-pub fn attached_model(path: &Path, urdf: Option<Vec<u8>>, header: &BTreeMap<String, String>) -> Result<RobotModel> {
-    let urdf = urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
-    let model = RobotModel::from_urdf_str(&String::from_utf8_lossy(&urdf))?;
+/// The robot of a recording: its URDF and mesh attachments (what [`read_robot`]
+/// returns) with the roles its header records (`robot.profile`, JSON). Meshes come
+/// from the file only, never from disk. A recording made before profiles were
+/// recorded is the humanoid's, whose roles are [`RobotProfile::humanoid`].
+pub fn attached_model(path: &Path, robot: RobotAttachments, header: &BTreeMap<String, String>) -> Result<RobotModel> {
+    let urdf = robot.urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
+    let mut options = UrdfOptions { meshes: false, ..UrdfOptions::default() };
+    for (key, bytes) in robot.meshes {
+        let mesh = TriangleMesh::from_bytes(&bytes)
+            .map_err(|why| damaged(path, format!("its mesh attachment '{key}' does not decode: {why}")))?;
+        options.embedded.insert(key, std::sync::Arc::new(mesh));
+    }
+    let model = RobotModel::from_urdf_str_with(&String::from_utf8_lossy(&urdf), &options)?;
     let profile = match header.get(PROFILE_KEY) {
         Some(json) => serde_json::from_str(json)
             .map_err(|e| damaged(path, format!("its header's `{PROFILE_KEY}` does not parse: {e}")))?,
@@ -78,7 +85,17 @@ fn decode_joint_states(data: &[u8]) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     Some((p, v, c))
 }
 
-/// The bytes of a recording's URDF attachment, if it has one.
-pub fn read_urdf(path: &Path) -> Result<Option<Vec<u8>>> {
-    Ok(read_topics(path, &[])?.urdf)
+/// A recording's robot attachments: the URDF and the meshes.
+#[derive(Debug, Clone, Default)]
+pub struct RobotAttachments {
+    /// The URDF's bytes, if the file has them.
+    pub urdf: Option<Vec<u8>>,
+    /// The meshes: (key, bytes), see [`MESH_ATTACHMENT_PREFIX`](super::MESH_ATTACHMENT_PREFIX).
+    pub meshes: Vec<(String, Vec<u8>)>,
+}
+
+/// The robot attachments of a recording.
+pub fn read_robot(path: &Path) -> Result<RobotAttachments> {
+    let data = read_topics(path, &[])?;
+    Ok(RobotAttachments { urdf: data.urdf, meshes: data.meshes })
 }

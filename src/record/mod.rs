@@ -8,7 +8,7 @@
 //! `/reward` (reachlab protobuf messages, see [`messages`]), `/log`
 //! (`foxglove.Log`), and for robots with a `hand` frame `/ee/path`, `/ee/target` and
 //! `/ee/manipulability` (see [`ellipsoid`]). Log time is simulated time from 0. Metadata records `reachlab`
-//! (header) and `episode_summary`; attachment `robot.urdf`. The engine's
+//! (header) and `episode_summary`; attachments `robot.urdf` and one `mesh/...` per mesh. The engine's
 //! [`replay`](crate::engine::replay) re-simulates a recording from the file alone and
 //! checks it bit for bit.
 
@@ -27,9 +27,12 @@ mod writer;
 pub use background::BackgroundRecorder;
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
 pub(crate) use joint_states::damaged;
-pub use joint_states::{JointSample, PROFILE_KEY, attached_model, joint_states, read_urdf};
+pub use joint_states::{JointSample, PROFILE_KEY, RobotAttachments, attached_model, joint_states, read_robot};
 pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
 pub use recorded::{RecordedEpisode, RewardSample, Shape};
 pub use recover::{RECOVERED_METADATA, Recovery, recover, recovered_path};
-pub use writer::{FLUSH_PERIOD_S, HEADER_METADATA, Recorder, SUMMARY_METADATA, StepFrame, TOPICS, URDF_ATTACHMENT};
+pub use writer::{
+    FLUSH_PERIOD_S, HEADER_METADATA, MESH_ATTACHMENT_PREFIX, Recorder, SUMMARY_METADATA, StepFrame, TOPICS,
+    URDF_ATTACHMENT,
+};

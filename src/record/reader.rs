@@ -1,7 +1,7 @@
 //! Reading a recording back: channels, counts, metadata and damage, without panicking
 //! on truncated or corrupt files.
 
-use super::writer::{HEADER_METADATA, SUMMARY_METADATA, URDF_ATTACHMENT};
+use super::writer::{HEADER_METADATA, MESH_ATTACHMENT_PREFIX, SUMMARY_METADATA, URDF_ATTACHMENT};
 use crate::error::{Error, Result};
 use mcap::records::Record;
 use serde::Serialize;
@@ -160,6 +160,8 @@ pub(crate) struct TopicData {
     pub messages: Vec<Vec<(u64, Vec<u8>)>>,
     /// The robot's URDF attachment, if the file has it.
     pub urdf: Option<Vec<u8>>,
+    /// The robot's mesh attachments: (name without [`MESH_ATTACHMENT_PREFIX`], bytes).
+    pub meshes: Vec<(String, Vec<u8>)>,
 }
 
 /// The messages of `topics` and the URDF attachment, in one pass over the file. Reads
@@ -169,6 +171,7 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
     let mut slot: BTreeMap<u16, usize> = BTreeMap::new(); // MCAP channel id → index in `topics`
     let mut messages = vec![Vec::new(); topics.len()];
     let mut urdf = None;
+    let mut meshes = Vec::new();
     let read = for_each_record(&bytes, |record| match record {
         Record::Channel(c) => {
             if let Some(i) = topics.iter().position(|t| *t == c.topic) {
@@ -181,6 +184,9 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
             }
         }
         Record::Attachment { header, data, .. } if header.name == URDF_ATTACHMENT => urdf = Some(data.into_owned()),
+        Record::Attachment { header, data, .. } if header.name.starts_with(MESH_ATTACHMENT_PREFIX) => {
+            meshes.push((header.name[MESH_ATTACHMENT_PREFIX.len()..].to_string(), data.into_owned()));
+        }
         _ => {}
     });
     if let Err(d) = read {
@@ -190,7 +196,7 @@ pub(crate) fn read_topics(path: &Path, topics: &[&str]) -> Result<TopicData> {
             why: format!("damaged after {read} messages on {}: {d}", topics.join(", ")),
         });
     }
-    Ok(TopicData { messages, urdf })
+    Ok(TopicData { messages, urdf, meshes })
 }
 
 /// A file's summary section as far as it can be trusted.

@@ -66,7 +66,8 @@ impl RecordedEpisode {
         let [joint_messages, reward_messages, scene_messages]: [Vec<_>; 3] =
             data.messages.try_into().unwrap_or_default();
         let joints = decode_joint_samples(path, joint_messages)?;
-        let model = attached_model(path, data.urdf, &header)?;
+        let robot = super::RobotAttachments { urdf: data.urdf, meshes: data.meshes };
+        let model = attached_model(path, robot, &header)?;
         let mut reward_names = Vec::new();
         let mut rewards = Vec::new();
         for (ns, data) in reward_messages {

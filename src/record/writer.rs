@@ -46,6 +46,12 @@ const COMPRESSION_THREADS: u32 = 0;
 /// Name of the URDF attachment.
 pub const URDF_ATTACHMENT: &str = "robot.urdf";
 
+/// Name prefix of the attachments that hold the robot's meshes: `mesh/` then the
+/// mesh's [`mesh_key`](crate::model::mesh_key) (URDF filename and scale); the data is
+/// [`TriangleMesh::to_bytes`](crate::model::TriangleMesh::to_bytes). With them a
+/// recording replays, and shows its robot, on a machine without the mesh files.
+pub const MESH_ATTACHMENT_PREFIX: &str = "mesh/";
+
 /// The most simulated time a killed process loses (s). Recorders flush twice as often
 /// (every 0.5 s) so that a [`BackgroundRecorder`](super::BackgroundRecorder) can
 /// let one flush run while the simulation goes on and still keep this promise.
@@ -181,6 +187,17 @@ impl Recorder {
                 data: std::borrow::Cow::Borrowed(model.urdf().as_bytes()),
             })
             .map_err(|e| recording_error(path, e))?;
+        for (key, mesh) in model.meshes() {
+            handle
+                .attach(&foxglove::McapAttachment {
+                    log_time: 0,
+                    create_time: 0,
+                    name: format!("{MESH_ATTACHMENT_PREFIX}{key}"),
+                    media_type: "application/octet-stream".into(),
+                    data: std::borrow::Cow::Owned(mesh.to_bytes()),
+                })
+                .map_err(|e| recording_error(path, e))?;
+        }
         let description: Arc<RawChannel> = context
             .channel_builder("/robot_description")
             .message_encoding("cdr")

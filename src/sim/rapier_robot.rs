@@ -40,8 +40,9 @@ pub(crate) struct RapierRobot {
     pub dof_joint: Vec<MultibodyJointHandle>,
     /// Per degree of freedom: the Rapier joint axis (AngX for revolute, LinX for prismatic).
     pub dof_axis: Vec<JointAxis>,
-    /// Whether non-adjacent links collide with each other.
-    pub self_collision: bool,
+    /// For robots with more collision bodies than collision groups: the pairs that do
+    /// not collide, applied as a contact filter (`None`: the groups do it).
+    pub pair_filter: Option<SelfCollisionFilter>,
     /// One joint of each multibody, the trunk's first: the handles that reach a whole
     /// multibody.
     pub multibodies: Vec<MultibodyJointHandle>,
@@ -61,14 +62,40 @@ pub(crate) struct Mount {
     pub joint: MultibodyJointHandle,
 }
 
+/// Which pairs of robot bodies never collide, for robots with more collision bodies
+/// than [`MAX_SELF_COLLISION_BODIES`]: a Rapier contact filter.
+#[derive(Debug, Clone)]
+pub(crate) struct SelfCollisionFilter {
+    /// Per link: the index of its body among the colliding bodies (`usize::MAX`: none).
+    slot: Vec<usize>,
+    /// Number of colliding bodies.
+    n: usize,
+    /// `ignored[i * n + k]`: whether colliding bodies i and k never collide.
+    ignored: Vec<bool>,
+}
+
+impl PhysicsHooks for SelfCollisionFilter {
+    fn filter_contact_pair(&self, context: &PairFilterContext) -> Option<SolverFlags> {
+        let slot = |h: ColliderHandle| {
+            let c = context.colliders.get(h)?;
+            (tag(c) == ROBOT_TAG).then(|| self.slot.get((c.user_data as u64) as usize).copied()).flatten()
+        };
+        match (slot(context.collider1), slot(context.collider2)) {
+            (Some(a), Some(b)) if a < self.n && b < self.n && self.ignored[a * self.n + b] => None,
+            _ => Some(SolverFlags::COMPUTE_RIGID_IMPULSES),
+        }
+    }
+}
+
 /// Robot bodies that can have their own collision group (group 32 is the scene's).
 const MAX_SELF_COLLISION_BODIES: usize = 31;
 
 /// Link pairs closer than this in the reference configuration never collide (m).
 const REFERENCE_CLEARANCE: f32 = 2e-3;
 
-/// A Rapier collider shape for a primitive geometry (URDF cylinders and capsules lie
-/// along z; Rapier's cylinder along y, hence the extra rotation). Meshes are rejected.
+/// A Rapier collider shape for a geometry (URDF cylinders and capsules lie along z;
+/// Rapier's cylinder along y, hence the extra rotation). A mesh collides as its convex
+/// hull, computed once per mesh ([`TriangleMesh`](crate::model::TriangleMesh)).
 pub(crate) fn collider_for(geometry: &Geometry, owner: &str) -> Result<(ColliderBuilder, Pose)> {
     let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
     Ok(match *geometry {
@@ -82,10 +109,16 @@ pub(crate) fn collider_for(geometry: &Geometry, owner: &str) -> Result<(Collider
         Geometry::Capsule { radius, length } => {
             (ColliderBuilder::capsule_z(0.5 * length as f32, radius as f32), Pose::IDENTITY)
         }
-        Geometry::Mesh { ref filename } => {
+        Geometry::Mesh { ref filename, mesh: None, .. } => {
             return Err(Error::Sim(format!(
-                "{owner} has mesh collision geometry '{filename}'; the simulator supports box, sphere, cylinder and capsule collisions"
+                "{owner} has mesh collision geometry '{filename}', but the model was read without its meshes (UrdfOptions::meshes)"
             )));
+        }
+        Geometry::Mesh { ref filename, mesh: Some(ref mesh), .. } => {
+            let hull = mesh.hull().ok_or_else(|| {
+                Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
+            })?;
+            (ColliderBuilder::new(hull), Pose::IDENTITY)
         }
     })
 }
@@ -149,8 +182,8 @@ pub(crate) fn build(
     // REFERENCE_CLEARANCE of in the reference configuration. Such pairs touch by design
     // (like MoveIt's "default" collision pairs: the Panda's link1/link3 capsules overlap
     // everywhere, the UR5's base and upper arm are 0.9 mm apart at q = 0); every other
-    // pair of links collides. With more than 31 such bodies the groups run out, and
-    // robot links collide with the scene only.
+    // pair of links collides. With more than 31 such bodies the groups run out, and a
+    // contact filter holds the pairs instead.
     let mut specs = Vec::new(); // (body, pose in the body frame, pose in the world, builder)
     for (li, link) in links.iter().enumerate() {
         for (pose, geometry) in &link.collisions {
@@ -163,36 +196,48 @@ pub(crate) fn build(
     let mut colliding: Vec<usize> = specs.iter().map(|s| s.0).collect();
     colliding.sort_unstable();
     colliding.dedup();
-    let self_collision = colliding.len() <= MAX_SELF_COLLISION_BODIES;
-    let mut groups = vec![InteractionGroups::new(Group::GROUP_1, SCENE_GROUP, InteractionTestMode::And); owners.len()];
-    if self_collision {
-        let bit = |i: usize| Group::from_bits_truncate(1u32 << i);
-        let parent_of = |x: usize| links[owners[x]].parent_joint.map(|ji| body_of[model.joints()[ji].parent.0]);
-        let touching = |a: usize, b: usize| {
-            let shapes = |x: usize| specs.iter().filter(move |s| s.0 == x);
-            shapes(a).any(|sa| {
-                shapes(b).any(|sb| {
-                    rapier3d::parry::query::distance(&sa.2, sa.3.shape.as_ref(), &sb.2, sb.3.shape.as_ref())
-                        .is_ok_and(|d| d.distance < REFERENCE_CLEARANCE)
-                })
+    let parent_of = |x: usize| links[owners[x]].parent_joint.map(|ji| body_of[model.joints()[ji].parent.0]);
+    let touching = |a: usize, b: usize| {
+        let shapes = |x: usize| specs.iter().filter(move |s| s.0 == x);
+        shapes(a).any(|sa| {
+            shapes(b).any(|sb| {
+                rapier3d::parry::query::distance(&sa.2, sa.3.shape.as_ref(), &sb.2, sb.3.shape.as_ref())
+                    .is_ok_and(|d| d.distance < REFERENCE_CLEARANCE)
             })
-        };
-        let mut ignored: Vec<Group> = (0..colliding.len()).map(bit).collect();
-        for (i, &a) in colliding.iter().enumerate() {
-            for (k, &b) in colliding.iter().enumerate().skip(i + 1) {
-                if parent_of(a) == Some(b) || parent_of(b) == Some(a) || touching(a, b) {
-                    ignored[i] |= bit(k);
-                    ignored[k] |= bit(i);
-                }
+        })
+    };
+    // ignored[i * n + k]: whether colliding bodies i and k never collide.
+    let n = colliding.len();
+    let mut ignored = vec![false; n * n];
+    for (i, &a) in colliding.iter().enumerate() {
+        for (k, &b) in colliding.iter().enumerate().skip(i + 1) {
+            if parent_of(a) == Some(b) || parent_of(b) == Some(a) || touching(a, b) {
+                ignored[i * n + k] = true;
+                ignored[k * n + i] = true;
             }
         }
-        for (i, &b) in colliding.iter().enumerate() {
-            groups[b] = InteractionGroups::new(bit(i), Group::ALL - ignored[i], InteractionTestMode::And);
-        }
     }
+    let mut groups = vec![InteractionGroups::new(Group::GROUP_1, Group::ALL, InteractionTestMode::And); owners.len()];
+    let mut pair_filter = None;
+    if n <= MAX_SELF_COLLISION_BODIES {
+        let bit = |i: usize| Group::from_bits_truncate(1u32 << i);
+        for (i, &b) in colliding.iter().enumerate() {
+            let ignores = (0..n).filter(|&k| k == i || ignored[i * n + k]).fold(Group::empty(), |g, k| g | bit(k));
+            groups[b] = InteractionGroups::new(bit(i), Group::ALL - ignores, InteractionTestMode::And);
+        }
+    } else {
+        let mut slot = vec![usize::MAX; links.len()];
+        for (li, s) in slot.iter_mut().enumerate() {
+            if let Ok(i) = colliding.binary_search(&body_of[li]) {
+                *s = i;
+            }
+        }
+        pair_filter = Some(SelfCollisionFilter { slot, n, ignored });
+    }
+    let hooks = if pair_filter.is_some() { ActiveHooks::FILTER_CONTACT_PAIRS } else { ActiveHooks::empty() };
     for (body, local, _, builder) in specs {
         colliders.insert_with_parent(
-            builder.position(local).density(0.0).collision_groups(groups[body]),
+            builder.position(local).density(0.0).collision_groups(groups[body]).active_hooks(hooks),
             handles[body],
             bodies,
         );
@@ -243,7 +288,7 @@ pub(crate) fn build(
         link_body: (0..links.len()).map(|li| (handles[body_of[li]], offset[li])).collect(),
         dof_joint,
         dof_axis,
-        self_collision,
+        pair_filter,
         multibodies,
         mounts,
     })

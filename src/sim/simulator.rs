@@ -82,12 +82,6 @@ impl Sim {
         self.time
     }
 
-    /// Whether non-adjacent robot links collide with each other (false only for robots
-    /// with more than 31 collider-carrying bodies).
-    pub fn self_collision(&self) -> bool {
-        self.world.robot.self_collision
-    }
-
     /// How many Rapier multibodies carry the robot: 1, plus one per split-off branch
     /// with [`SimConfig::split_branches`] (2 for the humanoid: trunk and arm, head).
     pub fn multibodies(&self) -> usize {

@@ -320,6 +320,10 @@ impl World {
     }
 
     fn physics_step(&mut self, params: &IntegrationParameters) {
+        let hooks: &dyn PhysicsHooks = match &self.robot.pair_filter {
+            Some(filter) => filter,
+            None => &(),
+        };
         self.pipeline.step(
             self.gravity,
             params,
@@ -332,7 +336,7 @@ impl World {
             &mut self.multibody_joints,
             &mut self.soft_bodies,
             &mut self.ccd,
-            &(),
+            hooks,
             &(),
         );
     }

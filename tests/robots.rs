@@ -1,0 +1,158 @@
+//! The robot corpus: every URDF of the `example-robot-data` package (real robots with
+//! STL, OBJ and DAE meshes), loaded as a user would, against Pinocchio.
+//!
+//! `.ci/run` installs the package into its venv; elsewhere set `REACHLAB_ROBOT_DATA` to
+//! its `share/example-robot-data/robots` directory (without either, the test says so and
+//! passes; under CI it fails). The reference, `tests/fixtures/robots/pinocchio.json`, is
+//! the output of `tests/python/robot_fixtures.py` (Pinocchio 4.1).
+
+use reachlab::RobotModel;
+use reachlab::model::{Geometry, UrdfOptions};
+use reachlab::sim::{Sim, SimConfig};
+use serde_json::Value;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// URDFs that load for kinematics but cannot be simulated, and why (besides those with
+/// no moving joints: free-flying bodies, and reachlab's robots are fixed-base).
+const NOT_SIMULATED: &[(&str, &str, &str)] = &[(
+    "romeo_description/urdf/romeo_laas_small.urdf",
+    "no such file",
+    "its visual meshes are Ogre .mesh files at file:///usr/Romeo/..., not in the package",
+)];
+
+/// The `example-robot-data` robots directory, if this machine has it.
+fn robot_data() -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os("REACHLAB_ROBOT_DATA") {
+        return Some(PathBuf::from(dir));
+    }
+    let lib = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/ci-venv/lib");
+    std::fs::read_dir(lib)
+        .ok()?
+        .flatten()
+        .map(|python| python.path().join("site-packages/cmeel.prefix/share/example-robot-data/robots"))
+        .find(|d| d.is_dir())
+}
+
+fn corpus() -> Option<(PathBuf, Value)> {
+    let Some(dir) = robot_data() else {
+        assert!(std::env::var_os("CI").is_none(), "CI must install example-robot-data (see .ci/run)");
+        eprintln!("skipped: example-robot-data is not installed (set REACHLAB_ROBOT_DATA)");
+        return None;
+    };
+    let fixture =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/robots/pinocchio.json")).unwrap();
+    Some((dir, serde_json::from_str(&fixture).unwrap()))
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+#[test]
+fn every_urdf_pinocchio_loads_loads_here_with_the_same_kinematics() {
+    let Some((dir, fixture)) = corpus() else { return };
+    let robots = fixture["robots"].as_array().unwrap();
+    let on_disk = walk(&dir);
+    assert_eq!(on_disk.len(), robots.len(), "the fixture and the installed package list different URDFs");
+    let kinematics_only = UrdfOptions { meshes: false, ..UrdfOptions::default() };
+    let (mut loaded, mut pinocchio, mut worst) = (0, 0, 0.0f64);
+    for robot in robots {
+        let rel = robot["urdf"].as_str().unwrap();
+        let path = dir.join(rel);
+        let Some(configurations) = robot["configurations"].as_array() else {
+            assert!(RobotModel::load(&path, &kinematics_only).is_err(), "{rel}: Pinocchio refuses it, we load it");
+            continue;
+        };
+        pinocchio += 1;
+        let model = RobotModel::load(&path, &kinematics_only).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        loaded += 1;
+        assert_eq!(model.dof() as u64, robot["dof"].as_u64().unwrap(), "{rel}: degrees of freedom");
+        for configuration in configurations {
+            let mut q = vec![0.0; model.dof()];
+            for (name, value) in configuration["q"].as_object().unwrap() {
+                q[model.joint_id(name).unwrap_or_else(|e| panic!("{rel}: {e}")).0] = value.as_f64().unwrap();
+            }
+            let poses = model.link_poses(&q).unwrap();
+            for (link, pose) in configuration["leaves"].as_object().unwrap() {
+                let ours = poses.get(model.link_id(link).unwrap_or_else(|e| panic!("{rel}: {e}")));
+                let p = floats(&pose["position"]);
+                let r = floats(&pose["rotation"]);
+                let rot = ours.rotation.to_rotation_matrix();
+                for i in 0..3 {
+                    worst = worst.max((ours.translation.vector[i] - p[i]).abs());
+                    for k in 0..3 {
+                        worst = worst.max((rot[(i, k)] - r[3 * i + k]).abs());
+                    }
+                }
+                assert!(worst < 1e-9, "{rel}: link '{link}' differs from Pinocchio by {worst:e}");
+            }
+        }
+    }
+    eprintln!("{loaded} of {pinocchio} URDFs Pinocchio loads load here; worst pose difference {worst:.1e}");
+    assert_eq!(loaded, pinocchio);
+}
+
+#[test]
+fn every_urdf_with_its_meshes_builds_a_simulation_and_each_repair_is_listed() {
+    let Some((dir, fixture)) = corpus() else { return };
+    let mut repairs: BTreeMap<String, usize> = BTreeMap::new();
+    let mut table = String::from(
+        "| robot | DoF | meshes | repairs | load (ms) | first Sim::new (ms) |\n|---|---|---|---|---|---|\n",
+    );
+    for robot in fixture["robots"].as_array().unwrap().iter().filter(|r| r.get("dof").is_some()) {
+        let rel = robot["urdf"].as_str().unwrap();
+        let start = Instant::now();
+        let loaded = RobotModel::from_urdf_file(dir.join(rel));
+        let load_ms = start.elapsed().as_secs_f64() * 1e3;
+        let built = loaded.and_then(|model| Ok((Sim::new(&model, SimConfig::default())?, model)));
+        let build_ms = start.elapsed().as_secs_f64() * 1e3 - load_ms;
+        let no_joints = (robot["dof"] == 0).then_some((rel, "has no moving joints", "no moving joints"));
+        if let Some((_, error, why)) = NOT_SIMULATED.iter().copied().find(|(r, ..)| *r == rel).or(no_joints) {
+            let err = built.err().unwrap_or_else(|| panic!("{rel} is listed as not simulated, but it is")).to_string();
+            assert!(err.contains(error), "{rel}: {err}");
+            table += &format!("| `{rel}` | {} | — | — | — | not simulated: {why} |\n", robot["dof"]);
+            continue;
+        }
+        let (mut sim, model) = built.unwrap_or_else(|e| panic!("{rel}: {e}"));
+        for r in model.repairs() {
+            let kind = r.problem.split_once(" (").map_or(r.problem.as_str(), |p| p.0);
+            let kind = if kind.starts_with("has principal moments") { kind.rsplit(", ").next().unwrap() } else { kind };
+            *repairs.entry(kind.to_string()).or_default() += 1;
+        }
+        let meshes = model.meshes().len();
+        for _ in 0..5 {
+            sim.step().unwrap_or_else(|e| panic!("{rel}: {e}"));
+        }
+        let strict = UrdfOptions { strict: true, ..UrdfOptions::default() };
+        match RobotModel::load(dir.join(rel), &strict) {
+            Ok(_) => assert!(model.repairs().is_empty(), "{rel}: strict loads a URDF that needed repairs"),
+            Err(e) => assert!(e.to_string().contains("strict"), "{rel}: {e}"),
+        }
+        table += &format!(
+            "| `{rel}` | {} | {meshes} | {} | {load_ms:.0} | {build_ms:.0} |\n",
+            model.dof(),
+            model.repairs().len()
+        );
+    }
+    eprintln!("{table}\nrepairs by kind: {repairs:?}");
+    let collision_meshes = |m: &RobotModel| {
+        m.links().iter().flat_map(|l| &l.collisions).filter(|c| matches!(c.1, Geometry::Mesh { .. })).count()
+    };
+    let panda = RobotModel::from_urdf_file(dir.join("panda_description/urdf/panda.urdf")).unwrap();
+    assert!(collision_meshes(&panda) > 0, "the Panda collides with its meshes");
+}
+
+fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mut out = vec![];
+    for entry in std::fs::read_dir(dir).unwrap().flatten() {
+        let path = entry.path();
+        if path.is_dir() {
+            out.extend(walk(&path));
+        } else if path.extension().is_some_and(|e| e == "urdf") {
+            out.push(path);
+        }
+    }
+    out
+}
