@@ -1,7 +1,7 @@
 //! Pieces every task shares: the home posture and its seeded perturbation, the table and
 //! ground, target markers, the hold-inside-a-tolerance rule, and config checks.
 
-use super::{Outcome, TaskRng};
+use super::{Outcome, TaskRng, Workspace};
 use crate::error::{Error, Result};
 use crate::model::{Geometry, LinkId, RobotModel};
 use crate::scene::{Body, SceneObject};
@@ -51,11 +51,11 @@ pub const TARGET_RGBA: [f32; 4] = [0.1, 0.8, 0.2, 0.6];
 /// Colour of obstacles.
 pub const OBSTACLE_RGBA: [f32; 4] = [0.85, 0.25, 0.2, 0.9];
 
-/// Empties the scene and adds the ground and the table.
-pub fn standard_scene(sim: &mut Sim) -> Result<()> {
+/// Empties the scene and adds the ground and the table, placed for the robot.
+pub fn standard_scene(sim: &mut Sim, workspace: &Workspace) -> Result<()> {
     sim.clear_scene()?;
-    sim.add_object(ground())?;
-    sim.add_object(table())
+    sim.add_object(workspace.object(ground()))?;
+    sim.add_object(workspace.object(table()))
 }
 
 /// Where an episode starts: a posture of the robot's profile, and which joints get

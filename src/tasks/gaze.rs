@@ -1,7 +1,7 @@
 //! `gaze`: keep looking at a target that moves on a seeded smooth path.
 
 use super::common::{self, Start, TARGET_RGBA, marker, non_negative, positive, range};
-use super::{Outcome, Task, TaskRng, TaskView};
+use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
@@ -69,6 +69,8 @@ pub struct GazeTask {
     goal: Goal,
     angle: f64,
     rms: common::Rms,
+    /// Where the table stands for this robot.
+    workspace: Workspace,
 }
 
 impl GazeTask {
@@ -100,6 +102,7 @@ impl GazeTask {
             goal: Goal::default(),
             angle: f64::NAN,
             rms: common::Rms::default(),
+            workspace: Workspace::of(model)?,
         })
     }
 
@@ -157,7 +160,7 @@ impl Task for GazeTask {
         self.goal = Goal { gaze_point: Some(self.target_at(0.0)), ..Goal::default() };
         self.angle = common::gaze_angle(&model.link_poses(q0)?, self.gaze, &self.target());
         self.rms = common::Rms::default();
-        common::standard_scene(sim)?;
+        common::standard_scene(sim, &self.workspace)?;
         sim.add_object(marker("target", self.target(), 0.03, TARGET_RGBA))
     }
 

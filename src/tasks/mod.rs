@@ -11,6 +11,7 @@ mod push;
 mod reach;
 mod track;
 mod unreachable;
+mod workspace;
 
 pub use common::{TABLE_TOP, ground, table};
 pub use gaze::{GazeConfig, GazeTask};
@@ -20,6 +21,7 @@ pub use push::{Push, PushConfig};
 pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
 pub use unreachable::{Unreachable, UnreachableConfig};
+pub use workspace::{HUMANOID_REACH, Workspace};
 
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};

@@ -3,7 +3,7 @@
 //! one is a contact the simulator resolves, and a failure of the task.
 
 use super::common::{self, Hold, OBSTACLE_RGBA, Start, TARGET_RGBA, marker, non_negative, positive};
-use super::{Outcome, Task, TaskRng, TaskView};
+use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::controllers::{ControlInput, ObstacleDistance};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
@@ -95,6 +95,8 @@ pub struct ObstacleReach {
     collided: bool,
     error: f64,
     observation: [f64; 7],
+    /// The humanoid's scene on this robot.
+    workspace: Workspace,
 }
 
 impl ObstacleReach {
@@ -122,11 +124,20 @@ impl ObstacleReach {
             collided: false,
             error: f64::INFINITY,
             observation: [0.0; 7],
+            workspace: Workspace::of(model)?,
         })
     }
 
-    /// Start point, target and obstacles (as scene objects) for one draw.
+    /// Start point, target and obstacles (as scene objects) for one draw, placed for
+    /// the robot.
     fn layout(&self, rng: &mut TaskRng) -> (Vector3<f64>, Vector3<f64>, Vec<SceneObject>) {
+        let (start, target, objects) = self.humanoid_layout(rng);
+        let ws = &self.workspace;
+        (ws.point(start), ws.point(target), objects.into_iter().map(|o| ws.object(o)).collect())
+    }
+
+    /// [`ObstacleReach::layout`] in the humanoid's frame.
+    fn humanoid_layout(&self, rng: &mut TaskRng) -> (Vector3<f64>, Vector3<f64>, Vec<SceneObject>) {
         let j = self.config.jitter;
         let mut jitter = |v: Vector3<f64>| v + Vector3::from_fn(|_, _| common::uniform(rng, [-j, j]));
         let solid = |id: &str, geometry: Geometry, at: Vector3<f64>, body: Body| SceneObject {
@@ -223,7 +234,7 @@ impl ObstacleReach {
     }
 
     fn ball_at(&self, t: f64) -> Vector3<f64> {
-        self.ball_start - Vector3::new(0.0, 0.0, FALL_SPEED * t)
+        self.ball_start - Vector3::new(0.0, 0.0, self.workspace.length(FALL_SPEED) * t)
     }
 
     fn measure(&mut self, hand: Vector3<f64>) {
@@ -284,8 +295,8 @@ impl Task for ObstacleReach {
     fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
         let model = sim.model().clone();
         let mut poses = model.new_link_poses();
-        let mut distances = ObstacleDistance::new(&model, 0.03, 1);
-        let ball_velocity = Vector3::new(0.0, 0.0, -FALL_SPEED);
+        let mut distances = ObstacleDistance::new(&model, self.workspace.length(0.03), 1);
+        let ball_velocity = Vector3::new(0.0, 0.0, -self.workspace.length(FALL_SPEED));
         for _ in 0..common::MAX_DRAWS {
             let (start, target, objects) = self.layout(rng);
             let (miss, q) =
@@ -293,7 +304,7 @@ impl Task for ObstacleReach {
             if miss > 1e-3 {
                 continue;
             }
-            let mut scene = vec![common::table()];
+            let mut scene = vec![self.workspace.object(common::table())];
             scene.extend(objects);
             let goal = Goal {
                 hand_position: Some(target),
@@ -324,7 +335,7 @@ impl Task for ObstacleReach {
             self.collided = false;
             self.measure(start);
             sim.clear_scene()?;
-            sim.add_object(common::ground())?;
+            sim.add_object(self.workspace.object(common::ground()))?;
             for object in scene {
                 sim.add_object(object)?;
             }

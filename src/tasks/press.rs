@@ -2,7 +2,7 @@
 //! hold it) and `slide` (keep pressing while moving along a line on the table).
 
 use super::common::{self, Start, TABLE_TOP, TARGET_RGBA, marker, non_negative, positive, range};
-use super::{Outcome, Task, TaskRng, TaskView};
+use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
@@ -121,6 +121,8 @@ pub struct Press {
     goal: Goal,
     offset: Vector3<f64>,
     done: bool,
+    /// The humanoid's scene on this robot.
+    workspace: Workspace,
 }
 
 impl Press {
@@ -156,6 +158,7 @@ impl Press {
             goal: Goal::default(),
             offset: Vector3::zeros(),
             done: false,
+            workspace: Workspace::of(model)?,
         })
     }
 
@@ -164,7 +167,8 @@ impl Press {
     fn reference(&self, time: f64) -> Vector3<f64> {
         match (self.config.kind, self.touched_at) {
             (Contact::Slide, Some(t0)) => {
-                let s = (self.config.slide_speed * (time - t0)).min(self.config.slide_length);
+                let ws = &self.workspace;
+                let s = (ws.length(self.config.slide_speed) * (time - t0)).min(ws.length(self.config.slide_length));
                 self.point + self.direction * s
             }
             _ => self.point,
@@ -213,7 +217,9 @@ impl Task for Press {
     fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
         let model = sim.model().clone();
         self.start.draw(rng, &model, 0.1, q0)?;
-        self.point = Vector3::new(common::uniform(rng, [0.42, 0.52]), common::uniform(rng, [-0.35, -0.2]), TABLE_TOP);
+        let ws = &self.workspace;
+        self.point =
+            ws.point(Vector3::new(common::uniform(rng, [0.42, 0.52]), common::uniform(rng, [-0.35, -0.2]), TABLE_TOP));
         let heading = common::uniform(rng, [1.2, 1.9]); // roughly leftward
         self.direction = Vector3::new(heading.cos(), heading.sin(), 0.0);
         self.target_force = common::uniform(rng, self.config.force);
@@ -225,13 +231,13 @@ impl Task for Press {
         self.done = false;
         self.offset = model.frame_pose(q0, self.hand)?.translation.vector - self.point;
         self.goal = Goal { hand_position: Some(self.point), gaze_point: Some(self.point), ..Goal::default() };
-        common::standard_scene(sim)?;
-        sim.add_object(marker("target", self.point, 0.015, TARGET_RGBA))?;
+        common::standard_scene(sim, ws)?;
+        sim.add_object(marker("target", self.point, ws.length(0.015), TARGET_RGBA))?;
         if self.config.kind == Contact::Slide {
             sim.add_object(marker(
                 "slide_end",
-                self.point + self.direction * self.config.slide_length,
-                0.015,
+                self.point + self.direction * ws.length(self.config.slide_length),
+                ws.length(0.015),
                 TARGET_RGBA,
             ))?;
         }
@@ -259,7 +265,7 @@ impl Task for Press {
                 let along = if self.config.kind == Contact::Slide
                     && time < self.touched_at.unwrap_or(time) + self.slide_time()
                 {
-                    self.direction * self.config.slide_speed
+                    self.direction * self.workspace.length(self.config.slide_speed)
                 } else {
                     Vector3::zeros()
                 };

@@ -2,7 +2,7 @@
 //! actuated: the hand moves it only through contact (under-actuated).
 
 use super::common::{self, Hold, Start, TABLE_TOP, TARGET_RGBA, marker, non_negative, positive};
-use super::{Outcome, Task, TaskRng, TaskView};
+use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
 use crate::scene::Goal;
@@ -81,6 +81,8 @@ pub struct Push {
     phase: Phase,
     hold: Hold,
     goal: Goal,
+    /// The humanoid's scene on this robot.
+    workspace: Workspace,
 }
 
 impl Push {
@@ -109,6 +111,7 @@ impl Push {
             phase: Phase::Above,
             hold: Hold::default(),
             goal: Goal::default(),
+            workspace: Workspace::of(model)?,
         })
     }
 
@@ -121,25 +124,26 @@ impl Push {
     /// The pushing reference for the current phase, advancing the phase (m).
     fn reference(&mut self) -> Vector3<f64> {
         let u = self.direction();
-        let h = self.config.half_size;
-        let height = Vector3::new(0.0, 0.0, TABLE_TOP + PUSH_HEIGHT);
+        let ws = &self.workspace;
+        let h = ws.length(self.config.half_size);
+        let height = Vector3::new(0.0, 0.0, ws.height(TABLE_TOP + PUSH_HEIGHT));
         let flat = |p: Vector3<f64>| Vector3::new(p.x, p.y, 0.0);
-        let line_up = flat(self.cube - u * (h + STANDOFF)) + height;
-        let above = line_up + Vector3::new(0.0, 0.0, CLEARANCE);
+        let line_up = flat(self.cube - u * (h + ws.length(STANDOFF))) + height;
+        let above = line_up + Vector3::new(0.0, 0.0, ws.length(CLEARANCE));
         let offset = flat(self.hand_at - self.cube);
         let lateral = (offset - u * offset.dot(&u)).norm();
         let behind = -offset.dot(&u);
         let near = |p: &Vector3<f64>, r: f64| (self.hand_at - p).norm() < r;
         self.phase = match self.phase {
-            Phase::Above if near(&above, 0.03) => Phase::LineUp,
-            Phase::LineUp if near(&line_up, 0.015) => Phase::Push,
-            Phase::Push if lateral > REALIGN || behind < 0.0 => Phase::Above,
+            Phase::Above if near(&above, ws.length(0.03)) => Phase::LineUp,
+            Phase::LineUp if near(&line_up, ws.length(0.015)) => Phase::Push,
+            Phase::Push if lateral > ws.length(REALIGN) || behind < 0.0 => Phase::Above,
             phase => phase,
         };
         match self.phase {
             Phase::Above => above,
             Phase::LineUp => line_up,
-            Phase::Push => flat(self.cube - u * h + u * LEAD) + height,
+            Phase::Push => flat(self.cube - u * h + u * ws.length(LEAD)) + height,
         }
     }
 
@@ -186,29 +190,36 @@ impl Task for Push {
     fn reset(&mut self, rng: &mut TaskRng, sim: &mut Sim, q0: &mut [f64]) -> Result<()> {
         let model = sim.model().clone();
         self.start.draw(rng, &model, 0.05, q0)?;
+        let ws = self.workspace;
         let h = self.config.half_size;
-        self.cube =
-            Vector3::new(common::uniform(rng, [0.45, 0.52]), common::uniform(rng, [-0.3, -0.18]), TABLE_TOP + h);
+        self.cube = ws.point(Vector3::new(
+            common::uniform(rng, [0.45, 0.52]),
+            common::uniform(rng, [-0.3, -0.18]),
+            TABLE_TOP + h,
+        ));
+        let h = ws.length(h);
         // Away from the body: forward, or forward and to either side.
         let heading = common::uniform(rng, [-0.8, 1.2]);
-        let distance = common::uniform(rng, self.config.distance);
+        let distance = ws.length(common::uniform(rng, self.config.distance));
         self.goal_centre = self.cube + distance * Vector3::new(heading.cos(), heading.sin(), 0.0);
         self.hand_at = model.frame_pose(q0, self.hand)?.translation.vector;
         self.phase = Phase::Above;
         self.hold = Hold::default();
         let reference = self.reference();
         self.goal = Goal { hand_position: Some(reference), gaze_point: Some(self.cube), ..Goal::default() };
-        common::standard_scene(sim)?;
+        common::standard_scene(sim, &ws)?;
+        let mass = self.config.mass * ws.scale.powi(3); // the same density
         sim.add_object(SceneObject {
             id: "cube".into(),
             geometry: Geometry::Box { half_extents: Vector3::repeat(h) },
             pose: Isometry3::translation(self.cube.x, self.cube.y, self.cube.z),
             rgba: [0.2, 0.4, 0.9, 1.0],
-            body: Body::Dynamic { mass: self.config.mass },
+            body: Body::Dynamic { mass },
         })?;
         self.cube_index = sim.object_index("cube")?;
         let g = self.goal_centre;
-        sim.add_object(marker("goal", Vector3::new(g.x, g.y, TABLE_TOP + 0.002), self.config.tolerance, TARGET_RGBA))
+        let top = ws.height(TABLE_TOP) + 0.002;
+        sim.add_object(marker("goal", Vector3::new(g.x, g.y, top), self.config.tolerance, TARGET_RGBA))
     }
 
     fn update(&mut self, _time: f64, _sim: &mut Sim) -> Result<()> {

@@ -3,7 +3,7 @@
 //! the target in view) and `singular_start` (position, from a stretched arm).
 
 use super::common::{self, Hold, Start, TARGET_RGBA, marker, non_negative, positive, range};
-use super::{Outcome, ResetOptions, Task, TaskRng, TaskView};
+use super::{Outcome, ResetOptions, Task, TaskRng, TaskView, Workspace};
 use crate::error::{Error, Result};
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
@@ -143,7 +143,8 @@ const POSE_OBSERVATION: [&str; 10] = [
 /// Reach: the hand frame's origin must come within `tolerance` of a target and stay
 /// there for `hold_time` (with the orientation and gaze conditions of the preset).
 /// Position targets are drawn uniformly in a spherical sector about the right shoulder
-/// (radius, azimuth, elevation; above `min_height`); pose targets are the hand poses of
+/// (radius, azimuth, elevation; above `min_height`; lengths and heights are the
+/// humanoid's, carried onto other robots by their [`Workspace`]); pose targets are the hand poses of
 /// random postures, so every target is kinematically reachable (collisions with the body
 /// or the table are not checked).
 ///
@@ -163,6 +164,8 @@ pub struct Reach {
     /// The gaze frame, if the robot has one (its angle observed as 0 without).
     gaze: Option<LinkId>,
     shoulder: Vector3<f64>,
+    /// The humanoid's lengths and heights on this robot.
+    workspace: Workspace,
     start: Start,
     goal: Goal,
     target: Vector3<f64>,
@@ -190,6 +193,7 @@ impl Reach {
             hand: roles.hand,
             gaze,
             shoulder,
+            workspace: Workspace::of(model)?,
             start,
             config,
             goal: Goal::default(),
@@ -221,12 +225,13 @@ impl Reach {
                 let pose = model.frame_pose(&q, self.hand)?;
                 (pose.translation.vector, Some(pose.rotation))
             } else {
-                let radius = common::uniform(rng, c.radius);
+                let radius = self.workspace.length(common::uniform(rng, c.radius));
                 let az = common::uniform(rng, c.azimuth);
                 let el = common::uniform(rng, c.elevation);
                 (common::spherical(self.shoulder, radius, az, el), None)
             };
-            if p.z >= c.min_height && (p - start).norm() >= c.min_travel {
+            let ws = &self.workspace;
+            if p.z >= ws.height(c.min_height) && (p - start).norm() >= ws.length(c.min_travel) {
                 return Ok((p, r));
             }
         }
@@ -284,7 +289,7 @@ impl Task for Reach {
         };
         self.hold = Hold::default();
         self.measure(&model.link_poses(q0)?);
-        common::standard_scene(sim)?;
+        common::standard_scene(sim, &self.workspace)?;
         sim.add_object(marker("target", target, self.config.tolerance, TARGET_RGBA))
     }
 

@@ -2,7 +2,7 @@
 //! no constraint is active, so pushing along the reference's velocity suffices).
 
 use super::common::{self, Start, TARGET_RGBA, marker, non_negative, positive, range};
-use super::{Outcome, Task, TaskRng, TaskView};
+use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
@@ -65,6 +65,8 @@ pub struct Track {
     error: f64,
     offset: Vector3<f64>,
     rms: common::Rms,
+    /// The humanoid's lengths on this robot.
+    workspace: Workspace,
 }
 
 impl Track {
@@ -94,6 +96,7 @@ impl Track {
             error: 0.0,
             offset: Vector3::zeros(),
             rms: common::Rms::default(),
+            workspace: Workspace::of(model)?,
         })
     }
 
@@ -150,15 +153,15 @@ impl Task for Track {
         let ranges = [c.amplitude_x, c.amplitude_yz, c.amplitude_yz];
         for (i, r) in ranges.into_iter().enumerate() {
             let sign = if common::uniform(rng, [0.0, 1.0]) < 0.5 { -1.0 } else { 1.0 };
-            self.amplitude[i] = sign * common::uniform(rng, r);
+            self.amplitude[i] = sign * self.workspace.length(common::uniform(rng, r));
             self.omega[i] = std::f64::consts::TAU * common::uniform(rng, c.frequency);
         }
         self.set_goal(0.0);
         self.error = 0.0;
         self.offset = Vector3::zeros();
         self.rms = common::Rms::default();
-        common::standard_scene(sim)?;
-        sim.add_object(marker("reference", self.origin, 0.01, TARGET_RGBA))
+        common::standard_scene(sim, &self.workspace)?;
+        sim.add_object(marker("reference", self.origin, self.workspace.length(0.01), TARGET_RGBA))
     }
 
     fn update(&mut self, time: f64, sim: &mut Sim) -> Result<()> {

@@ -3,7 +3,7 @@
 //! singular stretched posture.
 
 use super::common::{self, Hold, Start, TARGET_RGBA, marker, non_negative, positive, range};
-use super::{Outcome, Task, TaskRng, TaskView};
+use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
@@ -77,6 +77,8 @@ pub struct Unreachable {
     offset: Vector3<f64>,
     hold: Hold,
     violation: f64,
+    /// The humanoid's lengths on this robot.
+    workspace: Workspace,
 }
 
 impl Unreachable {
@@ -111,6 +113,7 @@ impl Unreachable {
             offset: Vector3::zeros(),
             hold: Hold::default(),
             violation: 0.0,
+            workspace: Workspace::of(model)?,
         })
     }
 
@@ -162,12 +165,12 @@ impl Task for Unreachable {
         for _ in 0..common::MAX_DRAWS {
             let target = common::spherical(
                 self.shoulder,
-                common::uniform(rng, c.radius),
+                self.workspace.length(common::uniform(rng, c.radius)),
                 common::uniform(rng, c.azimuth),
                 common::uniform(rng, c.elevation),
             );
             let (closest, _) = crate::ik::hand_position_ik(&model, self.hand, &target, &starts, 300)?;
-            if closest >= c.min_gap {
+            if closest >= self.workspace.length(c.min_gap) {
                 found = Some((target, closest));
                 break;
             }
@@ -179,8 +182,8 @@ impl Task for Unreachable {
         self.goal = Goal { hand_position: Some(target), gaze_point: Some(target), ..Goal::default() };
         self.hold = Hold::default();
         self.violation = 0.0;
-        common::standard_scene(sim)?;
-        sim.add_object(marker("target", target, 0.03, TARGET_RGBA))
+        common::standard_scene(sim, &self.workspace)?;
+        sim.add_object(marker("target", target, self.workspace.length(0.03), TARGET_RGBA))
     }
 
     fn goal(&self) -> &Goal {
