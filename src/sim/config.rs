@@ -84,6 +84,14 @@ pub struct SimConfig {
     /// Recordings made before this switch existed ran with it on.
     #[serde(default = "rapier_recycling")]
     pub contact_recycling: bool,
+    /// Whether a reset puts the robot's colliders on its links before the first step
+    /// (default true). Rapier moves a multibody's colliders only when it integrates a
+    /// step, so without this the first step's contacts are those of the configuration
+    /// the world was built in (q = 0, within the limits): the UR5, whose q = 0 lays its
+    /// arm across the table, started every episode touching it. Off for recordings made
+    /// before it existed.
+    #[serde(default)]
+    pub reset_colliders: bool,
 }
 
 /// Rapier's default prediction distance (m), which every recording made before
@@ -115,6 +123,7 @@ impl Default for SimConfig {
             split_branches: true,
             contact_prediction: rapier_prediction(),
             contact_recycling: false,
+            reset_colliders: true,
         }
     }
 }
@@ -132,6 +141,7 @@ impl SimConfig {
             split_branches: false,
             contact_prediction: rapier_prediction(),
             contact_recycling: rapier_recycling(),
+            reset_colliders: false,
             ..Self::default()
         }
     }

@@ -101,7 +101,7 @@ impl Sim {
         for ((r, &qi), lim) in self.reference.iter_mut().zip(q).zip(self.model.limits()) {
             *r = lim.clamp_position(qi);
         }
-        world.set_positions(&self.reference)?;
+        world.set_positions(&self.reference, self.config.reset_colliders)?;
         self.world = world;
         self.q_now.copy_from_slice(&self.reference);
         self.command.fill(0.0);

@@ -222,7 +222,7 @@ impl World {
     }
 
     /// Moves every joint to `q` (already within limits) at rest and updates link poses.
-    pub fn set_positions(&mut self, q: &[f64]) -> Result<()> {
+    pub fn set_positions(&mut self, q: &[f64], place_colliders: bool) -> Result<()> {
         for (((&h, &idx), axis), &target) in
             self.robot.dof_joint.iter().zip(&self.dof_index).zip(&self.robot.dof_axis).zip(q)
         {
@@ -234,6 +234,17 @@ impl World {
         }
         for i in 0..self.robot.multibodies.len() {
             self.refresh_poses(i)?;
+        }
+        // Rapier moves the colliders of a multibody's links only when it integrates a
+        // step: put them on their bodies, so the first step's contacts are those of `q`
+        // (SimConfig::reset_colliders).
+        let bodies = &self.bodies;
+        for (_, collider) in self.colliders.iter_mut().filter(|_| place_colliders) {
+            if let (Some(body), Some(&local)) =
+                (collider.parent().and_then(|h| bodies.get(h)), collider.position_wrt_parent())
+            {
+                collider.set_position(*body.position() * local);
+            }
         }
         self.settle();
         Ok(())
