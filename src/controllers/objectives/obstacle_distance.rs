@@ -4,20 +4,32 @@ use crate::controllers::{ControlInput, Objective};
 use crate::model::{Geometry, LinkId, RobotModel};
 use nalgebra::{DMatrix, Isometry3, Point3, Vector3};
 use rapier3d::parry::query;
-use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, Shape};
+use rapier3d::parry::shape::{Ball, Capsule, Cuboid, Cylinder, Shape, SharedShape};
 
-/// A primitive shape held by value (no allocation per query).
-#[derive(Debug, Clone, Copy)]
+/// A primitive shape held by value, or a mesh's shared convex hull (no allocation per
+/// query).
+#[derive(Clone)]
 enum Primitive {
     Ball(Ball),
     Cuboid(Cuboid),
     Cylinder(Cylinder),
     Capsule(Capsule),
+    Hull(SharedShape),
+}
+
+impl std::fmt::Debug for Primitive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Primitive::Hull(_) => write!(f, "Hull"),
+            other => write!(f, "{:?}", other.shape().shape_type()),
+        }
+    }
 }
 
 impl Primitive {
     /// The parry shape and the pose of its frame relative to the geometry frame (parry
-    /// cylinders lie along y, URDF cylinders along z).
+    /// cylinders lie along y, URDF cylinders along z); a mesh is its convex hull, as the
+    /// simulator collides with it (none for a mesh read without its triangles).
     fn of(geometry: &Geometry) -> Option<(Self, Isometry3<f64>)> {
         let along_z = Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2);
         Some(match *geometry {
@@ -32,7 +44,8 @@ impl Primitive {
             Geometry::Capsule { radius, length } => {
                 (Primitive::Capsule(Capsule::new_z(0.5 * length as f32, radius as f32)), Isometry3::identity())
             }
-            Geometry::Mesh { .. } => return None,
+            Geometry::Mesh { mesh: Some(ref mesh), .. } => (Primitive::Hull(mesh.hull()?), Isometry3::identity()),
+            Geometry::Mesh { mesh: None, .. } => return None,
         })
     }
 
@@ -42,6 +55,7 @@ impl Primitive {
             Primitive::Cuboid(s) => s,
             Primitive::Cylinder(s) => s,
             Primitive::Capsule(s) => s,
+            Primitive::Hull(s) => s.as_ref(),
         }
     }
 }
