@@ -97,34 +97,32 @@ pub fn median(v: &mut [f64]) -> Option<f64> {
     Some(if v.len() % 2 == 1 { v[mid] } else { 0.5 * (v[mid - 1] + v[mid]) })
 }
 
-/// Runs `episodes` episodes (seeds `seed` …) of every task under every controller with
-/// the physics settings `sim` (checked before any work starts), on
+/// Runs one episode per seed of every task under every controller on
+/// `model` with the physics settings `sim` (checked before any work starts), on
 /// up to `threads` worker threads (each cell is independent and seeded, so the result
 /// does not depend on the thread count). With `record`, episode files go to
 /// `record/TASK/CONTROLLER_seedS.mcap`. Cells come back in task-major order.
 pub fn evaluate(
+    model: &RobotModel,
     tasks: &[String],
     controllers: &[String],
     sim: &SimConfig,
-    episodes: u64,
-    seed: u64,
+    seeds: &[u64],
     record: Option<&Path>,
     threads: usize,
 ) -> Result<Vec<Cell>> {
-    let model = RobotModel::humanoid()?;
-    Sim::new(&model, *sim)?;
+    Sim::new(model, *sim)?;
     // Fail on a bad name before any work starts.
     for t in tasks {
-        make_task(t, &model)?;
+        make_task(t, model)?;
     }
     for c in controllers {
-        make_controller(c, &model)?;
+        make_controller(c, model)?;
     }
     let pairs: Vec<(&String, &String)> = tasks.iter().flat_map(|t| controllers.iter().map(move |c| (t, c))).collect();
     let next = AtomicUsize::new(0);
     // A stop request ends every worker's episode at its next step, and no new cell starts.
     let generation = crate::stop::stop_generation();
-    let seeds: Vec<u64> = (0..episodes).map(|i| seed.wrapping_add(i)).collect();
     let mut done: Vec<(usize, Result<Cell>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads.clamp(1, pairs.len().max(1)))
             .map(|_| {
@@ -136,7 +134,7 @@ pub fn evaluate(
                         if crate::stop::stopped_since(generation) {
                             break cells;
                         }
-                        cells.push((i, run_cell(&model, task, controller, sim, &seeds, record, generation)));
+                        cells.push((i, run_cell(model, task, controller, sim, seeds, record, generation)));
                     }
                 })
             })

@@ -14,10 +14,12 @@ use rand::SeedableRng;
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-/// Env steps per second of `reach` with `joint_velocity` actions (pre-generated uniform
-/// samples, as the MuJoCo anchor does), finished episodes reset inside the timing.
-pub fn env_rate(sim: SimConfig, steps: usize) -> Result<f64> {
-    let mut env = crate::gym::make("reach", EnvConfig { sim, ..Default::default() })?;
+/// Env steps per second of `reach` on `model` with `joint_velocity` actions
+/// (pre-generated uniform samples, as the MuJoCo anchor does), finished episodes reset
+/// inside the timing.
+pub fn env_rate(model: &RobotModel, sim: SimConfig, steps: usize) -> Result<f64> {
+    let task = make_task("reach", model)?;
+    let mut env = crate::gym::TaskEnv::new(model.clone(), task, EnvConfig { sim, ..Default::default() })?;
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
     let actions: Vec<Vec<f32>> = (0..1000).map(|_| env.action_space().sample(&mut rng)).collect();
     let mut obs = vec![0.0; env.observation_space().dim()];

@@ -94,15 +94,15 @@ pub struct SettingsRow {
 /// limit violation and the deepest penetration.
 pub fn settings_row(config: SimConfig, steps: usize, repeats: usize) -> Result<SettingsRow> {
     let model = RobotModel::humanoid()?;
-    let rate = median_of(repeats, || env_rate(config, steps))?;
+    let rate = median_of(repeats, || env_rate(&model, config, steps))?;
     let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let cells = evaluate(
+        &model,
         &names(&["push", "press", "slide"]),
         &names(&["dls", "qp", "minjerk"]),
         &config,
-        20,
-        0,
+        &(0..20).collect::<Vec<u64>>(),
         None,
         threads,
     )?;

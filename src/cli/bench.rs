@@ -2,6 +2,7 @@
 //! (medians of repeats), the speed and accuracy of candidate physics settings, and how
 //! the cost grows with degrees of freedom, obstacles and envs.
 
+use super::settings::RobotArgs;
 use clap::Args;
 use reachlab::Result;
 use reachlab::RobotModel;
@@ -35,6 +36,10 @@ pub struct BenchArgs {
     /// on a machine whose speed drifts, as `bench/compare.sh` does).
     #[arg(long, conflicts_with = "settings")]
     env_only: bool,
+    /// The robot of the env-step rates and the physics step (the other figures are the
+    /// humanoid's).
+    #[command(flatten)]
+    robot: RobotArgs,
 }
 
 fn run_settings(args: &BenchArgs) -> Result<()> {
@@ -148,7 +153,8 @@ fn print_rates(as_json: bool, out: &Value, rates: &[(&str, f64, f64)], repeats: 
         out!("{}", serde_json::to_string_pretty(out).unwrap_or_default());
         return Ok(());
     }
-    out!("reach, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
+    let robot = out["robot"].as_str().unwrap_or("");
+    out!("reach on {robot}, joint_velocity actions, one thread (median of {repeats} × {steps} steps):");
     for (label, rate, period) in rates {
         out!(
             "  control period {label}: {rate:8.0} env steps/s  {:6.1} µs/step  {:6.1} ms per simulated s",
@@ -165,6 +171,12 @@ fn machine() -> Value {
             .and_then(|s| s.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())),
         "cores": std::thread::available_parallelism().map_or(1, |n| n.get()),
     })
+}
+
+/// How many of the robot's collision shapes are meshes (collided as convex hulls).
+fn mesh_colliders(robot: &RobotModel) -> usize {
+    let shapes = robot.links().iter().flat_map(|l| &l.collisions);
+    shapes.filter(|(_, g)| matches!(g, reachlab::model::Geometry::Mesh { .. })).count()
 }
 
 pub fn run(args: BenchArgs) -> Result<()> {
@@ -192,19 +204,22 @@ pub fn run(args: BenchArgs) -> Result<()> {
         ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", at(0.05, 1)),
         ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", pusher_setting()),
     ];
-    let humanoid = RobotModel::humanoid()?;
+    let robot = args.robot.load()?;
+    let bare = robot.clone().without_collisions();
     let mut samples = vec![Vec::new(); settings.len()];
-    let mut physics = vec![];
+    let (mut physics, mut physics_bare) = (vec![], vec![]);
     for _ in 0..repeats {
         for (i, &(_, _, config)) in settings.iter().enumerate() {
-            samples[i].push(env_rate(config, steps)?);
+            samples[i].push(env_rate(&robot, config, steps)?);
         }
         if !args.env_only {
-            physics.push(physics_step_us(&humanoid, 0, steps)?);
+            physics.push(physics_step_us(&robot, 0, steps)?);
+            physics_bare.push(physics_step_us(&bare, 0, steps)?);
         }
     }
     let mut out = json!({
         "machine": machine(),
+        "robot": robot.name(), "dof": robot.dof(), "mesh_colliders": mesh_colliders(&robot),
         "task": "reach", "action_mode": "joint_velocity", "steps": steps, "repeats": repeats,
         "control_period_s": default.control_dt(),
     });
@@ -222,13 +237,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return print_rates(args.json, &out, &rates, repeats, steps);
     }
     let ticks = control_ticks(200)?;
-    let physics = median(physics);
+    let (physics, physics_bare) = (median(physics), median(physics_bare));
     let blocks = PARALLEL_BLOCKS_PER_REPEAT * repeats;
     let two = parallel(2, blocks, block_rounds(steps))?;
     let overhead = recording_overhead(repeats)?;
     if let Some(o) = out.as_object_mut() {
         o.extend([
             ("physics_step_us".into(), json!(physics)),
+            ("physics_step_without_colliders_us".into(), json!(physics_bare)),
             ("physics_dt_s".into(), json!(default.dt)),
             ("control_tick_us".into(), json!(ticks)),
             ("vec_env_steps_per_s".into(), json!(two.vec_env_steps_per_s)),
@@ -255,7 +271,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
         100.0 * two.vec_env_efficiency,
         blocks
     );
-    out!("physics step (dt {} s, humanoid alone): {:.1} µs", default.dt, physics);
+    out!(
+        "physics step (dt {} s, {} alone): {:.1} µs; without its {} colliders ({} of them mesh hulls) {:.1} µs",
+        default.dt,
+        robot.name(),
+        physics,
+        robot.links().iter().map(|l| l.collisions.len()).sum::<usize>(),
+        mesh_colliders(&robot),
+        physics_bare
+    );
     out!(
         "recording (track, dls): {:+.1} % of the simulation thread's CPU time, {:+.1} % wall time per episode",
         100.0 * overhead.0,

@@ -1,6 +1,6 @@
 //! `reachlab eval`: every controller on every task over the same seeds, one table.
 
-use super::settings::PhysicsArgs;
+use super::settings::{PhysicsArgs, RobotArgs};
 use clap::{Args, ValueEnum};
 use reachlab::controllers::CONTROLLERS;
 use reachlab::eval::{csv, evaluate, markdown, success_grid};
@@ -44,6 +44,8 @@ pub struct EvalArgs {
     out: PathBuf,
     #[command(flatten)]
     physics: PhysicsArgs,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Worker threads [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
@@ -73,14 +75,26 @@ fn names(flag: &str, list: &str, all: &[&str]) -> Result<Vec<String>> {
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    let tasks = names("tasks", &args.tasks, TASKS)?;
+    let model = args.robot.load()?;
+    let mut tasks = names("tasks", &args.tasks, TASKS)?;
+    if args.tasks == "all" {
+        // Every task the robot can do; say why each other one is left out.
+        tasks.retain(|t| match reachlab::tasks::make_task(t, &model) {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!("skipped task {t}: {e}");
+                false
+            }
+        });
+    }
     let controllers = names("controllers", &args.controllers, CONTROLLERS)?;
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
     let mut sim = SimConfig::default();
     args.physics.apply(&mut sim)?;
-    let cells = evaluate(&tasks, &controllers, &sim, args.episodes, args.seed, record, threads)?;
+    let seeds: Vec<u64> = (0..args.episodes).map(|i| args.seed.wrapping_add(i)).collect();
+    let cells = evaluate(&model, &tasks, &controllers, &sim, &seeds, record, threads)?;
     match args.format {
         Format::Md => out!("{}", markdown(&cells).trim_end()),
         Format::Grid => out!("{}", success_grid(&cells).trim_end()),

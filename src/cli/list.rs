@@ -1,4 +1,5 @@
-//! `reachlab list`: every task and controller with parameters, defaults and units.
+//! `reachlab list`: every task and controller with parameters, defaults and units, and
+//! the shipped robots.
 
 use reachlab::controllers::{CONTROLLERS, make_controller};
 use reachlab::gym::{ActionMode, ENVS, Env, EnvConfig};
@@ -34,5 +35,17 @@ pub fn run() -> Result<()> {
     let modes = [ActionMode::JointVelocity, ActionMode::hand_velocity(), ActionMode::residual()];
     let modes: Vec<String> = modes.iter().map(|m| format!("{} [{}]", m.name(), m.dim(13))).collect();
     out!("  action modes: {}", modes.join(", "));
+    out!("robots (--robot NAME, or a URDF with --hand LINK, or a robot profile .toml):");
+    for name in reachlab::model::SHIPPED_ROBOTS {
+        let robot = reachlab::model::RobotChoice::named(name).load()?;
+        let p = robot.profile();
+        out!(
+            "  {name}: {} DoF, hand '{}', {} arm joints, gaze {}",
+            robot.dof(),
+            p.hand,
+            p.arm_joints.len(),
+            p.gaze.as_ref().map_or("none", |g| g.frame.as_str())
+        );
+    }
     Ok(())
 }

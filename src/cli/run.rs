@@ -1,13 +1,13 @@
 //! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
 
 use super::progress::Progress;
-use super::settings::{PhysicsArgs, RunFile, RunSettings, parse_param};
+use super::settings::{PhysicsArgs, RobotArgs, RunFile, RunSettings, load_robot, parse_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::engine::{Engine, EpisodeMetrics, Recorder};
 use reachlab::record::LiveServer;
 use reachlab::tasks::make_task;
-use reachlab::{Error, Result, RobotModel};
+use reachlab::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -42,6 +42,8 @@ pub struct RunArgs {
     min_jerk: Option<f64>,
     #[command(flatten)]
     physics: PhysicsArgs,
+    #[command(flatten)]
+    robot: RobotArgs,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     json: bool,
@@ -82,13 +84,14 @@ impl RunArgs {
             s.min_jerk = self.min_jerk;
         }
         self.physics.apply(&mut s.sim)?;
+        self.robot.apply(&mut s.robot);
         Ok(s)
     }
 }
 
 pub fn run(args: RunArgs) -> Result<()> {
     let s = args.settings()?;
-    let model = RobotModel::humanoid()?;
+    let model = load_robot(&s.robot)?;
     let mut controller = make_controller(&s.controller, &model)?;
     for (name, value) in &s.params {
         controller.set_param(name, *value)?;

@@ -1,8 +1,9 @@
 //! Settings of `reachlab run`: defaults, then a TOML file (`--config`), then flags.
 
 use clap::Args;
+use reachlab::model::RobotChoice;
 use reachlab::sim::SimConfig;
-use reachlab::{Error, Result};
+use reachlab::{Error, Result, RobotModel};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -22,6 +23,8 @@ pub struct RunSettings {
     /// Physics settings (`dt`, `substeps`, `solver_iterations`, `split_branches`,
     /// `contact_prediction` and `contact_recycling` can be set).
     pub sim: SimConfig,
+    /// The robot.
+    pub robot: RobotChoice,
 }
 
 impl Default for RunSettings {
@@ -36,6 +39,7 @@ impl Default for RunSettings {
             record: true,
             min_jerk: None,
             sim: SimConfig::default(),
+            robot: RobotChoice::default(),
         }
     }
 }
@@ -51,6 +55,7 @@ impl Default for RunSettings {
 /// out = "logs/dls"
 /// record = true
 /// min_jerk = 1.0      # optional: follow a minimum-jerk reference of 1 s
+/// robot = "panda"     # optional: as --robot (with hand, base_link, gaze, package_path, strict)
 /// dt = 0.05              # optional: physics step (s)
 /// substeps = 1           # optional: physics steps per control step
 /// solver_iterations = 2  # optional: Rapier's substeps per physics step
@@ -73,6 +78,13 @@ pub struct RunFile {
     out: Option<PathBuf>,
     record: Option<bool>,
     min_jerk: Option<f64>,
+    robot: Option<String>,
+    hand: Option<String>,
+    base_link: Option<String>,
+    gaze: Option<String>,
+    #[serde(default)]
+    package_path: Vec<PathBuf>,
+    strict: Option<bool>,
     /// Every other key is a simulator setting (`SimConfig`'s fields), checked by
     /// [`SimConfig::with_settings`].
     #[serde(flatten)]
@@ -80,7 +92,7 @@ pub struct RunFile {
 }
 
 /// The run file's own keys (the simulator's come from `SimConfig`).
-const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, min_jerk, [params]";
+const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, min_jerk, robot, hand, base_link, gaze, package_path, strict, [params]";
 
 impl RunFile {
     /// Reads and parses a run file; errors name the file and the bad key or value.
@@ -131,6 +143,17 @@ impl RunFile {
         if self.min_jerk.is_some() {
             settings.min_jerk = self.min_jerk;
         }
+        let r = &mut settings.robot;
+        if let Some(v) = self.robot {
+            r.robot = v;
+        }
+        for (value, slot) in [(self.hand, &mut r.hand), (self.base_link, &mut r.base_link), (self.gaze, &mut r.gaze)] {
+            if value.is_some() {
+                *slot = value;
+            }
+        }
+        r.package_path.extend(self.package_path);
+        r.strict |= self.strict.unwrap_or(false);
         Ok(())
     }
 }
@@ -184,6 +207,74 @@ impl PhysicsArgs {
         *sim = sim.with_settings(&given)?;
         Ok(())
     }
+}
+
+/// The robot flags `run`, `eval` and `bench` share ([`RobotChoice`]).
+#[derive(Args, Debug, Clone, Default)]
+pub struct RobotArgs {
+    /// The robot: humanoid (default), panda, ur5, a URDF file, or a robot profile (.toml).
+    #[arg(long)]
+    robot: Option<String>,
+    /// For a URDF: the hand frame [default: the tip of its longest chain].
+    #[arg(long, value_name = "LINK")]
+    hand: Option<String>,
+    /// For a URDF: the link the arm starts from [default: the root].
+    #[arg(long = "base", value_name = "LINK")]
+    base_link: Option<String>,
+    /// For a URDF: the gaze frame (its +x the line of sight).
+    #[arg(long, value_name = "LINK")]
+    gaze: Option<String>,
+    /// A directory searched for `package://` packages (repeatable; before
+    /// $REACHLAB_PACKAGE_PATH and $ROS_PACKAGE_PATH).
+    #[arg(long = "package-path", value_name = "DIR")]
+    package_path: Vec<PathBuf>,
+    /// Refuse a URDF that needs repairs instead of repairing it.
+    #[arg(long)]
+    strict: bool,
+}
+
+impl RobotArgs {
+    /// The flags over `choice` (a run file's).
+    pub fn apply(&self, choice: &mut RobotChoice) {
+        if let Some(v) = &self.robot {
+            choice.robot = v.clone();
+        }
+        for (flag, value) in
+            [(&self.hand, &mut choice.hand), (&self.base_link, &mut choice.base_link), (&self.gaze, &mut choice.gaze)]
+        {
+            if flag.is_some() {
+                value.clone_from(flag);
+            }
+        }
+        choice.package_path.extend(self.package_path.iter().cloned());
+        choice.strict |= self.strict;
+    }
+
+    /// The robot the flags name, loaded; says on stderr what was repaired and which
+    /// hand frame was chosen for it.
+    pub fn load(&self) -> Result<RobotModel> {
+        let mut choice = RobotChoice::default();
+        self.apply(&mut choice);
+        load_robot(&choice)
+    }
+}
+
+/// Loads a robot, saying on stderr what was repaired and, for a bare URDF, which hand
+/// frame was chosen.
+pub fn load_robot(choice: &RobotChoice) -> Result<RobotModel> {
+    let model = choice.load()?;
+    for repair in model.repairs() {
+        eprintln!("warning: {} repaired: {repair} (--strict refuses)", model.name());
+    }
+    if choice.robot.ends_with(".urdf") && choice.hand.is_none() {
+        eprintln!(
+            "note: robot '{}': hand frame '{}', the tip of its longest chain ({} joints); choose another with --hand",
+            model.name(),
+            model.profile().hand,
+            model.profile().arm_joints.len()
+        );
+    }
+    Ok(model)
 }
 
 /// Parses `NAME=VALUE` with a numeric value.

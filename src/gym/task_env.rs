@@ -5,7 +5,7 @@ use super::{ActionMode, BoxSpace, Env, StepOutcome};
 use crate::controllers::make_controller;
 use crate::engine::{Engine, Recorder};
 use crate::error::{Error, Result};
-use crate::model::RobotModel;
+use crate::model::{JointKind, RobotChoice, RobotModel};
 use crate::picture::{self, RgbImage};
 use crate::sim::SimConfig;
 use crate::tasks::{Outcome, ResetOptions, Task, TaskRng, make_task};
@@ -33,12 +33,15 @@ pub struct EnvConfig {
     /// Record every episode to `DIR/TASK_MODE_epK.mcap` (the same recorder and channels
     /// as `run`; a [`VecEnv`](super::VecEnv) gives env i the folder `DIR/envI`).
     pub record: Option<PathBuf>,
+    /// The robot [`make`] builds the env on (default the humanoid), as `--robot` takes
+    /// it: `RobotChoice::named("panda")`, a URDF or a robot profile.
+    pub robot: RobotChoice,
 }
 
 /// A task as an environment.
 ///
 /// Observation (float32, in this order; [`Env::observation_names`] names each entry):
-/// q (n, rad), q̇ (n, rad/s), hand position (3, m, world), hand orientation (4, unit
+/// q (n, rad or m for a prismatic joint), q̇ (n, rad/s or m/s), hand position (3, m, world), hand orientation (4, unit
 /// quaternion x, y, z, w), then the task's own entries ([`Task::observation_names`]: target
 /// offsets, gaze angle, obstacle distances, contact force, … as the task provides). Bounds:
 /// q within each joint's limits (+1 mrad), q̇ within 3× its velocity limit (contacts
@@ -62,9 +65,10 @@ pub struct TaskEnv {
     closed: bool,
 }
 
-/// Builds the env for a registered task name ([`super::ENVS`]) on the humanoid.
+/// Builds the env for a registered task name ([`super::ENVS`]) on the robot of
+/// [`EnvConfig::robot`] (the humanoid by default).
 pub fn make(name: &str, config: EnvConfig) -> Result<TaskEnv> {
-    let model = RobotModel::humanoid()?;
+    let model = config.robot.load()?;
     let task = make_task(name, &model)?;
     TaskEnv::new(model, task, config)
 }
@@ -91,8 +95,15 @@ impl TaskEnv {
         }
         let mut names: Vec<String> = vec![];
         for prefix in ["q", "qd"] {
-            let unit = if prefix == "q" { "rad" } else { "rad_s" };
-            names.extend(model.joint_names().map(|j| format!("{prefix}.{j}_{unit}")));
+            names.extend((0..n).filter_map(|i| model.joint(crate::model::JointId(i))).map(|j| {
+                let unit = match (prefix, j.kind) {
+                    ("q", JointKind::Prismatic) => "m",
+                    ("q", _) => "rad",
+                    (_, JointKind::Prismatic) => "m_s",
+                    _ => "rad_s",
+                };
+                format!("{prefix}.{}_{unit}", j.name)
+            }));
         }
         names
             .extend(["hand_x_m", "hand_y_m", "hand_z_m", "hand_qx", "hand_qy", "hand_qz", "hand_qw"].map(String::from));

@@ -23,6 +23,10 @@ pub struct TriangleMesh {
 }
 
 impl TriangleMesh {
+    /// The most bytes [`TriangleMesh::to_bytes`] writes for a mesh of at most
+    /// [`MAX_MESH_TRIANGLES`] (whose vertices, welded, are at most 3 per triangle).
+    pub const MAX_BYTES: usize = 8 + 12 * 4 * MAX_MESH_TRIANGLES;
+
     /// A mesh from vertices and triangles, checked: at least one triangle, finite
     /// vertices, indices in range, at most [`MAX_MESH_TRIANGLES`].
     pub fn new(vertices: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> std::result::Result<Self, String> {
@@ -109,6 +113,24 @@ type CacheKey = (PathBuf, u64, Option<std::time::SystemTime>, [u64; 3]);
 /// simulator per episode, the gym one per environment) reads no file and computes no hull.
 static CACHE: OnceLock<Mutex<HashMap<CacheKey, Arc<TriangleMesh>>>> = OnceLock::new();
 
+/// The mesh with vertices at the same position merged (an STL repeats each vertex for
+/// every triangle that has it), in order of first use; an index past the vertices is
+/// kept as it is, for [`TriangleMesh::new`] to refuse.
+fn welded(vertices: impl Iterator<Item = [f32; 3]>, triangles: &[[u32; 3]]) -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let given: Vec<[f32; 3]> = vertices.collect();
+    let mut index: HashMap<[u32; 3], u32> = HashMap::with_capacity(given.len());
+    let mut kept = Vec::with_capacity(given.len());
+    let mut weld = |i: u32| {
+        let Some(v) = given.get(i as usize) else { return u32::MAX };
+        *index.entry(v.map(f32::to_bits)).or_insert_with(|| {
+            kept.push(*v);
+            kept.len() as u32 - 1
+        })
+    };
+    let triangles = triangles.iter().map(|t| t.map(&mut weld)).collect();
+    (kept, triangles)
+}
+
 /// Whether `bytes` are exactly a binary STL: an 80-byte header, a triangle count n,
 /// and n records of 50 bytes.
 fn is_binary_stl(bytes: &[u8]) -> bool {
@@ -146,8 +168,9 @@ pub(crate) fn read(filename: &str, link: &str, path: &Path, scale: [f64; 3]) -> 
         .map_err(|e| fail(format!("not a mesh mesh-loader reads (STL, OBJ, DAE): {e}")))?;
     let mesh = scene.meshes.into_iter().next().unwrap_or_default();
     let s = scale.map(|x| x as f32);
-    let vertices = mesh.vertices.iter().map(|v| [v[0] * s[0], v[1] * s[1], v[2] * s[2]]).collect();
-    let mesh = Arc::new(TriangleMesh::new(vertices, mesh.faces).map_err(fail)?);
+    let scaled = mesh.vertices.iter().map(|v| [v[0] * s[0], v[1] * s[1], v[2] * s[2]]);
+    let (vertices, triangles) = welded(scaled, &mesh.faces);
+    let mesh = Arc::new(TriangleMesh::new(vertices, triangles).map_err(fail)?);
     if let Ok(mut c) = cache.lock() {
         c.insert(key, mesh.clone());
     }

@@ -4,6 +4,7 @@
 //! Units: metres, radians, kilograms, kg·m², N·m, rad/s. Frames follow the URDF: each
 //! link's frame is the frame of the joint that carries it.
 
+mod choice;
 mod generated;
 mod geometry;
 mod kinematics;
@@ -13,6 +14,7 @@ mod profile;
 mod repair;
 mod urdf;
 
+pub use choice::{PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR5_URDF};
 pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
 pub use kinematics::{LinkPoses, manipulability};
@@ -184,6 +186,13 @@ impl RobotModel {
     /// for a well-kept URDF); each a warning to show the user.
     pub fn repairs(&self) -> &[Repair] {
         &self.repairs
+    }
+
+    /// The model without collision geometry (visuals and mass properties kept): what a
+    /// physics step costs without contact detection, for benchmarks.
+    pub fn without_collisions(mut self) -> Self {
+        self.links.iter_mut().for_each(|l| l.collisions.clear());
+        self
     }
 
     /// Every mesh the model's links use, by [`mesh_key`], each once.

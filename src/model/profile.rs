@@ -114,35 +114,48 @@ impl RobotProfile {
     }
 
     /// The roles read off a model that comes without a profile: the hand is the tip of
-    /// the chain with the most moving joints (the first such leaf in model order), the
-    /// arm is every moving joint on its way from the root, the shoulder the link its
-    /// first joint moves, no gaze role, rest at 0, no other postures.
+    /// the chain with the most moving joints (the first such leaf in model order), and
+    /// the rest as [`RobotProfile::for_hand`] makes them.
     pub fn inferred(model: &RobotModel) -> Self {
-        let chain = |link: usize| {
-            let mut joints = vec![];
-            let mut at = model.links()[link].parent_joint;
-            while let Some(j) = at {
-                let joint = &model.joints()[j];
-                if joint.dof.is_some() {
-                    joints.push(joint.name.clone());
-                }
-                at = model.links()[joint.parent.0].parent_joint;
-            }
-            joints.reverse();
-            joints
-        };
         let is_parent: Vec<bool> =
             (0..model.links().len()).map(|l| model.joints().iter().any(|j| j.parent.0 == l)).collect();
-        let (tip, arm) = (0..model.links().len())
+        let (tip, _) = (0..model.links().len())
             .filter(|&l| !is_parent[l])
-            .map(|l| (l, chain(l)))
-            .fold((0, vec![]), |best, (l, arm)| if arm.len() > best.1.len() { (l, arm) } else { best });
+            .map(|l| (l, chain(model, LinkId(l), None).len()))
+            .fold((0, 0), |best, (l, n)| if n > best.1 { (l, n) } else { best });
+        Self::with_hand(model, LinkId(tip), None)
+    }
+
+    /// The roles of an arm that ends at the frame `hand`: the arm is every moving joint
+    /// on the way to it from `base_link` (default the root), the shoulder the link the
+    /// arm's first joint moves, no gaze role, rest at 0, no other postures. An unknown
+    /// frame, or a base that is not on the hand's chain, is an error naming the valid ones.
+    pub fn for_hand(model: &RobotModel, hand: &str, base_link: Option<&str>) -> Result<Self> {
+        let hand = model.link_id(hand)?;
+        let base = base_link.map(|b| model.link_id(b)).transpose()?;
+        if let Some(b) = base
+            && !ancestors(model, hand).any(|l| l == b)
+        {
+            return Err(Error::InvalidValue {
+                what: format!("base link '{}'", model.links()[b.0].name),
+                why: format!(
+                    "it is not on the chain from the root to the hand '{}'; links on it: [{}]",
+                    model.links()[hand.0].name,
+                    join_names(ancestors(model, hand).map(|l| model.links()[l.0].name.as_str()))
+                ),
+            });
+        }
+        Ok(Self::with_hand(model, hand, base))
+    }
+
+    fn with_hand(model: &RobotModel, hand: LinkId, base: Option<LinkId>) -> Self {
+        let arm = chain(model, hand, base);
         let shoulder = arm
             .first()
             .and_then(|first| model.joints().iter().find(|j| &j.name == first))
-            .map_or(model.links()[0].name.clone(), |j| model.links()[j.child.0].name.clone());
+            .map_or(model.links()[base.map_or(0, |b| b.0)].name.clone(), |j| model.links()[j.child.0].name.clone());
         Self {
-            hand: model.links()[tip].name.clone(),
+            hand: model.links()[hand.0].name.clone(),
             arm_joints: arm,
             gaze: None,
             rest: vec![],
@@ -152,6 +165,32 @@ impl RobotProfile {
             base: Base::default(),
         }
     }
+
+    /// These roles with a gaze frame, aimed by the joints on its chain that are not the
+    /// arm's (an unknown frame is an error listing the frames).
+    pub fn with_gaze(mut self, model: &RobotModel, frame: &str) -> Result<Self> {
+        let id = model.link_id(frame)?;
+        let joints = chain(model, id, None).into_iter().filter(|j| !self.arm_joints.contains(j)).collect();
+        self.gaze = Some(GazeRole { frame: frame.to_string(), joints });
+        Ok(self)
+    }
+}
+
+/// `link` and the links above it, up to the root.
+fn ancestors(model: &RobotModel, link: LinkId) -> impl Iterator<Item = LinkId> + '_ {
+    std::iter::successors(Some(link), |l| model.links()[l.0].parent_joint.map(|j| model.joints()[j].parent))
+}
+
+/// The moving joints from `base` (default the root) down to `link`, root side first.
+fn chain(model: &RobotModel, link: LinkId, base: Option<LinkId>) -> Vec<String> {
+    let mut joints: Vec<String> = ancestors(model, link)
+        .take_while(|l| Some(*l) != base)
+        .filter_map(|l| model.links()[l.0].parent_joint.map(|j| &model.joints()[j]))
+        .filter(|j| j.dof.is_some())
+        .map(|j| j.name.clone())
+        .collect();
+    joints.reverse();
+    joints
 }
 
 /// A posture by joint name, from a literal.

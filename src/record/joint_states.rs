@@ -34,7 +34,9 @@ pub fn attached_model(path: &Path, robot: RobotAttachments, header: &BTreeMap<St
     let urdf = robot.urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
     let mut options = UrdfOptions { meshes: false, ..UrdfOptions::default() };
     for (key, bytes) in robot.meshes {
-        let mesh = TriangleMesh::from_bytes(&bytes)
+        let mesh = zstd::bulk::decompress(&bytes, TriangleMesh::MAX_BYTES)
+            .map_err(|e| e.to_string())
+            .and_then(|raw| TriangleMesh::from_bytes(&raw))
             .map_err(|why| damaged(path, format!("its mesh attachment '{key}' does not decode: {why}")))?;
         options.embedded.insert(key, std::sync::Arc::new(mesh));
     }

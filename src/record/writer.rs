@@ -48,7 +48,8 @@ pub const URDF_ATTACHMENT: &str = "robot.urdf";
 
 /// Name prefix of the attachments that hold the robot's meshes: `mesh/` then the
 /// mesh's [`mesh_key`](crate::model::mesh_key) (URDF filename and scale); the data is
-/// [`TriangleMesh::to_bytes`](crate::model::TriangleMesh::to_bytes). With them a
+/// [`TriangleMesh::to_bytes`](crate::model::TriangleMesh::to_bytes), zstd-compressed
+/// (MCAP compresses messages, not attachments). With them a
 /// recording replays, and shows its robot, on a machine without the mesh files.
 pub const MESH_ATTACHMENT_PREFIX: &str = "mesh/";
 
@@ -193,8 +194,10 @@ impl Recorder {
                     log_time: 0,
                     create_time: 0,
                     name: format!("{MESH_ATTACHMENT_PREFIX}{key}"),
-                    media_type: "application/octet-stream".into(),
-                    data: std::borrow::Cow::Owned(mesh.to_bytes()),
+                    media_type: "application/zstd".into(),
+                    data: std::borrow::Cow::Owned(
+                        zstd::bulk::compress(&mesh.to_bytes(), 3).map_err(|e| recording_error(path, e))?,
+                    ),
                 })
                 .map_err(|e| recording_error(path, e))?;
         }

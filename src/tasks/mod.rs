@@ -21,7 +21,7 @@ pub use push::{Push, PushConfig};
 pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
 pub use unreachable::{Unreachable, UnreachableConfig};
-pub use workspace::{HUMANOID_REACH, Workspace};
+pub use workspace::Workspace;
 
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
