@@ -23,6 +23,11 @@ if ! "$python" -c 'import gymnasium, mujoco' 2> /dev/null; then
   exit 1
 fi
 command -v cc > /dev/null || { echo "bench/compare.sh: needs a C compiler (cc) for bench/mujoco_lockstep.c" >&2; exit 1; }
+# The Panda with its meshes (assets/robots/panda.toml) needs example-robot-data: installed
+# here into the anchor venv once.
+"$python" -m pip install --quiet --disable-pip-version-check example-robot-data==6.0.0
+REACHLAB_PACKAGE_PATH=$("$python" -c 'import sys, os; print(os.path.join(sys.prefix, "lib", f"python{sys.version_info.major}.{sys.version_info.minor}", "site-packages", "cmeel.prefix", "share"))')
+export REACHLAB_PACKAGE_PATH
 mkdir -p "$out"
 cargo build --quiet --release
 repeats=5
@@ -54,6 +59,8 @@ keys = [
     ("reach, control period 0.05 s, dt 0.05 × 1 (one physics step)", "env_steps_per_s_at_0_05_s_one_step", 0.05),
     ("reach, control period 0.05 s, dt 0.05 × 1, split branches", "env_steps_per_s_at_0_05_s_split", 0.05),
     ("reach, control period 0.02 s (reachlab's default)", "env_steps_per_s", 0.02),
+    ("reach on the Panda with its meshes, period 0.05 s, dt 0.05 × 1", "panda_env_steps_per_s_at_0_05_s_one_step", 0.05),
+    ("reach on the Panda with its meshes, period 0.02 s", "panda_env_steps_per_s", 0.02),
 ]
 pusher()  # warm-up: imports, first gym.make
 measured = []
@@ -62,6 +69,11 @@ for _ in range(rounds):
     ours = json.loads(subprocess.run(
         ["target/release/reachlab", "bench", "--env-only", "--json", "--steps", str(steps), "--repeats", "1"],
         check=True, capture_output=True, text=True).stdout)
+    # The Panda with its meshes (9 convex-hull colliders), as `--robot` runs it.
+    panda = json.loads(subprocess.run(
+        ["target/release/reachlab", "bench", "--env-only", "--json", "--steps", str(steps), "--repeats", "1",
+         "--robot", "assets/robots/panda.toml"], check=True, capture_output=True, text=True).stdout)
+    ours.update({f"panda_{k}": v for k, v in panda.items() if k.startswith("env_steps_per_s")})
     after = pusher()
     measured.append((ours, (before + after) / 2))
 json.dump([{"reachlab": o, "pusher_v5": p} for o, p in measured], open(f"{out}/rounds.json", "w"), indent=1)

@@ -520,3 +520,68 @@ fn a_signal_stops_ik_and_keeps_the_problems_done() {
     assert_eq!(v["results"].as_array().unwrap().len(), 1, "{v}");
     assert!(v["stopped"].as_str().unwrap().contains("1 of 3"), "{v}");
 }
+
+#[test]
+fn robot_flags_pick_the_robot_of_run_eval_and_bench() {
+    let out = tmp("cli_robot");
+    let o = reachlab(&[
+        "run",
+        "--robot",
+        "ur5",
+        "--task",
+        "obstacle_pole",
+        "--controller",
+        "qp",
+        "--episodes",
+        "2",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let file = v["episodes"][0]["file"].as_str().unwrap().to_string();
+    let inspect = String::from_utf8_lossy(&reachlab(&["inspect", &file]).stdout).to_string();
+    assert!(inspect.contains("ee_link"), "the recording's header has the UR5's profile: {inspect}");
+    let replay = reachlab(&["replay", &file, "--verify"]);
+    assert!(
+        String::from_utf8_lossy(&replay.stdout).contains("identical"),
+        "{}",
+        String::from_utf8_lossy(&replay.stderr)
+    );
+    // A bare URDF: the hand is chosen and said; a run file names the robot too.
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/panda.urdf");
+    let o = reachlab(&["run", "--robot", urdf, "--episodes", "1", "--no-record"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && err.contains("hand frame 'panda_hand'") && err.contains("--hand"), "{err}");
+    let config = out.join("run.toml");
+    std::fs::write(&config, "robot = \"ur5\"\nepisodes = 1\nrecord = false\n").unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["episodes"].as_array().unwrap().len(), 1, "{}", String::from_utf8_lossy(&o.stderr));
+    // Wrong names list the valid ones.
+    let o = reachlab(&["run", "--robot", "pandaa", "--no-record"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("unknown robot 'pandaa'") && err.contains("ur5"), "{err}");
+    let o = reachlab(&["run", "--robot", urdf, "--hand", "palm", "--no-record"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("frame 'palm' not found"), "{err}");
+    // eval leaves out the tasks the robot cannot do, and says so.
+    let o = reachlab(&["eval", "--robot", "panda", "--controllers", "dls", "--episodes", "1", "--format", "json"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && err.contains("skipped task gaze"), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["cells"].as_array().unwrap().iter().any(|c| c["task"] == "obstacle_pole"), "{v}");
+    // Kinematics need no meshes: kin reads a URDF whose mesh files are elsewhere.
+    let urdf = out.join("meshless.urdf");
+    std::fs::write(&urdf, r#"<robot name="r"><link name="a"><visual><geometry><mesh filename="package://gone/a.stl"/></geometry></visual></link></robot>"#).unwrap();
+    let qs = out.join("q.json");
+    std::fs::write(&qs, "[[]]").unwrap();
+    let o = reachlab(&["kin", "--urdf", urdf.to_str().unwrap(), "--frame", "a", "--q-file", qs.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // bench measures the robot it is given.
+    let o = reachlab(&["bench", "--env-only", "--json", "--steps", "100", "--repeats", "1", "--robot", "ur5"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["robot"], "ur5", "{v}");
+    assert_eq!(v["dof"], 6, "{v}");
+}

@@ -486,3 +486,30 @@ fn render_draws_the_robot_and_scene_as_an_rgb_array() {
     }
     assert_ne!(e.render().unwrap(), a, "the picture follows the state");
 }
+
+/// Any robot in the gym: `EnvConfig::robot` builds the env on it, the spaces follow its
+/// joints (prismatic ones in m and m/s), and the envs pass the checker.
+#[test]
+fn envs_run_on_any_robot() {
+    use reachlab::model::RobotChoice;
+    for (robot, n) in [("panda", 7), ("ur5", 6)] {
+        for (task, mode) in [("reach", ActionMode::JointVelocity), ("obstacle_pole", ActionMode::residual())] {
+            let config = EnvConfig { robot: RobotChoice::named(robot), action: mode, ..EnvConfig::default() };
+            let mut e = reachlab::make(task, config).unwrap();
+            assert_eq!(e.action_space().dim(), n, "{robot} {task}");
+            check_env(&mut e, 2, 20).unwrap_or_else(|err| panic!("{robot} {task}: {err}"));
+        }
+    }
+    let urdf = r#"<robot name="slider"><link name="base"/>
+        <link name="carriage"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+        <link name="arm"><inertial><mass value="0.5"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+        <link name="tip"/>
+        <joint name="slide" type="prismatic"><parent link="base"/><child link="carriage"/><origin xyz="0 0 0.5"/><axis xyz="0 1 0"/><limit lower="-0.3" upper="0.3" effort="100" velocity="0.5"/></joint>
+        <joint name="turn" type="revolute"><parent link="carriage"/><child link="arm"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="10" velocity="2"/></joint>
+        <joint name="tip" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="0.3 0 0"/></joint></robot>"#;
+    let model = reachlab::RobotModel::from_urdf_str(urdf).unwrap();
+    let task = reachlab::tasks::make_task("reach", &model).unwrap();
+    let e = TaskEnv::new(model, task, EnvConfig::default()).unwrap();
+    let names = e.observation_names();
+    assert_eq!(&names[..4], ["q.slide_m", "q.turn_rad", "qd.slide_m_s", "qd.turn_rad_s"]);
+}

@@ -56,7 +56,7 @@ fn every_urdf_pinocchio_loads_loads_here_with_the_same_kinematics() {
     let robots = fixture["robots"].as_array().unwrap();
     let on_disk = walk(&dir);
     assert_eq!(on_disk.len(), robots.len(), "the fixture and the installed package list different URDFs");
-    let kinematics_only = UrdfOptions { meshes: false, ..UrdfOptions::default() };
+    let kinematics_only = UrdfOptions::kinematics();
     let (mut loaded, mut pinocchio, mut worst) = (0, 0, 0.0f64);
     for robot in robots {
         let rel = robot["urdf"].as_str().unwrap();
@@ -98,6 +98,7 @@ fn every_urdf_pinocchio_loads_loads_here_with_the_same_kinematics() {
 fn every_urdf_with_its_meshes_builds_a_simulation_and_each_repair_is_listed() {
     let Some((dir, fixture)) = corpus() else { return };
     let mut repairs: BTreeMap<String, usize> = BTreeMap::new();
+    let mut largest = (0, String::new());
     let mut table = String::from(
         "| robot | DoF | meshes | repairs | load (ms) | first Sim::new (ms) |\n|---|---|---|---|---|---|\n",
     );
@@ -122,6 +123,11 @@ fn every_urdf_with_its_meshes_builds_a_simulation_and_each_repair_is_listed() {
             *repairs.entry(kind.to_string()).or_default() += 1;
         }
         let meshes = model.meshes().len();
+        for (key, mesh) in model.meshes() {
+            if mesh.triangles.len() > largest.0 {
+                largest = (mesh.triangles.len(), key);
+            }
+        }
         for _ in 0..5 {
             sim.step().unwrap_or_else(|e| panic!("{rel}: {e}"));
         }
@@ -136,7 +142,7 @@ fn every_urdf_with_its_meshes_builds_a_simulation_and_each_repair_is_listed() {
             model.repairs().len()
         );
     }
-    eprintln!("{table}\nrepairs by kind: {repairs:?}");
+    eprintln!("{table}\nrepairs by kind: {repairs:?}\nlargest mesh: {} triangles ({})", largest.0, largest.1);
     let collision_meshes = |m: &RobotModel| {
         m.links().iter().flat_map(|l| &l.collisions).filter(|c| matches!(c.1, Geometry::Mesh { .. })).count()
     };
@@ -155,4 +161,61 @@ fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
         }
     }
     out
+}
+
+/// The arms of the list and their figures over 20 seeds, each through its
+/// shipped profile (`assets/robots/`) with its meshes.
+#[test]
+fn five_arms_reach_avoid_the_pole_and_push_and_their_recordings_replay() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let seeds: Vec<u64> = (0..20).collect();
+    let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("five_arms");
+    let mut pushed = vec![];
+    for arm in ["panda", "ur5", "ur10", "xarm7", "so101"] {
+        let profile = format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR"));
+        let choice = reachlab::model::RobotChoice {
+            package_path: vec![share.clone()],
+            ..reachlab::model::RobotChoice::named(&profile)
+        };
+        let model = choice.load().unwrap_or_else(|e| panic!("{arm}: {e}"));
+        let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let record = tmp.join(arm);
+        let rate = |task: &str, controller: &str, record: Option<&std::path::Path>| {
+            let cells = reachlab::eval::evaluate(
+                &model,
+                &names(&[task]),
+                &names(&[controller]),
+                &SimConfig::default(),
+                &seeds,
+                record,
+                2,
+            )
+            .unwrap_or_else(|e| panic!("{arm} {task}: {e}"));
+            cells[0].success_rate
+        };
+        let reach = rate("reach", "dls", Some(&record));
+        let pole = rate("obstacle_pole", "qp", None);
+        let push = rate("push", "dls", None);
+        eprintln!(
+            "{arm}: reach/dls {:.0} %, obstacle_pole/qp {:.0} %, push/dls {:.0} %",
+            100.0 * reach,
+            100.0 * pole,
+            100.0 * push
+        );
+        assert!(reach >= 0.9, "{arm}: reach with dls {reach}");
+        assert!(pole >= 0.6, "{arm}: obstacle_pole with qp {pole}");
+        if model.profile().arm_joints.len() < 6 {
+            let e = reachlab::tasks::make_task("reach_pose", &model).err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(e.contains("6 degrees of freedom") && e.contains("use `reach`"), "{arm}: reach_pose: {e}");
+        }
+        if push > 0.5 {
+            pushed.push(arm);
+        }
+        // A recording carries the meshes: it replays bit for bit from the file alone.
+        let file = record.join("reach/dls_seed3.mcap");
+        let verdict = reachlab::engine::replay::verify(&file).unwrap_or_else(|e| panic!("{arm}: {e}"));
+        assert!(matches!(verdict, reachlab::engine::replay::Verdict::Identical { .. }), "{arm}: {verdict:?}");
+    }
+    assert!(pushed.len() >= 2, "push succeeds on more than half the seeds only on {pushed:?}");
 }

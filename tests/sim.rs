@@ -321,3 +321,80 @@ fn a_setting_of_the_wrong_type_names_the_setting() {
     let err = reachlab::engine::replay::recorded_sim_config(&header).unwrap_err().to_string();
     assert!(err.contains("setting 'dt'") && err.contains("fast"), "{err}");
 }
+
+/// An ASCII STL of axis-aligned boxes, each (min corner, max corner) in metres.
+fn boxes_stl(boxes: &[([f32; 3], [f32; 3])]) -> String {
+    let mut out = String::from("solid u\n");
+    for (lo, hi) in boxes {
+        let c = |i: usize| {
+            [
+                if i & 1 == 0 { lo[0] } else { hi[0] },
+                if i & 2 == 0 { lo[1] } else { hi[1] },
+                if i & 4 == 0 { lo[2] } else { hi[2] },
+            ]
+        };
+        for [a, b, d] in [
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ] {
+            out += "facet normal 0 0 0\nouter loop\n";
+            for v in [c(a), c(b), c(d)] {
+                out += &format!("vertex {} {} {}\n", v[0], v[1], v[2]);
+            }
+            out += "endloop\nendfacet\n";
+        }
+    }
+    out + "endsolid u\n"
+}
+
+/// A mesh link collides as its convex hull by default, and as its convex decomposition
+/// with `SimConfig::convex_decomposition`: a ball in the notch of a U touches the hull
+/// and not the U.
+#[test]
+fn a_concave_mesh_collides_as_its_hull_or_as_its_decomposition() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("concave");
+    std::fs::create_dir_all(&dir).unwrap();
+    // A U in the x–z plane, 0.3 m wide, posts 0.05 m thick and 0.3 m tall.
+    let u = boxes_stl(&[
+        ([-0.15, -0.05, 0.0], [0.15, 0.05, 0.05]),
+        ([-0.15, -0.05, 0.0], [-0.1, 0.05, 0.3]),
+        ([0.1, -0.05, 0.0], [0.15, 0.05, 0.3]),
+    ]);
+    std::fs::write(dir.join("u.stl"), u).unwrap();
+    std::fs::write(
+        dir.join("u.urdf"),
+        r#"<robot name="u"><link name="base"/>
+        <link name="cup"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+          <collision><geometry><mesh filename="u.stl"/></geometry></collision></link>
+        <joint name="j" type="revolute"><parent link="base"/><child link="cup"/><origin xyz="0 0 1"/><axis xyz="0 0 1"/>
+          <limit lower="-1" upper="1" effort="100" velocity="1"/></joint></robot>"#,
+    )
+    .unwrap();
+    let model = RobotModel::from_urdf_file(dir.join("u.urdf")).unwrap();
+    let touches = |decompose: bool| {
+        let mut sim = Sim::new(&model, SimConfig { convex_decomposition: decompose, ..SimConfig::default() }).unwrap();
+        sim.add_object(reachlab::scene::SceneObject {
+            id: "ball".into(),
+            geometry: reachlab::model::Geometry::Sphere { radius: 0.04 },
+            pose: nalgebra::Isometry3::translation(0.0, 0.0, 1.2),
+            rgba: [1.0; 4],
+            body: reachlab::scene::Body::Fixed,
+        })
+        .unwrap();
+        sim.reset(&[0.0]).unwrap();
+        sim.step().unwrap();
+        sim.contacts().robot_scene_pairs > 0
+    };
+    assert!(touches(false), "the ball is inside the U's hull");
+    assert!(!touches(true), "the ball sits in the U's notch, clear of every part");
+}

@@ -295,7 +295,7 @@ fn meshes_that_cannot_be_used_are_clear_errors() {
     let options = UrdfOptions { package_path: vec![dir.clone()], ..UrdfOptions::default() };
     RobotModel::from_urdf_str_with(&mesh_robot("package://my_robot/meshes/part.stl"), &options).unwrap();
     // Kinematics need no meshes.
-    let kinematics = UrdfOptions { meshes: false, ..UrdfOptions::default() };
+    let kinematics = UrdfOptions::kinematics();
     RobotModel::from_urdf_str_with(&mesh_robot("missing.stl"), &kinematics).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
 }

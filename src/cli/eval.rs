@@ -74,20 +74,28 @@ fn names(flag: &str, list: &str, all: &[&str]) -> Result<Vec<String>> {
     Ok(names)
 }
 
+/// Keeps the names `make` accepts, saying on stderr why each other one is left out.
+fn keep_possible(kind: &str, names: &mut Vec<String>, make: impl Fn(&str) -> Result<()>) {
+    names.retain(|name| match make(name) {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!("skipped {kind} {name}: {e}");
+            false
+        }
+    });
+}
+
 pub fn run(args: EvalArgs) -> Result<()> {
     let model = args.robot.load()?;
+    // Given `all`, every task and controller the robot can do.
     let mut tasks = names("tasks", &args.tasks, TASKS)?;
     if args.tasks == "all" {
-        // Every task the robot can do; say why each other one is left out.
-        tasks.retain(|t| match reachlab::tasks::make_task(t, &model) {
-            Ok(_) => true,
-            Err(e) => {
-                eprintln!("skipped task {t}: {e}");
-                false
-            }
-        });
+        keep_possible("task", &mut tasks, |t| reachlab::tasks::make_task(t, &model).map(drop));
     }
-    let controllers = names("controllers", &args.controllers, CONTROLLERS)?;
+    let mut controllers = names("controllers", &args.controllers, CONTROLLERS)?;
+    if args.controllers == "all" {
+        keep_possible("controller", &mut controllers, |c| reachlab::controllers::make_controller(c, &model).map(drop));
+    }
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());

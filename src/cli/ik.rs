@@ -61,7 +61,7 @@ struct Problems {
 
 pub fn run(args: IkArgs) -> Result<()> {
     let model = match &args.urdf {
-        Some(path) => RobotModel::from_urdf_file(path)?,
+        Some(path) => RobotModel::load(path, &reachlab::model::UrdfOptions::kinematics())?,
         None => RobotModel::humanoid()?,
     };
     let chain = Chain::new(&model, &args.base, &args.tip)?;

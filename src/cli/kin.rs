@@ -21,7 +21,7 @@ pub struct KinArgs {
 }
 
 pub fn run(args: KinArgs) -> Result<()> {
-    let model = RobotModel::from_urdf_file(&args.urdf)?;
+    let model = RobotModel::load(&args.urdf, &reachlab::model::UrdfOptions::kinematics())?;
     let link = model.link_id(&args.frame)?;
     let text = std::fs::read_to_string(&args.q_file).map_err(|source| Error::Io {
         action: "cannot read",

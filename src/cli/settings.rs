@@ -186,6 +186,10 @@ pub struct PhysicsArgs {
     /// as Rapier does by default (`SimConfig::contact_recycling`; off unless given).
     #[arg(long)]
     contact_recycling: bool,
+    /// Collide each collision mesh as its convex decomposition (VHACD) instead of its
+    /// convex hull (`SimConfig::convex_decomposition`).
+    #[arg(long)]
+    convex_decomposition: bool,
 }
 
 impl PhysicsArgs {
@@ -204,6 +208,7 @@ impl PhysicsArgs {
         set("split_branches", self.no_split_branches.then(|| "false".into()));
         set("contact_prediction", self.contact_prediction.map(|v| v.to_string()));
         set("contact_recycling", self.contact_recycling.then(|| "true".into()));
+        set("convex_decomposition", self.convex_decomposition.then(|| "true".into()));
         *sim = sim.with_settings(&given)?;
         Ok(())
     }

@@ -50,6 +50,20 @@ pub struct Priority {
     residual: Vec<f64>,
 }
 
+/// The parameter name of a level's gain, from its objective: `gaze_gain`, `hand_gain`,
+/// `posture_gain`, or `OBJECTIVE_gain`.
+fn gain_name(level: &Level) -> &'static str {
+    match level.objective.name() {
+        "gaze" => "gaze_gain",
+        "hand_position" => "hand_gain",
+        "hand_pose" => "hand_pose_gain",
+        "posture" => "posture_gain",
+        "joint_limits" => "joint_limits_gain",
+        "obstacle_distance" => "obstacle_distance_gain",
+        _ => "gain",
+    }
+}
+
 impl std::fmt::Debug for Priority {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let names: Vec<_> = self.levels.iter().map(|l| l.objective.name()).collect();
@@ -97,15 +111,17 @@ impl Priority {
         })
     }
 
-    /// Gaze at the target (the profile's gaze frame), then hand position (its hand), then
-    /// the rest posture.
+    /// Gaze at the target (the profile's gaze frame, if the robot has one), then hand
+    /// position (its hand), then the rest posture.
     pub fn default_stack(model: &RobotModel) -> Result<Self> {
-        let levels: Vec<(Box<dyn Objective>, f64)> = vec![
-            (Box::new(Gaze::new(model, model.gaze_frame("controller 'priority'")?)?), 20.0),
-            (Box::new(HandPosition::new(model, &model.profile().hand)?), 5.0),
-            (Box::new(Posture::new(model.roles().rest.clone())), 1.0),
-        ];
-        Self::new(model, levels, 1)
+        let mut levels: Vec<(Box<dyn Objective>, f64)> = vec![];
+        if let Some(gaze) = &model.profile().gaze {
+            levels.push((Box::new(Gaze::new(model, &gaze.frame)?), 20.0));
+        }
+        let main = levels.len();
+        levels.push((Box::new(HandPosition::new(model, &model.profile().hand)?), 5.0));
+        levels.push((Box::new(Posture::new(model.roles().rest.clone())), 1.0));
+        Self::new(model, levels, main)
     }
 
     /// The null-space projector of all levels above the last one at the last tick (n×n).
@@ -198,14 +214,14 @@ impl Controller for Priority {
             unit: "m or rad",
             doc: "λ of every level (0 = strict; > 0 = singularity-robust)",
         }];
-        for (name, level) in ["gaze_gain", "hand_gain", "posture_gain"].iter().zip(&self.levels) {
-            p.push(Param { name, value: level.gain, unit: "1/s", doc: "gain Kᵢ of this level" });
+        for level in &self.levels {
+            p.push(Param { name: gain_name(level), value: level.gain, unit: "1/s", doc: "gain Kᵢ of this level" });
         }
         p
     }
 
     fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        let level = ["gaze_gain", "hand_gain", "posture_gain"].iter().position(|n| *n == name);
+        let level = self.levels.iter().position(|l| gain_name(l) == name);
         match (name, level) {
             ("damping", _) => self.damping = positive(name, value, true)?,
             (_, Some(i)) if i < self.levels.len() => self.levels[i].gain = positive(name, value, true)?,

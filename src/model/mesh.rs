@@ -7,9 +7,9 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, OnceLock};
 
-/// Most triangles one mesh file may have. Robot meshes have up to ~10⁵ (the largest in
-/// `example-robot-data` has 1.6·10⁵); beyond this a convex hull takes seconds and the
-/// file is almost surely not a link's shape.
+/// Most triangles one mesh file may have. Robot meshes have up to a few 10⁵ (the largest
+/// in `example-robot-data`, the Go1's trunk, has 351,394); beyond this a file is almost
+/// surely not one link's shape, and its hull takes seconds.
 pub const MAX_MESH_TRIANGLES: usize = 500_000;
 
 /// A triangle mesh in its geometry's frame, with the URDF `scale` applied (m).
@@ -20,6 +20,8 @@ pub struct TriangleMesh {
     pub triangles: Vec<[u32; 3]>,
     /// Its convex hull as a collision shape, computed once by the simulator.
     hull: OnceLock<Option<SharedShape>>,
+    /// Its convex decomposition, computed once when a simulator asks for it.
+    decomposition: OnceLock<Option<SharedShape>>,
 }
 
 impl TriangleMesh {
@@ -45,19 +47,36 @@ impl TriangleMesh {
         if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
             return Err(format!("triangle {t:?} indexes past its {} vertices", vertices.len()));
         }
-        Ok(Self { vertices, triangles, hull: OnceLock::new() })
+        Ok(Self { vertices, triangles, hull: OnceLock::new(), decomposition: OnceLock::new() })
     }
 
     /// Its convex hull (`None` when the points are flat or degenerate), computed on first
     /// use and then shared by every simulator built from this mesh.
     pub(crate) fn hull(&self) -> Option<SharedShape> {
-        self.hull
+        self.hull.get_or_init(|| SharedShape::convex_hull(&self.points())).clone()
+    }
+
+    /// Its approximate convex decomposition (parry's VHACD with its default parameters:
+    /// a compound of convex parts that follows concave shapes), computed on first use and
+    /// shared; the convex hull when the decomposition finds no part.
+    pub(crate) fn decomposition(&self) -> Option<SharedShape> {
+        self.decomposition
             .get_or_init(|| {
-                let points: Vec<_> =
-                    self.vertices.iter().map(|&[x, y, z]| rapier3d::glamx::Vec3::new(x, y, z)).collect();
-                SharedShape::convex_hull(&points)
+                use rapier3d::parry::transformation::vhacd::{VHACD, VHACDParameters};
+                let points = self.points();
+                let parts: Vec<_> = VHACD::decompose(&VHACDParameters::default(), &points, &self.triangles, true)
+                    .compute_exact_convex_hulls(&points, &self.triangles)
+                    .into_iter()
+                    .filter_map(|(vertices, indices)| SharedShape::convex_mesh(vertices, &indices))
+                    .map(|part| (rapier3d::math::Pose::IDENTITY, part))
+                    .collect();
+                if parts.is_empty() { self.hull() } else { Some(SharedShape::compound(parts)) }
             })
             .clone()
+    }
+
+    fn points(&self) -> Vec<rapier3d::glamx::Vec3> {
+        self.vertices.iter().map(|&[x, y, z]| rapier3d::glamx::Vec3::new(x, y, z)).collect()
     }
 
     /// The mesh as bytes: vertex count, triangle count (u32), vertices (3 × f32),

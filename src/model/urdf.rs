@@ -34,6 +34,14 @@ impl Default for UrdfOptions {
     }
 }
 
+impl UrdfOptions {
+    /// What kinematics need: no meshes (and no mass properties, which are read but
+    /// unused), so a URDF whose mesh files are elsewhere still gives FK and Jacobians.
+    pub fn kinematics() -> Self {
+        Self { meshes: false, ..Self::default() }
+    }
+}
+
 /// The key a mesh is embedded under: its URDF filename and scale.
 pub fn mesh_key(filename: &str, scale: &[f64; 3]) -> String {
     format!("{filename} {} {} {}", scale[0], scale[1], scale[2])

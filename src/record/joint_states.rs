@@ -32,7 +32,7 @@ pub(crate) fn damaged(path: &Path, why: String) -> Error {
 /// recorded is the humanoid's, whose roles are [`RobotProfile::humanoid`].
 pub fn attached_model(path: &Path, robot: RobotAttachments, header: &BTreeMap<String, String>) -> Result<RobotModel> {
     let urdf = robot.urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
-    let mut options = UrdfOptions { meshes: false, ..UrdfOptions::default() };
+    let mut options = UrdfOptions::kinematics();
     for (key, bytes) in robot.meshes {
         let mesh = zstd::bulk::decompress(&bytes, TriangleMesh::MAX_BYTES)
             .map_err(|e| e.to_string())

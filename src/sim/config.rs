@@ -92,6 +92,13 @@ pub struct SimConfig {
     /// before it existed.
     #[serde(default)]
     pub reset_colliders: bool,
+    /// Whether a collision mesh collides as its approximate convex decomposition
+    /// (parry's VHACD: a compound of convex parts that follows a concave link, such as a
+    /// gripper's open jaws) instead of its convex hull (default false). Each mesh is
+    /// decomposed once per process, which takes from milliseconds to seconds a mesh,
+    /// and a compound costs more per contact test than one hull.
+    #[serde(default)]
+    pub convex_decomposition: bool,
 }
 
 /// Rapier's default prediction distance (m), which every recording made before
@@ -124,6 +131,7 @@ impl Default for SimConfig {
             contact_prediction: rapier_prediction(),
             contact_recycling: false,
             reset_colliders: true,
+            convex_decomposition: false,
         }
     }
 }

@@ -95,8 +95,9 @@ const REFERENCE_CLEARANCE: f32 = 2e-3;
 
 /// A Rapier collider shape for a geometry (URDF cylinders and capsules lie along z;
 /// Rapier's cylinder along y, hence the extra rotation). A mesh collides as its convex
-/// hull, computed once per mesh ([`TriangleMesh`](crate::model::TriangleMesh)).
-pub(crate) fn collider_for(geometry: &Geometry, owner: &str) -> Result<(ColliderBuilder, Pose)> {
+/// hull, or with `decompose` as its convex decomposition, each computed once per mesh
+/// ([`TriangleMesh`](crate::model::TriangleMesh)).
+pub(crate) fn collider_for(geometry: &Geometry, owner: &str, decompose: bool) -> Result<(ColliderBuilder, Pose)> {
     let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
     Ok(match *geometry {
         Geometry::Box { half_extents: h } => {
@@ -115,10 +116,11 @@ pub(crate) fn collider_for(geometry: &Geometry, owner: &str) -> Result<(Collider
             )));
         }
         Geometry::Mesh { ref filename, mesh: Some(ref mesh), .. } => {
-            let hull = mesh.hull().ok_or_else(|| {
+            let shape = if decompose { mesh.decomposition() } else { mesh.hull() };
+            let shape = shape.ok_or_else(|| {
                 Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
             })?;
-            (ColliderBuilder::new(hull), Pose::IDENTITY)
+            (ColliderBuilder::new(shape), Pose::IDENTITY)
         }
     })
 }
@@ -187,7 +189,8 @@ pub(crate) fn build(
     let mut specs = Vec::new(); // (body, pose in the body frame, pose in the world, builder)
     for (li, link) in links.iter().enumerate() {
         for (pose, geometry) in &link.collisions {
-            let (builder, frame) = collider_for(geometry, &format!("link '{}'", link.name))?;
+            let (builder, frame) =
+                collider_for(geometry, &format!("link '{}'", link.name), config.convex_decomposition)?;
             let local = pose32(&(offset[li] * pose)) * frame;
             let world = pose32(&(poses.get(crate::model::LinkId(li)) * pose)) * frame;
             specs.push((body_of[li], local, world, builder.user_data(ROBOT_TAG | li as u128)));

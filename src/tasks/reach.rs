@@ -176,9 +176,20 @@ pub struct Reach {
 
 impl Reach {
     /// A reach task for `model`'s hand, targets about its shoulder (both from its
-    /// profile); with a gaze tolerance the profile needs a gaze frame.
+    /// profile); with a gaze tolerance the profile needs a gaze frame, with an
+    /// orientation tolerance an arm of at least 6 joints.
     pub fn new(model: &RobotModel, config: ReachConfig) -> Result<Self> {
         config.check()?;
+        let arm = model.roles().arm.iter().filter(|&&a| a).count();
+        if config.orientation_tolerance.is_some() && arm < 6 {
+            return Err(Error::InvalidValue {
+                what: format!("task '{}' on robot '{}'", config.name, model.name()),
+                why: format!(
+                    "a hand pose has 6 degrees of freedom and the arm has {arm} joints ({}); use `reach`",
+                    model.profile().arm_joints.join(", ")
+                ),
+            });
+        }
         let start = match config.start_posture {
             Some(name) => Start::posture(model, name)?,
             None => Start::home(model),

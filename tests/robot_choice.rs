@@ -1,0 +1,124 @@
+//! Choosing a robot: shipped names, URDFs with roles from flags, robot profiles, and
+//! the errors a wrong name gets. Needs no external robot data.
+
+use reachlab::model::{RobotChoice, SHIPPED_ROBOTS};
+use reachlab::tasks::make_task;
+use std::path::PathBuf;
+
+fn assets() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets")
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("robot_choice").join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn every_shipped_robot_loads_with_its_roles() {
+    for name in SHIPPED_ROBOTS {
+        let robot = RobotChoice::named(name).load().unwrap();
+        let roles = robot.roles();
+        assert!(roles.arm.iter().any(|&a| a), "{name}: no arm joints");
+        // The rest posture is inside the limits and the hand is above the base.
+        for (q, lim) in roles.rest.iter().zip(robot.limits()) {
+            assert!(lim.violation(*q) == 0.0, "{name}: rest {q} outside [{}, {}]", lim.lower, lim.upper);
+        }
+        let hand = robot.frame_pose(&roles.rest, roles.hand).unwrap().translation.vector;
+        assert!(hand.z > roles.base.translation.z, "{name}: hand at rest below the base: {hand:?}");
+    }
+    assert_eq!(RobotChoice::named("panda").load().unwrap().profile().hand, "panda_hand");
+    assert_eq!(RobotChoice::default().load().unwrap().name(), "reachlab_humanoid");
+}
+
+#[test]
+fn a_urdf_takes_its_roles_from_the_flags_or_its_longest_chain() {
+    let urdf = assets().join("panda.urdf").display().to_string();
+    let inferred = RobotChoice::named(&urdf).load().unwrap();
+    assert_eq!(inferred.profile().hand, "panda_hand", "the tip of the longest chain");
+    assert_eq!(inferred.profile().arm_joints.len(), 7);
+    assert_eq!(inferred.profile().shoulder, "panda_link1");
+    let named = RobotChoice {
+        hand: Some("panda_link5".into()),
+        base_link: Some("panda_link2".into()),
+        ..RobotChoice::named(&urdf)
+    };
+    let arm = named.load().unwrap().profile().arm_joints.clone();
+    assert_eq!(arm, ["panda_joint3", "panda_joint4", "panda_joint5"], "the joints from the base to the hand");
+    let gaze =
+        RobotChoice { hand: Some("panda_link5".into()), gaze: Some("panda_hand".into()), ..RobotChoice::named(&urdf) };
+    let role = gaze.load().unwrap().profile().gaze.clone().unwrap();
+    assert_eq!(role.joints, ["panda_joint6", "panda_joint7"], "the gaze chain's joints that are not the arm's");
+}
+
+#[test]
+fn wrong_names_are_errors_that_list_the_valid_ones() {
+    let urdf = assets().join("panda.urdf").display().to_string();
+    let err = |choice: RobotChoice| choice.load().unwrap_err().to_string();
+    let e = err(RobotChoice::named("pandaa"));
+    assert!(e.contains("unknown robot 'pandaa'") && e.contains("humanoid, panda, ur5") && e.contains(".toml"), "{e}");
+    let e = err(RobotChoice { hand: Some("palm".into()), ..RobotChoice::named(&urdf) });
+    assert!(e.contains("frame 'palm' not found") && e.contains("panda_hand"), "{e}");
+    let e = err(RobotChoice {
+        hand: Some("panda_link3".into()),
+        base_link: Some("panda_hand".into()),
+        ..RobotChoice::named(&urdf)
+    });
+    assert!(e.contains("not on the chain") && e.contains("panda_link0"), "{e}");
+    let e = err(RobotChoice { hand: Some("hand".into()), ..RobotChoice::named("humanoid") });
+    assert!(e.contains("--hand") && e.contains("names its own roles"), "{e}");
+    let e = err(RobotChoice { base_link: Some("panda_link2".into()), ..RobotChoice::named(&urdf) });
+    assert!(e.contains("--base") && e.contains("needs --hand"), "{e}");
+}
+
+#[test]
+fn a_robot_profile_names_its_urdf_roles_rest_and_base() {
+    let dir = tmp("profile");
+    std::fs::copy(assets().join("panda.urdf"), dir.join("arm.urdf")).unwrap();
+    let write = |text: &str| {
+        let path = dir.join("arm.toml");
+        std::fs::write(&path, text).unwrap();
+        RobotChoice::named(&path.display().to_string()).load()
+    };
+    let robot = write(
+        "urdf = \"arm.urdf\"\nhand = \"panda_link8\"\nbase = { xyz = [0.5, 0, 0.2], rpy = [0, 0, 0] }\n[rest]\npanda_joint4 = -1.5\n",
+    )
+    .unwrap();
+    assert_eq!(robot.profile().hand, "panda_link8");
+    assert_eq!(robot.roles().rest[3], -1.5);
+    assert_eq!(robot.roles().base.translation.vector, nalgebra::Vector3::new(0.5, 0.0, 0.2));
+    // Tasks are placed about the moved robot: the reach targets lie about its shoulder.
+    make_task("reach", &robot).unwrap();
+    let e = write("urdf = \"arm.urdf\"\nhand = \"gripper\"\n").unwrap_err().to_string();
+    assert!(e.contains("frame 'gripper' not found") && e.contains("panda_link8"), "{e}");
+    let e = write("urdf = \"arm.urdf\"\nhand = \"panda_link8\"\n[rest]\nelbow = 1.0\n").unwrap_err().to_string();
+    assert!(e.contains("joint 'elbow' not found") && e.contains("panda_joint4"), "{e}");
+    let e = write("urdf = \"arm.urdf\"\nhands = \"panda_link8\"\n").unwrap_err().to_string();
+    assert!(e.contains("unknown field `hands`") && e.contains("arm.toml"), "{e}");
+    let e = write("urdf = \"package://nowhere/arm.urdf\"\n").unwrap_err().to_string();
+    assert!(e.contains("package://nowhere/arm.urdf") && e.contains("looked in"), "{e}");
+}
+
+#[test]
+fn tasks_a_robot_cannot_do_fail_at_creation_and_say_why() {
+    let panda = RobotChoice::named("panda").load().unwrap();
+    for (task, says) in [("gaze", "no gaze frame"), ("reach_gaze", "no gaze frame"), ("singular_start", "stretched")] {
+        let e = make_task(task, &panda).err().unwrap_or_else(|| panic!("{task} accepted the Panda")).to_string();
+        assert!(e.contains(says), "{task}: {e}");
+    }
+}
+
+#[test]
+fn the_tasks_scenes_scale_with_the_robot_and_stay_put_for_the_humanoid() {
+    use reachlab::tasks::Workspace;
+    let humanoid = RobotChoice::named("humanoid").load().unwrap();
+    let p = nalgebra::Vector3::new(0.4, -0.3, 0.9);
+    assert_eq!(Workspace::of(&humanoid).unwrap().point(p), p, "the humanoid's map is the identity, exactly");
+    let ur5 = Workspace::of(&RobotChoice::named("ur5").load().unwrap()).unwrap();
+    let panda = Workspace::of(&RobotChoice::named("panda").load().unwrap()).unwrap();
+    for (name, ws) in [("ur5", ur5), ("panda", panda)] {
+        assert!((0.8..1.3).contains(&ws.scale), "{name}: scale {}", ws.scale);
+        assert_eq!(ws.height(reachlab::tasks::TABLE_TOP), 0.0, "{name}: the table is the arm's mounting surface");
+    }
+}
