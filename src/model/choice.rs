@@ -11,7 +11,21 @@ use std::path::{Path, PathBuf};
 /// models of the Franka Panda and the UR5 (`assets/`).
 pub const SHIPPED_ROBOTS: [&str; 3] = ["humanoid", "panda", "ur5"];
 
-/// A robot to load, as the command line and the gym name it.
+/// A robot to load, as the command line and the gym name it. A robot profile file
+/// (`robot = "arm.toml"`) names the URDF and the roles of its frames and joints:
+///
+/// ```toml
+/// urdf = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+/// hand = "panda_hand"                 # the end-effector frame
+/// base_link = "panda_link0"           # optional: where the arm starts (default the root)
+/// shoulder = "panda_link1"            # optional: what reach targets are drawn about
+/// package_path = ["../share"]         # optional: searched for package:// (relative to this file)
+/// positioning_joints = ["panda_joint1", "panda_joint2", "panda_joint4"]  # optional
+/// gaze = { frame = "camera", joints = ["pan", "tilt"] }   # optional
+/// base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }             # optional: the robot's world pose
+/// [rest]                              # the rest posture by joint (rad or m; others 0)
+/// panda_joint4 = -2.356
+/// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotChoice {
@@ -32,20 +46,8 @@ pub struct RobotChoice {
     pub strict: bool,
 }
 
-/// A robot profile file (TOML): the URDF and the roles of its frames and joints.
-///
-/// ```toml
-/// urdf = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
-/// hand = "panda_hand"                 # the end-effector frame
-/// base_link = "panda_link0"           # optional: where the arm starts (default the root)
-/// shoulder = "panda_link1"            # optional: what reach targets are drawn about
-/// package_path = ["../share"]         # optional: searched for package:// (relative to this file)
-/// positioning_joints = ["panda_joint1", "panda_joint2", "panda_joint4"]  # optional
-/// gaze = { frame = "camera", joints = ["pan", "tilt"] }   # optional
-/// base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }             # optional: the robot's world pose
-/// [rest]                              # the rest posture by joint (rad or m; others 0)
-/// panda_joint4 = -2.356
-/// ```
+/// A robot profile file (TOML): the URDF and the roles of its frames and joints (see
+/// [`RobotChoice`]).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ProfileFile {
@@ -82,7 +84,7 @@ impl RobotChoice {
     ///   its rest elbow-up with the tool pointing down);
     /// - a `.urdf` file: its meshes found next to it and on the package path, its roles
     ///   from `hand`, `base_link` and `gaze`, or [`RobotProfile::inferred`];
-    /// - a `.toml` robot profile (see the example above): the URDF it names (a path
+    /// - a `.toml` robot profile (see [`RobotChoice`]): the URDF it names (a path
     ///   relative to the file, or `package://`), its roles, rest posture and base pose.
     ///
     /// Every name is checked against the URDF: an unknown link or joint is an error that
@@ -91,21 +93,21 @@ impl RobotChoice {
         let options =
             UrdfOptions { strict: self.strict, package_path: self.package_path.clone(), ..UrdfOptions::default() };
         let robot = if self.robot.is_empty() { "humanoid" } else { self.robot.as_str() };
-        let shipped = match robot {
-            "humanoid" => Some(RobotModel::humanoid()),
-            "panda" => Some(RobotModel::from_urdf_str_with(PANDA_URDF, &options).and_then(|m| {
-                let profile = panda_profile(&m);
-                m.with_profile(profile)
-            })),
-            "ur5" => Some(RobotModel::from_urdf_str_with(UR5_URDF, &options).and_then(|m| {
-                let profile = ur5_profile(&m);
-                m.with_profile(profile)
-            })),
+        let arm: Option<ShippedArm> = match robot {
+            "panda" => Some((PANDA_URDF, panda_profile)),
+            "ur5" => Some((UR5_URDF, ur5_profile)),
             _ => None,
         };
-        if let Some(model) = shipped {
+        if robot == "humanoid" || arm.is_some() {
             self.refuse_role_flags(robot)?;
-            return model;
+        }
+        if robot == "humanoid" {
+            return RobotModel::humanoid();
+        }
+        if let Some((urdf, profile)) = arm {
+            let model = RobotModel::from_urdf_str_with(urdf, &options)?;
+            let profile = profile(&model);
+            return model.with_profile(profile);
         }
         let path = Path::new(robot);
         match path.extension().and_then(|e| e.to_str()) {
@@ -193,6 +195,9 @@ fn load_profile(path: &Path, package_path: &[PathBuf], strict: bool) -> Result<R
     profile.base = file.base;
     model.with_profile(profile)
 }
+
+/// A shipped arm: its URDF and its roles.
+type ShippedArm = (&'static str, fn(&RobotModel) -> RobotProfile);
 
 /// The shipped Panda (`assets/panda.urdf`).
 pub const PANDA_URDF: &str = include_str!("../../assets/panda.urdf");

@@ -1,5 +1,6 @@
 //! URDF → [`RobotModel`]: parsing with urdf-rs, then every check a simulator needs,
-//! each failing with a message that names the element and says what is valid.
+//! each failing with a message that names the element and says what is valid, the
+//! repairs of what real URDFs get wrong ([`Repairs`]), and the meshes read.
 
 use super::repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, Repairs};
 use super::{
@@ -50,21 +51,20 @@ pub fn mesh_key(filename: &str, scale: &[f64; 3]) -> String {
 /// `<texture/>` elements without a `filename`, which urdfdom ignores and urdf-rs
 /// refuses: the text without them (textures play no part here).
 fn without_bare_textures(text: &str) -> Cow<'_, str> {
-    let bare = |tag: &str| !tag.contains("filename");
     let mut out = String::new();
-    let mut last = 0;
+    let mut copied = 0; // text[..copied] is in `out`, or left out
     for (i, _) in text.match_indices("<texture") {
         let Some(end) = text[i..].find('>').map(|e| i + e + 1) else { break };
         let tag = &text[i..end];
-        if tag.ends_with("/>") && bare(tag) {
-            out.push_str(&text[last..i]);
-            last = end;
+        if tag.ends_with("/>") && !tag.contains("filename") {
+            out.push_str(&text[copied..i]);
+            copied = end;
         }
     }
-    if last == 0 {
+    if copied == 0 {
         return Cow::Borrowed(text);
     }
-    out.push_str(&text[last..]);
+    out.push_str(&text[copied..]);
     Cow::Owned(out)
 }
 

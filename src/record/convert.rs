@@ -38,7 +38,7 @@ fn color(rgba: [f32; 4]) -> Color {
 }
 
 /// A scene object as a foxglove scene entity in the `world` frame, with a stable id.
-/// Meshes are drawn as nothing (the simulator rejects them anyway).
+/// A mesh is drawn as nothing yet (no task makes one; the viewers do not show meshes).
 pub fn entity(object: &SceneObject, t: f64) -> SceneEntity {
     let mut e = SceneEntity {
         timestamp: Some(timestamp(t)),

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Reads reachlab recordings with the Python `mcap` and `mcap-protobuf-support`
-readers (independent of our Rust code) and decodes every message on every channel.
+readers (independent of our Rust code) and decodes every message on every channel, and
+every embedded mesh (zstd; vertex and triangle counts, then the data).
 
     python tests/python/check_mcap.py logs/*.mcap
 
@@ -8,7 +9,9 @@ Exits non-zero with a message naming the file, topic and problem.
 """
 import struct
 import sys
+import xml.etree.ElementTree as ET
 
+import zstandard
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
@@ -32,7 +35,19 @@ def check(path):
         summary = reader.get_summary()
         assert summary is not None, "no summary section"
         metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-        attachments = [a.name for a in reader.iter_attachments()]
+        attachments = {a.name: a.data for a in reader.iter_attachments()}
+        assert "robot.urdf" in attachments
+        robot = ET.fromstring(attachments["robot.urdf"])
+        dof = sum(1 for j in robot.findall("joint") if j.get("type") != "fixed")
+        # Every mesh the URDF names is embedded: vertex and triangle counts, then the data.
+        meshes = {m.get("filename") for m in robot.iter("mesh")}
+        embedded = {name[len("mesh/"):].rsplit(" ", 3)[0] for name in attachments if name.startswith("mesh/")}
+        assert meshes == embedded, f"meshes {sorted(meshes - embedded)} not embedded"
+        for name, data in attachments.items():
+            if name.startswith("mesh/"):
+                raw = zstandard.ZstdDecompressor().decompress(data, max_output_size=1 << 26)
+                nv, nt = struct.unpack("<II", raw[:8])
+                assert nt > 0 and len(raw) == 8 + 12 * (nv + nt), f"{name}: {len(raw)} bytes for {nv} vertices, {nt} triangles"
         for schema, channel, message in reader.iter_messages():
             topic = channel.topic
             counts[topic] = counts.get(topic, 0) + 1
@@ -46,9 +61,9 @@ def check(path):
             assert decode is not None, f"{topic}: no protobuf decoder for schema {schema.name}"
             msg = decode(message.data)
             if topic == "/tf":
-                assert len(msg.transforms) >= 14 and msg.transforms[0].parent_frame_id == "world"
+                assert len(msg.transforms) > dof and msg.transforms[0].parent_frame_id == "world"
             elif topic == "/joint_states":
-                assert len(msg.name) == len(msg.position) == len(msg.velocity) == len(msg.command) == 13
+                assert len(msg.name) == len(msg.position) == len(msg.velocity) == len(msg.command) == dof
             elif topic == "/controller":
                 assert msg.status in ("ok", "saturated", "singular", "infeasible"), msg.status
             elif topic == "/reward":
@@ -62,7 +77,6 @@ def check(path):
         expected = steps + extra
         assert counts.get(topic) == expected, f"{topic}: {counts.get(topic)} messages, expected {expected}"
     assert counts.get("/robot_description") == 1 and counts.get("/scene", 0) >= 1
-    assert "robot.urdf" in attachments
     assert metadata["reachlab"]["task"] and metadata["reachlab"]["seed"]
     return sum(counts.values())
 

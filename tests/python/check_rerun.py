@@ -32,7 +32,7 @@ def check(rerun: str, mcap: Path) -> None:
     assert states > 1, f"{mcap}: no joint states in the Rerun file"
     transforms = rows[("/tf", "Transform3D:child_frame")]
     joints = transforms // states
-    assert transforms == joints * states and joints >= 14, f"{mcap}: {transforms} transforms for {states} states"
+    assert transforms == joints * states and joints >= 2, f"{mcap}: {transforms} transforms for {states} states"
     visuals = {p for (p, _) in rows if "/visual_geometries/" in p}
     collisions = {p for (p, _) in rows if "/collision_geometries/" in p}
     assert len(visuals) >= 7 and len(collisions) >= 6, f"{mcap}: geometry {sorted(visuals | collisions)}"
