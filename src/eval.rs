@@ -57,6 +57,12 @@ pub struct Cell {
     pub mean_path_length_m: f64,
     /// Mean fraction of control ticks whose command was saturated.
     pub mean_saturated_fraction: f64,
+    /// Largest commanded joint acceleration over all episodes (rad/s² or m/s²; see
+    /// [`EpisodeMetrics::peak_command_acceleration`]).
+    pub max_command_acceleration: f64,
+    /// Worst chatter over all episodes: command reversals per joint per second (see
+    /// [`EpisodeMetrics::command_reversals_per_s`]).
+    pub max_command_reversals_per_s: f64,
 }
 
 impl Cell {
@@ -82,6 +88,8 @@ impl Cell {
             max_stop_correction_rad: max(&|m| m.max_stop_correction_rad),
             mean_path_length_m: mean(&|m| m.path_length_m),
             mean_saturated_fraction: mean(&|m| m.saturated_fraction),
+            max_command_acceleration: max(&|m| m.peak_command_acceleration),
+            max_command_reversals_per_s: max(&|m| m.command_reversals_per_s),
         }
     }
 }
@@ -181,11 +189,11 @@ fn run_cell(
 /// The cells as a Markdown table (one row per task × controller).
 pub fn markdown(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated | peak cmd accel. (rad/s²) | reversals (/joint/s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % |\n",
+            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} | {:.1} |\n",
             c.task,
             c.controller,
             100.0 * c.success_rate,
@@ -199,6 +207,8 @@ pub fn markdown(cells: &[Cell]) -> String {
             1e3 * c.max_stop_correction_rad,
             c.mean_path_length_m,
             100.0 * c.mean_saturated_fraction,
+            c.max_command_acceleration,
+            c.max_command_reversals_per_s,
         ));
     }
     out
@@ -232,11 +242,11 @@ pub fn success_grid(cells: &[Cell]) -> String {
 /// The cells as CSV with a header line.
 pub fn csv(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction\n",
+        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction,max_command_acceleration,max_command_reversals_per_s\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             c.task,
             c.controller,
             c.episodes,
@@ -250,7 +260,9 @@ pub fn csv(cells: &[Cell]) -> String {
             c.max_limit_violation_rad,
             c.max_stop_correction_rad,
             c.mean_path_length_m,
-            c.mean_saturated_fraction
+            c.mean_saturated_fraction,
+            c.max_command_acceleration,
+            c.max_command_reversals_per_s
         ));
     }
     out

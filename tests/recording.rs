@@ -397,3 +397,46 @@ fn a_full_disk_is_said_so_and_loses_no_finished_recording() {
     let recovered = reachlab::record::recover(&current, &out).unwrap();
     assert!(recovered.messages > 0, "nothing of the episode the disk filled in was kept");
 }
+
+/// The episode's peak commanded acceleration and chatter are what the recorded commands
+/// show: computed here again from `/joint_states`, for a smooth controller and for the
+/// QP among obstacles, whose dampers switch.
+#[test]
+fn command_acceleration_and_chatter_are_those_of_the_recorded_commands() {
+    let model = RobotModel::humanoid().unwrap();
+    for (task, controller) in [("reach", "dls"), ("obstacle_window", "qp")] {
+        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
+        let path = dir("command_rates").join(format!("{task}_{controller}.mcap"));
+        let mut c = make_controller(controller, &model).unwrap();
+        let m = run_episode(&mut engine, c.as_mut(), 3, Some(&path)).unwrap();
+        let samples = reachlab::record::joint_states(&path).unwrap();
+        let dt = SimConfig::default().control_dt();
+        let (mut peak, mut reversals) = (0.0f64, vec![0usize; model.dof()]);
+        let mut last = vec![0i8; model.dof()];
+        // The first sample is the state at t = 0, whose command is the 0 the robot starts with.
+        for pair in samples.windows(2) {
+            for j in 0..model.dof() {
+                let change = pair[1].command[j] - pair[0].command[j];
+                peak = peak.max(change.abs() / dt);
+                if change.abs() > reachlab::engine::CHATTER_STEP {
+                    let d = if change > 0.0 { 1 } else { -1 };
+                    reversals[j] += usize::from(last[j] == -d);
+                    last[j] = d;
+                }
+            }
+        }
+        let chatter = *reversals.iter().max().unwrap() as f64 / m.sim_time_s;
+        eprintln!("{task}/{controller}: peak {peak:.1} rad/s², chatter {chatter:.1} /s");
+        assert!(
+            (m.peak_command_acceleration - peak).abs() < 1e-9 * peak.max(1.0),
+            "{task}: {} vs {peak}",
+            m.peak_command_acceleration
+        );
+        assert!(
+            (m.command_reversals_per_s - chatter).abs() < 1e-9,
+            "{task}: {} vs {chatter}",
+            m.command_reversals_per_s
+        );
+        assert!(peak > 0.0);
+    }
+}

@@ -14,6 +14,9 @@ use std::time::Instant;
 /// A joint within this distance of a limit has hit it (rad or m).
 const LIMIT_HIT_MARGIN: f64 = 1e-3;
 
+/// A change of a joint's command larger than this counts toward chatter (rad/s or m/s).
+pub const CHATTER_STEP: f64 = 0.1;
+
 /// What one episode did.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EpisodeMetrics {
@@ -56,6 +59,14 @@ pub struct EpisodeMetrics {
     pub rms_velocity_error: f64,
     /// Fraction of control ticks whose command a controller scaled to fit the limits.
     pub saturated_fraction: f64,
+    /// Largest commanded acceleration of any joint, |q̇ᶜₖ − q̇ᶜₖ₋₁| / Δt over control
+    /// ticks k (rad/s² or m/s²), the command before the first tick being 0 (the robot
+    /// starts at rest).
+    pub peak_command_acceleration: f64,
+    /// Chatter of the worst joint: reversals of its command per simulated second, a
+    /// reversal being a change larger than [`CHATTER_STEP`] against the direction of
+    /// the joint's previous such change (a command that swings back and forth).
+    pub command_reversals_per_s: f64,
     /// Sum of all reward terms over the episode.
     pub total_reward: f64,
     /// Wall-clock time of the episode (s).
@@ -94,6 +105,7 @@ struct Sums {
     saturated: usize,
     limit_hits: usize,
     total_reward: f64,
+    peak_acceleration: f64,
 }
 
 /// What the engine tallies behind [`EpisodeMetrics`] (allocation-free per step).
@@ -105,6 +117,11 @@ pub(super) struct Tally {
     at_limit: Vec<bool>,
     /// The limit hits of the last step.
     new_hits: Vec<LimitHit>,
+    /// Per joint: the command of the last tick, the direction of its last change larger
+    /// than [`CHATTER_STEP`] (−1, 0 or 1), and its reversals so far.
+    command_before: Vec<f64>,
+    last_change: Vec<i8>,
+    reversals: Vec<usize>,
     started: Instant,
 }
 
@@ -116,6 +133,9 @@ impl Tally {
             hand_before: Vector3::zeros(),
             at_limit: vec![false; model.dof()],
             new_hits: Vec::with_capacity(model.dof()),
+            command_before: vec![0.0; model.dof()],
+            last_change: vec![0; model.dof()],
+            reversals: vec![0; model.dof()],
             started: Instant::now(),
         }
     }
@@ -127,6 +147,9 @@ impl Tally {
         self.hand_before = poses.get(self.hand).translation.vector;
         self.at_limit.fill(false);
         self.new_hits.clear();
+        self.command_before.fill(0.0);
+        self.last_change.fill(0);
+        self.reversals.fill(0);
         self.started = Instant::now();
     }
 
@@ -150,6 +173,16 @@ impl Tally {
         s.path_length += (hand - self.hand_before).norm();
         self.hand_before = hand;
         s.velocity_err2 += view.qd.iter().zip(view.command).map(|(v, c)| (v - c).powi(2)).sum::<f64>();
+        for (j, &c) in view.command.iter().enumerate() {
+            let change = c - self.command_before[j];
+            s.peak_acceleration = s.peak_acceleration.max(change.abs() / view.dt);
+            if change.abs() > CHATTER_STEP {
+                let direction = if change > 0.0 { 1 } else { -1 };
+                self.reversals[j] += usize::from(self.last_change[j] == -direction);
+                self.last_change[j] = direction;
+            }
+            self.command_before[j] = c;
+        }
         self.new_hits.clear();
         for (joint, ((&q, lim), at)) in view.q.iter().zip(view.model.limits()).zip(self.at_limit.iter_mut()).enumerate()
         {
@@ -191,6 +224,9 @@ impl Tally {
             limit_hits: s.limit_hits,
             rms_velocity_error: (s.velocity_err2 / (s.steps.max(1) * n) as f64).sqrt(),
             saturated_fraction: s.saturated as f64 / s.steps.max(1) as f64,
+            peak_command_acceleration: s.peak_acceleration,
+            command_reversals_per_s: self.reversals.iter().copied().max().unwrap_or(0) as f64
+                / sim.time().max(f64::MIN_POSITIVE),
             total_reward: s.total_reward,
             wall_time_s: self.started.elapsed().as_secs_f64(),
             file: None,

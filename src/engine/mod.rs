@@ -26,7 +26,7 @@ mod source;
 
 pub use crate::stop::{request_stop, stop_generation, stopped_since};
 pub use header::episode_header;
-pub use metrics::EpisodeMetrics;
+pub use metrics::{CHATTER_STEP, EpisodeMetrics};
 pub use observer::{LimitHit, Observer, ResetEvent, StepEvent};
 pub use recorder::Recorder;
 pub use source::{CommandSource, describe_controller};
