@@ -190,6 +190,10 @@ pub struct PhysicsArgs {
     /// convex hull (`SimConfig::convex_decomposition`).
     #[arg(long)]
     convex_decomposition: bool,
+    /// Bound every joint's command change per tick by its acceleration limit (the robot
+    /// profile's), with braking room before each stop (`SimConfig::acceleration_limits`).
+    #[arg(long)]
+    acceleration_limits: bool,
 }
 
 impl PhysicsArgs {
@@ -209,6 +213,7 @@ impl PhysicsArgs {
         set("contact_prediction", self.contact_prediction.map(|v| v.to_string()));
         set("contact_recycling", self.contact_recycling.then(|| "true".into()));
         set("convex_decomposition", self.convex_decomposition.then(|| "true".into()));
+        set("acceleration_limits", self.acceleration_limits.then(|| "true".into()));
         *sim = sim.with_settings(&given)?;
         Ok(())
     }

@@ -67,6 +67,9 @@ pub struct EpisodeMetrics {
     /// reversal being a change larger than [`CHATTER_STEP`] against the direction of
     /// the joint's previous such change (a command that swings back and forth).
     pub command_reversals_per_s: f64,
+    /// Fraction of control ticks whose command the acceleration limits changed
+    /// ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
+    pub acceleration_limited_fraction: f64,
     /// Sum of all reward terms over the episode.
     pub total_reward: f64,
     /// Wall-clock time of the episode (s).
@@ -227,6 +230,7 @@ impl Tally {
             peak_command_acceleration: s.peak_acceleration,
             command_reversals_per_s: self.reversals.iter().copied().max().unwrap_or(0) as f64
                 / sim.time().max(f64::MIN_POSITIVE),
+            acceleration_limited_fraction: sim.acceleration_limited_ticks() as f64 / s.steps.max(1) as f64,
             total_reward: s.total_reward,
             wall_time_s: self.started.elapsed().as_secs_f64(),
             file: None,

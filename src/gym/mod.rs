@@ -45,6 +45,9 @@ pub struct StepOutcome {
     pub success: bool,
     /// Action entries clipped into [−1, 1] at this step.
     pub clipped: usize,
+    /// Whether the acceleration limits changed this step's command
+    /// ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
+    pub acceleration_limited: bool,
     /// Simulated time after the step (s).
     pub time_s: f64,
     /// The executing controller's status (`None` for `joint_velocity`).
@@ -66,6 +69,8 @@ pub struct Info {
     pub clipped: usize,
     /// Action entries clipped since the reset.
     pub clipped_total: usize,
+    /// Whether the acceleration limits changed this step's command.
+    pub acceleration_limited: bool,
     /// Simulated time (s).
     pub time_s: f64,
     /// The executing controller's status (`None` for `joint_velocity` and at a reset).
@@ -146,6 +151,7 @@ pub trait Env: Send {
             success: false,
             clipped: 0,
             clipped_total: 0,
+            acceleration_limited: false,
             time_s: 0.0,
             status: None,
         };
@@ -163,6 +169,7 @@ pub trait Env: Send {
             success: out.success,
             clipped: out.clipped,
             clipped_total: self.clipped_total(),
+            acceleration_limited: out.acceleration_limited,
             time_s: out.time_s,
             status: out.status,
         };

@@ -215,6 +215,7 @@ impl Env for TaskEnv {
             return Err(Error::EpisodeOver);
         }
         self.source.set(action)?;
+        let limited_before = self.engine.sim().acceleration_limited_ticks();
         let step = self.engine.step(&mut self.source, &mut self.recorder)?;
         self.write_obs(obs);
         Ok(StepOutcome {
@@ -223,6 +224,7 @@ impl Env for TaskEnv {
             truncated: step.outcome == Outcome::Truncated,
             success: step.success,
             clipped: self.source.clipped_now,
+            acceleration_limited: self.engine.sim().acceleration_limited_ticks() > limited_before,
             time_s: step.time_s,
             status: step.status,
         })

@@ -13,6 +13,7 @@ pub(super) const IDLE: StepOutcome = StepOutcome {
     truncated: false,
     success: false,
     clipped: 0,
+    acceleration_limited: false,
     time_s: 0.0,
     status: None,
 };

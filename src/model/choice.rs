@@ -25,6 +25,8 @@ pub const SHIPPED_ROBOTS: [&str; 3] = ["humanoid", "panda", "ur5"];
 /// base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }             # optional: the robot's world pose
 /// [rest]                              # the rest posture by joint (rad or m; others 0)
 /// panda_joint4 = -2.356
+/// [acceleration_limits]               # rad/s² or m/s² by joint (others DEFAULT_ACCELERATION)
+/// panda_joint2 = 7.5
 /// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -65,6 +67,8 @@ struct ProfileFile {
     positioning_joints: Vec<String>,
     #[serde(default)]
     base: Base,
+    #[serde(default)]
+    acceleration_limits: BTreeMap<String, f64>,
     #[serde(default)]
     package_path: Vec<PathBuf>,
     #[serde(default)]
@@ -193,6 +197,7 @@ fn load_profile(path: &Path, package_path: &[PathBuf], strict: bool) -> Result<R
     profile.postures = file.postures.into_iter().map(|(name, p)| (name, p.into_iter().collect())).collect();
     profile.positioning_joints = file.positioning_joints;
     profile.base = file.base;
+    profile.acceleration_limits = file.acceleration_limits.into_iter().collect();
     model.with_profile(profile)
 }
 
@@ -219,8 +224,18 @@ fn panda_profile(model: &RobotModel) -> RobotProfile {
     .map(|(n, v)| (n.to_string(), v))
     .to_vec();
     profile.positioning_joints = ["panda_joint1", "panda_joint2", "panda_joint4"].map(String::from).to_vec();
+    profile.acceleration_limits =
+        PANDA_ACCELERATION.iter().enumerate().map(|(i, a)| (format!("panda_joint{}", i + 1), *a)).collect();
     profile
 }
+
+/// The Panda's joint acceleration limits (rad/s², joints 1–7): Franka's published
+/// limits (Franka Control Interface, "Limits for Panda").
+pub const PANDA_ACCELERATION: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
+
+/// The UR arms' joint acceleration limit (rad/s²): Universal Robots publish none (the
+/// arm limits torques); their MoveIt configuration uses 5 rad/s² on every joint.
+pub const UR_ACCELERATION: f64 = 5.0;
 
 /// The UR5's roles: hand `ee_link`, rest elbow up with the tool pointing down
 /// (0, −π/2, π/2, −π/2, −π/2, 0), positioning joints pan, lift and elbow.
@@ -234,5 +249,6 @@ fn ur5_profile(model: &RobotModel) -> RobotProfile {
             .to_vec();
     profile.positioning_joints =
         ["shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint"].map(String::from).to_vec();
+    profile.acceleration_limits = model.joint_names().map(|j| (j.to_string(), UR_ACCELERATION)).collect();
     profile
 }

@@ -14,13 +14,13 @@ mod profile;
 mod repair;
 mod urdf;
 
-pub use choice::{PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR5_URDF};
+pub use choice::{PANDA_ACCELERATION, PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR_ACCELERATION, UR5_URDF};
 pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
 pub use kinematics::{LinkPoses, manipulability};
 pub use mesh::{MAX_MESH_TRIANGLES, TriangleMesh};
 pub use package::{PACKAGE_PATH_VARS, resolve as resolve_mesh_path};
-pub use profile::{Base, GazeRole, RobotProfile, Roles};
+pub use profile::{Base, DEFAULT_ACCELERATION, GazeRole, RobotProfile, Roles};
 pub use repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, MIN_GYRATION, MIN_MASS, Repair};
 pub use urdf::{UrdfOptions, mesh_key};
 

@@ -37,7 +37,17 @@ pub struct RobotProfile {
     /// their targets about the robot's own frames. Default zero (the humanoid's).
     #[serde(default)]
     pub base: Base,
+    /// Acceleration limits by joint name (rad/s² or m/s²): how fast each joint's
+    /// commanded velocity may change ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
+    /// URDF has none; joints not named get [`DEFAULT_ACCELERATION`].
+    #[serde(default)]
+    pub acceleration_limits: Vec<(String, f64)>,
 }
+
+/// Acceleration limit of a joint its robot's profile does not name (rad/s² or m/s²):
+/// the order of the slower joints of the Panda (7.5–20) and of what Universal Robots'
+/// MoveIt configuration uses for the UR arms (5).
+pub const DEFAULT_ACCELERATION: f64 = 10.0;
 
 /// A world pose as a URDF `<origin>`: `xyz` (m) and `rpy` (rad: roll about x, pitch
 /// about y, yaw about z, fixed axes, R = Rz(yaw) Ry(pitch) Rx(roll)).
@@ -76,7 +86,11 @@ pub struct GazeRole {
 impl RobotProfile {
     /// The built-in humanoid's roles: hand `hand`; arm = the torso and right-arm joints;
     /// gaze frame `gaze` aimed by the neck and eyes; rest with the forearm forward at
-    /// waist height and the head tilted down toward the table.
+    /// waist height and the head tilted down toward the table. Acceleration limits are
+    /// those of fast human movements by the minimum-jerk model (Flash & Hogan 1985: a
+    /// move of amplitude A in time T peaks at 5.77 A/T²): the torso 10 rad/s² (1 rad in
+    /// 0.75 s), the shoulder 30 (1 rad in 0.45 s), the elbow 40 (1.5 rad in 0.45 s), the
+    /// neck 30, wrists and eyes 50, the ceiling for a human-like arm.
     pub fn humanoid() -> Self {
         let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect();
         Self {
@@ -110,6 +124,21 @@ impl RobotProfile {
             shoulder: "r_upper_arm".into(),
             positioning_joints: names(&["r_shoulder_pitch", "r_shoulder_roll", "r_elbow"]),
             base: Base::default(),
+            acceleration_limits: posture(&[
+                ("torso_yaw", 10.0),
+                ("torso_pitch", 10.0),
+                ("r_shoulder_pitch", 30.0),
+                ("r_shoulder_roll", 30.0),
+                ("r_shoulder_yaw", 30.0),
+                ("r_elbow", 40.0),
+                ("r_wrist_pronation", 50.0),
+                ("r_wrist_pitch", 50.0),
+                ("r_wrist_yaw", 50.0),
+                ("neck_pan", 30.0),
+                ("neck_tilt", 30.0),
+                ("eyes_tilt", 50.0),
+                ("eyes_version", 50.0),
+            ]),
         }
     }
 
@@ -163,6 +192,7 @@ impl RobotProfile {
             shoulder,
             positioning_joints: vec![],
             base: Base::default(),
+            acceleration_limits: vec![],
         }
     }
 
@@ -217,6 +247,8 @@ pub struct Roles {
     pub positioning: Option<[usize; 3]>,
     /// World pose of the root link ([`RobotProfile::base`]).
     pub base: Isometry3<f64>,
+    /// Acceleration limit of every joint (rad/s² or m/s², model order).
+    pub acceleration: Vec<f64>,
 }
 
 impl Roles {
@@ -232,6 +264,7 @@ impl Roles {
             shoulder: LinkId(0),
             positioning: None,
             base: Isometry3::identity(),
+            acceleration: vec![DEFAULT_ACCELERATION; dof],
         }
     }
 
@@ -257,7 +290,18 @@ impl Roles {
                 why: format!("{} joints given; give three, or none", profile.positioning_joints.len()),
             });
         }
+        let mut acceleration = vec![DEFAULT_ACCELERATION; model.dof()];
+        for (name, a) in &profile.acceleration_limits {
+            if !(a.is_finite() && *a > 0.0) {
+                return Err(Error::InvalidValue {
+                    what: format!("acceleration limit of joint '{name}'"),
+                    why: format!("{a} is not a positive finite acceleration (rad/s² or m/s²)"),
+                });
+            }
+            acceleration[model.joint_id(name)?.0] = *a;
+        }
         Ok(Self {
+            acceleration,
             shoulder: model.link_id(&profile.shoulder)?,
             base: profile.base.isometry()?,
             positioning: match profile.positioning_joints.as_slice() {

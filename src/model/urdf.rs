@@ -306,6 +306,7 @@ pub(super) fn parse(text: &str, urdf_dir: Option<&Path>, options: &UrdfOptions) 
         shoulder: String::new(),
         positioning_joints: vec![],
         base: Default::default(),
+        acceleration_limits: vec![],
     };
     let model = RobotModel {
         name: robot.name,

@@ -99,6 +99,16 @@ pub struct SimConfig {
     /// and a compound costs more per contact test than one hull.
     #[serde(default)]
     pub convex_decomposition: bool,
+    /// Whether a joint's command may change from one control tick to the next by at
+    /// most its acceleration limit × the control period, and is kept slow enough near a
+    /// stop to brake for it (the robot profile's
+    /// [`acceleration_limits`](crate::RobotProfile::acceleration_limits)). Every command
+    /// goes through it in [`Sim::apply`](crate::sim::Sim::apply): every controller's,
+    /// every gym action. Default false for now: on, the humanoid's peak commanded
+    /// acceleration falls from 400 to at most 50 rad/s², but the controllers do not yet
+    /// plan with it and several eval cells lose 10–40 points (docs/physics.md).
+    #[serde(default)]
+    pub acceleration_limits: bool,
 }
 
 /// Rapier's default prediction distance (m), which every recording made before
@@ -132,6 +142,7 @@ impl Default for SimConfig {
             contact_recycling: false,
             reset_colliders: true,
             convex_decomposition: false,
+            acceleration_limits: false,
         }
     }
 }
@@ -150,6 +161,7 @@ impl SimConfig {
             contact_prediction: rapier_prediction(),
             contact_recycling: rapier_recycling(),
             reset_colliders: false,
+            acceleration_limits: false,
             ..Self::default()
         }
     }

@@ -26,6 +26,13 @@ pub struct Sim {
     /// Counts changes of scene poses (see [`Sim::scene_revision`]).
     scene_revision: u64,
     command: Vec<f64>,
+    /// The command of the tick before the last [`Sim::apply`] (rad/s or m/s).
+    previous: Vec<f64>,
+    /// Every joint's limits and acceleration limit, model order.
+    limits: Vec<crate::model::JointLimits>,
+    acceleration: Vec<f64>,
+    /// Ticks since reset whose command the acceleration limits changed.
+    limited_ticks: usize,
     /// Joint position reference q_ref (rad): the integral of the command, which the
     /// motors hold so that a velocity command does not drift under load.
     reference: Vec<f64>,
@@ -57,6 +64,10 @@ impl Sim {
             moving_scene: false,
             scene_revision: 0,
             command: vec![0.0; n],
+            previous: vec![0.0; n],
+            limits: model.limits().copied().collect(),
+            acceleration: model.roles().acceleration.clone(),
+            limited_ticks: 0,
             reference: vec![0.0; n],
             q_now: vec![0.0; n],
             max_violation: 0.0,
@@ -105,6 +116,7 @@ impl Sim {
         self.world = world;
         self.q_now.copy_from_slice(&self.reference);
         self.command.fill(0.0);
+        self.limited_ticks = 0;
         self.max_violation = 0.0;
         self.max_stop_correction = 0.0;
         self.time = 0.0;
@@ -112,14 +124,36 @@ impl Sim {
     }
 
     /// Sets the joint-velocity command (rad/s, model order) used by the motors until the
-    /// next call. Each entry is clamped to the joint's velocity limit. Fails on a wrong
-    /// length or a non-finite value, leaving the previous command in place.
+    /// next call, which is one control tick later. Each entry is clamped to the joint's
+    /// velocity limit, and with [`SimConfig::acceleration_limits`] its change from the
+    /// previous call to the joint's acceleration limit × the control period, with
+    /// braking room before each stop ([`acceleration::limit`](super::acceleration::limit)).
+    /// Fails on a wrong length or a non-finite value, leaving the previous command in place.
     pub fn apply(&mut self, qdot: &[f64]) -> Result<()> {
         self.model.check_joint_vector("joint velocity command", qdot)?;
-        for ((c, &v), lim) in self.command.iter_mut().zip(qdot).zip(self.model.limits()) {
+        self.previous.copy_from_slice(&self.command);
+        for ((c, &v), lim) in self.command.iter_mut().zip(qdot).zip(&self.limits) {
             *c = v.clamp(-lim.velocity, lim.velocity);
         }
+        if self.config.acceleration_limits {
+            let dt = self.config.control_dt();
+            let limited = super::acceleration::limit(
+                &mut self.command,
+                &self.previous,
+                &self.q_now,
+                &self.limits,
+                &self.acceleration,
+                dt,
+            );
+            self.limited_ticks += usize::from(limited);
+        }
         Ok(())
+    }
+
+    /// Control ticks since the last reset whose command the acceleration limits changed
+    /// ([`SimConfig::acceleration_limits`]).
+    pub fn acceleration_limited_ticks(&self) -> usize {
+        self.limited_ticks
     }
 
     /// The worst joint-limit violation at any physics step since the last reset (rad),

@@ -1,0 +1,57 @@
+//! Commands a real arm can execute: the change of a joint-velocity command from one
+//! control tick to the next bounded by the joint's acceleration limit, and no joint
+//! driven toward a stop faster than it can brake for.
+
+use crate::model::JointLimits;
+
+/// The velocity bounds (rad/s or m/s) a joint at `q` may be commanded for one tick of
+/// `dt` with acceleration limit `a`, having been commanded `previous`:
+///
+/// - the velocity limit, |v| ≤ v_max;
+/// - the acceleration limit, |v − previous| ≤ a·dt;
+/// - viability (Del Prete 2018, "Joint position and velocity bounds in discrete-time
+///   acceleration/torque control"): after a tick at v the joint must still brake to a
+///   stop before its limit at a, d − v·dt ≥ v²/(2a) with d the distance to the limit, so
+///   v ≤ −a·dt + √(a²dt² + 2a·d) toward the upper stop, and the same toward the lower.
+///
+/// When `previous` is already outside the viable bounds (a contact pushed the joint),
+/// the bounds are what braking at `a` reaches from it.
+pub fn bounds(q: f64, previous: f64, limits: &JointLimits, a: f64, dt: f64) -> (f64, f64) {
+    let viable =
+        |d: f64| if d.is_finite() { -a * dt + (a * a * dt * dt + 2.0 * a * d.max(0.0)).sqrt() } else { f64::INFINITY };
+    let hi = limits.velocity.min(viable(limits.upper - q));
+    let lo = (-limits.velocity).max(-viable(q - limits.lower));
+    let (reach_lo, reach_hi) = (previous - a * dt, previous + a * dt);
+    if reach_hi < lo {
+        return (reach_hi, reach_hi);
+    }
+    if reach_lo > hi {
+        return (reach_lo, reach_lo);
+    }
+    (lo.max(reach_lo), hi.min(reach_hi))
+}
+
+/// Moves `command` (one entry per joint) into [`bounds`] by scaling its change from
+/// `previous` with one factor s ∈ [0, 1] for every joint, so the step keeps its direction
+/// in joint space, then clamping each joint whose bounds exclude even its previous
+/// command. Returns whether the command changed.
+pub fn limit(command: &mut [f64], previous: &[f64], q: &[f64], limits: &[JointLimits], accel: &[f64], dt: f64) -> bool {
+    let mut scale: f64 = 1.0;
+    for j in 0..command.len() {
+        let (lo, hi) = bounds(q[j], previous[j], &limits[j], accel[j], dt);
+        let (p, change) = (previous[j], command[j] - previous[j]);
+        if p < lo || p > hi || change == 0.0 {
+            continue;
+        }
+        let room = if change > 0.0 { hi - p } else { lo - p };
+        scale = scale.min((room / change).clamp(0.0, 1.0));
+    }
+    let mut changed = false;
+    for j in 0..command.len() {
+        let (lo, hi) = bounds(q[j], previous[j], &limits[j], accel[j], dt);
+        let v = (previous[j] + scale * (command[j] - previous[j])).clamp(lo, hi);
+        changed |= v != command[j];
+        command[j] = v;
+    }
+    changed
+}

@@ -1,0 +1,111 @@
+//! Commands a real arm can execute: acceleration limits on every command
+//! (`SimConfig::acceleration_limits`), with braking room before each stop.
+
+use reachlab::controllers::make_controller;
+use reachlab::engine::{Engine, run_episode};
+use reachlab::model::{JointLimits, RobotChoice};
+use reachlab::sim::{SimConfig, acceleration};
+use reachlab::tasks::make_task;
+
+const LIMITS: JointLimits = JointLimits { lower: -1.0, upper: 1.0, velocity: 2.0, effort: 10.0 };
+
+#[test]
+fn a_change_is_scaled_as_a_whole_so_the_step_keeps_its_direction() {
+    let (previous, q, dt) = ([0.0, 0.0], [0.0, 0.0], 0.02);
+    let mut command = [1.0, 0.5];
+    // a = 10 rad/s² allows 0.2 rad/s a tick: the first joint's change limits both.
+    assert!(acceleration::limit(&mut command, &previous, &q, &[LIMITS; 2], &[10.0, 10.0], dt));
+    assert!((command[0] - 0.2).abs() < 1e-12 && (command[1] - 0.1).abs() < 1e-12, "{command:?}");
+    // Within the limits nothing changes.
+    let mut small = [0.1, -0.1];
+    assert!(!acceleration::limit(&mut small, &previous, &q, &[LIMITS; 2], &[10.0, 10.0], dt));
+    assert_eq!(small, [0.1, -0.1]);
+}
+
+#[test]
+fn a_joint_driven_at_its_stop_brakes_in_time_and_never_passes_it() {
+    // Full speed toward the upper stop every tick, integrated: the joint slows down and
+    // stops at the stop, whatever the acceleration limit and period.
+    for (a, dt) in [(5.0, 0.02), (20.0, 0.05), (50.0, 0.01), (2.0, 0.1)] {
+        let (mut q, mut v) = (0.0f64, 0.0f64);
+        let mut peak = 0.0f64;
+        for _ in 0..2000 {
+            let mut command = [LIMITS.velocity];
+            acceleration::limit(&mut command, &[v], &[q], &[LIMITS], &[a], dt);
+            peak = peak.max((command[0] - v).abs() / dt);
+            v = command[0];
+            q += v * dt;
+            assert!(q <= LIMITS.upper + 1e-12, "a {a}, dt {dt}: q = {q} past the stop");
+        }
+        assert!(peak <= a * (1.0 + 1e-9), "a {a}: accelerated at {peak}");
+        assert!(q > LIMITS.upper - 0.02, "a {a}, dt {dt}: stopped at {q}, short of the stop");
+    }
+}
+
+#[test]
+fn every_command_respects_the_robots_acceleration_limits_and_replays() {
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    let limits = &model.roles().acceleration;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("acceleration");
+    for on in [false, true] {
+        let sim = SimConfig { acceleration_limits: on, ..SimConfig::default() };
+        let mut engine = Engine::new(&model, make_task("obstacle_window", &model).unwrap(), sim).unwrap();
+        let mut qp = make_controller("qp", &model).unwrap();
+        let path = dir.join(format!("on_{on}.mcap"));
+        let m = run_episode(&mut engine, qp.as_mut(), 3, Some(&path)).unwrap();
+        let samples = reachlab::record::joint_states(&path).unwrap();
+        let worst = samples
+            .windows(2)
+            .flat_map(|w| {
+                (0..limits.len()).map(move |j| (w[1].command[j] - w[0].command[j]).abs() / sim.control_dt() / limits[j])
+            })
+            .fold(0.0f64, f64::max);
+        eprintln!(
+            "limits {on}: worst acceleration {worst:.2} × its limit, peak {:.0} rad/s², limited on {:.0} % of ticks",
+            m.peak_command_acceleration,
+            100.0 * m.acceleration_limited_fraction
+        );
+        if on {
+            assert!(worst <= 1.0 + 1e-9, "a joint accelerated at {worst} × its limit");
+            assert!(m.acceleration_limited_fraction > 0.0);
+            let verdict = reachlab::engine::replay::verify(&path).unwrap();
+            assert!(matches!(verdict, reachlab::engine::replay::Verdict::Identical { .. }), "{verdict:?}");
+        } else {
+            assert!(worst > 2.0, "without the limits the QP swerves far faster ({worst} × a limit)");
+            assert_eq!(m.acceleration_limited_fraction, 0.0);
+        }
+    }
+}
+
+#[test]
+fn acceleration_limits_are_robot_data_and_bad_ones_are_named() {
+    let panda = RobotChoice::named("panda").load().unwrap();
+    assert_eq!(panda.roles().acceleration, reachlab::model::PANDA_ACCELERATION.to_vec());
+    let ur5 = RobotChoice::named("ur5").load().unwrap();
+    assert!(ur5.roles().acceleration.iter().all(|&a| a == reachlab::model::UR_ACCELERATION));
+    let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/ur5.urdf");
+    let bare = RobotChoice::named(urdf).load().unwrap();
+    assert!(bare.roles().acceleration.iter().all(|&a| a == reachlab::model::DEFAULT_ACCELERATION));
+    for (joint, a, says) in [("elbow_joint", -1.0, "not a positive finite"), ("elbow", 5.0, "joint 'elbow' not found")]
+    {
+        let profile = reachlab::RobotProfile { acceleration_limits: vec![(joint.into(), a)], ..bare.profile().clone() };
+        let e = bare.clone().with_profile(profile).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+}
+
+#[test]
+fn gym_actions_go_through_the_same_limits_and_say_so() {
+    use reachlab::gym::{Env, EnvConfig};
+    let config =
+        EnvConfig { sim: SimConfig { acceleration_limits: true, ..SimConfig::default() }, ..EnvConfig::default() };
+    let mut env = reachlab::make("reach", config).unwrap();
+    env.reset(Some(0)).unwrap();
+    let step = env.step(&[1.0; 13]).unwrap(); // full speed from rest: far over a·dt
+    assert!(step.info.acceleration_limited);
+    let step = env.step(&[-1.0; 13]).unwrap();
+    assert!(step.info.acceleration_limited, "reversing at once is limited too");
+    let mut free = reachlab::make("reach", EnvConfig::default()).unwrap();
+    free.reset(Some(0)).unwrap();
+    assert!(!free.step(&[1.0; 13]).unwrap().info.acceleration_limited, "off by default");
+}
