@@ -109,3 +109,25 @@ fn gym_actions_go_through_the_same_limits_and_say_so() {
     free.reset(Some(0)).unwrap();
     assert!(!free.step(&[1.0; 13]).unwrap().info.acceleration_limited, "off by default");
 }
+
+/// The QP's `smoothing` (a cost on changing the last command) stops the dampers'
+/// chatter in the window; off by default, it leaves the QP as it was.
+#[test]
+fn qp_smoothing_stops_the_chatter_of_the_dampers() {
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    let mut chatter = vec![];
+    for smoothing in [0.0, 1.0] {
+        let mut engine =
+            Engine::new(&model, make_task("obstacle_window", &model).unwrap(), SimConfig::default()).unwrap();
+        let mut qp = make_controller("qp", &model).unwrap();
+        qp.set_param("smoothing", smoothing).unwrap();
+        let worst = (0..4)
+            .map(|seed| run_episode(&mut engine, qp.as_mut(), seed, None).unwrap().command_reversals_per_s)
+            .fold(0.0, f64::max);
+        chatter.push(worst);
+    }
+    eprintln!("command reversals per joint per second, smoothing 0 / 1: {chatter:?}");
+    assert!(chatter[0] > 5.0 && chatter[1] < 3.0, "{chatter:?}");
+    let e = make_controller("qp", &model).unwrap().set_param("smoothing", -1.0).unwrap_err().to_string();
+    assert!(e.contains("smoothing"), "{e}");
+}

@@ -219,3 +219,20 @@ fn five_arms_reach_avoid_the_pole_and_push_and_their_recordings_replay() {
     }
     assert!(pushed.len() >= 2, "push succeeds on more than half the seeds only on {pushed:?}");
 }
+
+/// The robot profile docs/robots.md shows loads as it is (with the package path set).
+#[test]
+fn the_documented_robot_profile_loads() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/robots.md")).unwrap();
+    let start = doc.find("```toml\n").unwrap() + "```toml\n".len();
+    let toml = &doc[start..start + doc[start..].find("```").unwrap()];
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("documented_profile.toml");
+    std::fs::write(&path, toml.replace("package_path = [\"../share\"]", &format!("package_path = [{:?}]", share)))
+        .unwrap();
+    let robot = reachlab::model::RobotChoice::named(path.to_str().unwrap()).load().unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(robot.profile().hand, "panda_hand_tcp");
+    assert_eq!(robot.roles().acceleration[1], 7.5);
+    robot.posture("stretched").unwrap();
+}

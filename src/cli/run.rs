@@ -185,6 +185,9 @@ fn print_json(all: &[EpisodeMetrics]) -> Result<()> {
                 "max_limit_violation_rad": m.max_limit_violation_rad,
                 "max_stop_correction_rad": m.max_stop_correction_rad,
                 "rms_velocity_error": m.rms_velocity_error,
+                "peak_command_acceleration": m.peak_command_acceleration,
+                "command_reversals_per_s": m.command_reversals_per_s,
+                "acceleration_limited_fraction": m.acceleration_limited_fraction,
                 "wall_time_s": m.wall_time_s,
             })
         })

@@ -15,8 +15,10 @@ const MAX_DAMPERS: usize = 16;
 
 /// One tick solves, for the joint velocity q̇ (rad/s),
 ///
-/// minimise ½ w ‖J q̇ − v‖² + ½ μ ‖q̇‖², v = ẋ_d + K e (the hand task, least squares:
-/// the task is a soft objective, its residual the slack),
+/// minimise ½ w ‖J q̇ − v‖² + ½ μ ‖q̇‖² + ½ λ ‖q̇ − q̇ₖ₋₁‖², v = ẋ_d + K e (the hand
+/// task, least squares: the task is a soft objective, its residual the slack; λ, the
+/// param `smoothing`, 0 by default, puts a cost on changing the last tick's command,
+/// against the chatter of dampers switching on and off),
 ///
 /// subject to
 /// - joint velocity limits and position limits over the next step:
@@ -46,6 +48,10 @@ pub struct Qp {
     pub damper_gain: f64,
     /// Solver: the dense active-set method (true, default) or Clarabel's interior point.
     pub active_set: bool,
+    /// Smoothing λ: weight of ‖q̇ − q̇ₖ₋₁‖² (0 = off).
+    pub smoothing: f64,
+    /// The last tick's command q̇ₖ₋₁ (rad/s; 0 at the start of an episode).
+    previous: DVector<f64>,
     clik: Clik,
     distances: ObstacleDistance,
     p: DMatrix<f64>,
@@ -79,6 +85,8 @@ impl Qp {
             safety: 0.03,
             damper_gain: 0.5,
             active_set: true,
+            smoothing: 0.0,
+            previous: DVector::zeros(model.dof()),
             clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
             p: DMatrix::zeros(model.dof(), model.dof()),
@@ -115,6 +123,12 @@ impl Controller for Qp {
                 doc: "ξ in ḋ ≥ −ξ(d − d_s)/(d_i − d_s)",
             },
             Param {
+                name: "smoothing",
+                value: self.smoothing,
+                unit: "",
+                doc: "λ on ‖q̇ − q̇ₖ₋₁‖²: a cost on changing the command, against chatter (0 = off)",
+            },
+            Param {
                 name: "active_set",
                 value: f64::from(u8::from(self.active_set)),
                 unit: "",
@@ -134,6 +148,7 @@ impl Controller for Qp {
             }
             "safety" => self.safety = positive(name, value, true)?,
             "damper_gain" => self.damper_gain = positive(name, value, false)?,
+            "smoothing" => self.smoothing = positive(name, value, true)?,
             "active_set" if value == 0.0 || value == 1.0 => self.active_set = value == 1.0,
             "active_set" => {
                 return Err(crate::Error::InvalidValue {
@@ -144,6 +159,10 @@ impl Controller for Qp {
             _ => return Err(unknown_param(&self.params(), name)),
         }
         Ok(())
+    }
+
+    fn reset(&mut self) {
+        self.previous.fill(0.0);
     }
 
     fn validate(&self) -> Result<()> {
@@ -180,9 +199,11 @@ impl Controller for Qp {
             self.solve_clarabel(m)
         };
         if !solved {
+            self.previous.fill(0.0);
             return ControlReport { status: ControlStatus::Infeasible, ..eval.report() };
         }
         qdot.copy_from_slice(self.x.as_slice());
+        self.previous.copy_from(&self.x);
         let active = (0..m).any(|i| self.b[i] - (0..n).map(|j| self.a[(i, j)] * self.x[j]).sum::<f64>() < 1e-6);
         let status = ControlStatus::of(false, active);
         ControlReport { status, unclamped_norm: norm(qdot), ..eval.report() }
@@ -190,7 +211,7 @@ impl Controller for Qp {
 }
 
 impl Qp {
-    /// Fills P = w JᵀJ + μ I, c = −w Jᵀ v and the constraint rows A q̇ ≤ b:
+    /// Fills P = w JᵀJ + (μ + λ) I, c = −w Jᵀ v − λ q̇ₖ₋₁ and the constraint rows A q̇ ≤ b:
     /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
     /// Returns the number of constraint rows.
     fn build(&mut self, input: &ControlInput) -> usize {
@@ -198,10 +219,11 @@ impl Qp {
         let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
         for row in 0..n {
             for col in 0..n {
-                self.p[(row, col)] =
-                    w * j.column(row).dot(&j.column(col)) + if row == col { self.damping } else { 0.0 };
+                self.p[(row, col)] = w * j.column(row).dot(&j.column(col))
+                    + if row == col { self.damping + self.smoothing } else { 0.0 };
             }
-            self.c[row] = -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>();
+            self.c[row] = -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>()
+                - self.smoothing * self.previous[row];
         }
         self.a.fill(0.0);
         for (i, (&qi, lim)) in input.q.iter().zip(input.model.limits()).enumerate() {
