@@ -143,17 +143,14 @@ impl RunFile {
         if self.min_jerk.is_some() {
             settings.min_jerk = self.min_jerk;
         }
-        let r = &mut settings.robot;
-        if let Some(v) = self.robot {
-            r.robot = v;
-        }
-        for (value, slot) in [(self.hand, &mut r.hand), (self.base_link, &mut r.base_link), (self.gaze, &mut r.gaze)] {
-            if value.is_some() {
-                *slot = value;
-            }
-        }
-        r.package_path.extend(self.package_path);
-        r.strict |= self.strict.unwrap_or(false);
+        settings.robot.overlay(RobotChoice {
+            robot: self.robot.unwrap_or_default(),
+            hand: self.hand,
+            base_link: self.base_link,
+            gaze: self.gaze,
+            package_path: self.package_path,
+            strict: self.strict.unwrap_or(false),
+        });
         Ok(())
     }
 }
@@ -246,18 +243,14 @@ pub struct RobotArgs {
 impl RobotArgs {
     /// The flags over `choice` (a run file's).
     pub fn apply(&self, choice: &mut RobotChoice) {
-        if let Some(v) = &self.robot {
-            choice.robot = v.clone();
-        }
-        for (flag, value) in
-            [(&self.hand, &mut choice.hand), (&self.base_link, &mut choice.base_link), (&self.gaze, &mut choice.gaze)]
-        {
-            if flag.is_some() {
-                value.clone_from(flag);
-            }
-        }
-        choice.package_path.extend(self.package_path.iter().cloned());
-        choice.strict |= self.strict;
+        choice.overlay(RobotChoice {
+            robot: self.robot.clone().unwrap_or_default(),
+            hand: self.hand.clone(),
+            base_link: self.base_link.clone(),
+            gaze: self.gaze.clone(),
+            package_path: self.package_path.clone(),
+            strict: self.strict,
+        });
     }
 
     /// The robot the flags name, loaded; says on stderr what was repaired and which

@@ -81,6 +81,24 @@ impl RobotChoice {
         Self { robot: robot.to_string(), ..Self::default() }
     }
 
+    /// `over` given over this choice, as command-line flags over a run file: each name
+    /// `over` gives replaces this one, its package path comes after this one's, and
+    /// `strict` holds if either says so.
+    pub fn overlay(&mut self, over: RobotChoice) {
+        if !over.robot.is_empty() {
+            self.robot = over.robot;
+        }
+        for (value, slot) in
+            [(over.hand, &mut self.hand), (over.base_link, &mut self.base_link), (over.gaze, &mut self.gaze)]
+        {
+            if value.is_some() {
+                *slot = value;
+            }
+        }
+        self.package_path.extend(over.package_path);
+        self.strict |= over.strict;
+    }
+
     /// Loads the robot with its roles:
     ///
     /// - `humanoid`, `panda`, `ur5`: the shipped models and their profiles (the Panda's

@@ -28,9 +28,8 @@ pub struct Sim {
     command: Vec<f64>,
     /// The command of the tick before the last [`Sim::apply`] (rad/s or m/s).
     previous: Vec<f64>,
-    /// Every joint's limits and acceleration limit, model order.
+    /// Every joint's limits, model order.
     limits: Vec<crate::model::JointLimits>,
-    acceleration: Vec<f64>,
     /// Ticks since reset whose command the acceleration limits changed.
     limited_ticks: usize,
     /// Joint position reference q_ref (rad): the integral of the command, which the
@@ -48,7 +47,8 @@ pub struct Sim {
 impl Sim {
     /// Builds the world for `model` with `config`; the robot starts at rest at q = 0
     /// moved into the joint limits.
-    /// Fails on mesh collision shapes, a robot without moving joints, or an invalid config.
+    /// Fails on a robot without moving joints, a collision mesh read without its triangles
+    /// (or without a hull), or an invalid config.
     pub fn new(model: &RobotModel, config: SimConfig) -> Result<Self> {
         if model.dof() == 0 {
             return Err(Error::Sim(format!("robot '{}' has no moving joints", model.name())));
@@ -66,7 +66,6 @@ impl Sim {
             command: vec![0.0; n],
             previous: vec![0.0; n],
             limits: model.limits().copied().collect(),
-            acceleration: model.roles().acceleration.clone(),
             limited_ticks: 0,
             reference: vec![0.0; n],
             q_now: vec![0.0; n],
@@ -142,7 +141,7 @@ impl Sim {
                 &self.previous,
                 &self.q_now,
                 &self.limits,
-                &self.acceleration,
+                &self.model.roles().acceleration,
                 dt,
             );
             self.limited_ticks += usize::from(limited);

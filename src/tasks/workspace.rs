@@ -65,11 +65,6 @@ impl Workspace {
         if self.identity { l } else { self.scale * l }
     }
 
-    /// A range of lengths (m) of the humanoid's tasks on this robot.
-    pub fn lengths(&self, r: [f64; 2]) -> [f64; 2] {
-        r.map(|l| self.length(l))
-    }
-
     /// A shape of the humanoid's tasks, scaled to this robot.
     pub fn geometry(&self, g: Geometry) -> Geometry {
         if self.identity {
