@@ -79,6 +79,7 @@ fn bench(c: &mut Criterion) {
                         rewards: &rewards,
                         hand_target: Some(Vector3::new(0.4, -0.2, 1.0)),
                         task_error: 0.1,
+                        contacts: &[],
                     };
                     recorder.step(black_box(&frame)).unwrap();
                 }

@@ -165,6 +165,19 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
                 let size = e.spheres[0].size.as_ref().unwrap();
                 assert!(size.x > 0.0 && size.y > 0.0 && size.z > 0.0 && size.x.max(size.y).max(size.z) < 1.0);
             }
+            "/gaze" => {
+                let update = SceneUpdate::decode(&data[..]).unwrap();
+                let e = &update.entities[0];
+                assert_eq!((e.id.as_str(), e.lines.len(), e.lines[0].points.len()), ("gaze", 1, 2));
+                let [a, b] = [&e.lines[0].points[0], &e.lines[0].points[1]];
+                let length = ((b.x - a.x).powi(2) + (b.y - a.y).powi(2) + (b.z - a.z).powi(2)).sqrt();
+                assert!((length - reachlab::record::GAZE_RAY_LENGTH).abs() < 1e-9);
+            }
+            "/contacts" => {
+                let update = SceneUpdate::decode(&data[..]).unwrap();
+                let e = &update.entities[0];
+                assert_eq!((e.id.as_str(), e.spheres.len()), ("contacts", e.arrows.len()));
+            }
             other => panic!("unexpected topic {other}"),
         }
     }
@@ -180,12 +193,16 @@ fn every_message_on_every_channel_decodes_with_the_expected_counts() {
         ("/ee/path", steps / 5),
         ("/ee/target", steps),
         ("/ee/manipulability", steps),
+        ("/gaze", steps),
     ]
     .into_iter()
     .map(|(t, c)| (t.to_string(), c))
     .collect();
+    // Contacts are published while there are any, and once when they end.
+    let contacts = counts.remove("/contacts").unwrap_or(0);
+    assert!(contacts <= steps);
     assert_eq!(counts, expected);
-    assert_eq!(TOPICS.len(), expected.len());
+    assert_eq!(TOPICS.len(), expected.len() + 1);
     // Log time is simulated time from 0.
     assert_eq!(last_time, (metrics.sim_time_s * 1e9).round() as u64);
 
@@ -321,6 +338,7 @@ fn a_long_episode_keeps_only_the_newest_500_hand_poses_on_the_path() {
             rewards: &[],
             hand_target: None,
             task_error: 0.0,
+            contacts: &[],
         };
         recorder.step(&frame).unwrap();
     }
@@ -439,4 +457,78 @@ fn command_acceleration_and_chatter_are_those_of_the_recorded_commands() {
         );
         assert!(peak > 0.0);
     }
+}
+
+/// Records each step's contact points as the simulator reports them.
+struct ContactLog(Vec<(f64, Vec<reachlab::scene::ContactPoint>)>, Vec<reachlab::scene::ContactSummary>);
+
+impl reachlab::engine::Observer for ContactLog {
+    fn on_step(&mut self, e: &reachlab::engine::StepEvent) -> reachlab::Result<()> {
+        let mut points = Vec::new();
+        e.sim.contact_points(&mut points);
+        self.0.push((e.frame.time, points));
+        self.1.push(e.sim.contacts());
+        Ok(())
+    }
+}
+
+#[test]
+fn contact_points_carry_the_force_the_robot_receives_and_read_back_from_the_recording() {
+    let path = dir("contacts").join("press.mcap");
+    let model = RobotModel::humanoid().unwrap();
+    let mut engine = Engine::new(&model, make_task("press", &model).unwrap(), SimConfig::default()).unwrap();
+    let mut controller = make_controller("dls", &model).unwrap();
+    let mut observers = (reachlab::engine::Recorder::to_file(&path, None), ContactLog(Vec::new(), Vec::new()));
+    engine.run_episode(controller.as_mut(), 0, &mut observers).unwrap();
+    let ContactLog(steps, summaries) = observers.1;
+    let mut pressing = 0;
+    for ((_, points), summary) in steps.iter().zip(&summaries) {
+        let scene: Vec<_> = points.iter().filter(|p| !p.self_contact).collect();
+        assert_eq!(scene.is_empty(), summary.robot_scene_pairs == 0);
+        assert_eq!(points.iter().any(|p| p.self_contact), summary.self_pairs > 0);
+        // Each pair's force is the sum of its points' forces: the total is between the
+        // norm of the sum and the sum of the norms.
+        let sum: nalgebra::Vector3<f64> = scene.iter().map(|p| p.force).sum();
+        let norms: f64 = scene.iter().map(|p| p.force.norm()).sum();
+        // (Rapier's f32: to a relative 1e-6.)
+        let slack = 1e-6 * (1.0 + summary.robot_scene_force);
+        assert!(sum.norm() <= summary.robot_scene_force + slack, "{} > {}", sum.norm(), summary.robot_scene_force);
+        assert!(summary.robot_scene_force <= norms + slack);
+        if summary.robot_scene_force > 1.0 {
+            pressing += 1;
+            // The table pushes the hand up.
+            assert!(sum.z > 0.9 * sum.norm(), "the table's force on the pressing hand is {sum:?}");
+        }
+    }
+    assert!(pressing > 10, "the hand pressed for {pressing} steps");
+    // The recording holds them: at every step with contacts, and once empty when they end.
+    let recorded = reachlab::record::RecordedEpisode::load(&path).unwrap();
+    let mut published = Vec::new();
+    let mut was_touching = false;
+    for (t, points) in &steps {
+        if !points.is_empty() || was_touching {
+            published.push((t, points));
+        }
+        was_touching = !points.is_empty();
+    }
+    assert_eq!(published.len(), recorded.contacts.len());
+    for ((t, points), (rt, rpoints)) in published.iter().zip(&recorded.contacts) {
+        assert!((rt - **t).abs() < 1e-9);
+        assert_eq!(rpoints.len(), points.len());
+        for (r, p) in rpoints.iter().zip(points.iter()) {
+            assert_eq!(r.self_contact, p.self_contact);
+            assert!((r.point - p.point).norm() < 1e-12);
+            assert!((r.force - p.force).norm() < 1e-9 * (1.0 + p.force.norm()), "{:?} vs {:?}", r.force, p.force);
+        }
+    }
+}
+
+#[test]
+fn a_robot_without_a_gaze_frame_has_no_gaze_channel() {
+    let path = dir("no_gaze").join("panda.mcap");
+    let model = reachlab::model::RobotChoice::named("panda").load().unwrap();
+    let mut engine = Engine::new(&model, make_task("reach", &model).unwrap(), SimConfig::default()).unwrap();
+    let mut controller = make_controller("dls", &model).unwrap();
+    run_episode(&mut engine, controller.as_mut(), 1, Some(&path)).unwrap();
+    assert_eq!(inspect(&path).unwrap().count("/gaze"), 0);
 }

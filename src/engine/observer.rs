@@ -55,8 +55,12 @@ pub struct StepEvent<'a> {
     /// The step as the recorder writes it: time after the step (s), the state read back,
     /// the command applied, the controller's report (for a command straight from an
     /// action or a recording: status ok, the task's error, manipulability NaN, the
-    /// command's norm), the reward terms, the hand target and the task's error.
+    /// command's norm), the reward terms, the hand target and the task's error; no
+    /// contacts (an observer that wants them asks `sim`).
     pub frame: StepFrame<'a>,
+    /// The simulator after the step, for what an observer asks of it (the recorder
+    /// asks for the [contact points](crate::sim::Sim::contact_points)).
+    pub sim: &'a crate::sim::Sim,
     /// The scene after the step.
     pub objects: &'a [SceneObject],
     /// Counts changes of scene poses ([`Sim::scene_revision`](crate::sim::Sim::scene_revision)).

@@ -3,7 +3,8 @@
 
 use super::{EpisodeMetrics, Observer, ResetEvent, StepEvent};
 use crate::error::{Error, Result};
-use crate::record::{BackgroundRecorder, LiveServer};
+use crate::record::{BackgroundRecorder, LiveServer, StepFrame};
+use crate::scene::ContactPoint;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -27,6 +28,7 @@ pub struct Recorder<'a> {
     last_file: Option<PathBuf>,
     scene_recorded: u64,
     started: Instant,
+    contacts: Vec<ContactPoint>,
 }
 
 impl<'a> Recorder<'a> {
@@ -41,7 +43,15 @@ impl<'a> Recorder<'a> {
     }
 
     fn new(target: Target, live: Option<&'a LiveServer>) -> Self {
-        Self { target, live, current: None, last_file: None, scene_recorded: 0, started: Instant::now() }
+        Self {
+            target,
+            live,
+            current: None,
+            last_file: None,
+            scene_recorded: 0,
+            started: Instant::now(),
+            contacts: Vec::new(),
+        }
     }
 
     /// The file of the episode recorded last (or being recorded).
@@ -91,7 +101,8 @@ impl Observer for Recorder<'_> {
             r.scene(time, e.objects)?;
             self.scene_recorded = e.scene_revision;
         }
-        r.step(&e.frame)?;
+        e.sim.contact_points(&mut self.contacts);
+        r.step(&StepFrame { contacts: &self.contacts, ..e.frame })?;
         if let Some(live) = self.live {
             live.broadcast_time(time);
             if let Some(wait) = Duration::from_secs_f64(time).checked_sub(self.started.elapsed()) {

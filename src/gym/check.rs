@@ -125,7 +125,7 @@ fn rollout(env: &mut dyn Env, seed: u64, steps: usize, space: &super::BoxSpace) 
         }
         if !space.contains(&s.obs) {
             let names = env.observation_names();
-            let (i, v) = s.obs.iter().enumerate().find(|(i, v)| !(space.low[*i]..=space.high[*i]).contains(v)).unzip();
+            let (i, v) = s.obs.iter().enumerate().find(|(i, v)| !(space.low[*i]..=space.high[*i]).contains(*v)).unzip();
             let name = i.and_then(|i| names.get(i)).map_or("?", String::as_str);
             return Err(fail(format!("step {k}: observation {name} = {v:?} is outside the space")));
         }

@@ -14,7 +14,7 @@ use super::writer::{FLUSH_EVERY_S, Recorder, StepFrame, create_file};
 use crate::controllers::ControlReport;
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
-use crate::scene::SceneObject;
+use crate::scene::{ContactPoint, SceneObject};
 use nalgebra::Vector3;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -45,6 +45,7 @@ struct Step {
     rewards: Vec<f64>,
     hand_target: Option<Vector3<f64>>,
     task_error: f64,
+    contacts: Vec<ContactPoint>,
 }
 
 /// Steps in order; the first `len` are in use, the rest are kept for reuse.
@@ -184,6 +185,7 @@ impl BackgroundRecorder {
         fill(&mut step.rewards, frame.rewards);
         step.hand_target = frame.hand_target;
         step.task_error = frame.task_error;
+        fill(&mut step.contacts, frame.contacts);
         // The recorder flushes after this step. Wait for its previous flush (so
         // everything up to FLUSH_EVERY_S ago is on disk), then let this one run.
         if frame.time - self.last_flush >= FLUSH_EVERY_S - 1e-9 {
@@ -285,7 +287,7 @@ impl Drop for BackgroundRecorder {
     }
 }
 
-fn fill(buffer: &mut Vec<f64>, values: &[f64]) {
+fn fill<T: Copy>(buffer: &mut Vec<T>, values: &[T]) {
     buffer.clear();
     buffer.extend_from_slice(values);
 }
@@ -316,6 +318,7 @@ fn serve(
                             rewards: &step.rewards,
                             hand_target: step.hand_target,
                             task_error: step.task_error,
+                            contacts: &step.contacts,
                         })?,
                     }
                 }

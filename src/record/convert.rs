@@ -33,7 +33,8 @@ pub fn pose(iso: &Isometry3<f64>) -> Pose {
     Pose { position: Some(vector(&iso.translation.vector)), orientation: Some(quaternion(&iso.rotation)) }
 }
 
-fn color(rgba: [f32; 4]) -> Color {
+/// A colour, 0–1 each.
+pub fn color(rgba: [f32; 4]) -> Color {
     Color { r: rgba[0] as f64, g: rgba[1] as f64, b: rgba[2] as f64, a: rgba[3] as f64 }
 }
 

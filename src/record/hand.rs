@@ -7,12 +7,12 @@ use foxglove::{Channel, Context};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 /// A hand pose joins the path every this many steps (0.04 s at the default 50 Hz).
-const PATH_EVERY: usize = 2;
+pub(crate) const PATH_EVERY: usize = 2;
 /// The path is published every this many steps (complete each time, so seeking works).
-const PUBLISH_EVERY: usize = 5;
+pub(crate) const PUBLISH_EVERY: usize = 5;
 /// Poses the published path keeps (the newest; 20 s at the default rate), so the cost
 /// of a publication stays bounded in long episodes.
-const PATH_POSES: usize = 500;
+pub(crate) const PATH_POSES: usize = 500;
 /// Display scale of the ellipsoid's axes (s·rad): an axis σᵢ uᵢ (m per rad of joint
 /// motion) is drawn σᵢ × this long.
 pub const ELLIPSOID_SCALE: f64 = 0.2;
@@ -28,7 +28,6 @@ pub(crate) struct HandChannels {
     target: Channel<PoseInFrame>,
     mobility: Channel<SceneUpdate>,
     hand: LinkId,
-    poses: LinkPoses,
     jacobian: DMatrix<f64>,
     path_msg: PosesInFrame,
     target_msg: PoseInFrame,
@@ -54,7 +53,6 @@ impl HandChannels {
             target: context.channel_builder("/ee/target").build(),
             mobility: context.channel_builder("/ee/manipulability").build(),
             hand,
-            poses: model.new_link_poses(),
             jacobian: model.new_jacobian(),
             path_msg: PosesInFrame { frame_id: "world".into(), ..Default::default() },
             target_msg: PoseInFrame { frame_id: "world".into(), ..Default::default() },
@@ -63,15 +61,13 @@ impl HandChannels {
         })
     }
 
-    /// Records the hand at time `t` (s) after a control step, for configuration `q`.
-    pub fn step(&mut self, model: &RobotModel, t: f64, q: &[f64], target: Option<&Vector3<f64>>) {
-        if model.forward_kinematics(q, &mut self.poses).is_err()
-            || model.jacobian_into(&self.poses, self.hand, &Vector3::zeros(), &mut self.jacobian).is_err()
-        {
+    /// Records the hand at time `t` (s) after a control step, for the link poses `poses`.
+    pub fn step(&mut self, model: &RobotModel, t: f64, poses: &LinkPoses, target: Option<&Vector3<f64>>) {
+        if model.jacobian_into(poses, self.hand, &Vector3::zeros(), &mut self.jacobian).is_err() {
             return;
         }
         let (ns, stamp) = (nanos(t), timestamp(t));
-        let hand = *self.poses.get(self.hand);
+        let hand = *poses.get(self.hand);
         self.steps += 1;
         if self.steps % PATH_EVERY == 1 || PATH_EVERY == 1 {
             let poses = &mut self.path_msg.poses;

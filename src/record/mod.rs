@@ -7,13 +7,16 @@
 //! target, obstacles; complete at every publication), `/joint_states`, `/controller`,
 //! `/reward` (reachlab protobuf messages, see [`messages`]), `/log`
 //! (`foxglove.Log`), and for robots with a `hand` frame `/ee/path`, `/ee/target` and
-//! `/ee/manipulability` (see [`ellipsoid`]). Log time is simulated time from 0. Metadata records `reachlab`
+//! `/ee/manipulability` (see [`ellipsoid`]), `/contacts` (`foxglove.SceneUpdate`: contact
+//! points and force arrows, see [`FORCE_SCALE`]) and for robots with a gaze frame `/gaze`
+//! (its line of sight, see [`gaze_ray`]). Log time is simulated time from 0. Metadata records `reachlab`
 //! (header) and `episode_summary`; attachments `robot.urdf` and one `mesh/...` per mesh. The engine's
 //! [`replay`](crate::engine::replay) re-simulates a recording from the file alone and
 //! checks it bit for bit.
 
 mod background;
 mod convert;
+mod gaze;
 mod hand;
 mod joint_states;
 mod live;
@@ -22,16 +25,19 @@ mod protobuf;
 mod reader;
 mod recorded;
 mod recover;
+mod touch;
 mod writer;
 
 pub use background::BackgroundRecorder;
+pub use gaze::{GAZE_RAY_LENGTH, gaze_ray};
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
 pub(crate) use joint_states::damaged;
 pub use joint_states::{JointSample, PROFILE_KEY, RobotAttachments, attached_model, joint_states, read_robot};
 pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
-pub use recorded::{RecordedEpisode, RewardSample, Shape};
+pub use recorded::{LogLine, RecordedEpisode, RewardSample, Shape};
 pub use recover::{RECOVERED_METADATA, Recovery, recover, recovered_path};
+pub use touch::FORCE_SCALE;
 pub use writer::{
     FLUSH_PERIOD_S, HEADER_METADATA, MESH_ATTACHMENT_PREFIX, Recorder, SUMMARY_METADATA, StepFrame, TOPICS,
     URDF_ATTACHMENT,

@@ -7,8 +7,9 @@ use super::protobuf::for_each_field;
 use super::reader::{inspect, read_topics};
 use crate::error::Result;
 use crate::model::{Geometry, RobotModel};
+use crate::scene::ContactPoint;
 use foxglove::Decode;
-use foxglove::messages::{Pose, SceneUpdate};
+use foxglove::messages::{Log, Pose, SceneUpdate};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -54,6 +55,22 @@ pub struct RecordedEpisode {
     pub rewards: Vec<RewardSample>,
     /// Every `/scene` publication: its time (s) and the complete scene.
     pub scene: Vec<(f64, Vec<Shape>)>,
+    /// Every `/contacts` publication: its time (s) and every contact point then (none
+    /// in recordings made before contacts were recorded).
+    pub contacts: Vec<(f64, Vec<ContactPoint>)>,
+    /// Every `/log` line.
+    pub log: Vec<LogLine>,
+}
+
+/// One `/log` line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogLine {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// Whether it is a warning (otherwise information).
+    pub warning: bool,
+    /// The text.
+    pub message: String,
 }
 
 impl RecordedEpisode {
@@ -62,8 +79,8 @@ impl RecordedEpisode {
     pub fn load(path: &Path) -> Result<Self> {
         let damaged = |why: String| super::damaged(path, why);
         let header = inspect(path)?.header().cloned().unwrap_or_default();
-        let data = read_topics(path, &["/joint_states", "/reward", "/scene"])?;
-        let [joint_messages, reward_messages, scene_messages]: [Vec<_>; 3] =
+        let data = read_topics(path, &["/joint_states", "/reward", "/scene", "/contacts", "/log"])?;
+        let [joint_messages, reward_messages, scene_messages, contact_messages, log_messages]: [Vec<_>; 5] =
             data.messages.try_into().unwrap_or_default();
         let joints = decode_joint_samples(path, joint_messages)?;
         let robot = super::RobotAttachments { urdf: data.urdf, meshes: data.meshes };
@@ -81,7 +98,20 @@ impl RecordedEpisode {
                 .map_err(|e| damaged(format!("a /scene message does not decode: {e}")))?;
             scene.push((ns as f64 * 1e-9, shapes(&update)));
         }
-        Ok(Self { model, header, joints, reward_names, rewards, scene })
+        let mut contacts = Vec::new();
+        for (ns, data) in contact_messages {
+            let points = SceneUpdate::decode(data.as_slice()).ok().and_then(|u| super::touch::decode_contacts(&u));
+            contacts
+                .push((ns as f64 * 1e-9, points.ok_or_else(|| damaged("a /contacts message does not decode".into()))?));
+        }
+        let mut log = Vec::new();
+        for (ns, data) in log_messages {
+            let line =
+                Log::decode(data.as_slice()).map_err(|e| damaged(format!("a /log message does not decode: {e}")))?;
+            let warning = line.level >= foxglove::messages::log::Level::Warning as i32;
+            log.push(LogLine { time_s: ns as f64 * 1e-9, warning, message: line.message });
+        }
+        Ok(Self { model, header, joints, reward_names, rewards, scene, contacts, log })
     }
 
     /// The recorded joint state in force at time `t` (s): the last one at or before it.
@@ -129,7 +159,8 @@ fn decode_reward(data: &[u8], ns: u64, names: &mut Vec<String>) -> Option<Reward
     term_ok.then_some(sample)
 }
 
-fn isometry(pose: Option<&Pose>) -> Isometry3<f64> {
+/// The isometry of a foxglove pose (identity for what is missing).
+pub(crate) fn isometry(pose: Option<&Pose>) -> Isometry3<f64> {
     let p = pose.and_then(|p| p.position.as_ref()).map_or(Vector3::zeros(), |v| Vector3::new(v.x, v.y, v.z));
     let q = pose.and_then(|p| p.orientation.as_ref()).map_or(UnitQuaternion::identity(), |q| {
         UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z))

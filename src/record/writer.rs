@@ -1,13 +1,15 @@
 //! Writing one episode to one MCAP file.
 
 use super::convert::{self, nanos, timestamp};
+use super::gaze::GazeChannel;
 use super::hand::HandChannels;
 use super::live::{DescriptionSubscribers, LiveServer};
 use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
+use super::touch::ContactChannel;
 use crate::controllers::ControlReport;
 use crate::error::Error;
-use crate::model::RobotModel;
-use crate::scene::SceneObject;
+use crate::model::{LinkPoses, RobotModel};
+use crate::scene::{ContactPoint, SceneObject};
 use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate, log};
 use foxglove::{
     Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,
@@ -30,6 +32,8 @@ pub const TOPICS: &[(&str, &str)] = &[
     ("/ee/path", "foxglove.PosesInFrame"),
     ("/ee/target", "foxglove.PoseInFrame"),
     ("/ee/manipulability", "foxglove.SceneUpdate"),
+    ("/contacts", "foxglove.SceneUpdate"),
+    ("/gaze", "foxglove.SceneUpdate"),
 ];
 
 /// Name of the metadata record holding the episode header (version, task, controller,
@@ -82,6 +86,8 @@ pub struct StepFrame<'a> {
     pub hand_target: Option<nalgebra::Vector3<f64>>,
     /// The task's main error after the step (its `error_unit`).
     pub task_error: f64,
+    /// Where the robot touches after the step (empty when nobody asked the simulator).
+    pub contacts: &'a [ContactPoint],
 }
 
 /// Writes an episode to MCAP (zstd chunks, foxglove protobuf schemas). Log time is sim
@@ -98,7 +104,10 @@ pub struct Recorder {
     reward: Channel<RewardTerms>,
     log: Channel<Log>,
     hand: Option<HandChannels>,
+    gaze: Option<GazeChannel>,
+    contacts: ContactChannel,
     model: RobotModel,
+    poses: LinkPoses,
     tf_msg: FrameTransforms,
     joint_msg: JointStates,
     controller_msg: ControllerState,
@@ -235,9 +244,12 @@ impl Recorder {
             reward: context.channel_builder("/reward").build(),
             log: context.channel_builder("/log").build(),
             hand: HandChannels::new(&context, model),
+            gaze: GazeChannel::new(&context, model),
+            contacts: ContactChannel::new(&context),
             _context: context,
             handle: Some(handle),
             model: model.clone(),
+            poses: model.new_link_poses(),
             tf_msg: FrameTransforms { transforms },
             joint_msg: JointStates { name: names, ..Default::default() },
             controller_msg: ControllerState { controller: controller.to_string(), ..Default::default() },
@@ -295,13 +307,19 @@ impl Recorder {
     }
 
     /// Records one control step: the state (see [`Recorder::state`]), `/controller`,
-    /// `/reward` and the hand's channels, and flushes the file every 0.5 s of
-    /// simulated time.
+    /// `/reward`, `/contacts` and the hand's and gaze's channels, and flushes the file
+    /// every 0.5 s of simulated time.
     pub fn step(&mut self, frame: &StepFrame) -> Result<(), Error> {
         self.state(frame.time, frame.q, frame.qd, frame.command)?;
-        if let Some(h) = &mut self.hand {
-            h.step(&self.model, frame.time, frame.q, frame.hand_target.as_ref());
+        if self.model.forward_kinematics(frame.q, &mut self.poses).is_ok() {
+            if let Some(h) = &mut self.hand {
+                h.step(&self.model, frame.time, &self.poses, frame.hand_target.as_ref());
+            }
+            if let Some(g) = &mut self.gaze {
+                g.step(frame.time, &self.poses);
+            }
         }
+        self.contacts.step(frame.time, frame.contacts);
         let (ns, stamp) = (nanos(frame.time), timestamp(frame.time));
         let c = &mut self.controller_msg;
         c.timestamp = stamp;

@@ -5,6 +5,6 @@ mod contacts;
 mod goal;
 mod object;
 
-pub use contacts::ContactSummary;
+pub use contacts::{ContactPoint, ContactSummary};
 pub use goal::{Goal, Obstacle};
 pub use object::{Body, SceneObject};

@@ -6,7 +6,7 @@ use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
 use super::world::{SceneHandle, World, lost};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
-use crate::scene::{ContactSummary, SceneObject};
+use crate::scene::{ContactPoint, ContactSummary, SceneObject};
 use nalgebra::Isometry3;
 use rapier3d::prelude::*;
 
@@ -300,9 +300,57 @@ impl Sim {
     pub fn contacts(&self) -> ContactSummary {
         let mut summary = ContactSummary::default();
         let inv_dt = 1.0 / self.config.dt;
-        for pair in self.world.narrow_phase.contact_pairs() {
+        for (pair, kind, closest) in self.robot_contact_pairs() {
+            match kind {
+                ContactKind::Scene { .. } => {
+                    summary.robot_scene_pairs += 1;
+                    summary.robot_scene_force += pair.total_impulse().length() as f64 * inv_dt;
+                }
+                ContactKind::SelfContact => summary.self_pairs += 1,
+            }
+            summary.max_penetration = summary.max_penetration.max(-closest);
+        }
+        summary
+    }
+
+    /// The robot's contact points after the last physics step, into `out` (cleared
+    /// first; no allocation once it has grown): each manifold point of the pairs
+    /// [`Sim::contacts`] counts, with the force the robot received there, normal
+    /// impulse / dt along the contact normal (N, world; zero for self-contact).
+    pub fn contact_points(&self, out: &mut Vec<ContactPoint>) {
+        out.clear();
+        let inv_dt = 1.0 / self.config.dt;
+        for (pair, kind, _) in self.robot_contact_pairs() {
+            let Some(c1) = self.world.colliders.get(pair.collider1) else { continue };
+            // The normal points from collider 1 to collider 2; the robot is pushed away
+            // from the object it touches.
+            let toward_robot = match kind {
+                ContactKind::Scene { robot_first: true } => -1.0,
+                ContactKind::Scene { robot_first: false } => 1.0,
+                ContactKind::SelfContact => 0.0,
+            };
+            for m in pair.manifolds() {
+                let normal = m.data.normal;
+                for p in &m.points {
+                    let point = c1.position() * p.local_p1;
+                    let force = normal * (p.data.impulse * inv_dt as Real * toward_robot as Real);
+                    out.push(ContactPoint {
+                        point: nalgebra::Vector3::new(point.x as f64, point.y as f64, point.z as f64),
+                        force: nalgebra::Vector3::new(force.x as f64, force.y as f64, force.z as f64),
+                        self_contact: matches!(kind, ContactKind::SelfContact),
+                    });
+                }
+            }
+        }
+    }
+
+    /// The contact pairs of the last physics step that involve the robot and touch: the
+    /// solver pushed on them or the shapes overlap. With each, what the robot touches and
+    /// the pair's closest distance (m, negative when overlapping).
+    fn robot_contact_pairs(&self) -> impl Iterator<Item = (&ContactPair, ContactKind, f64)> {
+        self.world.narrow_phase.contact_pairs().filter_map(|pair| {
             if !pair.has_any_active_contact() {
-                continue;
+                return None;
             }
             // Rapier keeps speculative contacts up to its prediction distance, and a blocked
             // body stops just short of the surface: a pair is in contact when the solver
@@ -313,23 +361,18 @@ impl Sim {
                 .flat_map(|m| m.points.iter())
                 .map(|p| p.dist as f64)
                 .fold(f64::INFINITY, f64::min);
-            let impulse = pair.total_impulse_magnitude() as f64;
-            if impulse <= 0.0 && closest > 0.0 {
-                continue;
+            if pair.total_impulse_magnitude() as f64 <= 0.0 && closest > 0.0 {
+                return None;
             }
             let tag = |h| self.world.colliders.get(h).map_or(0, rapier_robot::tag);
-            let (a, b) = (tag(pair.collider1), tag(pair.collider2));
-            if (a == ROBOT_TAG && b == SCENE_TAG) || (a == SCENE_TAG && b == ROBOT_TAG) {
-                summary.robot_scene_pairs += 1;
-                summary.robot_scene_force += pair.total_impulse().length() as f64 * inv_dt;
-            } else if a == ROBOT_TAG && b == ROBOT_TAG {
-                summary.self_pairs += 1;
-            } else {
-                continue;
-            }
-            summary.max_penetration = summary.max_penetration.max(-closest);
-        }
-        summary
+            let kind = match (tag(pair.collider1), tag(pair.collider2)) {
+                (ROBOT_TAG, SCENE_TAG) => ContactKind::Scene { robot_first: true },
+                (SCENE_TAG, ROBOT_TAG) => ContactKind::Scene { robot_first: false },
+                (ROBOT_TAG, ROBOT_TAG) => ContactKind::SelfContact,
+                _ => return None,
+            };
+            Some((pair, kind, closest))
+        })
     }
 
     /// Smallest signed distance (m) between any robot link and any scene object now,
@@ -440,4 +483,23 @@ fn check_config(c: &SimConfig) -> Result<()> {
         }
         None => Ok(()),
     }
+}
+
+impl std::fmt::Debug for Sim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sim")
+            .field("robot", &self.model.name())
+            .field("time_s", &self.time())
+            .field("objects", &self.scene.len())
+            .finish_non_exhaustive()
+    }
+}
+
+/// What a robot contact pair touches.
+#[derive(Debug, Clone, Copy)]
+enum ContactKind {
+    /// A scene object; `robot_first` when the robot's collider is the pair's first.
+    Scene { robot_first: bool },
+    /// Another link of the robot.
+    SelfContact,
 }
