@@ -27,6 +27,10 @@ enum Command {
     /// Plot a recording: task error against tolerance, joints against limits,
     /// commanded and achieved velocity, reward terms (PNG).
     Plot(cli::plot::PlotArgs),
+    /// Write a recording as a Rerun file (.rrd): robot, scene, contacts, gaze, plots.
+    Export(cli::view::ExportArgs),
+    /// Open a recording in the Rerun viewer (exporting it first), or save its picture.
+    View(cli::view::ViewArgs),
     /// Draw the arm, target and obstacles at one moment of a recording (PNG).
     Snapshot(cli::snapshot::SnapshotArgs),
     /// Batch inverse kinematics for a file of target poses (NR, GN, LM; restarts).
@@ -58,6 +62,8 @@ fn main() -> ExitCode {
         Command::Recover(args) => cli::recover::run(args),
         Command::Plot(args) => cli::plot::run(args),
         Command::Snapshot(args) => cli::snapshot::run(args),
+        Command::Export(args) => cli::view::export(args),
+        Command::View(args) => cli::view::view(args),
         Command::Ik(args) => cli::ik::run(args),
         Command::Bench(args) => cli::bench::run(args),
         Command::Kin(args) => cli::kin::run(args),

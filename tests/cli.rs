@@ -585,3 +585,37 @@ fn robot_flags_pick_the_robot_of_run_eval_and_bench() {
     assert_eq!(v["robot"], "ur5", "{v}");
     assert_eq!(v["dof"], 6, "{v}");
 }
+
+/// `export` and `view`: an export where the build has it, a clear way out where not,
+/// and a missing viewer said with how to get one.
+#[test]
+fn export_and_view_write_rerun_files_or_say_how_to() {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_view");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = reachlab(&["run", "--task", "reach", "--episodes", "1", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success());
+    let mcap = dir.join("reach_transpose_seed0.mcap");
+    let mcap = mcap.to_str().unwrap();
+    let rrd = dir.join("reach_transpose_seed0.rrd");
+
+    let export = reachlab(&["export", mcap]);
+    let stderr = String::from_utf8_lossy(&export.stderr);
+    if cfg!(feature = "rerun") {
+        assert!(export.status.success(), "{stderr}");
+        assert!(String::from_utf8_lossy(&export.stdout).contains("reach_transpose_seed0.rrd"));
+        assert!(rrd.is_file());
+    } else {
+        assert!(!export.status.success() && stderr.contains("--features rerun"), "{stderr}");
+        assert!(!rrd.exists());
+    }
+
+    let view = reachlab(&["view", mcap, "--viewer", "/nonexistent/rerun"]);
+    let stderr = String::from_utf8_lossy(&view.stderr);
+    assert!(!view.status.success());
+    assert!(stderr.contains("cannot run /nonexistent/rerun") && stderr.contains("pip install rerun-sdk"), "{stderr}");
+    assert!(stderr.contains("Foxglove"), "it names the other way to look: {stderr}");
+
+    let bad = reachlab(&["view", mcap, "--window-size", "12"]);
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && stderr.contains("WIDTHxHEIGHT"), "{stderr}");
+}

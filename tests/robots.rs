@@ -22,25 +22,11 @@ const NOT_SIMULATED: &[(&str, &str, &str)] = &[(
     "its visual meshes are Ogre .mesh files at file:///usr/Romeo/..., not in the package",
 )];
 
-/// The `example-robot-data` robots directory, if this machine has it.
-fn robot_data() -> Option<PathBuf> {
-    if let Some(dir) = std::env::var_os("REACHLAB_ROBOT_DATA") {
-        return Some(PathBuf::from(dir));
-    }
-    let lib = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/ci-venv/lib");
-    std::fs::read_dir(lib)
-        .ok()?
-        .flatten()
-        .map(|python| python.path().join("site-packages/cmeel.prefix/share/example-robot-data/robots"))
-        .find(|d| d.is_dir())
-}
+mod common;
 
+/// The `example-robot-data` robots directory, if this machine has it, and the fixture.
 fn corpus() -> Option<(PathBuf, Value)> {
-    let Some(dir) = robot_data() else {
-        assert!(std::env::var_os("CI").is_none(), "CI must install example-robot-data (see .ci/run)");
-        eprintln!("skipped: example-robot-data is not installed (set REACHLAB_ROBOT_DATA)");
-        return None;
-    };
+    let dir = common::robot_data()?;
     let fixture =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/robots/pinocchio.json")).unwrap();
     Some((dir, serde_json::from_str(&fixture).unwrap()))

@@ -22,3 +22,4 @@ pub mod replay;
 pub mod run;
 pub mod settings;
 pub mod snapshot;
+pub mod view;

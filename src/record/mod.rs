@@ -25,6 +25,8 @@ mod protobuf;
 mod reader;
 mod recorded;
 mod recover;
+#[cfg(feature = "rerun")]
+pub mod rrd;
 mod touch;
 mod writer;
 
@@ -37,6 +39,8 @@ pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
 pub use recorded::{LogLine, RecordedEpisode, RewardSample, Shape};
 pub use recover::{RECOVERED_METADATA, Recovery, recover, recovered_path};
+#[cfg(feature = "rerun")]
+pub use rrd::{RrdOptions, RrdSummary, TIMELINE, export_rrd};
 pub use touch::FORCE_SCALE;
 pub use writer::{
     FLUSH_PERIOD_S, HEADER_METADATA, MESH_ATTACHMENT_PREFIX, Recorder, SUMMARY_METADATA, StepFrame, TOPICS,
