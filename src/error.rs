@@ -126,6 +126,15 @@ pub enum Error {
     /// the command stops quietly, as Unix tools do.
     #[error("standard output was closed")]
     OutputClosed,
+    /// Something this build or this machine lacks (a cargo feature, a program), with how
+    /// to get it.
+    #[error("{what} is not available: {why}")]
+    Unavailable {
+        /// What is missing.
+        what: String,
+        /// Why, and how to get it.
+        why: String,
+    },
     /// An MCAP recording cannot be written or read.
     #[error("recording '{path}': {why}")]
     Recording {

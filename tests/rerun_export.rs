@@ -57,10 +57,19 @@ fn until_keeps_the_episode_up_to_that_time() {
     let mcap = d.join("push.mcap");
     record(&RobotModel::humanoid().unwrap(), "push", "dls", &mcap);
     let whole = export_rrd(&mcap, &d.join("whole.rrd"), &RrdOptions::default()).unwrap();
-    let part = export_rrd(&mcap, &d.join("part.rrd"), &RrdOptions { until_s: Some(0.3) }).unwrap();
+    let part =
+        export_rrd(&mcap, &d.join("part.rrd"), &RrdOptions { until_s: Some(0.3), ..Default::default() }).unwrap();
     assert_eq!(part.steps, 16, "t = 0, 0.02, …, 0.30");
     assert!((part.duration_s - 0.3).abs() < 1e-9);
     assert!(whole.steps > part.steps && part.bytes < whole.bytes);
+    for (options, said) in [
+        (RrdOptions { until_s: Some(-1.0), ..Default::default() }, "give a time ≥ 0"),
+        (RrdOptions { playback_speed: 0.0, ..Default::default() }, "give a positive factor"),
+    ] {
+        let e = export_rrd(&mcap, &d.join("bad.rrd"), &options).unwrap_err().to_string();
+        assert!(e.contains(said), "{e}");
+    }
+    assert!(!d.join("bad.rrd").exists());
 }
 
 #[test]
@@ -97,4 +106,19 @@ fn a_mesh_robot_exports_its_meshes_from_the_recording_alone() {
     let s = export_rrd(&mcap, &d.join("so101.rrd"), &RrdOptions::default()).unwrap();
     let solids = RecordedEpisode::load(&mcap).unwrap().scene.last().unwrap().1.len();
     assert_eq!(s.geometry_entities, visuals(&model) + solids, "every visual, meshes included");
+}
+
+#[test]
+fn recordings_made_before_contacts_and_gaze_were_recorded_still_export() {
+    let fixtures = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/recordings");
+    let d = dir("rrd_old");
+    for name in ["dt0.01x5/reach_gaze_priority_seed3.mcap", "gym/push_hand_velocity_ep0.mcap"] {
+        let mcap = Path::new(fixtures).join(name);
+        let episode = RecordedEpisode::load(&mcap).unwrap();
+        assert!(episode.contacts.is_empty(), "{name} predates /contacts");
+        let out = d.join(mcap.file_name().unwrap()).with_extension("rrd");
+        let s = export_rrd(&mcap, &out, &RrdOptions::default()).unwrap();
+        assert_eq!(s.steps, episode.joints.len(), "{name}");
+        assert_eq!(s.geometry_entities, visuals(&episode.model) + episode.scene.last().unwrap().1.len(), "{name}");
+    }
 }

@@ -11,6 +11,11 @@ const INSTALL_RERUN: &str = "install the Rerun viewer with `pip install rerun-sd
 or open the .mcap in Foxglove or Lichtblick (Open local file, then import the layout \
 assets/foxglove-layout.json)";
 
+/// How fast the file behind a screenshot plays (× real time): the viewer opens a file
+/// playing from its start, and at this speed it is at the end of any episode within
+/// milliseconds, when it takes the picture.
+const PICTURE_PLAYBACK_SPEED: f64 = 1e4;
+
 #[derive(Args)]
 pub struct ExportArgs {
     /// The recording (left untouched).
@@ -44,7 +49,7 @@ pub struct ViewArgs {
 
 pub fn export(args: ExportArgs) -> Result<()> {
     let out = args.rrd.unwrap_or_else(|| args.file.with_extension("rrd"));
-    let s = write_rrd(&args.file, &out, args.until)?;
+    let s = write_rrd(&args.file, &out, args.until, 1.0)?;
     out!(
         "wrote {} ({} states, {:.2} s simulated, {} solids, {:.1} MB)",
         s.display(),
@@ -71,8 +76,12 @@ pub fn view(args: ViewArgs) -> Result<()> {
         }
         args.file.clone()
     } else if cfg!(feature = "rerun") {
-        let rrd = args.file.with_extension("rrd");
-        let s = write_rrd(&args.file, &rrd, args.until)?;
+        // A picture gets a file of its own (removed after), see PICTURE_PLAYBACK_SPEED.
+        let (rrd, speed) = match &args.screenshot {
+            Some(_) => (picture_file(), PICTURE_PLAYBACK_SPEED),
+            None => (args.file.with_extension("rrd"), 1.0),
+        };
+        let s = write_rrd(&args.file, &rrd, args.until, speed)?;
         eprintln!("exported {} ({} states, {} solids)", s.display(), s.steps, s.geometry);
         rrd
     } else {
@@ -95,20 +104,29 @@ pub fn view(args: ViewArgs) -> Result<()> {
         reachlab::files::create_parent(png)?;
         command.arg("--screenshot-to").arg(png);
     }
-    let status = command.status().map_err(|e| Error::InvalidValue {
+    let status = command.status();
+    if args.screenshot.is_some() && shown == picture_file() {
+        let _ = std::fs::remove_file(&shown);
+    }
+    let status = status.map_err(|e| Error::Unavailable {
         what: "the Rerun viewer".into(),
         why: format!("cannot run {} ({e}); {INSTALL_RERUN}. The file to open is {}", viewer.display(), shown.display()),
     })?;
     if !status.success() {
-        return Err(Error::InvalidValue {
+        return Err(Error::Unavailable {
             what: "the Rerun viewer".into(),
-            why: format!("{} {} ended with {status}", viewer.display(), shown.display()),
+            why: format!("`{} {}` ended with {status}", viewer.display(), shown.display()),
         });
     }
     if let Some(png) = &args.screenshot {
         out!("wrote {} (the viewer's picture of {})", png.display(), shown.display());
     }
     Ok(())
+}
+
+/// Where `view --screenshot` exports the file it renders.
+fn picture_file() -> PathBuf {
+    std::env::temp_dir().join(format!("reachlab-view-{}.rrd", std::process::id()))
 }
 
 /// `WIDTHxHEIGHT`, each 100–8000 points.
@@ -143,11 +161,9 @@ impl Written {
 }
 
 #[cfg(feature = "rerun")]
-fn write_rrd(recording: &Path, out: &Path, until_s: Option<f64>) -> Result<Written> {
-    if let Some(t) = until_s.filter(|t| !t.is_finite() || *t < 0.0) {
-        return Err(Error::InvalidValue { what: "--until".into(), why: format!("{t} s: give a time ≥ 0") });
-    }
-    let s = reachlab::record::export_rrd(recording, out, &reachlab::record::RrdOptions { until_s })?;
+fn write_rrd(recording: &Path, out: &Path, until_s: Option<f64>, playback_speed: f64) -> Result<Written> {
+    let options = reachlab::record::RrdOptions { until_s, playback_speed };
+    let s = reachlab::record::export_rrd(recording, out, &options)?;
     Ok(Written {
         path: s.path,
         steps: s.steps,
@@ -158,14 +174,14 @@ fn write_rrd(recording: &Path, out: &Path, until_s: Option<f64>) -> Result<Writt
 }
 
 #[cfg(not(feature = "rerun"))]
-fn write_rrd(recording: &Path, _out: &Path, _until_s: Option<f64>) -> Result<Written> {
+fn write_rrd(recording: &Path, _out: &Path, _until_s: Option<f64>, _playback_speed: f64) -> Result<Written> {
     Err(export_unavailable(recording))
 }
 
 /// The error of a build without the `rerun` feature, saying how to get one.
 #[cfg_attr(feature = "rerun", allow(dead_code))]
 fn export_unavailable(recording: &Path) -> Error {
-    Error::InvalidValue {
+    Error::Unavailable {
         what: "Rerun export".into(),
         why: format!(
             "this reachlab was built without it: rebuild with `--features rerun` \

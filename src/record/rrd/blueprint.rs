@@ -1,7 +1,7 @@
 //! The layout a viewer opens an exported episode with.
 
 use super::TIMELINE;
-use ::rerun::blueprint::components::{PanelState, PlayState};
+use ::rerun::blueprint::components::{LoopMode, PanelState};
 use ::rerun::blueprint::{
     Blueprint, BlueprintPanel, Horizontal, SelectionPanel, Spatial3DView, TextLogView, TimePanel, TimeSeriesView,
     Vertical,
@@ -9,11 +9,10 @@ use ::rerun::blueprint::{
 
 /// A 3D view of `world` (two thirds of the width) beside, from top to bottom, the
 /// task's error and rewards, the joint positions and velocities against their limits,
-/// and the log; the time panel on [`TIMELINE`], following the data, so the viewer opens
-/// on the episode's last state (press play to run it from the start); the blueprint
-/// and selection panels folded away. The 3D view leaves out the 4 m ground slab, whose
+/// and the log; the time panel on [`TIMELINE`], playing once at `playback_speed` ×
+/// real time; the blueprint and selection panels folded away. The 3D view leaves out the 4 m ground slab, whose
 /// plane Rerun's own grid draws, so that it frames the robot and the task's objects.
-pub(super) fn layout() -> Blueprint {
+pub(super) fn layout(playback_speed: f64) -> Blueprint {
     let plots = Vertical::new([
         TimeSeriesView::new("task error and reward").with_origin("plots/task").into(),
         TimeSeriesView::new("joint positions (0 = lower limit, 1 = upper)").with_origin("plots/position").into(),
@@ -25,7 +24,9 @@ pub(super) fn layout() -> Blueprint {
         Spatial3DView::new("episode").with_origin("world").with_contents(["$origin/**", "- /world/scene/ground/**"]);
     let root = Horizontal::new([scene.into(), plots.into()]).with_column_shares([2.0, 1.0]);
     Blueprint::new(root)
-        .with_time_panel(TimePanel::new().with_timeline(TIMELINE).with_play_state(PlayState::Following))
+        .with_time_panel(
+            TimePanel::new().with_timeline(TIMELINE).with_playback_speed(playback_speed).with_loop_mode(LoopMode::Off),
+        )
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
 }

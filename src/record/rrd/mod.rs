@@ -32,11 +32,22 @@ use std::path::{Path, PathBuf};
 pub const TIMELINE: &str = "sim_time";
 
 /// What [`export_rrd`] writes.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RrdOptions {
-    /// Stop at this simulated time (s): the file ends with the state then, and a viewer
-    /// opens on it. `None`: the whole episode.
+    /// Stop at this simulated time (s): the file ends with the state then. `None`: the
+    /// whole episode.
     pub until_s: Option<f64>,
+    /// How fast the viewer plays the episode when it opens it, × real time (> 0).
+    /// Viewers since 0.37 open a file playing from its start and ignore a recorded
+    /// play state, so a picture taken right after loading shows the last state only if
+    /// the file plays fast: `reachlab view --screenshot` plays its file at 10,000×.
+    pub playback_speed: f64,
+}
+
+impl Default for RrdOptions {
+    fn default() -> Self {
+        Self { until_s: None, playback_speed: 1.0 }
+    }
 }
 
 /// What [`export_rrd`] wrote.
@@ -59,6 +70,15 @@ pub struct RrdSummary {
 /// and renamed); `out` must not be the recording itself.
 pub fn export_rrd(recording: &Path, out: &Path, options: &RrdOptions) -> Result<RrdSummary> {
     crate::files::check_not_input(recording, out, "the .rrd output")?;
+    if let Some(t) = options.until_s.filter(|t| !t.is_finite() || *t < 0.0) {
+        return Err(Error::InvalidValue { what: "export end time".into(), why: format!("{t} s: give a time ≥ 0") });
+    }
+    if !(options.playback_speed.is_finite() && options.playback_speed > 0.0) {
+        return Err(Error::InvalidValue {
+            what: "playback speed".into(),
+            why: format!("{}: give a positive factor", options.playback_speed),
+        });
+    }
     let episode = RecordedEpisode::load(recording)?;
     crate::files::create_parent(out)?;
     let partial = partial_path(out);
@@ -66,7 +86,7 @@ pub fn export_rrd(recording: &Path, out: &Path, options: &RrdOptions) -> Result<
     let task = episode.header.get("task").map_or("episode", String::as_str);
     let application = ::rerun::ApplicationId::new_or_unknown(format!("reachlab_{task}"));
     let rec = ::rerun::RecordingStreamBuilder::new(application)
-        .with_blueprint(blueprint::layout())
+        .with_blueprint(blueprint::layout(options.playback_speed))
         .save(&partial)
         .map_err(|e| failed(e.to_string()))?;
     let written = write(&rec, &episode, options).map_err(|e| failed(e.to_string()));
