@@ -49,15 +49,7 @@ pub struct ViewArgs {
 
 pub fn export(args: ExportArgs) -> Result<()> {
     let out = args.rrd.unwrap_or_else(|| args.file.with_extension("rrd"));
-    let s = write_rrd(&args.file, &out, args.until, 1.0)?;
-    out!(
-        "wrote {} ({} states, {:.2} s simulated, {} solids, {:.1} MB)",
-        s.display(),
-        s.steps,
-        s.duration_s,
-        s.geometry,
-        s.bytes as f64 / 1e6
-    );
+    out!("wrote {}", write_rrd(&args.file, &out, args.until, 1.0)?);
     Ok(())
 }
 
@@ -81,8 +73,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
             Some(_) => (picture_file(), PICTURE_PLAYBACK_SPEED),
             None => (args.file.with_extension("rrd"), 1.0),
         };
-        let s = write_rrd(&args.file, &rrd, args.until, speed)?;
-        eprintln!("exported {} ({} states, {} solids)", s.display(), s.steps, s.geometry);
+        eprintln!("exported {}", write_rrd(&args.file, &rrd, args.until, speed)?);
         rrd
     } else {
         if args.until.is_some() {
@@ -145,36 +136,23 @@ fn check_window_size(size: &str) -> Result<()> {
     }
 }
 
-/// What an export wrote.
-struct Written {
-    path: PathBuf,
-    steps: usize,
-    duration_s: f64,
-    geometry: usize,
-    bytes: u64,
-}
-
-impl Written {
-    fn display(&self) -> std::path::Display<'_> {
-        self.path.display()
-    }
-}
-
+/// Exports `recording` to `out`; what it wrote, said in a line.
 #[cfg(feature = "rerun")]
-fn write_rrd(recording: &Path, out: &Path, until_s: Option<f64>, playback_speed: f64) -> Result<Written> {
+fn write_rrd(recording: &Path, out: &Path, until_s: Option<f64>, playback_speed: f64) -> Result<String> {
     let options = reachlab::record::RrdOptions { until_s, playback_speed };
     let s = reachlab::record::export_rrd(recording, out, &options)?;
-    Ok(Written {
-        path: s.path,
-        steps: s.steps,
-        duration_s: s.duration_s,
-        geometry: s.geometry_entities,
-        bytes: s.bytes,
-    })
+    Ok(format!(
+        "{} ({} states, {:.2} s simulated, {} solids, {:.1} MB)",
+        s.path.display(),
+        s.steps,
+        s.duration_s,
+        s.geometry_entities,
+        s.bytes as f64 / 1e6
+    ))
 }
 
 #[cfg(not(feature = "rerun"))]
-fn write_rrd(recording: &Path, _out: &Path, _until_s: Option<f64>, _playback_speed: f64) -> Result<Written> {
+fn write_rrd(recording: &Path, _out: &Path, _until_s: Option<f64>, _playback_speed: f64) -> Result<String> {
     Err(export_unavailable(recording))
 }
 

@@ -10,8 +10,9 @@ use ::rerun::blueprint::{
 /// A 3D view of `world` (two thirds of the width) beside, from top to bottom, the
 /// task's error and rewards, the joint positions and velocities against their limits,
 /// and the log; the time panel on [`TIMELINE`], playing once at `playback_speed` ×
-/// real time; the blueprint and selection panels folded away. The 3D view leaves out the 4 m ground slab, whose
-/// plane Rerun's own grid draws, so that it frames the robot and the task's objects.
+/// real time; the blueprint and selection panels folded away. The 3D view leaves out
+/// the 4 m ground slab, whose plane Rerun's own grid draws, so that it frames the robot
+/// and the task's objects.
 pub(super) fn layout(playback_speed: f64) -> Blueprint {
     let plots = Vertical::new([
         TimeSeriesView::new("task error and reward").with_origin("plots/task").into(),
