@@ -513,3 +513,21 @@ fn envs_run_on_any_robot() {
     let names = e.observation_names();
     assert_eq!(&names[..4], ["q.slide_m", "q.turn_rad", "qd.slide_m_s", "qd.turn_rad_s"]);
 }
+
+#[test]
+fn an_env_given_another_envs_stream_draws_the_same_next_episodes() {
+    use reachlab::gym::{Env, EnvConfig};
+    let mut a = reachlab::make("reach", EnvConfig::default()).unwrap();
+    a.reset(Some(5)).unwrap();
+    a.reset(None).unwrap();
+    let mut b = reachlab::make("reach", EnvConfig::default()).unwrap();
+    b.set_stream(a.stream()).unwrap();
+    assert_eq!(b.stream(), a.stream());
+    for _ in 0..2 {
+        let (oa, ia) = a.reset(None).unwrap();
+        let (ob, ib) = b.reset(None).unwrap();
+        assert_eq!((oa, ia), (ob, ib));
+        let action = vec![0.3; a.action_space().dim()];
+        assert_eq!(a.step(&action).unwrap(), b.step(&action).unwrap());
+    }
+}

@@ -20,7 +20,7 @@ pub use action::ActionMode;
 pub use check::check_env;
 pub use rollout::{Rollout, RolloutPolicy};
 pub use space::BoxSpace;
-pub use task_env::{EnvConfig, TaskEnv, make};
+pub use task_env::{EnvConfig, EpisodeStream, TaskEnv, make};
 pub use vec_env::{Autoreset, VecEnv, VecStep};
 
 use crate::controllers::ControlStatus;

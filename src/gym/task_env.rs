@@ -38,6 +38,17 @@ pub struct EnvConfig {
     pub robot: RobotChoice,
 }
 
+/// Where an env's stream of episodes stands ([`TaskEnv::stream`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct EpisodeStream {
+    /// The seed of the last seeding reset (`None` before the first reset).
+    pub seed: Option<u64>,
+    /// Episodes drawn since that seed, minus one.
+    pub episode: u64,
+    /// The episode generator's position in its ChaCha8 stream (32-bit words).
+    pub word_pos: u128,
+}
+
 /// A task as an environment.
 ///
 /// Observation (float32, in this order; [`Env::observation_names`] names each entry):
@@ -151,6 +162,23 @@ impl TaskEnv {
     /// The action mode.
     pub fn action_mode(&self) -> &ActionMode {
         &self.source.mode
+    }
+
+    /// Where the env's stream of episodes stands: an env of the same config given it with
+    /// [`TaskEnv::set_stream`] draws the same episodes at its next resets without a seed
+    /// (what a pickled Python env carries to its worker).
+    pub fn stream(&self) -> EpisodeStream {
+        EpisodeStream { seed: self.seed, episode: self.episode, word_pos: self.rng.get_word_pos() }
+    }
+
+    /// Continues the stream `stream` of another env of the same config (see
+    /// [`TaskEnv::stream`]). Ends the episode running, if any.
+    pub fn set_stream(&mut self, stream: EpisodeStream) -> Result<()> {
+        self.engine.end(&mut self.source, &mut self.recorder)?;
+        self.rng = TaskRng::seed_from_u64(stream.seed.unwrap_or(0));
+        self.rng.set_word_pos(stream.word_pos);
+        (self.seed, self.episode) = (stream.seed, stream.episode);
+        Ok(())
     }
 
     fn check_open(&self, obs: &[f32]) -> Result<()> {
