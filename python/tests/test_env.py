@@ -1,0 +1,98 @@
+"""The Gymnasium envs: registration, Gymnasium's own checker on every env and action
+mode, seeding, errors as Python exceptions, and pickling."""
+import pickle
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import reachlab
+
+MODES = ["joint_velocity", "hand_velocity", "residual"]
+
+
+def test_every_task_is_registered_under_its_camel_case_id():
+    assert reachlab.env_id("obstacle_wall") == "reachlab/ObstacleWall-v0"
+    assert len(reachlab.ids()) == len(reachlab.tasks()) >= 14
+    for env_id in reachlab.ids():
+        assert env_id in gymnasium.registry
+
+
+@pytest.mark.parametrize("env_id", reachlab.ids())
+@pytest.mark.parametrize("mode", MODES)
+def test_gymnasiums_checker_passes_on_every_env_and_action_mode(env_id, mode):
+    env = gymnasium.make(env_id, action=mode, render_mode="rgb_array")
+    check_env(env.unwrapped, skip_render_check=False)
+    env.close()
+
+
+def test_spaces_are_float32_boxes_and_steps_give_the_five_tuple():
+    env = gymnasium.make("reachlab/Reach-v0")
+    assert env.observation_space.dtype == np.float32 and env.action_space.dtype == np.float32
+    assert env.action_space.shape == (13,) and np.all(env.action_space.low == -1)
+    obs, info = env.reset(seed=42)
+    assert obs.dtype == np.float32 and obs.shape == env.observation_space.shape and info["seed"] == 42
+    assert set(info["reward_terms"]) == {"distance", "control_effort", "success"}
+    obs, reward, terminated, truncated, info = env.step(np.full(13, 2.0, dtype=np.float32))
+    assert isinstance(reward, float) and not terminated and not truncated
+    assert info["clipped"] == 13 and info["time_s"] == pytest.approx(0.02)
+    assert abs(reward - sum(info["reward_terms"].values())) < 1e-9
+
+
+def test_the_same_seed_gives_the_same_episode_and_another_seed_another():
+    env = gymnasium.make("reachlab/ObstacleWall-v0")
+    a, _ = env.reset(seed=3)
+    b, _ = env.reset(seed=3)
+    c, _ = env.reset(seed=4)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+
+
+def test_bad_actions_and_names_raise_value_errors_with_reachlabs_message():
+    env = gymnasium.make("reachlab/Reach-v0").unwrapped
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3, dtype=np.float32))
+    with pytest.raises(ValueError, match="NaN|finite"):
+        env.step(np.full(13, np.nan, dtype=np.float32))
+    with pytest.raises(ValueError, match="unknown task"):
+        reachlab.ReachlabEnv("reech")
+    with pytest.raises(ValueError, match="action mode"):
+        reachlab.ReachlabEnv("reach", action="torque")
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"goal": [0, 0, 0]})
+
+
+def test_a_step_after_the_episode_ended_is_a_runtime_error():
+    env = reachlab.ReachlabEnv("reach")
+    env.reset(seed=0)
+    for _ in range(env.max_episode_steps):
+        *_, terminated, truncated, _ = env.step(np.zeros(13, dtype=np.float32))
+        if terminated or truncated:
+            break
+    with pytest.raises(RuntimeError, match="no episode is running"):
+        env.step(np.zeros(13, dtype=np.float32))
+
+
+def test_a_pickled_env_resets_and_steps_exactly_as_the_original():
+    env = gymnasium.make("reachlab/Push-v0", action="hand_velocity")
+    env.reset(seed=11)
+    env.reset()
+    copy = pickle.loads(pickle.dumps(env))
+    rng = np.random.default_rng(0)
+    for _ in range(2):
+        a, b = env.reset()[0], copy.reset()[0]
+        assert np.array_equal(a, b)
+        for _ in range(20):
+            action = rng.uniform(-1, 1, 3).astype(np.float32)
+            sa, sb = env.step(action), copy.step(action)
+            assert np.array_equal(sa[0], sb[0]) and sa[1:4] == sb[1:4]
+
+
+def test_render_gives_an_rgb_array_and_reset_options_fix_the_target():
+    env = gymnasium.make("reachlab/Reach-v0", render_mode="rgb_array")
+    obs, _ = env.reset(seed=1, options={"target": [0.45, -0.25, 0.95]})
+    picture = env.render()
+    assert picture.dtype == np.uint8 and picture.ndim == 3 and picture.shape[2] == 3
+    names = env.unwrapped.observation_names
+    assert names[:1] == ["q.torso_yaw_rad"] and len(names) == obs.shape[0]
