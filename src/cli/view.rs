@@ -59,14 +59,15 @@ pub fn view(args: ViewArgs) -> Result<()> {
         reachlab::files::check_not_input(&args.file, png, "view --screenshot")?;
     }
     let is_rrd = args.file.extension().is_some_and(|e| e == "rrd");
-    let shown = if is_rrd {
+    // What the viewer opens, and whether it is a file of ours to remove after.
+    let (shown, temporary) = if is_rrd {
         if args.until.is_some() {
             return Err(Error::InvalidValue {
                 what: "view --until".into(),
                 why: format!("{} is already a Rerun file; --until applies to an .mcap recording", args.file.display()),
             });
         }
-        args.file.clone()
+        (args.file.clone(), false)
     } else if cfg!(feature = "rerun") {
         // A picture gets a file of its own (removed after), see PICTURE_PLAYBACK_SPEED.
         let (rrd, speed) = match &args.screenshot {
@@ -74,7 +75,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
             None => (args.file.with_extension("rrd"), 1.0),
         };
         eprintln!("exported {}", write_rrd(&args.file, &rrd, args.until, speed)?);
-        rrd
+        (rrd, args.screenshot.is_some())
     } else {
         if args.until.is_some() {
             return Err(export_unavailable(&args.file));
@@ -83,7 +84,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
             "warning: this reachlab has no Rerun export (build it with `--features rerun`): \
              Rerun opens the .mcap itself, but shows only the robot from it"
         );
-        args.file.clone()
+        (args.file.clone(), false)
     };
     let viewer = args
         .viewer
@@ -96,7 +97,7 @@ pub fn view(args: ViewArgs) -> Result<()> {
         command.arg("--screenshot-to").arg(png);
     }
     let status = command.status();
-    if args.screenshot.is_some() && shown == picture_file() {
+    if temporary {
         let _ = std::fs::remove_file(&shown);
     }
     let status = status.map_err(|e| Error::Unavailable {

@@ -7,12 +7,35 @@ use foxglove::{Channel, Context};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 /// A hand pose joins the path every this many steps (0.04 s at the default 50 Hz).
-pub(crate) const PATH_EVERY: usize = 2;
+const PATH_EVERY: usize = 2;
 /// The path is published every this many steps (complete each time, so seeking works).
-pub(crate) const PUBLISH_EVERY: usize = 5;
+const PUBLISH_EVERY: usize = 5;
 /// Poses the published path keeps (the newest; 20 s at the default rate), so the cost
 /// of a publication stays bounded in long episodes.
-pub(crate) const PATH_POSES: usize = 500;
+const PATH_POSES: usize = 500;
+
+/// When the hand's path grows and is published, the same in the MCAP and the `.rrd`: a
+/// point every [`PATH_EVERY`] steps (the first step's included), the newest
+/// [`PATH_POSES`] kept, published every [`PUBLISH_EVERY`] steps.
+#[derive(Debug, Default)]
+pub(crate) struct PathCadence {
+    steps: usize,
+}
+
+impl PathCadence {
+    /// Counts a step: pushes `point()` onto `path` when it is the step's turn (dropping
+    /// the oldest at the cap); whether the path is due for publication now.
+    pub fn step<T>(&mut self, path: &mut Vec<T>, point: impl FnOnce() -> T) -> bool {
+        self.steps += 1;
+        if self.steps % PATH_EVERY == 1 || PATH_EVERY == 1 {
+            if path.len() == PATH_POSES {
+                path.remove(0);
+            }
+            path.push(point());
+        }
+        self.steps % PUBLISH_EVERY == 0
+    }
+}
 /// Display scale of the ellipsoid's axes (s·rad): an axis σᵢ uᵢ (m per rad of joint
 /// motion) is drawn σᵢ × this long.
 pub const ELLIPSOID_SCALE: f64 = 0.2;
@@ -32,7 +55,7 @@ pub(crate) struct HandChannels {
     path_msg: PosesInFrame,
     target_msg: PoseInFrame,
     mobility_msg: SceneUpdate,
-    steps: usize,
+    cadence: PathCadence,
 }
 
 impl HandChannels {
@@ -57,7 +80,7 @@ impl HandChannels {
             path_msg: PosesInFrame { frame_id: "world".into(), ..Default::default() },
             target_msg: PoseInFrame { frame_id: "world".into(), ..Default::default() },
             mobility_msg: SceneUpdate { deletions: vec![], entities: vec![entity] },
-            steps: 0,
+            cadence: PathCadence::default(),
         })
     }
 
@@ -68,15 +91,7 @@ impl HandChannels {
         }
         let (ns, stamp) = (nanos(t), timestamp(t));
         let hand = *poses.get(self.hand);
-        self.steps += 1;
-        if self.steps % PATH_EVERY == 1 || PATH_EVERY == 1 {
-            let poses = &mut self.path_msg.poses;
-            if poses.len() == PATH_POSES {
-                poses.remove(0);
-            }
-            poses.push(convert::pose(&hand));
-        }
-        if self.steps % PUBLISH_EVERY == 0 {
+        if self.cadence.step(&mut self.path_msg.poses, || convert::pose(&hand)) {
             self.path_msg.timestamp = Some(stamp);
             self.path.log_with_time(&self.path_msg, ns);
         }

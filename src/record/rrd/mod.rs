@@ -7,8 +7,8 @@
 //!   (`Transform3D`), its visuals under it (`visual<k>`: `Mesh3D` for meshes — from the
 //!   recording's attachments, so nothing is read from disk — `Boxes3D`,
 //!   `Ellipsoids3D`, `Cylinders3D`, `Capsules3D`, in their URDF colours);
-//! - `world/scene/<id>`: the task's objects with their colours and motion, the target
-//!   and its tolerance sphere among them;
+//! - `world/scene/<id>/solid<k>`: the task's objects with their colours and motion, the
+//!   target and its tolerance sphere among them;
 //! - `world/hand/path` (`LineStrips3D`), `world/hand/manipulability` (`Ellipsoids3D`,
 //!   as on `/ee/manipulability`), `world/gaze` (the line of sight);
 //! - `world/contacts/points` and `world/contacts/forces` (`Points3D`, `Arrows3D`:

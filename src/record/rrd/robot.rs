@@ -4,7 +4,7 @@
 use super::geometry::{color, log_solid, transform};
 use crate::model::{LinkId, LinkPoses, RobotModel};
 use crate::record::gaze::{GAZE_RAY_LENGTH, GAZE_RGBA, gaze_ray};
-use crate::record::hand::{PATH_EVERY, PATH_POSES, PUBLISH_EVERY};
+use crate::record::hand::PathCadence;
 use crate::record::{ELLIPSOID_SCALE, JointSample, ellipsoid};
 use ::rerun::{Ellipsoids3D, EntityPath, FillMode, LineStrips3D, RecordingStream, RecordingStreamResult};
 use nalgebra::DMatrix;
@@ -24,7 +24,7 @@ pub(super) struct RobotEntities {
     hand: LinkId,
     gaze: Option<LinkId>,
     path: Vec<[f32; 3]>,
-    steps: usize,
+    cadence: PathCadence,
 }
 
 impl RobotEntities {
@@ -51,7 +51,7 @@ impl RobotEntities {
             hand: model.roles().hand,
             gaze: model.roles().gaze,
             path: Vec::new(),
-            steps: 0,
+            cadence: PathCadence::default(),
         })
     }
 
@@ -76,19 +76,12 @@ impl RobotEntities {
             rec.log(path.clone(), &transform(self.poses.get(LinkId(k))))?;
         }
         let hand = *self.poses.get(self.hand);
-        if self.steps % PATH_EVERY == 0 {
-            if self.path.len() == PATH_POSES {
-                self.path.remove(0);
-            }
-            let p = hand.translation.vector;
-            self.path.push([p.x as f32, p.y as f32, p.z as f32]);
-        }
-        if self.steps % PUBLISH_EVERY == 0 {
+        let p = hand.translation.vector;
+        if self.cadence.step(&mut self.path, || [p.x as f32, p.y as f32, p.z as f32]) {
             let strip =
                 LineStrips3D::new([self.path.iter().copied()]).with_colors([color(PATH_RGBA)]).with_radii([0.003]);
             rec.log("world/hand/path", &strip)?;
         }
-        self.steps += 1;
         if model.jacobian_into(&self.poses, self.hand, &nalgebra::Vector3::zeros(), &mut self.jacobian).is_ok() {
             let (axes, rotation) = ellipsoid(&self.jacobian);
             let half = axes * ELLIPSOID_SCALE;
