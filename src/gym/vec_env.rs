@@ -40,6 +40,13 @@ pub struct VecStep<'a> {
     /// after its episode ended): its outcome is all zero and false, its observation the
     /// first of the next episode.
     pub reset_only: &'a [bool],
+    /// The reward terms of env i's step in row i (`[N × terms]`, in the order of
+    /// [`VecEnv::reward_term_names`]), those of the final step where `has_final`; zero
+    /// where `reset_only`.
+    pub reward_terms: &'a [f64],
+    /// Action entries clipped in the episode of env i's step, the one that ended where
+    /// `has_final` (0 where `reset_only`).
+    pub clipped_totals: &'a [usize],
 }
 
 /// N environments of the same spaces; observations live in one contiguous
@@ -60,10 +67,16 @@ pub struct VecEnv<E: Env + 'static> {
     has_final: Vec<bool>,
     reset_only: Vec<bool>,
     outcomes: Vec<StepOutcome>,
+    reward_terms: Vec<f64>,
+    reward_term_names: Vec<&'static str>,
+    clipped_totals: Vec<usize>,
     /// The steps of the last [`VecEnv::rollout`], `[N × T]` rows.
     rollout: Trace,
     /// The seed each env was last (re)seeded with (drawn from entropy when none was given).
     seeds: Vec<Option<u64>>,
+    /// The seed each env reseeded with at the last reset, `None` where it went on with
+    /// its stream or was not reset.
+    reset_seeds: Vec<Option<u64>>,
     obs_dim: usize,
     act_dim: usize,
     single_observation_space: BoxSpace,
@@ -73,22 +86,32 @@ pub struct VecEnv<E: Env + 'static> {
 impl VecEnv<TaskEnv> {
     /// `n` copies of a registered env; with recording, env i records into `DIR/envI`.
     pub fn make(name: &str, n: usize, config: EnvConfig, mode: Autoreset) -> Result<Self> {
+        Self::make_with_threads(name, n, config, mode, default_threads())
+    }
+
+    /// [`VecEnv::make`] on `threads` worker threads besides the caller's (as for
+    /// [`VecEnv::with_threads`]).
+    pub fn make_with_threads(name: &str, n: usize, config: EnvConfig, mode: Autoreset, threads: usize) -> Result<Self> {
         let envs = (0..n)
             .map(|i| {
                 let record = config.record.as_ref().map(|dir| dir.join(format!("env{i}")));
                 make(name, EnvConfig { record, ..config.clone() })
             })
             .collect::<Result<Vec<_>>>()?;
-        Self::new(envs, mode)
+        Self::with_threads(envs, mode, threads)
     }
+}
+
+/// One worker thread per core besides the caller's.
+fn default_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |c| c.get()).saturating_sub(1)
 }
 
 impl<E: Env + 'static> VecEnv<E> {
     /// Wraps envs with identical observation and action spaces (at least one), stepping
     /// them on the caller's thread and (cores − 1) worker threads.
     pub fn new(envs: Vec<E>, mode: Autoreset) -> Result<Self> {
-        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-        Self::with_threads(envs, mode, cores.saturating_sub(1))
+        Self::with_threads(envs, mode, default_threads())
     }
 
     /// [`VecEnv::new`] with `threads` worker threads besides the caller's (at most N − 1
@@ -101,6 +124,7 @@ impl<E: Env + 'static> VecEnv<E> {
             why: "it needs at least one env".into(),
         })?;
         let (obs_space, act_space) = (first.observation_space().clone(), first.action_space().clone());
+        let reward_term_names = first.reward_terms().0.to_vec();
         if envs.iter().any(|e| e.observation_space() != &obs_space || e.action_space() != &act_space) {
             return Err(Error::InvalidValue {
                 what: "vector env".into(),
@@ -118,8 +142,12 @@ impl<E: Env + 'static> VecEnv<E> {
             has_final: vec![false; n],
             reset_only: vec![false; n],
             outcomes: vec![IDLE; n],
+            reward_terms: vec![0.0; n * reward_term_names.len()],
+            reward_term_names,
+            clipped_totals: vec![0; n],
             rollout: Trace::default(),
             seeds: vec![None; n],
+            reset_seeds: vec![None; n],
             obs_dim,
             act_dim,
             single_observation_space: obs_space,
@@ -151,6 +179,18 @@ impl<E: Env + 'static> VecEnv<E> {
     /// from entropy at its first reset without a seed.
     pub fn seeds(&self) -> &[Option<u64>] {
         &self.seeds
+    }
+
+    /// The seed each env reseeded with at the last reset: the caller's (seed + i) or
+    /// one drawn from entropy; `None` where the env went on with its stream or was not
+    /// reset (Gymnasium's `info["seed"]`).
+    pub fn reset_seeds(&self) -> &[Option<u64>] {
+        &self.reset_seeds
+    }
+
+    /// The names of the reward terms, the columns of [`VecStep::reward_terms`].
+    pub fn reward_term_names(&self) -> &[&'static str] {
+        &self.reward_term_names
     }
 
     /// One env's observation space (Gymnasium's `single_observation_space`; the batch
@@ -188,12 +228,22 @@ impl<E: Env + 'static> VecEnv<E> {
 
     /// Resets the envs where `mask` is true (env i with seed + i when given a seed).
     pub fn reset_mask(&mut self, mask: &[bool], seed: Option<u64>) -> Result<&[f32]> {
-        if mask.len() != self.len() {
-            return Err(Error::Dimension { what: "reset mask".into(), got: mask.len(), expected: self.len() });
+        let seeds: Vec<Option<u64>> = (0..self.len()).map(|i| seed.map(|s| s.wrapping_add(i as u64))).collect();
+        self.reset_seeded(mask, &seeds)
+    }
+
+    /// Resets the envs where `mask` is true, env i with `seeds[i]` (`None`: its stream
+    /// goes on, or starts from entropy at its first reset).
+    pub fn reset_seeded(&mut self, mask: &[bool], seeds: &[Option<u64>]) -> Result<&[f32]> {
+        for (what, len) in [("reset mask", mask.len()), ("reset seeds", seeds.len())] {
+            if len != self.len() {
+                return Err(Error::Dimension { what: what.into(), got: len, expected: self.len() });
+            }
         }
-        for (i, &m) in mask.iter().enumerate() {
+        for (i, (&m, &seed)) in mask.iter().zip(seeds).enumerate() {
             if let Some(mut slot) = self.pool.slot(i) {
-                slot.job = if m { Job::Reset(seed.map(|s| s.wrapping_add(i as u64))) } else { Job::Idle };
+                slot.seed = None;
+                slot.job = if m { Job::Reset(seed) } else { Job::Idle };
             }
         }
         self.pool.run();
@@ -225,6 +275,8 @@ impl<E: Env + 'static> VecEnv<E> {
             final_obs: &self.final_obs,
             has_final: &self.has_final,
             reset_only: &self.reset_only,
+            reward_terms: &self.reward_terms,
+            clipped_totals: &self.clipped_totals,
         })
     }
 
@@ -286,12 +338,17 @@ impl<E: Env + 'static> VecEnv<E> {
                 self.seeds[i] = slot.seed;
             }
             if stepped {
+                let k = self.reward_term_names.len();
+                self.reward_terms[i * k..(i + 1) * k].copy_from_slice(&slot.terms);
+                self.clipped_totals[i] = slot.clipped_total;
                 self.outcomes[i] = slot.outcome;
                 self.has_final[i] = slot.has_final;
                 self.reset_only[i] = slot.reset_only;
                 if slot.has_final {
                     self.final_obs[rows].copy_from_slice(&slot.final_obs);
                 }
+            } else {
+                self.reset_seeds[i] = slot.seed;
             }
             let result = slot.result.take().unwrap_or_else(|| Err(Error::Sim(format!("env {i} panicked"))));
             if let (Err(e), None) = (result, &first_error) {

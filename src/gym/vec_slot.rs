@@ -27,6 +27,7 @@ pub(super) enum Job {
     #[default]
     Idle,
     Step,
+    /// Reset with this seed (`None`: the stream goes on).
     Reset(Option<u64>),
     /// This many steps, each with the policy's action; with `true`, fewer where the
     /// episode ends first.
@@ -48,8 +49,13 @@ pub(super) struct Slot<E> {
     pub reset_only: bool,
     /// Ended its episode at the last step and resets at the next (`NextStep`).
     pending: bool,
-    /// The seed of the last reset, if it reported one.
+    /// The seed of the last reset if it (re)seeded, else `None`.
     pub seed: Option<u64>,
+    /// The reward terms of the last step, taken before a `SameStep` reset (zero after a
+    /// reset-only step).
+    pub terms: Vec<f64>,
+    /// Action entries clipped in the episode the last step belongs to.
+    pub clipped_total: usize,
     /// The round's result; `None` while the job runs (still `None` after a panic).
     pub result: Option<Result<()>>,
     /// The steps of the last rollout.
@@ -60,6 +66,7 @@ impl<E: Env> Slot<E> {
     /// Env `index` with buffers for its spaces, not yet reset.
     pub fn new(index: usize, env: E, mode: Autoreset) -> Self {
         let (obs_dim, act_dim) = (env.observation_space().dim(), env.action_space().dim());
+        let terms = vec![0.0; env.reward_terms().0.len()];
         Self {
             index,
             env,
@@ -73,6 +80,8 @@ impl<E: Env> Slot<E> {
             reset_only: false,
             pending: false,
             seed: None,
+            terms,
+            clipped_total: 0,
             result: None,
             trace: Trace::default(),
         }
@@ -87,11 +96,7 @@ impl<E: Env> Slot<E> {
             Job::Step => self.step(),
             Job::Reset(seed) => {
                 self.pending = false;
-                self.env.reset_into(seed, &mut self.obs).map(|used| {
-                    if used.is_some() {
-                        self.seed = used;
-                    }
-                })
+                self.env.reset_into(seed, &mut self.obs).map(|used| self.seed = used)
             }
             Job::Rollout(steps, policy, to_episode_end) => self.rollout(steps, &*policy, to_episode_end),
         };
@@ -105,9 +110,13 @@ impl<E: Env> Slot<E> {
         if self.pending {
             self.pending = false;
             self.outcome = IDLE;
+            self.terms.fill(0.0);
+            self.clipped_total = 0;
             return self.env.reset_into(None, &mut self.obs).map(|_| ());
         }
         self.outcome = self.env.step_into(&self.action, &mut self.obs)?;
+        self.terms.copy_from_slice(self.env.reward_terms().1);
+        self.clipped_total = self.env.clipped_total();
         if self.outcome.terminated || self.outcome.truncated {
             match self.mode {
                 Autoreset::NextStep => self.pending = true,
