@@ -14,13 +14,18 @@ kwargs: `robot` (`humanoid`, `panda`, `ur5`, a URDF or a robot profile), `action
 (`joint_velocity`, `hand_velocity`, `residual`), `dt` and `substeps` (the control
 period is their product, s), `record_dir` (every episode to MCAP there),
 `acceleration_limits`, `render_mode` (`"rgb_array"`).
+
+`gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")` gives the
+native vector env (`ReachlabVectorEnv`): the N envs stepped in parallel in Rust, with
+`autoreset_mode=` any of Gymnasium's three modes and `threads=` the worker threads.
 """
 import gymnasium
 
 from ._native import __version__, tasks
 from .env import ReachlabEnv, env_id
+from .vector import ReachlabVectorEnv
 
-__all__ = ["ReachlabEnv", "env_id", "ids", "tasks", "__version__"]
+__all__ = ["ReachlabEnv", "ReachlabVectorEnv", "env_id", "ids", "tasks", "__version__"]
 
 
 def ids():
@@ -30,4 +35,5 @@ def ids():
 
 for _task in tasks():
     if env_id(_task) not in gymnasium.registry:
-        gymnasium.register(id=env_id(_task), entry_point="reachlab.env:ReachlabEnv", kwargs={"task": _task})
+        gymnasium.register(id=env_id(_task), entry_point="reachlab.env:ReachlabEnv",
+                           vector_entry_point="reachlab.vector:ReachlabVectorEnv", kwargs={"task": _task})

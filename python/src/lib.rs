@@ -1,17 +1,20 @@
-//! `reachlab._native`: the Rust gym env ([`TaskEnv`]) for Python. The Gymnasium classes
-//! around it are in `python/reachlab/`; this module only moves numbers across, with the
-//! GIL released while the simulation runs.
+//! `reachlab._native`: the Rust gym envs ([`TaskEnv`], [`VecEnv`]) and the evaluation
+//! for Python. The Gymnasium classes around them are in `python/reachlab/`; this module
+//! only moves numbers across, with the GIL released while the simulation runs.
+//!
+//! [`TaskEnv`]: reachlab::gym::TaskEnv
+//! [`VecEnv`]: reachlab::gym::VecEnv
 
-use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
+mod env;
+mod vec_env;
+
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use reachlab::Error;
-use reachlab::gym::{ActionMode, Env, EnvConfig, EpisodeStream, TaskEnv};
+use reachlab::gym::{ActionMode, EnvConfig};
 use reachlab::model::RobotChoice;
 use reachlab::sim::SimConfig;
-use reachlab::tasks::ResetOptions;
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard};
 
 /// A reachlab error as the Python exception a caller expects: `ValueError` for a bad
 /// argument (an action of the wrong shape or with a NaN, an unknown name, a bad
@@ -41,146 +44,19 @@ fn action_mode(name: &str) -> PyResult<ActionMode> {
     }
 }
 
-/// One task env (see `reachlab.ReachlabEnv`, which wraps it). The lock makes it safe to
-/// share between Python threads; the simulation runs with the GIL released.
-#[pyclass(module = "reachlab._native")]
-struct NativeEnv {
-    env: Mutex<TaskEnv>,
-}
-
-impl NativeEnv {
-    /// The env, locked.
-    fn env(&self) -> PyResult<MutexGuard<'_, TaskEnv>> {
-        self.env.lock().map_err(|_| PyRuntimeError::new_err("the env panicked in an earlier call; make a new one"))
-    }
-}
-
-/// What a step returns: observation, reward, terminated, truncated, success, entries
-/// clipped now and since the reset, whether the acceleration limits changed the
-/// command, simulated time (s), the controller's status.
-type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, f64, Option<String>);
-
-#[pymethods]
-impl NativeEnv {
-    /// The env of task `task` on `robot` (as `--robot` takes it), with actions of mode
-    /// `action`, a control period of `dt × substeps` (s), recording every episode to
-    /// `record_dir` if given.
-    #[new]
-    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = false))]
-    fn new(
-        task: &str,
-        robot: &str,
-        action: &str,
-        dt: f64,
-        substeps: u32,
-        record_dir: Option<PathBuf>,
-        acceleration_limits: bool,
-    ) -> PyResult<Self> {
-        let sim = SimConfig { dt, substeps, acceleration_limits, ..SimConfig::default() };
-        let config =
-            EnvConfig { sim, action: action_mode(action)?, record: record_dir, robot: RobotChoice::named(robot) };
-        let env = reachlab::make(task, config).map_err(python_error)?;
-        Ok(Self { env: Mutex::new(env) })
-    }
-
-    /// Starts an episode: the first observation (a new array) and the seed used when it
-    /// (re)seeded. `target` (m, world) and `start_posture` (model order) fix what they
-    /// name instead of drawing it.
-    #[pyo3(signature = (seed = None, target = None, start_posture = None))]
-    fn reset<'py>(
-        &self,
-        py: Python<'py>,
-        seed: Option<u64>,
-        target: Option<[f64; 3]>,
-        start_posture: Option<Vec<f64>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Option<u64>)> {
-        let options = ResetOptions { target, start_posture };
-        let (obs, used) = py.detach(|| {
-            let mut env = self.env()?;
-            let mut obs = vec![0.0; env.observation_space().dim()];
-            let used = env.reset_with_into(seed, &options, &mut obs).map_err(python_error)?;
-            Ok::<_, PyErr>((obs, used))
-        })?;
-        Ok((PyArray1::from_vec(py, obs), used))
-    }
-
-    /// One control period with `action` (float32, the action space's shape).
-    fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f32>) -> PyResult<StepTuple<'py>> {
-        let action = action.as_slice().map_err(|e| PyValueError::new_err(format!("action: {e}")))?.to_vec();
-        let (obs, s, clipped_total) = py.detach(|| {
-            let mut env = self.env()?;
-            let mut obs = vec![0.0; env.observation_space().dim()];
-            let s = env.step_into(&action, &mut obs).map_err(python_error)?;
-            Ok::<_, PyErr>((obs, s, env.clipped_total()))
-        })?;
-        let status = s.status.map(|st| st.as_str().to_string());
-        Ok((
-            PyArray1::from_vec(py, obs),
-            s.reward,
-            s.terminated,
-            s.truncated,
-            s.success,
-            s.clipped,
-            clipped_total,
-            s.acceleration_limited,
-            s.time_s,
-            status,
-        ))
-    }
-
-    /// The observation space's bounds and the action space's (float32).
-    fn spaces<'py>(&self, py: Python<'py>) -> PyResult<[Bound<'py, PyArray1<f32>>; 4]> {
-        let env = self.env()?;
-        let (o, a) = (env.observation_space(), env.action_space());
-        Ok([&o.low, &o.high, &a.low, &a.high].map(|v| PyArray1::from_slice(py, v)))
-    }
-
-    /// What each observation entry is, with its unit.
-    fn observation_names(&self) -> PyResult<Vec<String>> {
-        Ok(self.env()?.observation_names().to_vec())
-    }
-
-    /// The reward terms by name, at the last step (zero after a reset).
-    fn reward_terms(&self) -> PyResult<Vec<(&'static str, f64)>> {
-        let env = self.env()?;
-        let (names, values) = env.reward_terms();
-        Ok(names.iter().copied().zip(values.iter().copied()).collect())
-    }
-
-    /// Steps after which an episode is truncated.
-    fn max_episode_steps(&self) -> PyResult<usize> {
-        Ok(self.env()?.max_episode_steps())
-    }
-
-    /// The control period (s).
-    fn control_dt(&self) -> PyResult<f64> {
-        Ok(self.env()?.engine().sim().config().control_dt())
-    }
-
-    /// The state as an RGB picture, rows × columns × 3 (uint8).
-    fn render<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let image = self.env()?.render().map_err(python_error)?;
-        let (h, w) = (image.height as usize, image.width as usize);
-        PyArray1::from_vec(py, image.data).reshape([h, w, 3])
-    }
-
-    /// Finishes any recording; later resets and steps fail.
-    fn close(&self) -> PyResult<()> {
-        self.env()?.close().map_err(python_error)
-    }
-
-    /// Where the env's stream of episodes stands: (seed, episode, position), what
-    /// `set_stream` takes.
-    fn stream(&self) -> PyResult<(Option<u64>, u64, u128)> {
-        let s = self.env()?.stream();
-        Ok((s.seed, s.episode, s.word_pos))
-    }
-
-    /// Continues another env's stream (see `stream`), so the next resets without a seed
-    /// draw what that env's would.
-    fn set_stream(&self, seed: Option<u64>, episode: u64, word_pos: u128) -> PyResult<()> {
-        self.env()?.set_stream(EpisodeStream { seed, episode, word_pos }).map_err(python_error)
-    }
+/// An env's settings from the keyword arguments every env class takes: `robot` as
+/// `--robot` takes it, actions of mode `action`, a physics step of `dt` (s) run
+/// `substeps` times per control period, every episode recorded to `record_dir` if given.
+fn config(
+    robot: &str,
+    action: &str,
+    dt: f64,
+    substeps: u32,
+    record_dir: Option<PathBuf>,
+    acceleration_limits: bool,
+) -> PyResult<EnvConfig> {
+    let sim = SimConfig { dt, substeps, acceleration_limits, ..SimConfig::default() };
+    Ok(EnvConfig { sim, action: action_mode(action)?, record: record_dir, robot: RobotChoice::named(robot) })
 }
 
 /// The task names, one env each.
@@ -191,7 +67,8 @@ fn tasks() -> Vec<&'static str> {
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<NativeEnv>()?;
+    m.add_class::<env::NativeEnv>()?;
+    m.add_class::<vec_env::NativeVecEnv>()?;
     m.add_function(wrap_pyfunction!(tasks, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -1,0 +1,151 @@
+"""`ReachlabVectorEnv`: N envs of one task on the Rust vector env's threads, as a
+Gymnasium 1.x `VectorEnv` (what `gymnasium.make_vec(id, num_envs=N,
+vectorization_mode="vector_entry_point")` builds)."""
+import gymnasium
+import numpy as np
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from ._native import NativeVecEnv
+
+
+class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
+    """`num_envs` envs of `task`, stepped in parallel in Rust with the GIL released.
+
+    Keyword arguments are `ReachlabEnv`'s (env i records into `record_dir/envI`), plus
+    `autoreset_mode` (a `gymnasium.vector.AutoresetMode`, default `NEXT_STEP`) and
+    `threads`, the worker threads besides the caller's (default: cores − 1; 0 steps every
+    env on the caller's thread). Steps, resets, observations, rewards, flags and infos
+    are those of Gymnasium's `SyncVectorEnv` over `ReachlabEnv`s on the same seeds, in
+    all three autoreset modes, `reset(options={"reset_mask": m})` included. Each step
+    returns one new `[N × obs]` float32 array; one Python thread at a time may use it.
+    """
+
+    def __init__(self, task, num_envs, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1,
+                 record_dir=None, acceleration_limits=False, autoreset_mode=AutoresetMode.NEXT_STEP, threads=None,
+                 render_mode=None):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
+        try:
+            mode = AutoresetMode(autoreset_mode)
+        except ValueError:
+            raise ValueError(f"autoreset_mode {autoreset_mode!r}; valid: {[m.value for m in AutoresetMode]}") from None
+        self._native = NativeVecEnv(task, num_envs, robot=robot, action=action, dt=dt, substeps=substeps,
+                                    record_dir=None if record_dir is None else str(record_dir),
+                                    acceleration_limits=acceleration_limits, autoreset_mode=mode.value,
+                                    threads=threads)
+        self.num_envs = num_envs
+        self.task = task
+        self.render_mode = render_mode
+        obs_low, obs_high, act_low, act_high = self._native.spaces()
+        self.single_observation_space = gymnasium.spaces.Box(obs_low, obs_high, dtype=np.float32)
+        self.single_action_space = gymnasium.spaces.Box(act_low, act_high, dtype=np.float32)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.observation_names = self._native.observation_names()
+        self.max_episode_steps = self._native.max_episode_steps()
+        self.metadata = {"autoreset_mode": mode, "render_modes": ["rgb_array"],
+                         "render_fps": round(1.0 / self._native.control_dt())}
+        self._terms = self._native.reward_term_names()
+
+    def reset(self, *, seed=None, options=None):
+        """Resets every env, or those where `options["reset_mask"]` (a bool array of
+        shape `(num_envs,)`) is true. `seed`: `None`, an int (env i gets seed + i) or one
+        seed per env."""
+        n = self.num_envs
+        if seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(n)]
+            super().reset(seed=int(seed))
+        else:
+            seeds = [None if s is None else int(s) for s in seed]
+            if len(seeds) != n:
+                raise ValueError(f"{len(seeds)} seeds for {n} envs; give None, an int or one seed per env")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ValueError(f"unknown vector reset options {sorted(options)}; valid: ['reset_mask']")
+        if mask is None:
+            mask = np.ones(n, dtype=np.bool_)
+        elif not isinstance(mask, np.ndarray) or mask.dtype != np.bool_ or mask.shape != (n,):
+            raise ValueError(f"options['reset_mask'] must be a bool numpy array of shape ({n},), got {mask!r}")
+        elif not mask.any():
+            raise ValueError("options['reset_mask'] has no True entry; it must reset at least one env")
+        obs, used = self._native.reset(seeds=seeds, mask=[bool(m) for m in mask])
+        info = self._reset_info(mask)
+        reseeded = np.array([s is not None for s in used])
+        if reseeded.any():
+            info["seed"] = np.array([s or 0 for s in used], dtype=np.int64)
+            info["_seed"] = reseeded
+        return obs, info
+
+    def step(self, actions):
+        a = np.asarray(actions, dtype=np.float32)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"actions of shape {a.shape}; expected {self.action_space.shape} (float32 in [-1, 1])")
+        obs, rewards, terminated, truncated, arrays, (has_final, final_obs, _) = \
+            self._native.step(np.ascontiguousarray(a))
+        info = self._info(arrays, np.ones(self.num_envs, dtype=np.bool_))
+        if has_final.any():
+            # SAME_STEP: the step's info is the final info; the top level is the reset's.
+            reset = self._reset_info(has_final)
+            info = _merge(info, reset, has_final)
+            info["final_info"] = self._info(arrays, has_final)
+            info["_final_info"] = has_final
+            info["final_obs"] = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(has_final):
+                info["final_obs"][i] = final_obs[i]
+            info["_final_obs"] = has_final
+        return obs, rewards, terminated, truncated, info
+
+    def render(self):
+        """One RGB array per env (rows × columns × 3, uint8), as `ReachlabEnv.render`."""
+        if self.render_mode == "rgb_array":
+            return tuple(self._native.render(i) for i in range(self.num_envs))
+        return None
+
+    def close_extras(self, **kwargs):
+        self._native.close()
+
+    def _info(self, arrays, mask):
+        """The info of a step as Gymnasium batches it, for the envs in `mask` (the other
+        entries zero, as `SyncVectorEnv` leaves them)."""
+        success, clipped, clipped_total, limited, time_s, status, terms = arrays
+        full = mask.all()
+
+        def only(a):
+            return a if full else np.where(mask, a, np.zeros_like(a))
+        info = {"reward_terms": {}, "_reward_terms": mask}
+        for k, name in enumerate(self._terms):
+            info["reward_terms"][name] = only(terms[:, k])
+            info["reward_terms"]["_" + name] = mask
+        statuses = np.full(len(mask), None, dtype=object)
+        statuses[:] = [s if m else None for s, m in zip(status, mask)]
+        for key, value in (("success", success), ("clipped", clipped), ("clipped_total", clipped_total),
+                           ("acceleration_limited", limited), ("time_s", time_s), ("status", statuses)):
+            info[key] = value if key == "status" else only(value)
+            info["_" + key] = mask
+        return info
+
+    def _reset_info(self, mask):
+        """The info of a reset of the envs in `mask`: zero reward terms, no success,
+        nothing clipped, time 0."""
+        n = self.num_envs
+        zeros = np.zeros(n)
+        arrays = (np.zeros(n, np.bool_), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.bool_),
+                  zeros, [None] * n, np.zeros((n, len(self._terms))))
+        return self._info(arrays, mask)
+
+
+def _merge(info, other, where):
+    """`info` with the entries of `other` where `where` is true, recursively."""
+    out = {}
+    for key, value in info.items():
+        if isinstance(value, dict):
+            out[key] = _merge(value, other[key], where)
+        elif key.startswith("_"):
+            out[key] = value | other[key]
+        else:
+            out[key] = np.where(where, other[key], value)
+    return out
