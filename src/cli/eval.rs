@@ -2,11 +2,9 @@
 
 use super::settings::{PhysicsArgs, RobotArgs};
 use clap::{Args, ValueEnum};
-use reachlab::controllers::CONTROLLERS;
-use reachlab::eval::{csv, evaluate, markdown, success_grid};
+use reachlab::Result;
+use reachlab::eval::{Format as TableFormat, evaluate, grid, render};
 use reachlab::sim::SimConfig;
-use reachlab::tasks::TASKS;
-use reachlab::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -51,51 +49,14 @@ pub struct EvalArgs {
     threads: Option<usize>,
 }
 
-/// The names of a comma-separated list, or every name for `all`. An empty list, an
-/// empty entry or a name given twice is an error saying what is valid.
-fn names(flag: &str, list: &str, all: &[&str]) -> Result<Vec<String>> {
-    if list == "all" {
-        return Ok(all.iter().map(|s| s.to_string()).collect());
-    }
-    let invalid = |why: String| Error::InvalidValue {
-        what: format!("--{flag}"),
-        why: format!("{why}; give names separated by commas, from: {}, or all", all.join(", ")),
-    };
-    let mut names: Vec<String> = vec![];
-    for name in list.split(',').map(str::trim) {
-        if name.is_empty() {
-            return Err(invalid(format!("'{list}' has an empty name")));
-        }
-        if names.iter().any(|n| n == name) {
-            return Err(invalid(format!("'{name}' is given twice")));
-        }
-        names.push(name.to_string());
-    }
-    Ok(names)
-}
-
-/// Keeps the names `make` accepts, saying on stderr why each other one is left out.
-fn keep_possible(kind: &str, names: &mut Vec<String>, make: impl Fn(&str) -> Result<()>) {
-    names.retain(|name| match make(name) {
-        Ok(()) => true,
-        Err(e) => {
-            eprintln!("skipped {kind} {name}: {e}");
-            false
-        }
-    });
-}
-
 pub fn run(args: EvalArgs) -> Result<()> {
     let model = args.robot.load()?;
     // Given `all`, every task and controller the robot can do.
-    let mut tasks = names("tasks", &args.tasks, TASKS)?;
-    if args.tasks == "all" {
-        keep_possible("task", &mut tasks, |t| reachlab::tasks::make_task(t, &model).map(drop));
+    let grid = grid(&model, &args.tasks, &args.controllers)?;
+    for why in &grid.skipped {
+        eprintln!("skipped {why}");
     }
-    let mut controllers = names("controllers", &args.controllers, CONTROLLERS)?;
-    if args.controllers == "all" {
-        keep_possible("controller", &mut controllers, |c| reachlab::controllers::make_controller(c, &model).map(drop));
-    }
+    let (tasks, controllers) = (grid.tasks, grid.controllers);
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let started = std::time::Instant::now();
     let record = args.record.then_some(args.out.as_path());
@@ -103,14 +64,13 @@ pub fn run(args: EvalArgs) -> Result<()> {
     args.physics.apply(&mut sim)?;
     let seeds: Vec<u64> = (0..args.episodes).map(|i| args.seed.wrapping_add(i)).collect();
     let cells = evaluate(&model, &tasks, &controllers, &sim, &seeds, record, threads)?;
-    match args.format {
-        Format::Md => out!("{}", markdown(&cells).trim_end()),
-        Format::Grid => out!("{}", success_grid(&cells).trim_end()),
-        Format::Csv => out!("{}", csv(&cells).trim_end()),
-        Format::Json => {
-            out!("{}", serde_json::json!({ "cells": cells, "episodes": args.episodes, "seed": args.seed }))
-        }
-    }
+    let format = match args.format {
+        Format::Md => TableFormat::Markdown,
+        Format::Grid => TableFormat::Grid,
+        Format::Csv => TableFormat::Csv,
+        Format::Json => TableFormat::Json,
+    };
+    out!("{}", render(&cells, format, args.episodes, args.seed));
     eprintln!(
         "{} tasks × {} controllers × {} episodes in {:.1} s wall on {threads} threads",
         tasks.len(),

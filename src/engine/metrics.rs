@@ -6,7 +6,7 @@ use crate::model::{LinkId, LinkPoses, RobotModel};
 use crate::sim::Sim;
 use crate::tasks::{Outcome, Task, TaskView};
 use nalgebra::Vector3;
-use serde::Serialize;
+use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,8 +17,9 @@ const LIMIT_HIT_MARGIN: f64 = 1e-3;
 /// A change of a joint's command larger than this counts toward chatter (rad/s or m/s).
 pub const CHATTER_STEP: f64 = 0.1;
 
-/// What one episode did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// What one episode did. Its JSON (serde) reads back equal, bit for bit: how an
+/// episode run elsewhere (a Ray worker) comes back.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeMetrics {
     /// Seed of the episode's random draws.
     pub seed: u64,
@@ -35,7 +36,8 @@ pub struct EpisodeMetrics {
     /// Smallest task error during the episode.
     pub min_error: f64,
     /// Unit of the task error ("m", "rad", "N").
-    pub error_unit: &'static str,
+    #[serde(deserialize_with = "error_unit")]
+    pub error_unit: Unit,
     /// Simulated time at which the task terminated in success (s); `None` for a failure
     /// and for tracking tasks, which are scored at the time limit.
     pub time_to_success_s: Option<f64>,
@@ -93,6 +95,21 @@ impl EpisodeMetrics {
         }
         map
     }
+}
+
+/// A unit's name (written as a path so that serde reads it through [`error_unit`]
+/// instead of borrowing it from the input).
+type Unit = &'static str;
+
+/// The task error units there are ([`Task::error_unit`]).
+const ERROR_UNITS: [&str; 3] = ["m", "rad", "N"];
+
+/// An error unit read back as the one it names.
+fn error_unit<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<&'static str, D::Error> {
+    let unit = String::deserialize(d)?;
+    ERROR_UNITS.into_iter().find(|u| *u == unit).ok_or_else(|| {
+        serde::de::Error::custom(format!("unknown error unit '{unit}'; valid: {}", ERROR_UNITS.join(", ")))
+    })
 }
 
 /// The running sums of an episode (reset to zero at each start).

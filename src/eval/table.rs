@@ -1,0 +1,135 @@
+//! The cells of an evaluation as text: a Markdown table, a success grid, CSV, JSON.
+
+use super::Cell;
+use crate::error::{Error, Result};
+
+/// How [`render`] writes the cells.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// One Markdown row per task × controller with every figure ([`markdown`]).
+    Markdown,
+    /// Success rates only, tasks × controllers ([`success_grid`]).
+    Grid,
+    /// One CSV line per cell ([`csv`]).
+    Csv,
+    /// `{"cells": [...], "episodes": N, "seed": S}`.
+    Json,
+}
+
+impl Format {
+    /// The format named `md`, `grid`, `csv` or `json` (as `reachlab eval --format`).
+    pub fn named(name: &str) -> Result<Self> {
+        match name {
+            "md" => Ok(Self::Markdown),
+            "grid" => Ok(Self::Grid),
+            "csv" => Ok(Self::Csv),
+            "json" => Ok(Self::Json),
+            other => {
+                Err(Error::UnknownName { kind: "eval format", name: other.into(), valid: "md, grid, csv, json".into() })
+            }
+        }
+    }
+}
+
+/// The cells of an evaluation of `episodes` episodes per cell from seed `seed`, in
+/// `format`, without a trailing newline: what `reachlab eval` prints.
+pub fn render(cells: &[Cell], format: Format, episodes: u64, seed: u64) -> String {
+    let text = match format {
+        Format::Markdown => markdown(cells),
+        Format::Grid => success_grid(cells),
+        Format::Csv => csv(cells),
+        Format::Json => serde_json::json!({ "cells": cells, "episodes": episodes, "seed": seed }).to_string(),
+    };
+    text.trim_end().to_string()
+}
+
+/// The cells as a Markdown table (one row per task × controller).
+pub fn markdown(cells: &[Cell]) -> String {
+    let mut out = String::from(
+        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated | peak cmd accel. (rad/s²) | reversals (/joint/s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in cells {
+        out.push_str(&format!(
+            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} | {:.1} |\n",
+            c.task,
+            c.controller,
+            100.0 * c.success_rate,
+            c.median_time_to_success_s.map_or("–".into(), |t| format!("{t:.2}")),
+            significant(c.median_final_error),
+            c.error_unit,
+            100.0 * c.collision_rate,
+            100.0 * c.self_contact_rate,
+            1e3 * c.max_penetration_m,
+            1e3 * c.max_limit_violation_rad,
+            1e3 * c.max_stop_correction_rad,
+            c.mean_path_length_m,
+            100.0 * c.mean_saturated_fraction,
+            c.max_command_acceleration,
+            c.max_command_reversals_per_s,
+        ));
+    }
+    out
+}
+
+/// Success rates as a Markdown grid: one row per task, one column per controller (in
+/// the order they first appear).
+pub fn success_grid(cells: &[Cell]) -> String {
+    let mut tasks: Vec<&str> = vec![];
+    let mut controllers: Vec<&str> = vec![];
+    for c in cells {
+        if !tasks.contains(&c.task.as_str()) {
+            tasks.push(&c.task);
+        }
+        if !controllers.contains(&c.controller.as_str()) {
+            controllers.push(&c.controller);
+        }
+    }
+    let mut out = format!("| task | {} |\n|---|{}\n", controllers.join(" | "), "---|".repeat(controllers.len()));
+    for t in tasks {
+        out.push_str(&format!("| {t} |"));
+        for c in &controllers {
+            let rate = cells.iter().find(|x| x.task == t && x.controller == *c).map(|x| x.success_rate);
+            out.push_str(&rate.map_or(" – |".into(), |r| format!(" {:.0} |", 100.0 * r)));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The cells as CSV with a header line.
+pub fn csv(cells: &[Cell]) -> String {
+    let mut out = String::from(
+        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction,max_command_acceleration,max_command_reversals_per_s\n",
+    );
+    for c in cells {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            c.task,
+            c.controller,
+            c.episodes,
+            c.success_rate,
+            c.median_time_to_success_s.map_or(String::new(), |t| t.to_string()),
+            c.median_final_error,
+            c.error_unit,
+            c.collision_rate,
+            c.self_contact_rate,
+            c.max_penetration_m,
+            c.max_limit_violation_rad,
+            c.max_stop_correction_rad,
+            c.mean_path_length_m,
+            c.mean_saturated_fraction,
+            c.max_command_acceleration,
+            c.max_command_reversals_per_s
+        ));
+    }
+    out
+}
+
+/// Three significant digits.
+fn significant(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let digits = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{x:.digits$}")
+}
