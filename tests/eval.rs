@@ -53,3 +53,11 @@ fn the_grid_of_all_leaves_out_what_the_robot_cannot_run_and_says_why() {
     assert!(e.contains("empty name") && e.contains("from: reach"), "{e}");
     assert!(grid(&panda, "reach,reach", "dls").unwrap_err().to_string().contains("given twice"));
 }
+
+#[test]
+fn a_named_task_the_robot_cannot_run_is_refused_before_any_work() {
+    let panda = RobotChoice::named("panda").load().unwrap();
+    let e = grid(&panda, "reach,gaze", "dls").unwrap_err().to_string();
+    assert!(e.contains("gaze"), "{e}");
+    assert!(grid(&panda, "reach", "no_such").unwrap_err().to_string().contains("no_such"));
+}

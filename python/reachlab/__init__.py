@@ -23,9 +23,10 @@ import gymnasium
 
 from ._native import __version__, tasks
 from .env import ReachlabEnv, env_id
+from .evaluation import Evaluation, evaluate as eval  # noqa: A004 (the issue's and the CLI's name)
 from .vector import ReachlabVectorEnv
 
-__all__ = ["ReachlabEnv", "ReachlabVectorEnv", "env_id", "ids", "tasks", "__version__"]
+__all__ = ["Evaluation", "ReachlabEnv", "ReachlabVectorEnv", "env_id", "eval", "ids", "tasks", "__version__"]
 
 
 def ids():

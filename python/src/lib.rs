@@ -6,6 +6,7 @@
 //! [`VecEnv`]: reachlab::gym::VecEnv
 
 mod env;
+mod eval;
 mod vec_env;
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -70,6 +71,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::NativeEnv>()?;
     m.add_class::<vec_env::NativeVecEnv>()?;
     m.add_function(wrap_pyfunction!(tasks, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::eval_grid, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::eval_episode, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::eval_table, m)?)?;
+    m.add_function(wrap_pyfunction!(eval::request_stop, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

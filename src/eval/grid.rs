@@ -19,19 +19,32 @@ pub struct Grid {
 
 /// The grid of the comma-separated `tasks` and `controllers` (or `all`: every one that
 /// `model` can run, the others listed in [`Grid::skipped`]). An empty list, an empty
-/// entry or a name given twice is an error saying what is valid; an unknown name is left
-/// for [`evaluate`](super::evaluate) to refuse before any work starts.
+/// entry, a name given twice, an unknown name or one the robot cannot run is an error
+/// saying what is valid.
 pub fn grid(model: &RobotModel, tasks: &str, controllers: &str) -> Result<Grid> {
     let mut skipped = vec![];
-    let mut tasks_ = names("tasks", tasks, TASKS)?;
-    if tasks == "all" {
-        keep_possible("task", &mut tasks_, &mut skipped, |t| make_task(t, model).map(drop));
-    }
-    let mut controllers_ = names("controllers", controllers, CONTROLLERS)?;
-    if controllers == "all" {
-        keep_possible("controller", &mut controllers_, &mut skipped, |c| make_controller(c, model).map(drop));
-    }
+    let tasks_ = runnable("task", tasks, TASKS, &mut skipped, |t| make_task(t, model).map(drop))?;
+    let controllers_ =
+        runnable("controller", controllers, CONTROLLERS, &mut skipped, |c| make_controller(c, model).map(drop))?;
     Ok(Grid { tasks: tasks_, controllers: controllers_, skipped })
+}
+
+/// The names of `list` that `make` accepts: of `all`, those it accepts (why each other
+/// one is not goes to `skipped`); of a list, every one, or the first refusal.
+fn runnable(
+    kind: &str,
+    list: &str,
+    all: &[&str],
+    skipped: &mut Vec<String>,
+    make: impl Fn(&str) -> Result<()>,
+) -> Result<Vec<String>> {
+    let mut names = names(&format!("{kind}s"), list, all)?;
+    if list == "all" {
+        keep_possible(kind, &mut names, skipped, make);
+    } else {
+        names.iter().try_for_each(|n| make(n))?;
+    }
+    Ok(names)
 }
 
 /// The names of a comma-separated list, or every name for `all`.

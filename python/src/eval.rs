@@ -1,0 +1,87 @@
+//! The evaluation for `reachlab.eval`: the grid, one episode (what each local thread or
+//! Ray task runs) and the table of their metrics, each the Rust `reachlab eval`'s own.
+
+use crate::{config, python_error};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use reachlab::Error;
+use reachlab::engine::EpisodeMetrics;
+use reachlab::eval::{Cell, Format, grid, render, run_one};
+use reachlab::model::RobotChoice;
+use std::path::PathBuf;
+
+/// The tasks and controllers of an evaluation on `robot` from comma-separated lists (or
+/// `all`: every one the robot can run), and why each one of `all` left out was.
+#[pyfunction]
+pub fn eval_grid(
+    py: Python<'_>,
+    robot: &str,
+    tasks: &str,
+    controllers: &str,
+) -> PyResult<(Vec<String>, Vec<String>, Vec<String>)> {
+    py.detach(|| {
+        let model = RobotChoice::named(robot).load()?;
+        let g = grid(&model, tasks, controllers)?;
+        Ok::<_, Error>((g.tasks, g.controllers, g.skipped))
+    })
+    .map_err(python_error)
+}
+
+/// One episode of an evaluation (`task` under `controller` from `seed`, settings as the
+/// envs take them, recorded under `record_dir/TASK/CONTROLLER_seedS.mcap` if given): its
+/// metrics as JSON, which `eval_table` reads back bit for bit. The GIL is released; a
+/// stop request (`request_stop`) ends it at its next step.
+#[pyfunction]
+#[pyo3(signature = (task, controller, seed, robot = "humanoid", dt = 0.02, substeps = 1, acceleration_limits = false, record_dir = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn eval_episode(
+    py: Python<'_>,
+    task: &str,
+    controller: &str,
+    seed: u64,
+    robot: &str,
+    dt: f64,
+    substeps: u32,
+    acceleration_limits: bool,
+    record_dir: Option<PathBuf>,
+) -> PyResult<String> {
+    let settings = config(robot, "joint_velocity", dt, substeps, None, acceleration_limits)?;
+    py.detach(|| {
+        let model = settings.robot.load()?;
+        let m = run_one(&model, task, controller, &settings.sim, seed, record_dir.as_deref())?;
+        serde_json::to_string(&m).map_err(|e| Error::Sim(format!("episode metrics to JSON: {e}")))
+    })
+    .map_err(python_error)
+}
+
+/// The table of an evaluation of `episodes` episodes per cell from `seed`: `cells` as
+/// (task, controller, the JSON of each episode's metrics), in `format` (`md`, `grid`,
+/// `csv`, `json`), what `reachlab eval --format` prints for the same seeds.
+#[pyfunction]
+pub fn eval_table(
+    cells: Vec<(String, String, Vec<String>)>,
+    format: &str,
+    episodes: u64,
+    seed: u64,
+) -> PyResult<String> {
+    let format = Format::named(format).map_err(python_error)?;
+    let cells = cells
+        .iter()
+        .map(|(task, controller, episodes)| {
+            let all = episodes
+                .iter()
+                .map(|json| serde_json::from_str::<EpisodeMetrics>(json))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| PyValueError::new_err(format!("episode metrics of {task} × {controller}: {e}")))?;
+            Ok(Cell::from_episodes(task, controller, &all))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(render(&cells, format, episodes, seed))
+}
+
+/// Asks every episode under way in this process to stop at its next step (what Ctrl-C
+/// does to a local evaluation).
+#[pyfunction]
+pub fn request_stop() {
+    reachlab::engine::request_stop();
+}
