@@ -145,3 +145,12 @@ def test_render_gives_one_picture_per_env_and_close_ends_it():
     env.close()
     with pytest.raises(RuntimeError):
         env.step(np.zeros(env.action_space.shape, np.float32))
+
+
+def test_seeds_drawn_from_entropy_fit_the_int64_that_vector_infos_batch_them_in():
+    # Gymnasium's SyncVectorEnv batches an int info["seed"] as int64: a seed ≥ 2⁶³ would
+    # overflow there, and each of 16 envs would draw one half the time.
+    for mode in ["sync", "vector_entry_point"]:
+        env = gym.make_vec("reachlab/Reach-v0", num_envs=16, vectorization_mode=mode)
+        _, info = env.reset()
+        assert info["seed"].dtype == np.int64 and info["_seed"].all() and (info["seed"] >= 0).all()

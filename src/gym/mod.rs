@@ -58,8 +58,8 @@ pub struct StepOutcome {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Info {
     /// The seed the env was (re)seeded with at this reset: the caller's, or one drawn
-    /// from entropy at the first reset without a seed. `None` when the random stream
-    /// simply continued, and on steps.
+    /// from entropy (below 2⁶³) at the first reset without a seed. `None` when the random
+    /// stream simply continued, and on steps.
     pub seed: Option<u64>,
     /// The reward terms by name (after the physics step; all zero at a reset).
     pub reward_terms: Vec<(&'static str, f64)>,

@@ -221,7 +221,9 @@ impl Env for TaskEnv {
         self.engine.end(&mut self.source, &mut self.recorder)?;
         let used = match (seed, self.seed) {
             (Some(s), _) => Some(s),
-            (None, None) => Some(rand::rng().random::<u64>()),
+            // Below 2⁶³, so that it fits a signed 64-bit integer (NumPy's int64, which
+            // Gymnasium's vector envs batch an int `info["seed"]` into).
+            (None, None) => Some(rand::rng().random::<u64>() >> 1),
             (None, Some(_)) => None,
         };
         if let Some(s) = used {
