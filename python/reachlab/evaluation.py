@@ -6,7 +6,7 @@ cores or as Ray tasks across a cluster, with the table `reachlab eval` prints.
     print(result.table("md"))                      # what `reachlab eval` prints
     result = reachlab.eval(..., address="auto")    # the same table, episodes on Ray
 
-From the command line: `python -m reachlab.evaluation --address auto --tasks reach`.
+From the command line: `python -m reachlab eval --address auto --tasks reach`.
 """
 import argparse
 import concurrent.futures
@@ -147,8 +147,8 @@ def _ray_episode(task, controller, seed, settings):
 
 
 def main(argv=None):
-    """`python -m reachlab.evaluation`: `reachlab eval`'s flags, plus `--address`."""
-    p = argparse.ArgumentParser(prog="python -m reachlab.evaluation", description=__doc__.split("\n\n")[0])
+    """`python -m reachlab eval`: `reachlab eval`'s flags, plus `--address`."""
+    p = argparse.ArgumentParser(prog="python -m reachlab eval", description=__doc__.split("\n\n")[0])
     p.add_argument("--tasks", default="all")
     p.add_argument("--controllers", default="all")
     p.add_argument("--episodes", type=int, default=20)

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-PAGES = [ROOT / "README.md", ROOT / "docs" / "gym.md"]
+PAGES = [ROOT / "README.md", ROOT / "docs" / "gym.md", ROOT / "docs" / "eval.md"]
 
 
 def examples():

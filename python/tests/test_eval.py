@@ -95,7 +95,7 @@ def test_bad_names_are_value_errors_before_anything_runs():
 
 
 def test_the_command_line_prints_the_table_and_ctrl_c_ends_it_within_a_second():
-    cmd = [sys.executable, "-m", "reachlab.evaluation", "--tasks", "reach", "--controllers", "dls", "--episodes", "2"]
+    cmd = [sys.executable, "-m", "reachlab", "eval", "--tasks", "reach", "--controllers", "dls", "--episodes", "2"]
     out = subprocess.run(cmd, capture_output=True, text=True, check=True)
     assert out.stdout.startswith("| task | controller | success |") and "| reach | dls |" in out.stdout
     long = subprocess.Popen(cmd[:-1] + ["20000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
