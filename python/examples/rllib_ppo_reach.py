@@ -72,7 +72,7 @@ def main():
     for i in range(a.iterations):
         result = algo.train()
         runners = result["env_runners"]
-        steps = result.get("num_env_steps_sampled_lifetime", runners.get("num_env_steps_sampled_lifetime", steps))
+        steps = int(result.get("num_env_steps_sampled_lifetime", runners.get("num_env_steps_sampled_lifetime", steps)))
         print(f"iteration {i + 1}: mean return {runners.get('episode_return_mean', float('nan')):.1f}, "
               f"{steps} env steps", flush=True)
     train_s = time.monotonic() - started

@@ -96,3 +96,37 @@ def test_render_gives_an_rgb_array_and_reset_options_fix_the_target():
     assert picture.dtype == np.uint8 and picture.ndim == 3 and picture.shape[2] == 3
     names = env.unwrapped.observation_names
     assert names[:1] == ["q.torso_yaw_rad"] and len(names) == obs.shape[0]
+
+
+@pytest.mark.parametrize("make", ["gymnasium.make('reachlab/Reach-v0')",
+                                  "gymnasium.make_vec('reachlab/Reach-v0', num_envs=4, "
+                                  "vectorization_mode='vector_entry_point')"])
+def test_ctrl_c_in_a_long_step_loop_raises_keyboard_interrupt_within_a_second(make):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    code = f"""
+import gymnasium, numpy as np, reachlab
+env = {make}
+env.reset(seed=0)
+a = np.zeros(env.action_space.shape, np.float32)
+print("stepping", flush=True)
+try:
+    while True:
+        _, _, terminated, truncated, _ = env.step(a)
+        if np.any(terminated | truncated) and not hasattr(env, "num_envs"):
+            env.reset()
+except KeyboardInterrupt:
+    print("KeyboardInterrupt", flush=True)
+    raise
+"""
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "stepping"
+    time.sleep(0.3)
+    p.send_signal(signal.SIGINT)
+    t = time.monotonic()
+    out, err = p.communicate(timeout=10)
+    assert time.monotonic() - t < 1.0
+    assert "KeyboardInterrupt" in out and "KeyboardInterrupt" in err and p.returncode != 0
