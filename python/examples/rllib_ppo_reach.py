@@ -23,25 +23,15 @@ from ray.rllib.algorithms.ppo import PPOConfig
 from ray.tune.registry import register_env
 
 import reachlab
+from reachlab.policy import success_rate
 
-HELD_OUT = 1_000_000
-
-
-def success_rate(module, episodes):
-    env = reachlab.ReachlabEnv("reach")
-    act_dim = env.action_space.shape[0]
-    wins = 0
-    for k in range(episodes):
-        obs, _ = env.reset(seed=HELD_OUT + k)
-        while True:
-            with torch.no_grad():
-                out = module.forward_inference({"obs": torch.from_numpy(obs[None])})
-            action = out["action_dist_inputs"][0, :act_dim].numpy()  # the Gaussian's mean
-            obs, _, terminated, truncated, info = env.step(np.clip(action, -1, 1).astype(np.float32))
-            if terminated or truncated:
-                wins += info["success"]
-                break
-    return wins / episodes
+def deterministic(module, act_dim):
+    """The policy's action for one observation: its Gaussian's mean, clipped."""
+    def act(obs):
+        with torch.no_grad():
+            out = module.forward_inference({"obs": torch.from_numpy(obs[None])})
+        return np.clip(out["action_dist_inputs"][0, :act_dim].numpy(), -1, 1).astype(np.float32)
+    return act
 
 
 def main():
@@ -76,7 +66,8 @@ def main():
         print(f"iteration {i + 1}: mean return {runners.get('episode_return_mean', float('nan')):.1f}, "
               f"{steps} env steps", flush=True)
     train_s = time.monotonic() - started
-    rate = success_rate(algo.get_module(), a.eval_episodes)
+    act_dim = reachlab.ReachlabEnv("reach").action_space.shape[0]
+    rate = success_rate(deterministic(algo.get_module(), act_dim), "reach", a.eval_episodes)
     print(f"RLlib PPO on reach, {a.env_runners} EnvRunners × {a.envs_per_runner} envs: {steps} steps in "
           f"{train_s:.0f} s; success on {a.eval_episodes} held-out seeds: {100 * rate:.0f} %")
     algo.stop()

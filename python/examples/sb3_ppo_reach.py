@@ -14,31 +14,12 @@ import argparse
 import sys
 import time
 
-import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-import reachlab
+from reachlab.policy import success_rate
 from reachlab.sb3 import ReachlabSB3VecEnv
-
-HELD_OUT = 1_000_000
-
-
-def success_rate(model, normalize, episodes):
-    """Deterministic episodes of a fresh ReachlabEnv from the held-out seeds."""
-    env = reachlab.ReachlabEnv("reach")
-    wins = 0
-    for k in range(episodes):
-        obs, _ = env.reset(seed=HELD_OUT + k)
-        while True:
-            action, _ = model.predict(normalize.normalize_obs(obs[None]), deterministic=True)
-            obs, _, terminated, truncated, info = env.step(action[0])
-            if terminated or truncated:
-                wins += info["success"]
-                break
-    return wins / episodes
-
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -60,7 +41,8 @@ def main():
     model.learn(total_timesteps=a.timesteps)
     train_s = time.monotonic() - started
     env.training = False
-    rate = success_rate(model, env, a.eval_episodes)
+    rate = success_rate(lambda obs: model.predict(env.normalize_obs(obs[None]), deterministic=True)[0][0],
+                        "reach", a.eval_episodes)
     print(f"PPO on reach: {a.timesteps} steps on {a.envs} envs in {train_s:.0f} s "
           f"({a.timesteps / train_s:.0f} steps/s); success on {a.eval_episodes} held-out seeds: {100 * rate:.0f} %")
     if a.save:

@@ -39,6 +39,7 @@ class ReachlabEnv(gymnasium.Env):
         self.action_space = gymnasium.spaces.Box(act_low, act_high, dtype=np.float32)
         self.observation_names = self._native.observation_names()
         self.max_episode_steps = self._native.max_episode_steps()
+        self._terms = self._native.reward_term_names()
         self.metadata = dict(self.metadata, render_fps=round(1.0 / self._native.control_dt()))
 
     def reset(self, *, seed=None, options=None):
@@ -55,18 +56,17 @@ class ReachlabEnv(gymnasium.Env):
             target=None if target is None else [float(x) for x in target],
             start_posture=None if start is None else [float(x) for x in start],
         )
-        info = self._info(success=False, clipped=0, clipped_total=0, limited=False, time_s=0.0, status=None)
+        info = self._info(False, 0, 0, False, 0.0, None, [0.0] * len(self._terms))
         if used is not None:
             info["seed"] = used
         return obs, info
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float32)
+        a = np.ascontiguousarray(action, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action of shape {a.shape}; expected {self.action_space.shape} (float32 in [-1, 1])")
-        obs, reward, terminated, truncated, success, clipped, clipped_total, limited, time_s, status = \
-            self._native.step(np.ascontiguousarray(a))
-        info = self._info(success, clipped, clipped_total, limited, time_s, status)
+        obs, reward, terminated, truncated, *rest = self._native.step(a)
+        info = self._info(*rest)
         return obs, float(reward), bool(terminated), bool(truncated), info
 
     def render(self):
@@ -79,9 +79,9 @@ class ReachlabEnv(gymnasium.Env):
     def close(self):
         self._native.close()
 
-    def _info(self, success, clipped, clipped_total, limited, time_s, status):
+    def _info(self, success, clipped, clipped_total, limited, time_s, status, terms):
         return {
-            "reward_terms": dict(self._native.reward_terms()),
+            "reward_terms": dict(zip(self._terms, terms)),
             "success": bool(success),
             "clipped": int(clipped),
             "clipped_total": int(clipped_total),

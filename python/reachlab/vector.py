@@ -81,11 +81,11 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         return obs, info
 
     def step(self, actions):
-        a = np.asarray(actions, dtype=np.float32)
+        a = np.ascontiguousarray(actions, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ValueError(f"actions of shape {a.shape}; expected {self.action_space.shape} (float32 in [-1, 1])")
         obs, rewards, terminated, truncated, arrays, (has_final, final_obs, _) = \
-            self._native.step(np.ascontiguousarray(a))
+            self._native.step(a)
         info = self._info(arrays, np.ones(self.num_envs, dtype=np.bool_))
         if has_final.any():
             # SAME_STEP: the step's info is the final info; the top level is the reset's.

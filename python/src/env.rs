@@ -25,8 +25,10 @@ impl NativeEnv {
 
 /// What a step returns: observation, reward, terminated, truncated, success, entries
 /// clipped now and since the reset, whether the acceleration limits changed the
-/// command, simulated time (s), the controller's status.
-type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, f64, Option<String>);
+/// command, simulated time (s), the controller's status, the reward terms (in the order
+/// of `reward_term_names`).
+type StepTuple<'py> =
+    (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, f64, Option<&'static str>, Vec<f64>);
 
 #[pymethods]
 impl NativeEnv {
@@ -73,13 +75,12 @@ impl NativeEnv {
     /// One control period with `action` (float32, the action space's shape).
     fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f32>) -> PyResult<StepTuple<'py>> {
         let action = action.as_slice().map_err(|e| PyValueError::new_err(format!("action: {e}")))?.to_vec();
-        let (obs, s, clipped_total) = py.detach(|| {
+        let (obs, s, clipped_total, terms) = py.detach(|| {
             let mut env = self.env()?;
             let mut obs = vec![0.0; env.observation_space().dim()];
             let s = env.step_into(&action, &mut obs).map_err(python_error)?;
-            Ok::<_, PyErr>((obs, s, env.clipped_total()))
+            Ok::<_, PyErr>((obs, s, env.clipped_total(), env.reward_terms().1.to_vec()))
         })?;
-        let status = s.status.map(|st| st.as_str().to_string());
         Ok((
             PyArray1::from_vec(py, obs),
             s.reward,
@@ -90,7 +91,8 @@ impl NativeEnv {
             clipped_total,
             s.acceleration_limited,
             s.time_s,
-            status,
+            s.status.map(|st| st.as_str()),
+            terms,
         ))
     }
 
@@ -106,11 +108,9 @@ impl NativeEnv {
         Ok(self.env()?.observation_names().to_vec())
     }
 
-    /// The reward terms by name, at the last step (zero after a reset).
-    fn reward_terms(&self) -> PyResult<Vec<(&'static str, f64)>> {
-        let env = self.env()?;
-        let (names, values) = env.reward_terms();
-        Ok(names.iter().copied().zip(values.iter().copied()).collect())
+    /// The reward terms' names, in the order `step` gives their values.
+    fn reward_term_names(&self) -> PyResult<Vec<&'static str>> {
+        Ok(self.env()?.reward_terms().0.to_vec())
     }
 
     /// Steps after which an episode is truncated.
