@@ -99,6 +99,9 @@ print("|---|---|---|---|")
 for key, name in [("py_0_05", "one env from Python, period 0.05 s (dt 0.05 × 1), vs Gymnasium Pusher-v5"),
                   ("py_0_02", "one env from Python, period 0.02 s (default), vs Gymnasium Pusher-v5")]:
     print(f"| {name} | {med(lambda r: r[key]):.0f} | {med(pusher):.0f} | {med(lambda r: r[key] / pusher(r)):.2f}× |")
+for key, name in [("rust_0_05", "the Rust env alone (reachlab bench --env-only), period 0.05 s, vs Pusher-v5"),
+                  ("rust_0_02", "the Rust env alone, period 0.02 s, vs Pusher-v5")]:
+    print(f"| {name} | {med(lambda r: r[key]):.0f} | {med(pusher):.0f} | {med(lambda r: r[key] / pusher(r)):.2f}× |")
 for n in ns:
     print(f"| vector env, {n} envs on {threads} threads (period 0.05 s), vs EnvPool Pusher-v5, same envs and threads | "
           f"{med(lambda r: r[f'vec_{n}']):.0f} | {med(lambda r: r[f'envpool_{n}']):.0f} | "

@@ -68,8 +68,7 @@ def evaluate(tasks="all", controllers="all", episodes=20, seed=0, robot="humanoi
     the table equals the local `reachlab eval`'s for the same seeds, bit for bit. Ctrl-C
     raises `KeyboardInterrupt` within a second, ending the episodes under way.
     """
-    names = lambda x: x if isinstance(x, str) else ",".join(x)  # noqa: E731
-    tasks, controllers, skipped = _native.eval_grid(robot, names(tasks), names(controllers))
+    tasks, controllers, skipped = _native.eval_grid(robot, _names(tasks), _names(controllers))
     if episodes < 1:
         raise ValueError(f"episodes is {episodes}; an evaluation runs at least one per cell")
     settings = dict(robot=robot, dt=float(dt), substeps=int(substeps), acceleration_limits=bool(acceleration_limits),
@@ -82,6 +81,11 @@ def evaluate(tasks="all", controllers="all", episodes=20, seed=0, robot="humanoi
         done, nodes = _run_ray(jobs, settings, address, max_retries, progress)
     results = {(t, c): [done[(t, c, seed + i)] for i in range(episodes)] for t in tasks for c in controllers}
     return Evaluation(tasks, controllers, episodes, seed, results, skipped, nodes, time.monotonic() - started)
+
+
+def _names(names):
+    """A list of names as the comma-separated string `reachlab eval` takes."""
+    return names if isinstance(names, str) else ",".join(names)
 
 
 def _ray_initialised():
