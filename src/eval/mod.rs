@@ -122,7 +122,7 @@ fn episode_file(record: Option<&Path>, task: &str, controller: &str, seed: u64) 
 /// same episode inside [`evaluate`], so cells summarised from episodes run anywhere (on
 /// other threads, processes or machines) equal the local run's, bit for bit; what a
 /// distributed evaluation runs for each episode. Stopped by a stop request
-/// ([`crate::stop`]) at its next step.
+/// ([`request_stop`](crate::engine::request_stop)) at its next step.
 pub fn run_one(
     model: &RobotModel,
     task: &str,
