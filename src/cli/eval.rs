@@ -1,21 +1,11 @@
 //! `reachlab eval`: every controller on every task over the same seeds, one table.
 
 use super::settings::{PhysicsArgs, RobotArgs};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use reachlab::Result;
-use reachlab::eval::{Format as TableFormat, evaluate, grid, render};
+use reachlab::eval::{Format, evaluate, grid, render};
 use reachlab::sim::SimConfig;
 use std::path::PathBuf;
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Format {
-    /// One Markdown row per task × controller with every figure.
-    Md,
-    /// Success rates only, tasks × controllers.
-    Grid,
-    Csv,
-    Json,
-}
 
 #[derive(Args)]
 pub struct EvalArgs {
@@ -64,13 +54,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     args.physics.apply(&mut sim)?;
     let seeds: Vec<u64> = (0..args.episodes).map(|i| args.seed.wrapping_add(i)).collect();
     let cells = evaluate(&model, &tasks, &controllers, &sim, &seeds, record, threads)?;
-    let format = match args.format {
-        Format::Md => TableFormat::Markdown,
-        Format::Grid => TableFormat::Grid,
-        Format::Csv => TableFormat::Csv,
-        Format::Json => TableFormat::Json,
-    };
-    out!("{}", render(&cells, format, args.episodes, args.seed));
+    out!("{}", render(&cells, args.format, args.episodes, args.seed));
     eprintln!(
         "{} tasks × {} controllers × {} episodes in {:.1} s wall on {threads} threads",
         tasks.len(),

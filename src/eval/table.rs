@@ -3,21 +3,23 @@
 use super::Cell;
 use crate::error::{Error, Result};
 
-/// How [`render`] writes the cells.
+/// How [`render`] writes the cells (`reachlab eval --format`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Format {
-    /// One Markdown row per task × controller with every figure ([`markdown`]).
+    /// One Markdown row per task × controller with every figure.
+    #[cfg_attr(feature = "cli", value(name = "md"))]
     Markdown,
-    /// Success rates only, tasks × controllers ([`success_grid`]).
+    /// Success rates only, tasks × controllers.
     Grid,
-    /// One CSV line per cell ([`csv`]).
+    /// One CSV line per task × controller with every figure.
     Csv,
-    /// `{"cells": [...], "episodes": N, "seed": S}`.
+    /// {"cells": [...], "episodes": N, "seed": S}.
     Json,
 }
 
 impl Format {
-    /// The format named `md`, `grid`, `csv` or `json` (as `reachlab eval --format`).
+    /// The format named `md`, `grid`, `csv` or `json`, as `reachlab eval --format` takes it.
     pub fn named(name: &str) -> Result<Self> {
         match name {
             "md" => Ok(Self::Markdown),
