@@ -8,7 +8,7 @@ use reachlab::RobotModel;
 use reachlab::controllers::{Controller, make_controller};
 use reachlab::engine::{Engine, Observer, StepEvent, run_episode};
 use reachlab::sim::SimConfig;
-use reachlab::tasks::{Outcome, TASKS, Task, TaskRng, make_task};
+use reachlab::tasks::{ERROR_UNITS, Outcome, TASKS, Task, TaskRng, make_task};
 
 /// One rollout of up to `max_steps` control steps: its outcome, per-step rewards, the
 /// observations (reset first), a hash of every state, and the initial configuration.
@@ -106,7 +106,7 @@ fn every_task_declares_a_consistent_spec() {
             sorted.dedup();
             assert_eq!(sorted.len(), names.len(), "{name}: duplicate {what}: {names:?}");
         }
-        assert!(["m", "rad", "N"].contains(&task.error_unit()), "{name}: unit {}", task.error_unit());
+        assert!(ERROR_UNITS.contains(&task.error_unit()), "{name}: unit {}", task.error_unit());
     }
 }
 

@@ -4,7 +4,7 @@ use super::observer::LimitHit;
 use crate::controllers::{ControlReport, ControlStatus};
 use crate::model::{LinkId, LinkPoses, RobotModel};
 use crate::sim::Sim;
-use crate::tasks::{Outcome, Task, TaskView};
+use crate::tasks::{ERROR_UNITS, Outcome, Task, TaskView};
 use nalgebra::Vector3;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::collections::BTreeMap;
@@ -100,9 +100,6 @@ impl EpisodeMetrics {
 /// A unit's name (written as a path so that serde reads it through [`error_unit`]
 /// instead of borrowing it from the input).
 type Unit = &'static str;
-
-/// The task error units there are ([`Task::error_unit`]).
-const ERROR_UNITS: [&str; 3] = ["m", "rad", "N"];
 
 /// An error unit read back as the one it names.
 fn error_unit<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<&'static str, D::Error> {

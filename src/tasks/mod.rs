@@ -165,7 +165,7 @@ pub trait Task: Send {
     fn evaluate(&mut self, view: &TaskView, rewards: &mut [f64]) -> Outcome;
     /// The task's main error after the last evaluation, in [`Task::error_unit`].
     fn error(&self) -> f64;
-    /// Unit of [`Task::error`]. Default "m".
+    /// Unit of [`Task::error`], one of [`ERROR_UNITS`]. Default "m".
     fn error_unit(&self) -> &'static str {
         "m"
     }
@@ -176,6 +176,9 @@ pub trait Task: Send {
     /// the last reset or evaluation.
     fn observe(&self, out: &mut [f64]);
 }
+
+/// Every unit a task's error is in ([`Task::error_unit`]): what episode metrics read back.
+pub const ERROR_UNITS: [&str; 3] = ["m", "rad", "N"];
 
 /// Names accepted by [`make_task`].
 pub const TASKS: &[&str] = &[
