@@ -1,14 +1,32 @@
 //! The evaluation for `reachlab.eval`: the grid, one episode (what each local thread or
 //! Ray task runs) and the table of their metrics, each the Rust `reachlab eval`'s own.
 
-use crate::{config, python_error};
+use crate::{python_error, sim};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use reachlab::Error;
 use reachlab::engine::EpisodeMetrics;
 use reachlab::eval::{Cell, Format, grid, render, run_one};
-use reachlab::model::RobotChoice;
+use reachlab::model::{RobotChoice, RobotModel};
+use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// The robot named `robot` (as `--robot` takes it), loaded once per process: a short
+/// episode costs about three times a load, and a Ray worker runs many. A file changed
+/// after its first load is not read again in this process.
+fn robot_model(robot: &str) -> reachlab::Result<Arc<RobotModel>> {
+    static MODELS: OnceLock<Mutex<HashMap<String, Arc<RobotModel>>>> = OnceLock::new();
+    let models = MODELS.get_or_init(Default::default);
+    if let Some(m) = models.lock().ok().and_then(|m| m.get(robot).cloned()) {
+        return Ok(m);
+    }
+    let model = Arc::new(RobotChoice::named(robot).load()?);
+    if let Ok(mut m) = models.lock() {
+        m.insert(robot.to_string(), model.clone());
+    }
+    Ok(model)
+}
 
 /// The tasks and controllers of an evaluation on `robot` from comma-separated lists (or
 /// `all`: every one the robot can run), and why each one of `all` left out was.
@@ -20,8 +38,7 @@ pub fn eval_grid(
     controllers: &str,
 ) -> PyResult<(Vec<String>, Vec<String>, Vec<String>)> {
     py.detach(|| {
-        let model = RobotChoice::named(robot).load()?;
-        let g = grid(&model, tasks, controllers)?;
+        let g = grid(&*robot_model(robot)?, tasks, controllers)?;
         Ok::<_, Error>((g.tasks, g.controllers, g.skipped))
     })
     .map_err(python_error)
@@ -45,10 +62,9 @@ pub fn eval_episode(
     acceleration_limits: bool,
     record_dir: Option<PathBuf>,
 ) -> PyResult<String> {
-    let settings = config(robot, "joint_velocity", dt, substeps, None, acceleration_limits)?;
+    let sim = sim(dt, substeps, acceleration_limits);
     py.detach(|| {
-        let model = settings.robot.load()?;
-        let m = run_one(&model, task, controller, &settings.sim, seed, record_dir.as_deref())?;
+        let m = run_one(&*robot_model(robot)?, task, controller, &sim, seed, record_dir.as_deref())?;
         serde_json::to_string(&m).map_err(|e| Error::Sim(format!("episode metrics to JSON: {e}")))
     })
     .map_err(python_error)

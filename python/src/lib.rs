@@ -45,9 +45,16 @@ fn action_mode(name: &str) -> PyResult<ActionMode> {
     }
 }
 
+/// The physics settings of the keyword arguments every env and the evaluation take: a
+/// physics step of `dt` (s) run `substeps` times per control period, with or without the
+/// acceleration limits.
+fn sim(dt: f64, substeps: u32, acceleration_limits: bool) -> SimConfig {
+    SimConfig { dt, substeps, acceleration_limits, ..SimConfig::default() }
+}
+
 /// An env's settings from the keyword arguments every env class takes: `robot` as
-/// `--robot` takes it, actions of mode `action`, a physics step of `dt` (s) run
-/// `substeps` times per control period, every episode recorded to `record_dir` if given.
+/// `--robot` takes it, actions of mode `action`, the physics settings of [`sim`], every
+/// episode recorded to `record_dir` if given.
 fn config(
     robot: &str,
     action: &str,
@@ -56,7 +63,7 @@ fn config(
     record_dir: Option<PathBuf>,
     acceleration_limits: bool,
 ) -> PyResult<EnvConfig> {
-    let sim = SimConfig { dt, substeps, acceleration_limits, ..SimConfig::default() };
+    let sim = sim(dt, substeps, acceleration_limits);
     Ok(EnvConfig { sim, action: action_mode(action)?, record: record_dir, robot: RobotChoice::named(robot) })
 }
 

@@ -24,16 +24,15 @@ fn autoreset(name: &str) -> PyResult<Autoreset> {
 /// What a vector step returns, one row or entry per env: observations `[N × obs]`,
 /// rewards, terminated, truncated, the info arrays (success, entries clipped now and in
 /// the episode, whether the acceleration limits changed the command, simulated time (s),
-/// controller statuses, reward terms `[N × terms]`) and the autoreset arrays (whether the
-/// env ended and reset at this step (`SameStep`), the final observations (rows valid
-/// where it did), whether the env only reset (`NextStep`)).
+/// controller statuses, reward terms `[N × terms]`) and whether each env ended and reset
+/// at this step (`SameStep`) with the final observations (rows valid where it did).
 type VecStepTuple<'py> = (
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
     StepInfo<'py>,
-    (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<bool>>),
+    (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray2<f32>>),
 );
 
 /// What a vector reset returns: the observations `[N × obs]` and the seed each env
@@ -131,6 +130,7 @@ impl NativeVecEnv {
     /// One control period of every env, env i with row i of `actions` (`[N × act]`,
     /// float32), resetting finished envs as the autoreset mode says.
     fn step<'py>(&self, py: Python<'py>, actions: PyReadonlyArray2<'py, f32>) -> PyResult<VecStepTuple<'py>> {
+        // A copy: with the GIL released, another Python thread could write the array.
         let actions = actions.as_slice().map_err(|e| PyValueError::new_err(format!("actions: {e}")))?.to_vec();
         let mut guard = self.vec()?;
         let vec = &mut *guard;
@@ -152,7 +152,7 @@ impl NativeVecEnv {
                 o.iter().map(|x| x.status.map(|st| st.as_str())).collect(),
                 rows(py, s.reward_terms, k)?,
             ),
-            (PyArray1::from_slice(py, s.has_final), rows(py, s.final_obs, d)?, PyArray1::from_slice(py, s.reset_only)),
+            (PyArray1::from_slice(py, s.has_final), rows(py, s.final_obs, d)?),
         ))
     }
 
@@ -182,11 +182,6 @@ impl NativeVecEnv {
     /// The control period (s).
     fn control_dt(&self) -> PyResult<f64> {
         Ok(self.vec()?.with_env(0, |e| e.engine().sim().config().control_dt()).unwrap_or(0.0))
-    }
-
-    /// Worker threads stepping envs besides the caller's.
-    fn threads(&self) -> PyResult<usize> {
-        Ok(self.vec()?.threads())
     }
 
     /// Env i's state as an RGB picture, rows × columns × 3 (uint8).
