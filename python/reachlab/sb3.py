@@ -78,10 +78,11 @@ class ReachlabSB3VecEnv(VecEnv):
 
 
 def _one(info, i):
-    """Env i's info out of a Gymnasium vector info (the keys its mask marks)."""
+    """Env i's info out of a Gymnasium vector info: the keys whose mask marks env i,
+    without `final_info` and `final_obs` (which the caller reads)."""
     out = {}
     for key, value in info.items():
-        if key.startswith("_") or key in ("final_info", "final_obs") or not info.get("_" + key, np.ones(i + 1))[i]:
+        if key.startswith("_") or key in ("final_info", "final_obs") or not info["_" + key][i]:
             continue
         out[key] = _one(value, i) if isinstance(value, dict) else _item(value[i])
     return out

@@ -84,19 +84,17 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         a = np.ascontiguousarray(actions, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ValueError(f"actions of shape {a.shape}; expected {self.action_space.shape} (float32 in [-1, 1])")
-        obs, rewards, terminated, truncated, arrays, (has_final, final_obs, _) = \
-            self._native.step(a)
-        info = self._info(arrays, np.ones(self.num_envs, dtype=np.bool_))
-        if has_final.any():
-            # SAME_STEP: the step's info is the final info; the top level is the reset's.
-            reset = self._reset_info(has_final)
-            info = _merge(info, reset, has_final)
-            info["final_info"] = self._info(arrays, has_final)
-            info["_final_info"] = has_final
-            info["final_obs"] = np.full(self.num_envs, None, dtype=object)
-            for i in np.flatnonzero(has_final):
-                info["final_obs"][i] = final_obs[i]
-            info["_final_obs"] = has_final
+        obs, rewards, terminated, truncated, arrays, (has_final, final_obs) = self._native.step(a)
+        everyone = np.ones(self.num_envs, dtype=np.bool_)
+        if not has_final.any():
+            return obs, rewards, terminated, truncated, self._info(arrays, everyone)
+        # SAME_STEP: an env that ended has reset, so the top level has its reset's info
+        # and `final_info` the step's.
+        info = self._info(_keep(arrays, ~has_final), everyone)
+        info["final_info"], info["_final_info"] = self._info(arrays, has_final), has_final
+        info["final_obs"], info["_final_obs"] = np.full(self.num_envs, None, dtype=object), has_final
+        for i in np.flatnonzero(has_final):
+            info["final_obs"][i] = final_obs[i]
         return obs, rewards, terminated, truncated, info
 
     def render(self):
@@ -109,43 +107,34 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         self._native.close()
 
     def _info(self, arrays, mask):
-        """The info of a step as Gymnasium batches it, for the envs in `mask` (the other
-        entries zero, as `SyncVectorEnv` leaves them)."""
-        success, clipped, clipped_total, limited, time_s, status, terms = arrays
-        full = mask.all()
-
-        def only(a):
-            return a if full else np.where(mask, a, np.zeros_like(a))
+        """The info of a step (or reset) as Gymnasium batches it, for the envs in `mask`:
+        their entries, zero (None for the status) elsewhere, as `SyncVectorEnv` leaves
+        them."""
+        success, clipped, clipped_total, limited, time_s, status, terms = _keep(arrays, mask)
         info = {"reward_terms": {}, "_reward_terms": mask}
         for k, name in enumerate(self._terms):
-            info["reward_terms"][name] = only(terms[:, k])
-            info["reward_terms"]["_" + name] = mask
-        statuses = np.full(len(mask), None, dtype=object)
-        statuses[:] = [s if m else None for s, m in zip(status, mask)]
+            info["reward_terms"][name], info["reward_terms"]["_" + name] = terms[:, k], mask
         for key, value in (("success", success), ("clipped", clipped), ("clipped_total", clipped_total),
-                           ("acceleration_limited", limited), ("time_s", time_s), ("status", statuses)):
-            info[key] = value if key == "status" else only(value)
-            info["_" + key] = mask
+                           ("acceleration_limited", limited), ("time_s", time_s), ("status", status)):
+            info[key], info["_" + key] = value, mask
         return info
 
     def _reset_info(self, mask):
         """The info of a reset of the envs in `mask`: zero reward terms, no success,
         nothing clipped, time 0."""
         n = self.num_envs
-        zeros = np.zeros(n)
-        arrays = (np.zeros(n, np.bool_), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.bool_),
-                  zeros, [None] * n, np.zeros((n, len(self._terms))))
-        return self._info(arrays, mask)
+        blank = (np.zeros(n, np.bool_), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.bool_),
+                 np.zeros(n), [None] * n, np.zeros((n, len(self._terms))))
+        return self._info(blank, mask)
 
 
-def _merge(info, other, where):
-    """`info` with the entries of `other` where `where` is true, recursively."""
-    out = {}
-    for key, value in info.items():
-        if isinstance(value, dict):
-            out[key] = _merge(value, other[key], where)
-        elif key.startswith("_"):
-            out[key] = value | other[key]
-        else:
-            out[key] = np.where(where, other[key], value)
-    return out
+def _keep(arrays, mask):
+    """The info arrays with every env's entries outside `mask` zero (None for the
+    status)."""
+    *numbers, status, terms = arrays
+    statuses = np.full(len(mask), None, dtype=object)
+    statuses[:] = [s if m else None for s, m in zip(status, mask)]
+    if mask.all():
+        return (*numbers, statuses, terms)
+    kept = (np.where(mask, a, np.zeros_like(a)) for a in numbers)
+    return (*kept, statuses, np.where(mask[:, None], terms, 0.0))
