@@ -76,7 +76,7 @@ fn rows<'py, T: numpy::Element + Copy>(py: Python<'py>, v: &[T], cols: usize) ->
 #[pymethods]
 impl NativeVecEnv {
     /// `num_envs` envs of task `task` (keyword arguments as for `NativeEnv`; env i
-    /// records into `record_dir/envI`), finished envs resetting as `autoreset` says,
+    /// records into `record_dir/envI`), finished envs resetting as `autoreset_mode` says,
     /// stepped on `threads` worker threads besides the caller's (default: cores − 1).
     #[new]
     #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = false, autoreset_mode = "NextStep", threads = None))]

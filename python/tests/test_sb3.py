@@ -1,6 +1,6 @@
 """Stable-Baselines3: its checker on every env and action mode, the native SB3 VecEnv
 against SB3's own DummyVecEnv on the same seeds, and PPO learning from it (a short run;
-the full run is python/examples/sb3_ppo_reach.py)."""
+the learning itself is checked by .ci/run with python/examples/sb3_ppo_reach.py)."""
 import gymnasium
 import numpy as np
 import pytest
@@ -55,7 +55,7 @@ def test_the_native_sb3_vec_env_steps_as_dummy_vec_env(task):
     assert dones >= n
 
 
-def test_ppo_learns_on_it_for_a_few_updates():
+def test_ppo_trains_on_it_for_a_few_updates():
     from stable_baselines3 import PPO
 
     env = ReachlabSB3VecEnv("reach", 4)
