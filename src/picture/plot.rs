@@ -1,4 +1,4 @@
-//! `reachlab plot`: an episode's time series in four panels.
+//! `reachlab plot`: an episode's time series in five panels.
 
 use super::{canvas, drawing_error, episode_title};
 use crate::error::Result;
@@ -9,20 +9,23 @@ use std::path::Path;
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
-/// Draws four panels of a recorded episode into a PNG of `size` pixels: the task's error
+/// Draws five panels of a recorded episode into a PNG of `size` pixels: the task's error
 /// (for reaching tasks the hand's distance to its target, m) against its success
 /// tolerance; every joint position scaled to its limits, (q − lower)/(upper − lower), so
 /// 0 and 1 are the limits; commanded (dashed) and achieved (solid) joint velocities
-/// (rad/s); and the reward terms with their sum. Time (s, simulated) on every x axis.
+/// (rad/s); each joint's commanded acceleration over its limit, (q̇ᶜₖ − q̇ᶜₖ₋₁)/(Δt a),
+/// so ±1 are the limits; and the reward terms with their sum. Time (s, simulated) on
+/// every x axis.
 pub fn plot(episode: &RecordedEpisode, out: &Path, size: (u32, u32)) -> Result<()> {
     let root = canvas(out, size, &episode_title(episode))?;
-    let panels = root.split_evenly((2, 2));
+    let panels = root.split_evenly((3, 2));
     let t_end = episode.duration_s().max(1e-3);
     let draw = || -> std::result::Result<(), Box<dyn std::error::Error + '_>> {
         error_panel(&panels[0], episode, t_end)?;
         limits_panel(&panels[1], episode, t_end)?;
         velocity_panel(&panels[2], episode, t_end)?;
-        reward_panel(&panels[3], episode, t_end)?;
+        acceleration_panel(&panels[3], episode, t_end)?;
+        reward_panel(&panels[4], episode, t_end)?;
         Ok(())
     };
     draw().map_err(|e| drawing_error(out, e))?;
@@ -120,6 +123,39 @@ fn velocity_panel(area: &Area, e: &RecordedEpisode, t_end: f64) -> std::result::
         };
         chart.draw_series(LineSeries::new(series(|s| &s.velocity), color.stroke_width(2)))?;
         chart.draw_series(DashedLineSeries::new(series(|s| &s.command), 6, 4, color.stroke_width(1)))?;
+    }
+    Ok(())
+}
+
+fn acceleration_panel(
+    area: &Area,
+    e: &RecordedEpisode,
+    t_end: f64,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let limits = &e.model.roles().acceleration;
+    let over_limit = |i: usize| {
+        e.joints
+            .windows(2)
+            .filter_map(move |w| {
+                let dt = seconds(w[1].time_ns.saturating_sub(w[0].time_ns));
+                let change = w[1].command.get(i)? - w[0].command.get(i)?;
+                (dt > 0.0).then(|| (seconds(w[1].time_ns), change / dt / limits[i]))
+            })
+            .collect::<Vec<_>>()
+    };
+    let y = span((0..e.model.dof()).flat_map(|i| over_limit(i).into_iter().map(|(_, a)| a)).chain([-1.0, 1.0]));
+    let mut chart = ChartBuilder::on(area)
+        .caption("commanded acceleration over its limit", ("sans-serif", 20))
+        .margin(10)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0.0..t_end, y)?;
+    chart.configure_mesh().light_line_style(WHITE).x_desc("time (s)").y_desc("Δq̇ᶜ / (Δt · a_max)").draw()?;
+    for bound in [-1.0, 1.0] {
+        chart.draw_series(DashedLineSeries::new([(0.0, bound), (t_end, bound)], 8, 5, RED.stroke_width(2)))?;
+    }
+    for i in 0..e.model.dof() {
+        chart.draw_series(LineSeries::new(over_limit(i), joint_color(i).stroke_width(2)))?;
     }
     Ok(())
 }
