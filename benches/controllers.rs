@@ -31,7 +31,16 @@ fn bench(c: &mut Criterion) {
     for name in CONTROLLERS {
         let mut controller = make_controller(name, &model).unwrap();
         let goal = if *name == "dls_pose" { pose_task.goal() } else { task.goal() };
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal, dt: 0.02 };
+        let input = ControlInput {
+            model: &model,
+            q: &q,
+            qd: &qd,
+            command: &qd,
+            acceleration: None,
+            poses: &poses,
+            goal,
+            dt: 0.02,
+        };
         assert_ne!(controller.command(&input, &mut qdot).status, ControlStatus::Infeasible, "{name}");
         group.bench_function(*name, |b| b.iter(|| black_box(controller.command(&input, &mut qdot))));
     }
@@ -39,7 +48,16 @@ fn bench(c: &mut Criterion) {
     interior.active_set = false;
     group.bench_function("qp_clarabel", |b| {
         b.iter(|| {
-            let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+            let input = ControlInput {
+                model: &model,
+                q: &q,
+                qd: &qd,
+                command: &qd,
+                acceleration: None,
+                poses: &poses,
+                goal: task.goal(),
+                dt: 0.02,
+            };
             black_box(interior.command(&input, &mut qdot))
         })
     });
@@ -47,7 +65,16 @@ fn bench(c: &mut Criterion) {
     // `reachlab bench`'s `qp_10_obstacles`.
     let obstacles = reachlab::bench::clear_obstacles(&model, &q, &poses, task.goal(), 10).unwrap();
     let goal = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
-    let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: &goal, dt: 0.02 };
+    let input = ControlInput {
+        model: &model,
+        q: &q,
+        qd: &qd,
+        command: &qd,
+        acceleration: None,
+        poses: &poses,
+        goal: &goal,
+        dt: 0.02,
+    };
     let mut gauge = ObstacleDistance::new(&model, 0.15, 16);
     eprintln!("damper rows in the QP bench: {}", gauge.rows(&input).len());
     group.bench_function("obstacle_distances_10_spheres", |b| b.iter(|| black_box(gauge.rows(&input).len())));

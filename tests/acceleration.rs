@@ -3,8 +3,8 @@
 
 use reachlab::controllers::make_controller;
 use reachlab::engine::{Engine, run_episode};
-use reachlab::model::{JointLimits, RobotChoice};
-use reachlab::sim::{SimConfig, acceleration};
+use reachlab::model::{JointLimits, RobotChoice, acceleration};
+use reachlab::sim::SimConfig;
 use reachlab::tasks::make_task;
 
 const LIMITS: JointLimits = JointLimits { lower: -1.0, upper: 1.0, velocity: 2.0, effort: 10.0 };
@@ -105,29 +105,65 @@ fn gym_actions_go_through_the_same_limits_and_say_so() {
     assert!(step.info.acceleration_limited);
     let step = env.step(&[-1.0; 13]).unwrap();
     assert!(step.info.acceleration_limited, "reversing at once is limited too");
-    let mut free = reachlab::make("reach", EnvConfig::default()).unwrap();
+    assert!(EnvConfig::default().sim.acceleration_limits, "on by default");
+    let config =
+        EnvConfig { sim: SimConfig { acceleration_limits: false, ..SimConfig::default() }, ..EnvConfig::default() };
+    let mut free = reachlab::make("reach", config).unwrap();
     free.reset(Some(0)).unwrap();
-    assert!(!free.step(&[1.0; 13]).unwrap().info.acceleration_limited, "off by default");
+    assert!(!free.step(&[1.0; 13]).unwrap().info.acceleration_limited, "unless turned off");
 }
 
-/// The QP's `smoothing` (a cost on changing the last command) stops the dampers'
-/// chatter in the window; off by default, it leaves the QP as it was.
+/// The QP plans with the limits the simulator enforces: under them its commands are
+/// ones the limiter leaves alone (bar rounding), and with its default smoothing it
+/// swerves through the window with far less chatter than the QP as it was (no
+/// smoothing, no limits). Its `smoothing` cannot be negative.
 #[test]
-fn qp_smoothing_stops_the_chatter_of_the_dampers() {
+fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
     let model = RobotChoice::named("humanoid").load().unwrap();
     let mut chatter = vec![];
-    for smoothing in [0.0, 1.0] {
-        let mut engine =
-            Engine::new(&model, make_task("obstacle_window", &model).unwrap(), SimConfig::default()).unwrap();
+    for now in [false, true] {
+        let sim = SimConfig { acceleration_limits: now, ..SimConfig::default() };
+        let mut engine = Engine::new(&model, make_task("obstacle_window", &model).unwrap(), sim).unwrap();
         let mut qp = make_controller("qp", &model).unwrap();
-        qp.set_param("smoothing", smoothing).unwrap();
-        let worst = (0..4)
-            .map(|seed| run_episode(&mut engine, qp.as_mut(), seed, None).unwrap().command_reversals_per_s)
-            .fold(0.0, f64::max);
+        if !now {
+            qp.set_param("smoothing", 0.0).unwrap();
+        }
+        let (mut worst, mut limited) = (0.0f64, 0.0f64);
+        for seed in 0..4 {
+            let m = run_episode(&mut engine, qp.as_mut(), seed, None).unwrap();
+            worst = worst.max(m.chatter_per_s);
+            limited = limited.max(m.acceleration_limited_fraction);
+            assert!(!now || m.peak_command_acceleration_ratio <= 1.0 + 1e-9, "{}", m.peak_command_acceleration_ratio);
+        }
+        if now {
+            assert!(limited < 0.2, "the limiter changed {:.0} % of the QP's ticks", 100.0 * limited);
+        }
         chatter.push(worst);
     }
-    eprintln!("command reversals per joint per second, smoothing 0 / 1: {chatter:?}");
-    assert!(chatter[0] > 5.0 && chatter[1] < 3.0, "{chatter:?}");
+    eprintln!("worst reversals of a joint in one second, the QP as it was / now: {chatter:?}");
+    assert!(chatter[1] < 0.6 * chatter[0], "{chatter:?}");
     let e = make_controller("qp", &model).unwrap().set_param("smoothing", -1.0).unwrap_err().to_string();
     assert!(e.contains("smoothing"), "{e}");
+}
+
+/// Must hold on every eval episode: no joint is commanded faster than its acceleration
+/// limit, whatever the controller and task (two seeds of every cell here; `reachlab
+/// eval` shows the ratio for all 20 in its `of limit` column).
+#[test]
+fn every_controller_on_every_task_stays_within_the_acceleration_limits() {
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    for task in reachlab::tasks::TASKS {
+        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
+        for controller in reachlab::controllers::CONTROLLERS {
+            let mut c = make_controller(controller, &model).unwrap();
+            for seed in 0..2 {
+                let m = run_episode(&mut engine, c.as_mut(), seed, None).unwrap();
+                assert!(
+                    m.peak_command_acceleration_ratio <= 1.0 + 1e-9,
+                    "{task}/{controller} seed {seed}: {} × a limit",
+                    m.peak_command_acceleration_ratio
+                );
+            }
+        }
+    }
 }

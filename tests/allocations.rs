@@ -46,7 +46,16 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     for name in CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n)) {
         let mut controller = make_controller(name, &model).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+        let input = ControlInput {
+            model: &model,
+            q: &q,
+            qd: &qd,
+            command: &qd,
+            acceleration: None,
+            poses: &poses,
+            goal: task.goal(),
+            dt: 0.02,
+        };
         controller.command(&input, &mut qdot); // warm-up
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..10 {
@@ -65,7 +74,16 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
         task.reset(&mut rng, &mut sim, &mut q).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
         let mut c = make_controller(controller, &model).unwrap();
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal: task.goal(), dt: 0.02 };
+        let input = ControlInput {
+            model: &model,
+            q: &q,
+            qd: &qd,
+            command: &qd,
+            acceleration: None,
+            poses: &poses,
+            goal: task.goal(),
+            dt: 0.02,
+        };
         c.command(&input, &mut qdot);
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..10 {

@@ -4,6 +4,7 @@
 
 use reachlab::Error;
 use reachlab::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepOutcome, TaskEnv, VecEnv, check_env};
+use reachlab::sim::SimConfig;
 use reachlab::tasks::ResetOptions;
 
 #[path = "../examples/learn_reach.rs"]
@@ -240,14 +241,17 @@ fn a_rollout_gives_every_env_the_steps_it_would_get_stepped_one_by_one() {
 
 #[test]
 fn finish_episodes_stops_each_env_at_the_end_of_its_own_episode() {
-    // obstacle_wall episodes end at the first collision, after different numbers of steps.
+    // obstacle_wall episodes end at the first collision, after different numbers of steps
+    // (the wild actions reach the wall only without the acceleration limits).
     let n = 3;
+    let free =
+        EnvConfig { sim: SimConfig { acceleration_limits: false, ..SimConfig::default() }, ..EnvConfig::default() };
     let wild = |t: usize, i: usize| -> Vec<f32> {
         (0..13).map(|j| ((t * 7919 + i * 104_729 + j * 31_337) % 2003) as f32 / 1001.5 - 1.0).collect()
     };
     let mut want = vec![];
     for i in 0..n {
-        let mut e = env("obstacle_wall", ActionMode::JointVelocity);
+        let mut e = reachlab::make("obstacle_wall", free.clone()).unwrap();
         let mut obs = vec![e.reset(Some(20 + i as u64)).unwrap().0];
         loop {
             let s = e.step(&wild(obs.len() - 1, i)).unwrap();
@@ -262,7 +266,7 @@ fn finish_episodes_stops_each_env_at_the_end_of_its_own_episode() {
     assert!(lengths.iter().any(|&l| l != lengths[0]), "episodes of different lengths: {lengths:?}");
     let max = 400;
     assert!(lengths.iter().all(|&l| l < max), "{lengths:?}");
-    let mut vec = VecEnv::make("obstacle_wall", n, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    let mut vec = VecEnv::make("obstacle_wall", n, free.clone(), Autoreset::NextStep).unwrap();
     let dim = vec.obs_dim();
     vec.reset(Some(20)).unwrap();
     let r = vec.finish_episodes(max, move |i, t, _, a| a.copy_from_slice(&wild(t, i))).unwrap();
@@ -277,7 +281,7 @@ fn finish_episodes_stops_each_env_at_the_end_of_its_own_episode() {
     }
     // A plain rollout takes all its steps; each env's next step is then its reset.
     assert!(vec.rollout(5, |_, _, _, a| a.fill(0.0)).unwrap().lengths.iter().all(|&l| l == 5));
-    let mut fresh = VecEnv::make("obstacle_wall", n, EnvConfig::default(), Autoreset::NextStep).unwrap();
+    let mut fresh = VecEnv::make("obstacle_wall", n, free.clone(), Autoreset::NextStep).unwrap();
     fresh.reset(Some(20)).unwrap();
     fresh.finish_episodes(max, move |i, t, _, a| a.copy_from_slice(&wild(t, i))).unwrap();
     let s = fresh.step(&vec![0.0; n * 13]).unwrap();

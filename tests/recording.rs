@@ -429,32 +429,41 @@ fn command_acceleration_and_chatter_are_those_of_the_recorded_commands() {
         let m = run_episode(&mut engine, c.as_mut(), 3, Some(&path)).unwrap();
         let samples = reachlab::record::joint_states(&path).unwrap();
         let dt = SimConfig::default().control_dt();
-        let (mut peak, mut reversals) = (0.0f64, vec![0usize; model.dof()]);
+        let (mut peak, mut ratio) = (0.0f64, 0.0f64);
+        // Per joint: the direction of its last change over CHATTER_STEP and the ticks
+        // at which it reversed; chatter is the most reversals within one second.
         let mut last = vec![0i8; model.dof()];
+        let mut reversed_at: Vec<Vec<usize>> = vec![vec![]; model.dof()];
         // The first sample is the state at t = 0, whose command is the 0 the robot starts with.
-        for pair in samples.windows(2) {
+        for (tick, pair) in samples.windows(2).enumerate() {
             for j in 0..model.dof() {
                 let change = pair[1].command[j] - pair[0].command[j];
                 peak = peak.max(change.abs() / dt);
+                ratio = ratio.max(change.abs() / dt / model.roles().acceleration[j]);
                 if change.abs() > reachlab::engine::CHATTER_STEP {
                     let d = if change > 0.0 { 1 } else { -1 };
-                    reversals[j] += usize::from(last[j] == -d);
+                    if last[j] == -d {
+                        reversed_at[j].push(tick);
+                    }
                     last[j] = d;
                 }
             }
         }
-        let chatter = *reversals.iter().max().unwrap() as f64 / m.sim_time_s;
+        let window = (1.0 / dt).round() as usize;
+        let chatter = reversed_at
+            .iter()
+            .flat_map(|ticks| ticks.iter().map(|&t| ticks.iter().filter(|&&u| u <= t && t - u < window).count()))
+            .max()
+            .unwrap_or(0) as f64;
         eprintln!("{task}/{controller}: peak {peak:.1} rad/s², chatter {chatter:.1} /s");
         assert!(
             (m.peak_command_acceleration - peak).abs() < 1e-9 * peak.max(1.0),
             "{task}: {} vs {peak}",
             m.peak_command_acceleration
         );
-        assert!(
-            (m.command_reversals_per_s - chatter).abs() < 1e-9,
-            "{task}: {} vs {chatter}",
-            m.command_reversals_per_s
-        );
+        assert!((m.chatter_per_s - chatter).abs() < 1e-9, "{task}: {} vs {chatter}", m.chatter_per_s);
+        assert!((m.peak_command_acceleration_ratio - ratio).abs() < 1e-9, "{task}: ratio {ratio}");
+        assert!(controller != "qp" || chatter > 0.0, "the QP's swerves count as reversals");
         assert!(peak > 0.0);
     }
 }

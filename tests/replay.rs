@@ -191,12 +191,15 @@ fn a_changed_header_another_version_and_damage_are_reported() {
         Verdict::Diverged(d) => assert_eq!((d.step, d.channel), (0, "/joint_states"), "{d:?}"),
         v => panic!("a changed seed replayed as {v:?}"),
     }
-    // A changed controller gain: the first step differs.
+    // A changed controller gain: the first step differs (in its command, which the
+    // acceleration limits cut to nearly the same first change, if not yet in position).
     let gain = out.join("gain.mcap");
     std::fs::copy(&path, &gain).unwrap();
     patch(&gain, b"controller.gain\x01\x00\x00\x005", b"controller.gain\x01\x00\x00\x006");
     match verify(&gain).unwrap() {
-        Verdict::Diverged(d) => assert!(d.step == 1 && d.field.starts_with("position"), "{d:?}"),
+        Verdict::Diverged(d) => {
+            assert!(d.step == 1 && (d.field.starts_with("position") || d.field.starts_with("command")), "{d:?}")
+        }
         v => panic!("a changed gain replayed as {v:?}"),
     }
     // Another version.

@@ -101,7 +101,8 @@ fn split_branches_gives_each_side_branch_its_own_multibody() {
     }
     urdf += "</robot>";
     let tripod = RobotModel::from_urdf_str(&urdf).unwrap();
-    let mut sim = Sim::new(&tripod, split).unwrap();
+    // A step from rest, which the acceleration limits would spread over several ticks.
+    let mut sim = Sim::new(&tripod, SimConfig { acceleration_limits: false, ..split }).unwrap();
     assert_eq!(sim.multibodies(), 3);
     sim.apply(&[0.5, -0.5, 0.5, 0.5]).unwrap();
     for _ in 0..10 {
@@ -267,7 +268,8 @@ fn generated_arms_have_the_asked_joints_and_simulate() {
     for dof in [1, 7, 32] {
         let model = RobotModel::serial_arm(dof).unwrap();
         assert_eq!(model.dof(), dof);
-        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        // A step from rest, which the acceleration limits would spread over several ticks.
+        let mut sim = Sim::new(&model, SimConfig { acceleration_limits: false, ..SimConfig::default() }).unwrap();
         sim.reset(&model.mid_configuration()).unwrap();
         sim.apply(&vec![0.5; dof]).unwrap();
         let (mut q, mut qd) = (vec![0.0; dof], vec![0.0; dof]);

@@ -94,7 +94,16 @@ pub fn control_ticks(ticks: usize) -> Result<BTreeMap<String, f64>> {
         CONTROLLERS.iter().map(|&name| (name, name, goal_for(name))).chain([("qp_10_obstacles", "qp", &crowded)]);
     for (label, name, goal) in cases {
         let mut c = make_controller(name, &model)?;
-        let input = ControlInput { model: &model, q: &q, qd: &qd, poses: &poses, goal, dt: 0.02 };
+        let input = ControlInput {
+            model: &model,
+            q: &q,
+            qd: &qd,
+            command: &qd,
+            acceleration: None,
+            poses: &poses,
+            goal,
+            dt: 0.02,
+        };
         if c.command(&input, &mut qdot).status == ControlStatus::Infeasible {
             return Err(Error::Sim(format!(
                 "{label}: the benchmark's goal is infeasible, so its tick would time nothing"

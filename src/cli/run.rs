@@ -186,7 +186,8 @@ fn print_json(all: &[EpisodeMetrics]) -> Result<()> {
                 "max_stop_correction_rad": m.max_stop_correction_rad,
                 "rms_velocity_error": m.rms_velocity_error,
                 "peak_command_acceleration": m.peak_command_acceleration,
-                "command_reversals_per_s": m.command_reversals_per_s,
+                "peak_command_acceleration_ratio": m.peak_command_acceleration_ratio,
+                "chatter_per_s": m.chatter_per_s,
                 "acceleration_limited_fraction": m.acceleration_limited_fraction,
                 "wall_time_s": m.wall_time_s,
             })

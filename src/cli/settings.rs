@@ -188,9 +188,13 @@ pub struct PhysicsArgs {
     #[arg(long)]
     convex_decomposition: bool,
     /// Bound every joint's command change per tick by its acceleration limit (the robot
-    /// profile's), with braking room before each stop (`SimConfig::acceleration_limits`).
+    /// profile's), with braking room before each stop (`SimConfig::acceleration_limits`;
+    /// the default).
     #[arg(long)]
     acceleration_limits: bool,
+    /// Let commands change as fast as the controller asks (the defaults until 2026-12-22).
+    #[arg(long, conflicts_with = "acceleration_limits")]
+    no_acceleration_limits: bool,
 }
 
 impl PhysicsArgs {
@@ -211,6 +215,7 @@ impl PhysicsArgs {
         set("contact_recycling", self.contact_recycling.then(|| "true".into()));
         set("convex_decomposition", self.convex_decomposition.then(|| "true".into()));
         set("acceleration_limits", self.acceleration_limits.then(|| "true".into()));
+        set("acceleration_limits", self.no_acceleration_limits.then(|| "false".into()));
         *sim = sim.with_settings(&given)?;
         Ok(())
     }

@@ -262,6 +262,10 @@ impl<C: Controller> Controller for Detour<C> {
         Some(self.inner.name())
     }
 
+    fn recorded_default(&self, name: &str) -> Option<f64> {
+        self.inner.recorded_default(name)
+    }
+
     fn reset(&mut self) {
         self.waypoints.clear();
         self.next = 0;

@@ -74,6 +74,10 @@ impl<C: Controller> Controller for MinJerk<C> {
         Some(self.inner.name())
     }
 
+    fn recorded_default(&self, name: &str) -> Option<f64> {
+        self.inner.recorded_default(name)
+    }
+
     fn reset(&mut self) {
         self.target = None;
         self.elapsed = 0.0;

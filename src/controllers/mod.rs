@@ -48,6 +48,15 @@ pub struct ControlInput<'a> {
     pub q: &'a [f64],
     /// Joint velocities (rad/s or m/s), model order.
     pub qd: &'a [f64],
+    /// The command in force, the last tick's (rad/s or m/s, model order; zero after a
+    /// reset).
+    pub command: &'a [f64],
+    /// Each joint's acceleration limit (rad/s² or m/s², model order) when the simulator
+    /// enforces them ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)):
+    /// a command that changes faster than `acceleration × dt` from `command` is cut
+    /// down, so a controller that plans with them commands what the arm will run.
+    /// `None` when the simulator does not limit acceleration.
+    pub acceleration: Option<&'a [f64]>,
     /// World poses of every link at `q`.
     pub poses: &'a LinkPoses,
     /// What the task wants (targets in world coordinates).
@@ -169,6 +178,12 @@ pub trait Controller: Send {
     fn inner(&self) -> Option<&'static str> {
         None
     }
+    /// The value parameter `name` takes when a recording lacks it: for a parameter
+    /// whose default changed, the one recordings made before it ran with (so they
+    /// replay bit for bit); `None` when the default is what they ran with.
+    fn recorded_default(&self, _name: &str) -> Option<f64> {
+        None
+    }
     /// Writes the joint-velocity command q̇ (rad/s, n values, within the robot's
     /// velocity limits and the position limits over the next `dt`) into `qdot`.
     /// Must not allocate.
@@ -194,6 +209,9 @@ impl Controller for Box<dyn Controller> {
     }
     fn inner(&self) -> Option<&'static str> {
         (**self).inner()
+    }
+    fn recorded_default(&self, name: &str) -> Option<f64> {
+        (**self).recorded_default(name)
     }
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         (**self).command(input, qdot)

@@ -6,6 +6,7 @@ use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition
 use super::{positive, unknown_param};
 use crate::error::Result;
 use crate::model::RobotModel;
+use crate::model::acceleration;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 use nalgebra::{DMatrix, DVector};
@@ -17,16 +18,20 @@ const MAX_DAMPERS: usize = 16;
 ///
 /// minimise ½ w ‖J q̇ − v‖² + ½ μ ‖q̇‖² + ½ λ ‖q̇ − q̇ₖ₋₁‖², v = ẋ_d + K e (the hand
 /// task, least squares: the task is a soft objective, its residual the slack; λ, the
-/// param `smoothing`, 0 by default, puts a cost on changing the last tick's command,
-/// against the chatter of dampers switching on and off),
+/// param `smoothing`, puts a cost on changing the last tick's command, against the
+/// zig-zag of a command pressed against its bounds; [`Qp::DEFAULT_SMOOTHING`]),
 ///
 /// subject to
 /// - joint velocity limits and position limits over the next step:
-///   max(−v̄, (l − q)/dt) ≤ q̇ ≤ min(v̄, (u − q)/dt);
+///   max(−v̄, (l − q)/dt) ≤ q̇ ≤ min(v̄, (u − q)/dt); with acceleration limits in force
+///   ([`ControlInput::acceleration`]) instead the bounds a real arm can run from the
+///   command in force, |q̇ − q̇ₖ₋₁| ≤ a·dt with braking room before each stop
+///   ([`acceleration::bounds`]);
 /// - a velocity damper for every link–obstacle pair closer than d_i (Faverjon–Tournassoud):
 ///   ḋ = ∂d/∂q · q̇ + n₁ · v_obstacle ≥ −ξ (d − d_s)/(d_i − d_s), so a link can approach
 ///   an obstacle (or be approached by a moving one) only ever more
-///   slowly and never closer than d_s.
+///   slowly and never closer than d_s; with acceleration limits, also no faster than
+///   it can brake for, and relaxed where the bounds cannot meet it (see `build`).
 ///
 /// Solved by a dense primal active-set method ([`active_set`](super::active_set),
 /// default) or by Clarabel (interior point, pure Rust; param `active_set = 0`). When a
@@ -74,6 +79,13 @@ impl std::fmt::Debug for Qp {
 }
 
 impl Qp {
+    /// Default smoothing λ. Measured over the 20-seed eval grid with acceleration limits
+    /// (docs/controllers.md): 0.01 halves the chatter on `reach`, `obstacle_window` and
+    /// `unreachable` against 0 and lifts `unreachable` from 15 to 95 %; 0.1 and more
+    /// stop the contact tasks' force loop (`slide` 95 → 0 %). Recordings made before
+    /// the default replay with 0 ([`Controller::recorded_default`]).
+    pub const DEFAULT_SMOOTHING: f64 = 0.01;
+
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
     pub fn new(model: &RobotModel) -> Result<Self> {
         let influence = 0.15;
@@ -85,7 +97,7 @@ impl Qp {
             safety: 0.03,
             damper_gain: 0.5,
             active_set: true,
-            smoothing: 0.0,
+            smoothing: Self::DEFAULT_SMOOTHING,
             previous: DVector::zeros(model.dof()),
             clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
@@ -165,6 +177,10 @@ impl Controller for Qp {
         self.previous.fill(0.0);
     }
 
+    fn recorded_default(&self, name: &str) -> Option<f64> {
+        (name == "smoothing").then_some(0.0)
+    }
+
     fn validate(&self) -> Result<()> {
         if self.safety >= self.influence {
             return Err(crate::Error::InvalidValue {
@@ -181,16 +197,29 @@ impl Controller for Qp {
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
         let n = self.clik.jacobian.ncols();
-        if qdot.len() != n || self.influence <= self.safety {
+        let sized = |v: &[f64]| v.len() == n;
+        if !sized(qdot)
+            || !sized(input.command)
+            || !input.acceleration.is_none_or(sized)
+            || self.influence <= self.safety
+        {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
         let m = self.build(input);
         let solved = if self.active_set {
-            self.x.fill(0.0);
+            // The start: the command in force moved into the bounds (a point the
+            // acceleration bounds always contain), or rest.
+            for i in 0..n {
+                self.x[i] = match input.acceleration {
+                    Some(_) => input.command[i].max(-self.b[n + i]).min(self.b[i]),
+                    None => 0.0,
+                };
+            }
             match self.solver.solve(&self.p, &self.c, &self.a, &self.b, m, &mut self.x) {
                 Ok(_) => true,
-                // x = 0 violates a damper when a link is already inside d_s: the interior
+                // The start violates a damper when a link is already inside d_s (or,
+                // with acceleration bounds, closing in faster than it may): the interior
                 // point method needs no feasible start, so it solves the same QP.
                 Err(ActiveSetFailure::InfeasibleStart) => self.solve_clarabel(m),
                 Err(_) => false,
@@ -213,33 +242,68 @@ impl Controller for Qp {
 impl Qp {
     /// Fills P = w JᵀJ + (μ + λ) I, c = −w Jᵀ v − λ q̇ₖ₋₁ and the constraint rows A q̇ ≤ b:
     /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
-    /// Returns the number of constraint rows.
+    /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, [lo, hi] are
+    /// [`acceleration::bounds`] around it, each damper's approach is also at most the
+    /// speed that brakes before d_s at a_d = ½ Σⱼ |∂d/∂qⱼ| aⱼ (half the rate at which the
+    /// joints' limits aⱼ can change ḋ; [`acceleration::braking_speed`]), and a damper the
+    /// bounds cannot meet is relaxed to the least −ḋ they allow (its slack: brake as
+    /// hard as the arm can), so that no damper alone makes the QP infeasible. Returns
+    /// the number of constraint rows.
     fn build(&mut self, input: &ControlInput) -> usize {
         let n = self.p.nrows();
+        let previous = match input.acceleration {
+            Some(_) => input.command,
+            None => self.previous.as_slice(),
+        };
         let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
-        for row in 0..n {
+        for (row, &before) in previous.iter().enumerate() {
             for col in 0..n {
                 self.p[(row, col)] = w * j.column(row).dot(&j.column(col))
                     + if row == col { self.damping + self.smoothing } else { 0.0 };
             }
-            self.c[row] = -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>()
-                - self.smoothing * self.previous[row];
+            self.c[row] =
+                -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>() - self.smoothing * before;
         }
         self.a.fill(0.0);
         for (i, (&qi, lim)) in input.q.iter().zip(input.model.limits()).enumerate() {
-            let (lo, hi) = lim.velocity_bounds(qi, input.dt);
+            let (lo, hi) = match input.acceleration {
+                Some(accel) => acceleration::bounds(qi, previous[i], lim, accel[i], input.dt),
+                None => {
+                    let (lo, hi) = lim.velocity_bounds(qi, input.dt);
+                    (lo.max(-lim.velocity), hi.min(lim.velocity))
+                }
+            };
             self.a[(i, i)] = 1.0;
-            self.b[i] = hi.min(lim.velocity);
+            self.b[i] = hi;
             self.a[(n + i, i)] = -1.0;
-            self.b[n + i] = -lo.max(-lim.velocity);
+            self.b[n + i] = -lo;
         }
         let rows = self.distances.rows(input);
         for (k, r) in rows.iter().enumerate() {
+            let row = 2 * n + k;
             for col in 0..n {
-                self.a[(2 * n + k, col)] = -r.gradient[col];
+                self.a[(row, col)] = -r.gradient[col];
             }
-            self.b[2 * n + k] =
-                self.damper_gain * (r.distance - self.safety) / (self.influence - self.safety) + r.obstacle_rate;
+            let room = r.distance - self.safety;
+            let approach = self.damper_gain * room / (self.influence - self.safety);
+            self.b[row] = match input.acceleration {
+                None => approach + r.obstacle_rate,
+                Some(accel) => {
+                    // ḋ's acceleration the joints can give, and the least −ḋ the bounds allow.
+                    let (mut reach, mut least) = (0.0, 0.0);
+                    for (col, (&g, &a)) in r.gradient.iter().zip(accel).enumerate() {
+                        reach += g.abs() * a;
+                        least += (-g * self.b[col]).min(g * self.b[n + col]);
+                    }
+                    // A link no joint moves (reach 0, the base) has nothing to brake.
+                    let braking = if reach > 0.0 {
+                        acceleration::braking_speed(room, 0.5 * reach, input.dt)
+                    } else {
+                        f64::INFINITY
+                    };
+                    (approach.min(braking) + r.obstacle_rate).max(least)
+                }
+            };
         }
         2 * n + rows.len()
     }

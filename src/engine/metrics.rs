@@ -65,10 +65,17 @@ pub struct EpisodeMetrics {
     /// ticks k (rad/s² or m/s²), the command before the first tick being 0 (the robot
     /// starts at rest).
     pub peak_command_acceleration: f64,
-    /// Chatter of the worst joint: reversals of its command per simulated second, a
+    /// [`peak_command_acceleration`](Self::peak_command_acceleration) as a fraction of
+    /// the joint's own acceleration limit (the robot profile's), the worst joint's: at
+    /// most 1 with [`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits).
+    pub peak_command_acceleration_ratio: f64,
+    /// Chatter of the worst joint: the most reversals of its command within any one
+    /// second of simulated time (over the whole episode when it is shorter), a
     /// reversal being a change larger than [`CHATTER_STEP`] against the direction of
-    /// the joint's previous such change (a command that swings back and forth).
-    pub command_reversals_per_s: f64,
+    /// the joint's previous such change (a command that swings back and forth). A
+    /// window, not the episode's average: a burst of chatter counts however long the
+    /// episode, and one swerve in an episode of 0.2 s is one reversal, not five a second.
+    pub chatter_per_s: f64,
     /// Fraction of control ticks whose command the acceleration limits changed
     /// ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
     pub acceleration_limited_fraction: f64,
@@ -123,6 +130,9 @@ struct Sums {
     limit_hits: usize,
     total_reward: f64,
     peak_acceleration: f64,
+    peak_acceleration_ratio: f64,
+    /// The most reversals of one joint within any window so far.
+    worst_reversals: usize,
 }
 
 /// What the engine tallies behind [`EpisodeMetrics`] (allocation-free per step).
@@ -134,25 +144,36 @@ pub(super) struct Tally {
     at_limit: Vec<bool>,
     /// The limit hits of the last step.
     new_hits: Vec<LimitHit>,
+    /// Each joint's acceleration limit (rad/s² or m/s²).
+    acceleration: Vec<f64>,
     /// Per joint: the command of the last tick, the direction of its last change larger
-    /// than [`CHATTER_STEP`] (−1, 0 or 1), and its reversals so far.
+    /// than [`CHATTER_STEP`] (−1, 0 or 1), and its reversals within the last window.
     command_before: Vec<f64>,
     last_change: Vec<i8>,
     reversals: Vec<usize>,
+    /// Ticks in one second (the chatter window), and for joint j and tick k whether it
+    /// reversed, at `reversed[j * window + k % window]`.
+    window: usize,
+    reversed: Vec<bool>,
     started: Instant,
 }
 
 impl Tally {
-    pub(super) fn new(model: &RobotModel) -> Self {
+    /// A tally for `model` stepped every `dt` seconds.
+    pub(super) fn new(model: &RobotModel, dt: f64) -> Self {
+        let window = (1.0 / dt).round().max(1.0) as usize;
         Self {
             hand: model.roles().hand,
             sums: Sums::default(),
             hand_before: Vector3::zeros(),
             at_limit: vec![false; model.dof()],
             new_hits: Vec::with_capacity(model.dof()),
+            acceleration: model.roles().acceleration.clone(),
             command_before: vec![0.0; model.dof()],
             last_change: vec![0; model.dof()],
             reversals: vec![0; model.dof()],
+            window,
+            reversed: vec![false; model.dof() * window],
             started: Instant::now(),
         }
     }
@@ -167,6 +188,7 @@ impl Tally {
         self.command_before.fill(0.0);
         self.last_change.fill(0);
         self.reversals.fill(0);
+        self.reversed.fill(false);
         self.started = Instant::now();
     }
 
@@ -190,14 +212,22 @@ impl Tally {
         s.path_length += (hand - self.hand_before).norm();
         self.hand_before = hand;
         s.velocity_err2 += view.qd.iter().zip(view.command).map(|(v, c)| (v - c).powi(2)).sum::<f64>();
+        let tick = s.steps % self.window;
         for (j, &c) in view.command.iter().enumerate() {
             let change = c - self.command_before[j];
-            s.peak_acceleration = s.peak_acceleration.max(change.abs() / view.dt);
+            let acceleration = change.abs() / view.dt;
+            s.peak_acceleration = s.peak_acceleration.max(acceleration);
+            s.peak_acceleration_ratio = s.peak_acceleration_ratio.max(acceleration / self.acceleration[j]);
+            let mut reversed = false;
             if change.abs() > CHATTER_STEP {
                 let direction = if change > 0.0 { 1 } else { -1 };
-                self.reversals[j] += usize::from(self.last_change[j] == -direction);
+                reversed = self.last_change[j] == -direction;
                 self.last_change[j] = direction;
             }
+            let slot = &mut self.reversed[j * self.window + tick];
+            self.reversals[j] = self.reversals[j] - usize::from(*slot) + usize::from(reversed);
+            *slot = reversed;
+            s.worst_reversals = s.worst_reversals.max(self.reversals[j]);
             self.command_before[j] = c;
         }
         self.new_hits.clear();
@@ -242,8 +272,8 @@ impl Tally {
             rms_velocity_error: (s.velocity_err2 / (s.steps.max(1) * n) as f64).sqrt(),
             saturated_fraction: s.saturated as f64 / s.steps.max(1) as f64,
             peak_command_acceleration: s.peak_acceleration,
-            command_reversals_per_s: self.reversals.iter().copied().max().unwrap_or(0) as f64
-                / sim.time().max(f64::MIN_POSITIVE),
+            peak_command_acceleration_ratio: s.peak_acceleration_ratio,
+            chatter_per_s: s.worst_reversals as f64,
             acceleration_limited_fraction: sim.acceleration_limited_ticks() as f64 / s.steps.max(1) as f64,
             total_reward: s.total_reward,
             wall_time_s: self.started.elapsed().as_secs_f64(),

@@ -139,7 +139,9 @@ fn section(header: &BTreeMap<String, String>, prefix: &str) -> BTreeMap<String, 
 }
 
 /// A controller by registry name with recorded parameters (`inner` rebuilds a
-/// minimum-jerk wrapper around the controller it wrapped).
+/// minimum-jerk wrapper around the controller it wrapped); a parameter the recording
+/// lacks takes the value recordings ran with before it existed
+/// ([`Controller::recorded_default`]).
 fn controller_from(model: &RobotModel, name: &str, params: &BTreeMap<String, String>) -> Result<Box<dyn Controller>> {
     let mut c: Box<dyn Controller> = match params.get("inner") {
         Some(inner) if name == "minjerk" && inner != "dls" => {
@@ -147,6 +149,13 @@ fn controller_from(model: &RobotModel, name: &str, params: &BTreeMap<String, Str
         }
         _ => make_controller(name, model)?,
     };
+    for p in c.params() {
+        if !params.contains_key(p.name)
+            && let Some(value) = c.recorded_default(p.name)
+        {
+            c.set_param(p.name, value)?;
+        }
+    }
     for (k, v) in params.iter().filter(|(k, _)| k.as_str() != "inner") {
         let value: f64 = v.parse().map_err(|_| Error::InvalidValue {
             what: format!("recorded controller parameter {k}"),
@@ -287,9 +296,11 @@ pub fn verify(path: &Path) -> Result<Verdict> {
         let mut replayed = engine.metrics().to_map();
         source.summarise(&mut replayed);
         // Replayed commands come without the controller's reports, whose saturation the
-        // recorded summary counted.
+        // recorded summary counted, and as the acceleration limits left them, so the
+        // limits find nothing left to change.
         if controller.is_none() {
             replayed.remove("saturated_fraction");
+            replayed.remove("acceleration_limited_fraction");
         }
         compare.divergence = summary_divergence(summary, &replayed, engine.steps(), engine.sim().time());
     }

@@ -38,9 +38,12 @@ pub struct Cell {
     /// Largest commanded joint acceleration over all episodes (rad/s² or m/s²; see
     /// [`EpisodeMetrics::peak_command_acceleration`]).
     pub max_command_acceleration: f64,
+    /// Largest commanded joint acceleration as a fraction of the joint's limit (see
+    /// [`EpisodeMetrics::peak_command_acceleration_ratio`]; ≤ 1 within the limits).
+    pub max_command_acceleration_ratio: f64,
     /// Worst chatter over all episodes: command reversals per joint per second (see
-    /// [`EpisodeMetrics::command_reversals_per_s`]).
-    pub max_command_reversals_per_s: f64,
+    /// [`EpisodeMetrics::chatter_per_s`]).
+    pub max_chatter_per_s: f64,
 }
 
 impl Cell {
@@ -67,7 +70,8 @@ impl Cell {
             mean_path_length_m: mean(&|m| m.path_length_m),
             mean_saturated_fraction: mean(&|m| m.saturated_fraction),
             max_command_acceleration: max(&|m| m.peak_command_acceleration),
-            max_command_reversals_per_s: max(&|m| m.command_reversals_per_s),
+            max_command_acceleration_ratio: max(&|m| m.peak_command_acceleration_ratio),
+            max_chatter_per_s: max(&|m| m.chatter_per_s),
         }
     }
 }

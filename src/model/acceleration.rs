@@ -2,7 +2,7 @@
 //! control tick to the next bounded by the joint's acceleration limit, and no joint
 //! driven toward a stop faster than it can brake for.
 
-use crate::model::JointLimits;
+use super::JointLimits;
 
 /// The velocity bounds (rad/s or m/s) a joint at `q` may be commanded for one tick of
 /// `dt` with acceleration limit `a`, having been commanded `previous`:
@@ -17,10 +17,8 @@ use crate::model::JointLimits;
 /// When `previous` is already outside the viable bounds (a contact pushed the joint),
 /// the bounds are what braking at `a` reaches from it.
 pub fn bounds(q: f64, previous: f64, limits: &JointLimits, a: f64, dt: f64) -> (f64, f64) {
-    let viable =
-        |d: f64| if d.is_finite() { -a * dt + (a * a * dt * dt + 2.0 * a * d.max(0.0)).sqrt() } else { f64::INFINITY };
-    let hi = limits.velocity.min(viable(limits.upper - q));
-    let lo = (-limits.velocity).max(-viable(q - limits.lower));
+    let hi = limits.velocity.min(braking_speed(limits.upper - q, a, dt));
+    let lo = (-limits.velocity).max(-braking_speed(q - limits.lower, a, dt));
     let (reach_lo, reach_hi) = (previous - a * dt, previous + a * dt);
     if reach_hi < lo {
         return (reach_hi, reach_hi);
@@ -31,10 +29,22 @@ pub fn bounds(q: f64, previous: f64, limits: &JointLimits, a: f64, dt: f64) -> (
     (lo.max(reach_lo), hi.min(reach_hi))
 }
 
+/// The fastest approach (rad/s or m/s) toward a stop `room` away that still brakes in
+/// time at deceleration `a` after one tick of `dt` at that speed (Del Prete 2018):
+/// v = −a·dt + √(a²dt² + 2a·room), from room − v·dt ≥ v²/(2a); 0 at (or past) the stop,
+/// unbounded for an infinite room.
+pub fn braking_speed(room: f64, a: f64, dt: f64) -> f64 {
+    if room.is_finite() { -a * dt + (a * a * dt * dt + 2.0 * a * room.max(0.0)).sqrt() } else { f64::INFINITY }
+}
+
+/// A change of a command below this (rad/s or m/s) is rounding, not a limit at work: a
+/// controller that plans with [`bounds`] (the QP) lands on them within it.
+const ROUNDING: f64 = 1e-9;
+
 /// Moves `command` (one entry per joint) into [`bounds`] by scaling its change from
 /// `previous` with one factor s ∈ [0, 1] for every joint, so the step keeps its direction
 /// in joint space, then clamping each joint whose bounds exclude even its previous
-/// command. Returns whether the command changed.
+/// command. Returns whether the command changed by more than rounding.
 pub fn limit(command: &mut [f64], previous: &[f64], q: &[f64], limits: &[JointLimits], accel: &[f64], dt: f64) -> bool {
     let mut scale: f64 = 1.0;
     for j in 0..command.len() {
@@ -49,8 +59,9 @@ pub fn limit(command: &mut [f64], previous: &[f64], q: &[f64], limits: &[JointLi
     let mut changed = false;
     for j in 0..command.len() {
         let (lo, hi) = bounds(q[j], previous[j], &limits[j], accel[j], dt);
-        let v = (previous[j] + scale * (command[j] - previous[j])).clamp(lo, hi);
-        changed |= v != command[j];
+        let scaled = if scale < 1.0 { previous[j] + scale * (command[j] - previous[j]) } else { command[j] };
+        let v = scaled.max(lo).min(hi);
+        changed |= (v - command[j]).abs() > ROUNDING;
         command[j] = v;
     }
     changed

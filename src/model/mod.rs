@@ -4,6 +4,7 @@
 //! Units: metres, radians, kilograms, kg·m², N·m, rad/s. Frames follow the URDF: each
 //! link's frame is the frame of the joint that carries it.
 
+pub mod acceleration;
 mod choice;
 mod generated;
 mod geometry;

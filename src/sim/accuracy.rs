@@ -5,7 +5,8 @@ use super::{Sim, SimConfig};
 use crate::error::Result;
 use crate::model::RobotModel;
 
-/// RMS of (achieved − commanded) joint velocity over the RMS of the command, sampled at
+/// RMS of (achieved − commanded) joint velocity over the RMS of the command (the command
+/// in force, as the simulator's limits let it through), sampled at
 /// every control step of `seconds` (s) of sinusoidal commands on every joint from the
 /// middle of the joint ranges: joint i at (0.3 + 0.1 i) Hz, swinging over the middle
 /// half of its range at no more than half its velocity limit. Dimensionless (0.01 = 1 %).
@@ -26,9 +27,10 @@ pub fn velocity_tracking_error(model: &RobotModel, config: SimConfig, seconds: f
         sim.apply(&command)?;
         sim.step()?;
         sim.observe(&mut q, &mut qd)?;
-        for i in 0..n {
-            err2 += (qd[i] - command[i]).powi(2);
-            cmd2 += command[i].powi(2);
+        // The command in force: the sinusoid as the limits let it through.
+        for (v, c) in qd.iter().zip(sim.command()) {
+            err2 += (v - c).powi(2);
+            cmd2 += c.powi(2);
         }
     }
     Ok((err2 / cmd2).sqrt())

@@ -104,9 +104,10 @@ pub struct SimConfig {
     /// stop to brake for it (the robot profile's
     /// [`acceleration_limits`](crate::RobotProfile::acceleration_limits)). Every command
     /// goes through it in [`Sim::apply`](crate::sim::Sim::apply): every controller's,
-    /// every gym action. Default false for now: on, the humanoid's peak commanded
-    /// acceleration falls from 400 to at most 50 rad/s², but the controllers do not yet
-    /// plan with it and several eval cells lose 10–40 points (docs/physics.md).
+    /// every gym action; the QP plans with it ([`ControlInput::acceleration`](crate::controllers::ControlInput::acceleration)).
+    /// Default true since 2026-12-22: the humanoid's peak commanded acceleration fell
+    /// from 400 to at most 50 rad/s² (docs/physics.md). Off for recordings made before
+    /// it existed.
     #[serde(default)]
     pub acceleration_limits: bool,
 }
@@ -142,7 +143,7 @@ impl Default for SimConfig {
             contact_recycling: false,
             reset_colliders: true,
             convex_decomposition: false,
-            acceleration_limits: false,
+            acceleration_limits: true,
         }
     }
 }

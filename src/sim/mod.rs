@@ -1,7 +1,6 @@
 //! The simulated world: Rapier physics for the robot and the scene. Knows the robot
 //! and the scene's objects, nothing of tasks or controllers.
 
-pub mod acceleration;
 pub mod accuracy;
 mod config;
 mod rapier_robot;

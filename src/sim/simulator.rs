@@ -126,7 +126,7 @@ impl Sim {
     /// next call, which is one control tick later. Each entry is clamped to the joint's
     /// velocity limit, and with [`SimConfig::acceleration_limits`] its change from the
     /// previous call to the joint's acceleration limit × the control period, with
-    /// braking room before each stop ([`acceleration::limit`](super::acceleration::limit)).
+    /// braking room before each stop ([`acceleration::limit`](crate::model::acceleration::limit)).
     /// Fails on a wrong length or a non-finite value, leaving the previous command in place.
     pub fn apply(&mut self, qdot: &[f64]) -> Result<()> {
         self.model.check_joint_vector("joint velocity command", qdot)?;
@@ -136,7 +136,7 @@ impl Sim {
         }
         if self.config.acceleration_limits {
             let dt = self.config.control_dt();
-            let limited = super::acceleration::limit(
+            let limited = crate::model::acceleration::limit(
                 &mut self.command,
                 &self.previous,
                 &self.q_now,
