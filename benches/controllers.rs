@@ -23,6 +23,8 @@ fn bench(c: &mut Criterion) {
     let mut poses = model.new_link_poses();
     model.forward_kinematics(&q, &mut poses).unwrap();
     let mut qdot = vec![0.0; model.dof()];
+    // As the engine runs them: with the acceleration limits the simulator enforces.
+    let limits = SimConfig::default().acceleration_limits.then_some(model.roles().acceleration.as_slice());
     let mut group = c.benchmark_group("controller_tick");
     // dls_pose needs a hand orientation, which `reach` does not set: it gets
     // `reach_pose`'s goal, timed at the same configuration.
@@ -31,16 +33,7 @@ fn bench(c: &mut Criterion) {
     for name in CONTROLLERS {
         let mut controller = make_controller(name, &model).unwrap();
         let goal = if *name == "dls_pose" { pose_task.goal() } else { task.goal() };
-        let input = ControlInput {
-            model: &model,
-            q: &q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &poses,
-            goal,
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, &q, &qd, &poses, goal, 0.02).with_acceleration(limits);
         assert_ne!(controller.command(&input, &mut qdot).status, ControlStatus::Infeasible, "{name}");
         group.bench_function(*name, |b| b.iter(|| black_box(controller.command(&input, &mut qdot))));
     }
@@ -48,16 +41,7 @@ fn bench(c: &mut Criterion) {
     interior.active_set = false;
     group.bench_function("qp_clarabel", |b| {
         b.iter(|| {
-            let input = ControlInput {
-                model: &model,
-                q: &q,
-                qd: &qd,
-                command: &qd,
-                acceleration: None,
-                poses: &poses,
-                goal: task.goal(),
-                dt: 0.02,
-            };
+            let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02).with_acceleration(limits);
             black_box(interior.command(&input, &mut qdot))
         })
     });
@@ -65,16 +49,7 @@ fn bench(c: &mut Criterion) {
     // `reachlab bench`'s `qp_10_obstacles`.
     let obstacles = reachlab::bench::clear_obstacles(&model, &q, &poses, task.goal(), 10).unwrap();
     let goal = Goal { obstacles: obstacles.into(), ..task.goal().clone() };
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &poses,
-        goal: &goal,
-        dt: 0.02,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &poses, &goal, 0.02).with_acceleration(limits);
     let mut gauge = ObstacleDistance::new(&model, 0.15, 16);
     eprintln!("damper rows in the QP bench: {}", gauge.rows(&input).len());
     group.bench_function("obstacle_distances_10_spheres", |b| b.iter(|| black_box(gauge.rows(&input).len())));

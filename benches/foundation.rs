@@ -42,16 +42,7 @@ fn bench(c: &mut Criterion) {
     let mut qdot = vec![0.0; model.dof()];
     c.bench_function("controller_tick_transpose", |b| {
         b.iter(|| {
-            let input = ControlInput {
-                model: &model,
-                q: &q,
-                qd: &qd,
-                command: &qd,
-                acceleration: None,
-                poses: &poses,
-                goal: task.goal(),
-                dt: 0.02,
-            };
+            let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02);
             black_box(controller.command(&input, &mut qdot))
         })
     });

@@ -46,16 +46,7 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     for name in CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n)) {
         let mut controller = make_controller(name, &model).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
-        let input = ControlInput {
-            model: &model,
-            q: &q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &poses,
-            goal: task.goal(),
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02);
         controller.command(&input, &mut qdot); // warm-up
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..10 {
@@ -67,30 +58,30 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     // The QP's active-set path (q̇ = 0 feasible) allocates nothing either, obstacles
     // and dampers included; only its Clarabel fallback does. So does the detour around
     // it once its plan is made (the first tick, the warm-up).
-    for (controller, name) in
-        ["qp", "detour"].iter().flat_map(|c| ["reach", "obstacle_pole", "obstacle_window"].map(|t| (*c, t)))
+    // With and without the acceleration limits it plans with.
+    let limits = [None, Some(model.roles().acceleration.as_slice())];
+    for (controller, name, acceleration) in ["qp", "detour"]
+        .iter()
+        .flat_map(|c| ["reach", "obstacle_pole", "obstacle_window"].map(|t| (*c, t)))
+        .flat_map(|(c, t)| limits.map(|a| (c, t, a)))
     {
         let mut task = make_task(name, &model).unwrap();
         task.reset(&mut rng, &mut sim, &mut q).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
         let mut c = make_controller(controller, &model).unwrap();
-        let input = ControlInput {
-            model: &model,
-            q: &q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &poses,
-            goal: task.goal(),
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02).with_acceleration(acceleration);
         c.command(&input, &mut qdot);
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..10 {
             c.command(&input, &mut qdot);
         }
         let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        assert_eq!(count, 0, "{controller} on {name}: {count} allocations in 10 ticks");
+        assert_eq!(
+            count,
+            0,
+            "{controller} on {name} (limits {}): {count} allocations in 10 ticks",
+            acceleration.is_some()
+        );
     }
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     model.forward_kinematics(&q, &mut poses).unwrap();

@@ -35,7 +35,7 @@ fn poses(model: &RobotModel, q: &[f64]) -> LinkPoses {
 fn error_at(objective: &mut dyn Objective, model: &RobotModel, q: &[f64], goal: &Goal) -> Vec<f64> {
     let p = poses(model, q);
     let qd = vec![0.0; q.len()];
-    let input = ControlInput { model, q, qd: &qd, command: &qd, acceleration: None, poses: &p, goal, dt: 0.02 };
+    let input = ControlInput::kinematic(model, q, &qd, &p, goal, 0.02);
     let mut e = vec![0.0; objective.dim()];
     let mut j = DMatrix::zeros(objective.dim(), q.len());
     assert!(objective.evaluate(&input, &mut e, &mut j), "{} not evaluable", objective.name());
@@ -46,7 +46,7 @@ fn error_at(objective: &mut dyn Objective, model: &RobotModel, q: &[f64], goal: 
 fn jacobian_gap(objective: &mut dyn Objective, model: &RobotModel, q: &[f64], goal: &Goal) -> f64 {
     let p = poses(model, q);
     let qd = vec![0.0; q.len()];
-    let input = ControlInput { model, q, qd: &qd, command: &qd, acceleration: None, poses: &p, goal, dt: 0.02 };
+    let input = ControlInput::kinematic(model, q, &qd, &p, goal, 0.02);
     let (k, n) = (objective.dim(), q.len());
     let mut e = vec![0.0; k];
     let mut j = DMatrix::zeros(k, n);
@@ -162,7 +162,7 @@ proptest! {
             ..Goal::default()
         };
         let qd = vec![0.0; 13];
-        let input = ControlInput { model: &model, q: &q, qd: &qd, command: &qd, acceleration: None, poses: &p, goal: &goal, dt: 0.02 };
+        let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
         let mut priority = Priority::default_stack(&model).unwrap();
         let mut with = [vec![0.0; 13], vec![0.0; 13], vec![0.0; 13]];
         for (count, out) in with.iter_mut().enumerate() {
@@ -218,16 +218,7 @@ fn near_a_singularity_pinv_blows_up_while_dls_stays_bounded() {
     let hand = p.get(model.link_id("hand").unwrap()).translation.vector;
     let goal = Goal { hand_position: Some(hand + Vector3::new(0.0, 0.0, 2.0)), ..Goal::default() };
     let qd = [0.0; 3];
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &p,
-        goal: &goal,
-        dt: 0.02,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
     let mut out = [0.0; 3];
     let mut pinv = Pinv::new(&model).unwrap();
     let pinv_report = pinv.command(&input, &mut out);
@@ -292,8 +283,7 @@ fn closed_loop(
     for _ in 0..steps {
         sim.observe(&mut q, &mut qd).unwrap();
         let p = poses(&model, &q);
-        let input =
-            ControlInput { model: &model, q: &q, qd: &qd, command: &qd, acceleration: None, poses: &p, goal, dt: 0.02 };
+        let input = ControlInput::kinematic(&model, &q, &qd, &p, goal, 0.02);
         watch(&input, sim.time());
         controller.command(&input, &mut cmd);
         sim.apply(&cmd).unwrap();
@@ -371,16 +361,7 @@ fn the_null_space_controller_posture_term_leaves_the_hand_still() {
     // Hand already at its target: only the posture term acts, and J q̇ must vanish.
     let goal = Goal { hand_position: Some(hand), ..Goal::default() };
     let qd = vec![0.0; 13];
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &p,
-        goal: &goal,
-        dt: 10.0,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 10.0);
     for form in [NullSpaceForm::Projected, NullSpaceForm::Todorov] {
         let mut c = NullSpace::new(&model, form).unwrap();
         c.posture_gain = 0.01; // keep it below the velocity limits: no clamp
@@ -401,16 +382,7 @@ fn priority_without_a_hand_target_skips_that_level() {
     let p = poses(&model, &q);
     let goal = Goal { gaze_point: Some(Vector3::new(1.0, 0.0, 1.0)), ..Goal::default() };
     let qd = vec![0.0; 13];
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &p,
-        goal: &goal,
-        dt: 0.02,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
     let mut out = vec![1.0; 13];
     let report = Priority::default_stack(&model).unwrap().command(&input, &mut out);
     assert_ne!(report.status, ControlStatus::Infeasible);
@@ -431,37 +403,13 @@ fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
     let mut out = vec![0.0; 13];
     let tick = |c: &mut MinJerk<Dls>, target: Vector3<f64>, out: &mut [f64]| {
         let goal = Goal { hand_position: Some(target), ..Goal::default() };
-        c.command(
-            &ControlInput {
-                model: &model,
-                q: &q,
-                qd: &qd,
-                command: &qd,
-                acceleration: None,
-                poses: &p,
-                goal: &goal,
-                dt: 0.02,
-            },
-            out,
-        );
+        c.command(&ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02), out);
     };
     // What the wrapped dls commands toward a reference x moving at v.
     let inner = |x: Vector3<f64>, v: Vector3<f64>| {
         let goal = Goal { hand_position: Some(x), hand_velocity: Some(v), ..Goal::default() };
         let mut out = vec![0.0; 13];
-        Dls::new(&model).unwrap().command(
-            &ControlInput {
-                model: &model,
-                q: &q,
-                qd: &qd,
-                command: &qd,
-                acceleration: None,
-                poses: &p,
-                goal: &goal,
-                dt: 0.02,
-            },
-            &mut out,
-        );
+        Dls::new(&model).unwrap().command(&ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02), &mut out);
         out
     };
     let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9);
@@ -570,16 +518,7 @@ fn the_obstacle_distance_gradient_matches_finite_differences() {
     let distance = |q: &[f64], d: &mut ObstacleDistance| {
         let p = poses(&model, q);
         let qd = vec![0.0; 13];
-        let input = ControlInput {
-            model: &model,
-            q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &p,
-            goal: &goal,
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, q, &qd, &p, &goal, 0.02);
         let r = d.rows(&input)[0].clone();
         (r.distance, r.gradient)
     };
@@ -622,16 +561,7 @@ fn the_active_set_and_interior_point_solvers_agree() {
         );
         let goal = Goal { hand_position: Some(target), obstacles: vec![obstacle].into(), ..Goal::default() };
         let qd = vec![0.0; 13];
-        let input = ControlInput {
-            model: &model,
-            q: &q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &p,
-            goal: &goal,
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
         let (mut a, mut b) = (vec![0.0; 13], vec![0.0; 13]);
         let mut dense = Qp::new(&model).unwrap();
         let mut interior = Qp::new(&model).unwrap();
@@ -675,16 +605,7 @@ fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularit
     let mut out = vec![0.0; 13];
     for _ in 0..250 {
         let p = poses(&model, &q);
-        let input = ControlInput {
-            model: &model,
-            q: &q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &p,
-            goal: &goal,
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
         let report = c.command(&input, &mut out);
         assert_ne!(report.status, ControlStatus::Singular);
         for (qi, v) in q.iter_mut().zip(&out) {
@@ -706,16 +627,7 @@ fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularit
         q[model.joint_id(name).unwrap().0] = value;
     }
     let p = poses(&model, &q);
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &p,
-        goal: &goal,
-        dt: 0.02,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
     assert_eq!(c.command(&input, &mut out).status, ControlStatus::Singular);
     assert!(out.iter().all(|v| *v == 0.0));
 }
@@ -737,16 +649,7 @@ fn detour_plans_a_clear_path_over_a_wall_and_passes_through_without_obstacles() 
     );
     let goal = Goal { hand_position: Some(target), obstacles: vec![wall.clone()].into(), ..Goal::default() };
     let qd = vec![0.0; model.dof()];
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &p,
-        goal: &goal,
-        dt: 0.02,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 0.02);
     let mut detour = Detour::new(Qp::new(&model).unwrap(), &model).unwrap();
     let mut out = vec![0.0; model.dof()];
     let report = detour.command(&input, &mut out);

@@ -53,16 +53,7 @@ fn commands_respect_velocity_limits_and_a_missing_target_is_infeasible() {
     model.forward_kinematics(&q, &mut poses).unwrap();
     let far = Goal { hand_position: Some(nalgebra::Vector3::new(2.0, -2.0, 3.0)), ..Goal::default() };
     let mut cmd = vec![0.0; model.dof()];
-    let input = ControlInput {
-        model: &model,
-        q: &q,
-        qd: &qd,
-        command: &qd,
-        acceleration: None,
-        poses: &poses,
-        goal: &far,
-        dt: 0.02,
-    };
+    let input = ControlInput::kinematic(&model, &q, &qd, &poses, &far, 0.02);
     let report = c.command(&input, &mut cmd);
     assert_eq!(report.status, ControlStatus::Saturated);
     for (v, lim) in cmd.iter().zip(model.limits()) {

@@ -29,7 +29,7 @@ pub fn clear_obstacles(
         let c = hand + r * Vector3::new((1.0 - z * z).sqrt() * a.cos(), (1.0 - z * z).sqrt() * a.sin(), z);
         let sphere = Obstacle::fixed(Geometry::Sphere { radius: 0.02 }, Isometry3::translation(c.x, c.y, c.z));
         let probe = Goal { obstacles: vec![sphere.clone()].into(), ..goal.clone() };
-        let input = ControlInput { model, q, qd: &qd, command: &qd, acceleration: None, poses, goal: &probe, dt: 0.02 };
+        let input = ControlInput::kinematic(model, q, &qd, poses, &probe, 0.02);
         let closest = gauge.rows(&input).iter().map(|row| row.distance).fold(f64::INFINITY, f64::min);
         if (0.04..0.12).contains(&closest) {
             chosen.push(sphere);

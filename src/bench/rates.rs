@@ -88,22 +88,15 @@ pub fn control_ticks(ticks: usize) -> Result<BTreeMap<String, f64>> {
     let obstacles = clear_obstacles(&model, &q, &poses, &reach, 10)?;
     let crowded = Goal { obstacles: obstacles.into(), ..reach.clone() };
     let mut qdot = vec![0.0; model.dof()];
+    // As the engine runs them: with the acceleration limits the simulator enforces.
+    let limits = sim.config().acceleration_limits.then_some(model.roles().acceleration.as_slice());
     let mut out = BTreeMap::new();
     let goal_for = |name: &str| if name == "dls_pose" { &reach_pose } else { &reach };
     let cases =
         CONTROLLERS.iter().map(|&name| (name, name, goal_for(name))).chain([("qp_10_obstacles", "qp", &crowded)]);
     for (label, name, goal) in cases {
         let mut c = make_controller(name, &model)?;
-        let input = ControlInput {
-            model: &model,
-            q: &q,
-            qd: &qd,
-            command: &qd,
-            acceleration: None,
-            poses: &poses,
-            goal,
-            dt: 0.02,
-        };
+        let input = ControlInput::kinematic(&model, &q, &qd, &poses, goal, 0.02).with_acceleration(limits);
         if c.command(&input, &mut qdot).status == ControlStatus::Infeasible {
             return Err(Error::Sim(format!(
                 "{label}: the benchmark's goal is infeasible, so its tick would time nothing"

@@ -65,6 +65,27 @@ pub struct ControlInput<'a> {
     pub dt: f64,
 }
 
+impl<'a> ControlInput<'a> {
+    /// The input of a tick outside the engine: the robot at `q` moving at `qd` as
+    /// commanded (the command in force is `qd`, as with motors that track it exactly),
+    /// with no acceleration limits in force.
+    pub fn kinematic(
+        model: &'a RobotModel,
+        q: &'a [f64],
+        qd: &'a [f64],
+        poses: &'a LinkPoses,
+        goal: &'a Goal,
+        dt: f64,
+    ) -> Self {
+        Self { model, q, qd, command: qd, acceleration: None, poses, goal, dt }
+    }
+
+    /// This input with the acceleration limits `acceleration` in force (or none).
+    pub fn with_acceleration(self, acceleration: Option<&'a [f64]>) -> Self {
+        Self { acceleration, ..self }
+    }
+}
+
 /// A kinematic objective: error e(q) ∈ ℝᵏ and Jacobian J(q) ∈ ℝᵏˣⁿ, with the sign chosen
 /// so that q̇ = Jᵀe (or J⁺e) drives e toward zero for a fixed target.
 pub trait Objective: Send {

@@ -314,16 +314,7 @@ impl Task for ObstacleReach {
             };
             model.forward_kinematics(&q, &mut poses)?;
             let zero = vec![0.0; model.dof()];
-            let input = ControlInput {
-                model: &model,
-                q: &q,
-                qd: &zero,
-                command: &zero,
-                acceleration: None,
-                poses: &poses,
-                goal: &goal,
-                dt: 0.02,
-            };
+            let input = ControlInput::kinematic(&model, &q, &zero, &poses, &goal, 0.02);
             if !distances.rows(&input).is_empty() {
                 continue; // a link starts within 3 cm of an obstacle
             }
