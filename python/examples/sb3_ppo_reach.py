@@ -8,8 +8,9 @@ env, then is scored on held-out seeds it never trained on.
 Prints the success rate on the held-out seeds and the wall time; exits 1 if the success
 rate is below --min-success. Observations and rewards are normalised (SB3's
 VecNormalize); the policy is scored deterministically on `reachlab/Reach-v0` from seeds
-1,000,000 on (training draws its episodes from seed --seed on). The full run (1M steps)
-reached 100 % in 457 s on a 2-core machine; 250k steps reached 69 % in 113 s.
+1,000,000 on (training draws its episodes from seed --seed on). Under the acceleration
+limits (the default) the full run (1M steps) reached 97 % in 405 s on a 2-core machine,
+500k steps 78 % in 186 s (without the limits: 100 % and, at 250k steps, 69 %).
 """
 import argparse
 import sys

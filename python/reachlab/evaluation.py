@@ -54,7 +54,7 @@ class Evaluation:
 
 
 def evaluate(tasks="all", controllers="all", episodes=20, seed=0, robot="humanoid", dt=0.02, substeps=1,
-             acceleration_limits=False, record_dir=None, address=None, threads=None, max_retries=3,
+             acceleration_limits=True, record_dir=None, address=None, threads=None, max_retries=3,
              progress=False):
     """Runs episode i of every task × controller from seed `seed + i` and returns the
     `Evaluation`. `tasks` and `controllers` are lists or comma-separated names, or
@@ -161,7 +161,11 @@ def main(argv=None):
     p.add_argument("--robot", default="humanoid")
     p.add_argument("--dt", type=float, default=0.02)
     p.add_argument("--substeps", type=int, default=1)
-    p.add_argument("--acceleration-limits", action="store_true")
+    limits = p.add_mutually_exclusive_group()
+    limits.add_argument("--acceleration-limits", dest="acceleration_limits", action="store_true", default=True,
+                        help="bound each command's change by the robot's acceleration limits (the default)")
+    limits.add_argument("--no-acceleration-limits", dest="acceleration_limits", action="store_false",
+                        help="let commands change as fast as the controller asks")
     p.add_argument("--record-dir")
     p.add_argument("--address", help="a Ray cluster's address ('auto': the one `ray start` started here)")
     p.add_argument("--threads", type=int)

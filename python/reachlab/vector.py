@@ -22,7 +22,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
     """
 
     def __init__(self, task, num_envs, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1,
-                 record_dir=None, acceleration_limits=False, autoreset_mode=AutoresetMode.NEXT_STEP, threads=None,
+                 record_dir=None, acceleration_limits=True, autoreset_mode=AutoresetMode.NEXT_STEP, threads=None,
                  render_mode=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")

@@ -36,7 +36,7 @@ impl NativeEnv {
     /// `action`, a control period of `dt × substeps` (s), recording every episode to
     /// `record_dir` if given.
     #[new]
-    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = false))]
+    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true))]
     fn new(
         task: &str,
         robot: &str,

@@ -49,7 +49,7 @@ pub fn eval_grid(
 /// metrics as JSON, which `eval_table` reads back bit for bit. The GIL is released; a
 /// stop request (`request_stop`) ends it at its next step.
 #[pyfunction]
-#[pyo3(signature = (task, controller, seed, robot = "humanoid", dt = 0.02, substeps = 1, acceleration_limits = false, record_dir = None))]
+#[pyo3(signature = (task, controller, seed, robot = "humanoid", dt = 0.02, substeps = 1, acceleration_limits = true, record_dir = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn eval_episode(
     py: Python<'_>,

@@ -79,7 +79,7 @@ impl NativeVecEnv {
     /// records into `record_dir/envI`), finished envs resetting as `autoreset_mode` says,
     /// stepped on `threads` worker threads besides the caller's (default: cores − 1).
     #[new]
-    #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = false, autoreset_mode = "NextStep", threads = None))]
+    #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, autoreset_mode = "NextStep", threads = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
