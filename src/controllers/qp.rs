@@ -80,8 +80,8 @@ impl std::fmt::Debug for Qp {
 
 impl Qp {
     /// Default smoothing λ. Measured over the 20-seed eval grid with acceleration limits
-    /// (docs/controllers.md): 0.01 halves the chatter on `reach`, `obstacle_window` and
-    /// `unreachable` against 0 and lifts `unreachable` from 15 to 95 %; 0.1 and more
+    /// (docs/physics.md): 0.01 halves the chatter on `reach`, `obstacle_window` and
+    /// `unreachable` against 0 and lifts `unreachable` from 15 to 95–100 %; 0.1 and more
     /// stop the contact tasks' force loop (`slide` 95 → 0 %). Recordings made before
     /// the default replay with 0 ([`Controller::recorded_default`]).
     pub const DEFAULT_SMOOTHING: f64 = 0.01;
