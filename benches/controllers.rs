@@ -23,13 +23,13 @@ fn bench(c: &mut Criterion) {
     let mut poses = model.new_link_poses();
     model.forward_kinematics(&q, &mut poses).unwrap();
     let mut qdot = vec![0.0; model.dof()];
-    // As the engine runs them: with the acceleration limits the simulator enforces.
-    let limits = SimConfig::default().acceleration_limits.then_some(model.roles().acceleration.as_slice());
     let mut group = c.benchmark_group("controller_tick");
     // dls_pose needs a hand orientation, which `reach` does not set: it gets
     // `reach_pose`'s goal, timed at the same configuration.
     let mut pose_task = make_task("reach_pose", &model).unwrap();
     pose_task.reset(&mut rng, &mut sim, &mut vec![0.0; model.dof()]).unwrap();
+    // As the engine runs them: with the acceleration limits the simulator enforces.
+    let limits = sim.acceleration_limits();
     for name in CONTROLLERS {
         let mut controller = make_controller(name, &model).unwrap();
         let goal = if *name == "dls_pose" { pose_task.goal() } else { task.goal() };

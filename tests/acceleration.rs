@@ -50,6 +50,7 @@ fn every_command_respects_the_robots_acceleration_limits_and_replays() {
     for on in [false, true] {
         let sim = SimConfig { acceleration_limits: on, ..SimConfig::default() };
         let mut engine = Engine::new(&model, make_task("obstacle_window", &model).unwrap(), sim).unwrap();
+        assert_eq!(engine.sim().acceleration_limits(), on.then_some(limits.as_slice()));
         let mut qp = make_controller("qp", &model).unwrap();
         let path = dir.join(format!("on_{on}.mcap"));
         let m = run_episode(&mut engine, qp.as_mut(), 3, Some(&path)).unwrap();

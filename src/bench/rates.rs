@@ -89,7 +89,7 @@ pub fn control_ticks(ticks: usize) -> Result<BTreeMap<String, f64>> {
     let crowded = Goal { obstacles: obstacles.into(), ..reach.clone() };
     let mut qdot = vec![0.0; model.dof()];
     // As the engine runs them: with the acceleration limits the simulator enforces.
-    let limits = sim.config().acceleration_limits.then_some(model.roles().acceleration.as_slice());
+    let limits = sim.acceleration_limits();
     let mut out = BTreeMap::new();
     let goal_for = |name: &str| if name == "dls_pose" { &reach_pose } else { &reach };
     let cases =

@@ -34,9 +34,10 @@ const MAX_DAMPERS: usize = 16;
 ///   it can brake for, and relaxed where the bounds cannot meet it (see `build`).
 ///
 /// Solved by a dense primal active-set method ([`active_set`](super::active_set),
-/// default) or by Clarabel (interior point, pure Rust; param `active_set = 0`). When a
-/// link already sits inside d_s, q̇ = 0 is not feasible and the active-set method has no
-/// start: that QP goes to Clarabel. Status `infeasible` (zero command) when no solution
+/// default) or by Clarabel (interior point, pure Rust; param `active_set = 0`). The
+/// active set starts from rest, or under acceleration limits from the command in force;
+/// when that start violates a damper (a link already inside d_s, or closing in faster
+/// than it may), it has no start and that QP goes to Clarabel. Status `infeasible` (zero command) when no solution
 /// exists; `saturated` when a bound or damper is active.
 pub struct Qp {
     /// Task gain K (1/s).

@@ -144,8 +144,6 @@ pub(super) struct Tally {
     at_limit: Vec<bool>,
     /// The limit hits of the last step.
     new_hits: Vec<LimitHit>,
-    /// Each joint's acceleration limit (rad/s² or m/s²).
-    acceleration: Vec<f64>,
     /// Per joint: the command of the last tick, the direction of its last change larger
     /// than [`CHATTER_STEP`] (−1, 0 or 1), and its reversals within the last window.
     command_before: Vec<f64>,
@@ -168,7 +166,6 @@ impl Tally {
             hand_before: Vector3::zeros(),
             at_limit: vec![false; model.dof()],
             new_hits: Vec::with_capacity(model.dof()),
-            acceleration: model.roles().acceleration.clone(),
             command_before: vec![0.0; model.dof()],
             last_change: vec![0; model.dof()],
             reversals: vec![0; model.dof()],
@@ -213,11 +210,12 @@ impl Tally {
         self.hand_before = hand;
         s.velocity_err2 += view.qd.iter().zip(view.command).map(|(v, c)| (v - c).powi(2)).sum::<f64>();
         let tick = s.steps % self.window;
+        let limits = &view.model.roles().acceleration;
         for (j, &c) in view.command.iter().enumerate() {
             let change = c - self.command_before[j];
             let acceleration = change.abs() / view.dt;
             s.peak_acceleration = s.peak_acceleration.max(acceleration);
-            s.peak_acceleration_ratio = s.peak_acceleration_ratio.max(acceleration / self.acceleration[j]);
+            s.peak_acceleration_ratio = s.peak_acceleration_ratio.max(acceleration / limits[j]);
             let mut reversed = false;
             if change.abs() > CHATTER_STEP {
                 let direction = if change > 0.0 { 1 } else { -1 };

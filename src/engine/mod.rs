@@ -205,7 +205,7 @@ impl Engine {
             q: &self.q,
             qd: &self.qd,
             command: self.sim.command(),
-            acceleration: self.sim.config().acceleration_limits.then_some(self.model.roles().acceleration.as_slice()),
+            acceleration: self.sim.acceleration_limits(),
             poses: &self.poses,
             goal: self.task.goal(),
             dt: self.sim.config().control_dt(),

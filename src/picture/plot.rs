@@ -132,18 +132,20 @@ fn acceleration_panel(
     e: &RecordedEpisode,
     t_end: f64,
 ) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let limits = &e.model.roles().acceleration;
-    let over_limit = |i: usize| {
-        e.joints
-            .windows(2)
-            .filter_map(move |w| {
-                let dt = seconds(w[1].time_ns.saturating_sub(w[0].time_ns));
-                let change = w[1].command.get(i)? - w[0].command.get(i)?;
-                (dt > 0.0).then(|| (seconds(w[1].time_ns), change / dt / limits[i]))
-            })
-            .collect::<Vec<_>>()
-    };
-    let y = span((0..e.model.dof()).flat_map(|i| over_limit(i).into_iter().map(|(_, a)| a)).chain([-1.0, 1.0]));
+    // Per joint: (time, commanded acceleration over the joint's limit) at every tick.
+    let series: Vec<Vec<(f64, f64)>> = (e.model.roles().acceleration.iter().enumerate())
+        .map(|(i, limit)| {
+            e.joints
+                .windows(2)
+                .filter_map(|w| {
+                    let dt = seconds(w[1].time_ns.saturating_sub(w[0].time_ns));
+                    let change = w[1].command.get(i)? - w[0].command.get(i)?;
+                    (dt > 0.0).then(|| (seconds(w[1].time_ns), change / dt / limit))
+                })
+                .collect()
+        })
+        .collect();
+    let y = span(series.iter().flatten().map(|&(_, a)| a).chain([-1.0, 1.0]));
     let mut chart = ChartBuilder::on(area)
         .caption("commanded acceleration over its limit", ("sans-serif", 20))
         .margin(10)
@@ -154,8 +156,8 @@ fn acceleration_panel(
     for bound in [-1.0, 1.0] {
         chart.draw_series(DashedLineSeries::new([(0.0, bound), (t_end, bound)], 8, 5, RED.stroke_width(2)))?;
     }
-    for i in 0..e.model.dof() {
-        chart.draw_series(LineSeries::new(over_limit(i), joint_color(i).stroke_width(2)))?;
+    for (i, points) in series.into_iter().enumerate() {
+        chart.draw_series(LineSeries::new(points, joint_color(i).stroke_width(2)))?;
     }
     Ok(())
 }

@@ -134,19 +134,28 @@ impl Sim {
         for ((c, &v), lim) in self.command.iter_mut().zip(qdot).zip(&self.limits) {
             *c = v.clamp(-lim.velocity, lim.velocity);
         }
+        // The fields, not `acceleration_limits()`, so the command can be borrowed apart.
         if self.config.acceleration_limits {
             let dt = self.config.control_dt();
+            let accel = &self.model.roles().acceleration;
             let limited = crate::model::acceleration::limit(
                 &mut self.command,
                 &self.previous,
                 &self.q_now,
                 &self.limits,
-                &self.model.roles().acceleration,
+                accel,
                 dt,
             );
             self.limited_ticks += usize::from(limited);
         }
         Ok(())
+    }
+
+    /// Each joint's acceleration limit (rad/s² or m/s², model order; the robot profile's)
+    /// when [`SimConfig::acceleration_limits`] is on, which [`Sim::apply`] holds every
+    /// command to; `None` when it is off.
+    pub fn acceleration_limits(&self) -> Option<&[f64]> {
+        self.config.acceleration_limits.then_some(self.model.roles().acceleration.as_slice())
     }
 
     /// Control ticks since the last reset whose command the acceleration limits changed
