@@ -16,6 +16,8 @@ pub(crate) struct Clik {
     pub jacobian: DMatrix<f64>,
     pub solver: DampedInverse,
     mask: Option<Vec<bool>>,
+    /// J q̇ of the command in force (k entries; [`Clik::limit_reference_change`]).
+    followed: Vec<f64>,
 }
 
 /// What evaluating the objective gave.
@@ -47,6 +49,7 @@ impl Clik {
             jacobian: DMatrix::zeros(k, n),
             solver: DampedInverse::new(k, n),
             mask: None,
+            followed: vec![0.0; k],
         }
     }
 
@@ -79,6 +82,32 @@ impl Clik {
             error_norm: self.error.iter().map(|e| e * e).sum::<f64>().sqrt(),
             manipulability: task_manipulability(&self.jacobian, k),
         })
+    }
+
+    /// Limits how fast the reference may change: with u = J q̇ₖ₋₁ the task velocity the
+    /// command in force `command` (rad/s) gives, the reference v becomes
+    /// u + min(1, `most` / ‖v − u‖)(v − u), so it asks at most `most` (m/s per tick for
+    /// the hand position: a task acceleration × Δt) more than the arm already does, in
+    /// the direction it asked. A reference the arm can follow within its acceleration
+    /// limits keeps a solver's optimum inside them, instead of pinned to their corners
+    /// and jumping between them from tick to tick (bang-bang chatter). Nothing changes
+    /// when `command` does not have n entries or `most` is not positive and finite.
+    pub fn limit_reference_change(&mut self, command: &[f64], most: f64) {
+        let n = self.jacobian.ncols();
+        if command.len() != n || !(most > 0.0 && most.is_finite()) {
+            return;
+        }
+        let mut gap2 = 0.0;
+        for (r, (u, v)) in self.followed.iter_mut().zip(&self.reference).enumerate() {
+            *u = self.jacobian.row(r).iter().zip(command).map(|(j, c)| j * c).sum();
+            gap2 += (v - *u).powi(2);
+        }
+        let gap = gap2.sqrt();
+        if gap > most {
+            for (v, u) in self.reference.iter_mut().zip(&self.followed) {
+                *v = u + most / gap * (*v - u);
+            }
+        }
     }
 
     /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference. False if the system is singular (λ = 0) or

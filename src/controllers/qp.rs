@@ -17,9 +17,15 @@ const MAX_DAMPERS: usize = 16;
 /// One tick solves, for the joint velocity q̇ (rad/s),
 ///
 /// minimise ½ w ‖J q̇ − v‖² + ½ μ ‖q̇‖² + ½ λ ‖q̇ − q̇ₖ₋₁‖², v = ẋ_d + K e (the hand
-/// task, least squares: the task is a soft objective, its residual the slack; λ, the
-/// param `smoothing`, puts a cost on changing the last tick's command, against the
-/// zig-zag of a command pressed against its bounds; [`Qp::DEFAULT_SMOOTHING`]),
+/// task, least squares: the task is a soft objective, its residual the slack; μ, the
+/// param `damping`, damps the null-space motion the task leaves free; λ, the param
+/// `smoothing`, puts a cost on changing the last tick's command, against the zig-zag of
+/// a command pressed against its bounds; [`Qp::DEFAULT_DAMPING`], [`Qp::DEFAULT_SMOOTHING`]).
+/// With acceleration limits in force, v may also change by at most A·Δt (m/s) a tick
+/// from the hand velocity the command in force gives, A the param `task_acceleration`
+/// ([`Qp::DEFAULT_TASK_ACCELERATION`], m/s²; `Clik::limit_reference_change`): a
+/// reference the arm can follow keeps the optimum inside the acceleration bounds
+/// instead of jumping between their corners,
 ///
 /// subject to
 /// - joint velocity limits and position limits over the next step:
@@ -56,6 +62,8 @@ pub struct Qp {
     pub active_set: bool,
     /// Smoothing λ: weight of ‖q̇ − q̇ₖ₋₁‖² (0 = off).
     pub smoothing: f64,
+    /// A (m/s²): how fast the hand reference may change under acceleration limits (0 = off).
+    pub task_acceleration: f64,
     /// The last tick's command q̇ₖ₋₁ (rad/s; 0 at the start of an episode).
     previous: DVector<f64>,
     clik: Clik,
@@ -80,12 +88,22 @@ impl std::fmt::Debug for Qp {
 }
 
 impl Qp {
-    /// Default smoothing λ. Measured over the 20-seed eval grid with acceleration limits
-    /// (docs/physics.md): 0.01 halves the chatter on `reach`, `obstacle_window` and
-    /// `unreachable` against 0 and lifts `unreachable` from 15 to 95–100 %; 0.1 and more
-    /// stop the contact tasks' force loop (`slide` 95 → 0 %). Recordings made before
-    /// the default replay with 0 ([`Controller::recorded_default`]).
-    pub const DEFAULT_SMOOTHING: f64 = 0.01;
+    /// Default velocity damping μ. With the smoothing below, μ is what stops the
+    /// null-space motion the task leaves free; 1e-3 let it slosh from joint to joint
+    /// against the acceleration bounds (docs/physics.md, "Chatter").
+    pub const DEFAULT_DAMPING: f64 = 0.03;
+
+    /// Default smoothing λ, chosen with μ and A over the 20-seed eval grid under
+    /// acceleration limits (docs/physics.md, "Chatter"). Recordings made before the
+    /// parameter existed replay with 0 ([`Controller::recorded_default`]).
+    pub const DEFAULT_SMOOTHING: f64 = 0.1;
+
+    /// Default A (m/s²), how fast the hand reference may change under acceleration
+    /// limits: 10 keeps every QP cell of the eval grid at ≤ 3 reversals per joint per
+    /// second, 15 lets `obstacle_wall` chatter again, 5 makes the arm too slow for
+    /// `unreachable` and `slide` (docs/physics.md, "Chatter"). Recordings made before it
+    /// replay with 0, off.
+    pub const DEFAULT_TASK_ACCELERATION: f64 = 10.0;
 
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
     pub fn new(model: &RobotModel) -> Result<Self> {
@@ -93,12 +111,13 @@ impl Qp {
         Ok(Self {
             gain: 5.0,
             task_weight: 1.0,
-            damping: 1e-3,
+            damping: Self::DEFAULT_DAMPING,
             influence,
             safety: 0.03,
             damper_gain: 0.5,
             active_set: true,
             smoothing: Self::DEFAULT_SMOOTHING,
+            task_acceleration: Self::DEFAULT_TASK_ACCELERATION,
             previous: DVector::zeros(model.dof()),
             clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
@@ -142,6 +161,12 @@ impl Controller for Qp {
                 doc: "λ on ‖q̇ − q̇ₖ₋₁‖²: a cost on changing the command, against chatter (0 = off)",
             },
             Param {
+                name: "task_acceleration",
+                value: self.task_acceleration,
+                unit: "m/s²",
+                doc: "A: under acceleration limits the hand reference changes by at most A·Δt a tick (0 = off)",
+            },
+            Param {
                 name: "active_set",
                 value: f64::from(u8::from(self.active_set)),
                 unit: "",
@@ -162,6 +187,7 @@ impl Controller for Qp {
             "safety" => self.safety = positive(name, value, true)?,
             "damper_gain" => self.damper_gain = positive(name, value, false)?,
             "smoothing" => self.smoothing = positive(name, value, true)?,
+            "task_acceleration" => self.task_acceleration = positive(name, value, true)?,
             "active_set" if value == 0.0 || value == 1.0 => self.active_set = value == 1.0,
             "active_set" => {
                 return Err(crate::Error::InvalidValue {
@@ -179,7 +205,7 @@ impl Controller for Qp {
     }
 
     fn recorded_default(&self, name: &str) -> Option<f64> {
-        (name == "smoothing").then_some(0.0)
+        matches!(name, "smoothing" | "task_acceleration").then_some(0.0)
     }
 
     fn validate(&self) -> Result<()> {
@@ -207,6 +233,9 @@ impl Controller for Qp {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
+        if input.acceleration.is_some() {
+            self.clik.limit_reference_change(input.command, self.task_acceleration * input.dt);
+        }
         let m = self.build(input);
         let solved = if self.active_set {
             // The start: the command in force moved into the bounds (a point the
