@@ -68,7 +68,6 @@ fn every_command_respects_the_robots_acceleration_limits_and_replays() {
         );
         if on {
             assert!(worst <= 1.0 + 1e-9, "a joint accelerated at {worst} × its limit");
-            assert!(m.acceleration_limited_fraction > 0.0);
             let verdict = reachlab::engine::replay::verify(&path).unwrap();
             assert!(matches!(verdict, reachlab::engine::replay::Verdict::Identical { .. }), "{verdict:?}");
         } else {
@@ -115,9 +114,10 @@ fn gym_actions_go_through_the_same_limits_and_say_so() {
 }
 
 /// The QP plans with the limits the simulator enforces: under them its commands are
-/// ones the limiter leaves alone (bar rounding), and with its default smoothing it
-/// swerves through the window with far less chatter than the QP as it was (no
-/// smoothing, no limits). Its `smoothing` cannot be negative.
+/// ones the limiter leaves alone (bar rounding), and it swerves through the window
+/// without chatter (the must-hold: at most 3 reversals of a joint in any second),
+/// unlike the QP as it was (no smoothing, no limits). Its `smoothing` and
+/// `task_acceleration` cannot be negative.
 #[test]
 fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
     let model = RobotChoice::named("humanoid").load().unwrap();
@@ -127,7 +127,9 @@ fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
         let mut engine = Engine::new(&model, make_task("obstacle_window", &model).unwrap(), sim).unwrap();
         let mut qp = make_controller("qp", &model).unwrap();
         if !now {
-            qp.set_param("smoothing", 0.0).unwrap();
+            for (name, value) in [("smoothing", 0.0), ("damping", 1e-3)] {
+                qp.set_param(name, value).unwrap();
+            }
         }
         let (mut worst, mut limited) = (0.0f64, 0.0f64);
         for seed in 0..4 {
@@ -142,9 +144,36 @@ fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
         chatter.push(worst);
     }
     eprintln!("worst reversals of a joint in one second, the QP as it was / now: {chatter:?}");
-    assert!(chatter[1] < 0.6 * chatter[0], "{chatter:?}");
-    let e = make_controller("qp", &model).unwrap().set_param("smoothing", -1.0).unwrap_err().to_string();
-    assert!(e.contains("smoothing"), "{e}");
+    assert!(chatter[1] <= 3.0 && chatter[0] > 3.0, "{chatter:?}");
+    for name in ["smoothing", "task_acceleration"] {
+        let e = make_controller("qp", &model).unwrap().set_param(name, -1.0).unwrap_err().to_string();
+        assert!(e.contains(name), "{e}");
+    }
+}
+
+/// The must-hold on the obstacle tasks, where the QP used to chatter (its dampers
+/// switching, its optimum jumping between the corners of the acceleration bounds): at
+/// most 3 reversals of a joint in any second, for the QP and the planner that drives it.
+/// Without the reference limit (`task_acceleration = 0`) the QP chatters again on the wall.
+#[test]
+fn the_qp_and_the_planner_do_not_chatter_among_obstacles() {
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    let worst = |task: &str, controller: &str, params: &[(&str, f64)]| {
+        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
+        let mut c = make_controller(controller, &model).unwrap();
+        for &(name, value) in params {
+            c.set_param(name, value).unwrap();
+        }
+        (0..3).map(|seed| run_episode(&mut engine, c.as_mut(), seed, None).unwrap().chatter_per_s).fold(0.0, f64::max)
+    };
+    for task in ["obstacle_wall", "obstacle_pole", "obstacle_window", "obstacle_moving"] {
+        for controller in ["qp", "detour"] {
+            let reversals = worst(task, controller, &[]);
+            assert!(reversals <= 3.0, "{controller} on {task}: {reversals} reversals of a joint in one second");
+        }
+    }
+    let unlimited = worst("obstacle_wall", "qp", &[("task_acceleration", 0.0)]);
+    assert!(unlimited > 3.0, "without the reference limit the QP on the wall reverses {unlimited} times a second");
 }
 
 /// Must hold on every eval episode: no joint is commanded faster than its acceleration

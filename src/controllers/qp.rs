@@ -21,11 +21,12 @@ const MAX_DAMPERS: usize = 16;
 /// param `damping`, damps the null-space motion the task leaves free; λ, the param
 /// `smoothing`, puts a cost on changing the last tick's command, against the zig-zag of
 /// a command pressed against its bounds; [`Qp::DEFAULT_DAMPING`], [`Qp::DEFAULT_SMOOTHING`]).
-/// With acceleration limits in force, v may also change by at most A·Δt (m/s) a tick
-/// from the hand velocity the command in force gives, A the param `task_acceleration`
-/// ([`Qp::DEFAULT_TASK_ACCELERATION`], m/s²; `Clik::limit_reference_change`): a
-/// reference the arm can follow keeps the optimum inside the acceleration bounds
-/// instead of jumping between their corners,
+/// With acceleration limits in force and a damper in play, v may also change by at most
+/// A·Δt (m/s) a tick from the hand velocity the command in force gives, A the param
+/// `task_acceleration` ([`Qp::DEFAULT_TASK_ACCELERATION`], m/s²;
+/// `Clik::limit_reference_change`): a reference the arm can follow keeps the optimum
+/// inside the acceleration bounds instead of jumping between their corners as the
+/// dampers switch,
 ///
 /// subject to
 /// - joint velocity limits and position limits over the next step:
@@ -99,10 +100,10 @@ impl Qp {
     pub const DEFAULT_SMOOTHING: f64 = 0.1;
 
     /// Default A (m/s²), how fast the hand reference may change under acceleration
-    /// limits: 10 keeps every QP cell of the eval grid at ≤ 3 reversals per joint per
-    /// second, 15 lets `obstacle_wall` chatter again, 5 makes the arm too slow for
-    /// `unreachable` and `slide` (docs/physics.md, "Chatter"). Recordings made before it
-    /// replay with 0, off.
+    /// limits while a damper is in play: 10 keeps the QP's obstacle cells of the eval
+    /// grid at ≤ 3 reversals per joint per second, 15 lets `obstacle_wall` chatter again.
+    /// Applied without dampers too it costs `slide`, `unreachable` and `push` 10–25
+    /// points (docs/physics.md, "Chatter"). Recordings made before it replay with 0, off.
     pub const DEFAULT_TASK_ACCELERATION: f64 = 10.0;
 
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
@@ -164,7 +165,7 @@ impl Controller for Qp {
                 name: "task_acceleration",
                 value: self.task_acceleration,
                 unit: "m/s²",
-                doc: "A: under acceleration limits the hand reference changes by at most A·Δt a tick (0 = off)",
+                doc: "A: under acceleration limits, with a damper in play, the hand reference changes by at most A·Δt a tick (0 = off)",
             },
             Param {
                 name: "active_set",
@@ -233,9 +234,6 @@ impl Controller for Qp {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
-        if input.acceleration.is_some() {
-            self.clik.limit_reference_change(input.command, self.task_acceleration * input.dt);
-        }
         let m = self.build(input);
         let solved = if self.active_set {
             // The start: the command in force moved into the bounds (a point the
@@ -272,7 +270,8 @@ impl Controller for Qp {
 impl Qp {
     /// Fills P = w JᵀJ + (μ + λ) I, c = −w Jᵀ v − λ q̇ₖ₋₁ and the constraint rows A q̇ ≤ b:
     /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
-    /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, [lo, hi] are
+    /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, v is limited
+    /// to A·Δt from J q̇ₖ₋₁ when there is a damper, [lo, hi] are
     /// [`acceleration::bounds`] around it, each damper's approach is also at most the
     /// speed that brakes before d_s at a_d = ½ Σⱼ |∂d/∂qⱼ| aⱼ (half the rate at which the
     /// joints' limits aⱼ can change ḋ; [`acceleration::braking_speed`]), and a damper the
@@ -281,10 +280,14 @@ impl Qp {
     /// the number of constraint rows.
     fn build(&mut self, input: &ControlInput) -> usize {
         let n = self.p.nrows();
+        let rows = self.distances.rows(input);
         let previous = match input.acceleration {
             Some(_) => input.command,
             None => self.previous.as_slice(),
         };
+        if input.acceleration.is_some() && !rows.is_empty() {
+            self.clik.limit_reference_change(previous, self.task_acceleration * input.dt);
+        }
         let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
         for (row, &before) in previous.iter().enumerate() {
             for col in 0..n {
@@ -308,7 +311,6 @@ impl Qp {
             self.a[(n + i, i)] = -1.0;
             self.b[n + i] = -lo;
         }
-        let rows = self.distances.rows(input);
         for (k, r) in rows.iter().enumerate() {
             let row = 2 * n + k;
             for col in 0..n {
