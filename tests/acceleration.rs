@@ -197,3 +197,26 @@ fn every_controller_on_every_task_stays_within_the_acceleration_limits() {
         }
     }
 }
+
+/// The QP's weights are tuned on the humanoid and scale with the arm: μ and λ with its
+/// size s (the mean squared singular value of the hand Jacobian at rest, over the
+/// humanoid's), A with √s, so a small arm is not damped into a crawl.
+#[test]
+fn the_qps_defaults_scale_with_the_size_of_the_arm() {
+    use reachlab::controllers::{Qp, arm_size};
+    let param = |c: &dyn reachlab::controllers::Controller, name: &str| {
+        c.params().into_iter().find(|p| p.name == name).map(|p| p.value).unwrap()
+    };
+    let humanoid = RobotChoice::named("humanoid").load().unwrap();
+    assert_eq!(arm_size(&humanoid).unwrap(), 1.0);
+    let qp = make_controller("qp", &humanoid).unwrap();
+    assert_eq!(param(qp.as_ref(), "damping"), Qp::DEFAULT_DAMPING);
+    assert_eq!(param(qp.as_ref(), "smoothing"), Qp::DEFAULT_SMOOTHING);
+    let panda = RobotChoice::named("panda").load().unwrap();
+    let s = arm_size(&panda).unwrap();
+    assert!(s > 0.2 && s < 1.0, "the Panda's hand Jacobian is smaller than the humanoid's: {s}");
+    let qp = make_controller("qp", &panda).unwrap();
+    assert!((param(qp.as_ref(), "damping") - Qp::DEFAULT_DAMPING * s).abs() < 1e-12);
+    assert!((param(qp.as_ref(), "smoothing") - Qp::DEFAULT_SMOOTHING * s).abs() < 1e-12);
+    assert!((param(qp.as_ref(), "task_acceleration") - Qp::DEFAULT_TASK_ACCELERATION * s.sqrt()).abs() < 1e-12);
+}

@@ -190,11 +190,7 @@ fn five_arms_reach_avoid_the_pole_and_push_and_their_recordings_replay() {
             100.0 * push
         );
         assert!(reach >= 0.9, "{arm}: reach with dls {reach}");
-        // The SO-101 (a 0.35 m arm) times out 1–4 cm short of the goal in half its pole
-        // episodes since the QP's reference limit (task_acceleration 10 m/s², tuned on
-        // the humanoid; 15 gives it 100 %): a limit that scales with the arm is open work.
-        let least = if arm == "so101" { 0.5 } else { 0.6 };
-        assert!(pole >= least, "{arm}: obstacle_pole with qp {pole}");
+        assert!(pole >= 0.6, "{arm}: obstacle_pole with qp {pole}");
         if model.profile().arm_joints.len() < 6 {
             let e = reachlab::tasks::make_task("reach_pose", &model).err().map(|e| e.to_string()).unwrap_or_default();
             assert!(e.contains("6 degrees of freedom") && e.contains("use `reach`"), "{arm}: reach_pose: {e}");

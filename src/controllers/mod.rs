@@ -31,7 +31,7 @@ pub use nullspace::{NullSpace, NullSpaceForm};
 pub use objectives::{DistanceRow, Gaze, HandPose, HandPosition, JointLimits, ObstacleDistance, Posture};
 pub use pinv::Pinv;
 pub use priority::Priority;
-pub use qp::Qp;
+pub use qp::{Qp, arm_size};
 pub use transpose::Transpose;
 
 use crate::error::{Error, Result, join_names};
