@@ -220,3 +220,20 @@ fn the_qps_defaults_scale_with_the_size_of_the_arm() {
     assert!((param(qp.as_ref(), "smoothing") - Qp::DEFAULT_SMOOTHING * s).abs() < 1e-12);
     assert!((param(qp.as_ref(), "task_acceleration") - Qp::DEFAULT_TASK_ACCELERATION * s.sqrt()).abs() < 1e-12);
 }
+
+/// dls limits its hand reference the same way: at an unreachable target the stretched
+/// arm no longer swings a joint every tick (seed 18 swung 50 times a second without it).
+#[test]
+fn dls_holds_the_stretched_arm_still_at_an_unreachable_target() {
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), SimConfig::default()).unwrap();
+    let mut chatter = vec![];
+    for a in [reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION, 0.0] {
+        let mut dls = make_controller("dls", &model).unwrap();
+        dls.set_param("task_acceleration", a).unwrap();
+        chatter.push(run_episode(&mut engine, dls.as_mut(), 18, None).unwrap().chatter_per_s);
+    }
+    assert!(chatter[0] <= 3.0 && chatter[1] > 3.0, "reversals with and without the limit: {chatter:?}");
+    let e = make_controller("dls", &model).unwrap().set_param("task_acceleration", -1.0).unwrap_err().to_string();
+    assert!(e.contains("task_acceleration"), "{e}");
+}

@@ -199,11 +199,14 @@ fn the_ball_falls_and_the_cube_moves_in_the_simulation() {
 }
 
 /// The farthest a link was from the scene (m, from parry) after a step that reported a
-/// robot–scene contact, over seeds 0–9 of `task` under `dls`.
+/// robot–scene contact, over seeds 0–9 of `task` under `dls` (without its reference
+/// limit, the driver the figures below were measured with: this checks the contacts,
+/// not the law).
 fn farthest_reported_touch(task: &str, config: SimConfig) -> f64 {
     let model = RobotModel::humanoid().unwrap();
     let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), config).unwrap();
     let mut c = make_controller("dls", &model).unwrap();
+    c.set_param("task_acceleration", 0.0).unwrap();
     let rollouts = (0..10).map(|seed| rollout(&mut engine, c.as_mut(), seed, 1000));
     rollouts.flat_map(|r| r.scene_contacts).filter(|c| c.0).map(|c| c.1).fold(f64::NEG_INFINITY, f64::max)
 }

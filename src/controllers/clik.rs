@@ -2,10 +2,12 @@
 //! q̇ = J* (ẋ_d + K e) with a damped inverse J* (CLIK, Siciliano).
 
 use super::{ControlInput, ControlReport, ControlStatus, Objective, clamp_to_limits};
+use crate::error::Result;
 use crate::ik::DampedInverse;
 use crate::model::RobotModel;
 use crate::model::manipulability;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Vector3};
+use std::sync::OnceLock;
 
 /// One objective with its buffers, and optionally a joint mask (columns outside the
 /// mask are zeroed, so only those joints move).
@@ -121,14 +123,17 @@ impl Clik {
         true
     }
 
-    /// The whole resolved-rate tick: evaluate, q̇ = J*(ẋ_d + K e) with the damping
-    /// `damping(w)` for manipulability w, clamp. Status `singular` when J Jᵀ cannot be
-    /// inverted or w < `singular_below`, `saturated` when clamped, `infeasible` when the
-    /// objective has no target or a buffer has the wrong size.
+    /// The whole resolved-rate tick: evaluate, under acceleration limits limit the
+    /// reference's change to `task_acceleration` × Δt ([`Clik::limit_reference_change`];
+    /// 0 = off), q̇ = J*(ẋ_d + K e) with the damping `damping(w)` for manipulability w,
+    /// clamp. Status `singular` when J Jᵀ cannot be inverted or w < `singular_below`,
+    /// `saturated` when clamped, `infeasible` when the objective has no target or a
+    /// buffer has the wrong size.
     pub fn command(
         &mut self,
         input: &ControlInput,
         gain: f64,
+        task_acceleration: f64,
         damping: impl Fn(f64) -> f64,
         singular_below: f64,
         qdot: &mut [f64],
@@ -138,6 +143,9 @@ impl Clik {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.evaluate(input, gain) else { return ControlReport::infeasible() };
+        if input.acceleration.is_some() {
+            self.limit_reference_change(input.command, task_acceleration * input.dt);
+        }
         let solved = self.solve(damping(eval.manipulability), qdot);
         let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
@@ -162,4 +170,30 @@ pub(crate) fn task_manipulability(j: &DMatrix<f64>, k: usize) -> f64 {
 /// ‖v‖ (Euclidean).
 pub(crate) fn norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The size of `model`'s arm for weights tuned on the humanoid (the QP's, the reference
+/// limit's), relative to it: s = s₀(model) / s₀(humanoid), s₀ = ‖J(q_rest)‖²_F / 3 the mean squared
+/// singular value of the hand-position Jacobian at the rest posture (m²/rad²). μ‖q̇‖² and
+/// λ‖q̇ − q̇ₖ₋₁‖² compete with ‖J q̇‖², so weights tuned on one arm scale with s on
+/// another (a 0.35 m SO-101 has s ≈ 0.15); a hand acceleration the joints give scales
+/// with √s. Exactly 1 for the humanoid.
+pub fn arm_size(model: &RobotModel) -> Result<f64> {
+    static HUMANOID: OnceLock<f64> = OnceLock::new();
+    let humanoid = match HUMANOID.get() {
+        Some(&s) => s,
+        None => {
+            let s = hand_jacobian_size(&RobotModel::humanoid()?)?;
+            *HUMANOID.get_or_init(|| s)
+        }
+    };
+    let own = hand_jacobian_size(model)?;
+    Ok(if own > 0.0 && humanoid > 0.0 { own / humanoid } else { 1.0 })
+}
+
+/// s₀ = ‖J(q_rest)‖²_F / 3 of the hand-position Jacobian (m²/rad²).
+fn hand_jacobian_size(model: &RobotModel) -> Result<f64> {
+    let hand = model.link_id(&model.profile().hand)?;
+    let j = model.jacobian(&model.roles().rest, hand, &Vector3::zeros())?;
+    Ok(j.rows(0, 3).iter().map(|x| x * x).sum::<f64>() / 3.0)
 }

@@ -23,6 +23,9 @@ pub struct Dls {
     pub adaptive_below: f64,
     /// Manipulability below which the status is `singular` (m³).
     pub singular_below: f64,
+    /// A (m/s²): under acceleration limits the hand reference changes by at most A·Δt
+    /// a tick from the hand velocity of the command in force (0 = off).
+    pub task_acceleration: f64,
     name: &'static str,
     clik: Clik,
 }
@@ -32,6 +35,11 @@ impl Dls {
     pub const DEFAULT_GAIN: f64 = 5.0;
     /// Default damping λ (m).
     pub const DEFAULT_LAMBDA: f64 = 0.05;
+    /// Default A (m/s²) on the humanoid (× √[`arm_size`](super::arm_size) on another
+    /// arm), as the QP's: it stops the stretched arm swinging at an unreachable target
+    /// (50 → 3 reversals of a joint in a second; docs/physics.md, "Chatter").
+    /// Recordings made before it replay with 0, off.
+    pub const DEFAULT_TASK_ACCELERATION: f64 = 10.0;
 
     /// A controller for the `hand` frame of `model` with constant damping.
     pub fn new(model: &RobotModel) -> Result<Self> {
@@ -40,6 +48,7 @@ impl Dls {
             lambda: Self::DEFAULT_LAMBDA,
             adaptive_below: 0.0,
             singular_below: 1e-3,
+            task_acceleration: Self::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
             name: "dls",
             clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
         })
@@ -89,6 +98,12 @@ impl Controller for Dls {
                 doc: "w₀: damp only where √det(J Jᵀ) < w₀, λ² = λ_max²(1 − (w/w₀)²); 0 = constant λ",
             },
             singular_below_param(self.singular_below),
+            Param {
+                name: "task_acceleration",
+                value: self.task_acceleration,
+                unit: "m/s²",
+                doc: "A: under acceleration limits the hand reference changes by at most A·Δt a tick (0 = off)",
+            },
         ]
     }
 
@@ -98,14 +113,19 @@ impl Controller for Dls {
             "lambda" => self.lambda = positive(name, value, true)?,
             "adaptive_below" => self.adaptive_below = positive(name, value, true)?,
             "singular_below" => self.singular_below = positive(name, value, true)?,
+            "task_acceleration" => self.task_acceleration = positive(name, value, true)?,
             _ => return Err(unknown_param(&self.params(), name)),
         }
         Ok(())
     }
 
+    fn recorded_default(&self, name: &str) -> Option<f64> {
+        (name == "task_acceleration").then_some(0.0)
+    }
+
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         let (lambda, w0) = (self.lambda, self.adaptive_below);
         let damping = |w: f64| Self::damping_for(lambda, w0, w);
-        self.clik.command(input, self.gain, damping, self.singular_below.max(w0), qdot)
+        self.clik.command(input, self.gain, self.task_acceleration, damping, self.singular_below.max(w0), qdot)
     }
 }

@@ -60,6 +60,6 @@ impl Controller for GazeController {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         let lambda = self.lambda;
-        self.clik.command(input, self.gain, |_| lambda, 0.0, qdot)
+        self.clik.command(input, self.gain, 0.0, |_| lambda, 0.0, qdot)
     }
 }

@@ -22,6 +22,7 @@ mod qp;
 mod transpose;
 
 pub use clamp::clamp_to_limits;
+pub use clik::arm_size;
 pub use detour::Detour;
 pub use dls::Dls;
 pub use extended::{Extended, widest_partition};
@@ -31,7 +32,7 @@ pub use nullspace::{NullSpace, NullSpaceForm};
 pub use objectives::{DistanceRow, Gaze, HandPose, HandPosition, JointLimits, ObstacleDistance, Posture};
 pub use pinv::Pinv;
 pub use priority::Priority;
-pub use qp::{Qp, arm_size};
+pub use qp::Qp;
 pub use transpose::Transpose;
 
 use crate::error::{Error, Result, join_names};

@@ -63,6 +63,6 @@ impl Controller for Pinv {
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        self.clik.command(input, self.gain, |_| 0.0, self.singular_below, qdot)
+        self.clik.command(input, self.gain, 0.0, |_| 0.0, self.singular_below, qdot)
     }
 }

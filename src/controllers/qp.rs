@@ -1,7 +1,7 @@
 //! Differential IK as a constrained convex QP (NEO / HARMONIOUS style).
 
 use super::active_set::{ActiveSet, ActiveSetFailure};
-use super::clik::{Clik, norm};
+use super::clik::{Clik, arm_size, norm};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, ObstacleDistance, Param};
 use super::{positive, unknown_param};
 use crate::error::Result;
@@ -9,8 +9,7 @@ use crate::model::RobotModel;
 use crate::model::acceleration;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
-use nalgebra::{DMatrix, DVector, Vector3};
-use std::sync::OnceLock;
+use nalgebra::{DMatrix, DVector};
 
 /// Largest number of link–obstacle dampers per tick (the closest pairs).
 const MAX_DAMPERS: usize = 16;
@@ -90,19 +89,19 @@ impl std::fmt::Debug for Qp {
 }
 
 impl Qp {
-    /// Default velocity damping μ on the humanoid (× [`arm_size`] on another arm). With
+    /// Default velocity damping μ on the humanoid (× [`arm_size`](super::arm_size) on another arm). With
     /// the smoothing below, μ is what stops the null-space motion the task leaves free;
     /// 1e-3 let it slosh from joint to joint against the acceleration bounds
     /// (docs/physics.md, "Chatter").
     pub const DEFAULT_DAMPING: f64 = 0.03;
 
-    /// Default smoothing λ on the humanoid (× [`arm_size`] on another arm), chosen with
+    /// Default smoothing λ on the humanoid (× [`arm_size`](super::arm_size) on another arm), chosen with
     /// μ and A over the 20-seed eval grid under
     /// acceleration limits (docs/physics.md, "Chatter"). Recordings made before the
     /// parameter existed replay with 0 ([`Controller::recorded_default`]).
     pub const DEFAULT_SMOOTHING: f64 = 0.1;
 
-    /// Default A (m/s²) on the humanoid (× √[`arm_size`] on another arm), how fast the
+    /// Default A (m/s²) on the humanoid (× √[`arm_size`](super::arm_size) on another arm), how fast the
     /// hand reference may change under acceleration limits while a damper is in play: 10 keeps the QP's obstacle cells of the eval
     /// grid at ≤ 3 reversals per joint per second, 15 lets `obstacle_wall` chatter again.
     /// Applied without dampers too it costs `slide`, `unreachable` and `push` 10–25
@@ -111,7 +110,7 @@ impl Qp {
 
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
     /// The defaults are the humanoid's; on another arm μ and λ scale with its size s
-    /// and A with √s ([`arm_size`]).
+    /// and A with √s ([`arm_size`](super::arm_size)).
     pub fn new(model: &RobotModel) -> Result<Self> {
         let influence = 0.15;
         let size = arm_size(model)?;
@@ -136,32 +135,6 @@ impl Qp {
             solver: ActiveSet::new(model.dof(), 2 * model.dof() + MAX_DAMPERS),
         })
     }
-}
-
-/// The size of `model`'s arm for the QP's weights, relative to the humanoid the defaults
-/// were tuned on: s = s₀(model) / s₀(humanoid), s₀ = ‖J(q_rest)‖²_F / 3 the mean squared
-/// singular value of the hand-position Jacobian at the rest posture (m²/rad²). μ‖q̇‖² and
-/// λ‖q̇ − q̇ₖ₋₁‖² compete with ‖J q̇‖², so weights tuned on one arm scale with s on
-/// another (a 0.35 m SO-101 has s ≈ 0.15); a hand acceleration the joints give scales
-/// with √s. Exactly 1 for the humanoid.
-pub fn arm_size(model: &RobotModel) -> Result<f64> {
-    static HUMANOID: OnceLock<f64> = OnceLock::new();
-    let humanoid = match HUMANOID.get() {
-        Some(&s) => s,
-        None => {
-            let s = hand_jacobian_size(&RobotModel::humanoid()?)?;
-            *HUMANOID.get_or_init(|| s)
-        }
-    };
-    let own = hand_jacobian_size(model)?;
-    Ok(if own > 0.0 && humanoid > 0.0 { own / humanoid } else { 1.0 })
-}
-
-/// s₀ = ‖J(q_rest)‖²_F / 3 of the hand-position Jacobian (m²/rad²).
-fn hand_jacobian_size(model: &RobotModel) -> Result<f64> {
-    let hand = model.link_id(&model.profile().hand)?;
-    let j = model.jacobian(&model.roles().rest, hand, &Vector3::zeros())?;
-    Ok(j.rows(0, 3).iter().map(|x| x * x).sum::<f64>() / 3.0)
 }
 
 impl Controller for Qp {
