@@ -173,11 +173,12 @@ pub(crate) fn norm(v: &[f64]) -> f64 {
 }
 
 /// The size of `model`'s arm for weights tuned on the humanoid (the QP's, the reference
-/// limit's), relative to it: s = s₀(model) / s₀(humanoid), s₀ = ‖J(q_rest)‖²_F / 3 the mean squared
-/// singular value of the hand-position Jacobian at the rest posture (m²/rad²). μ‖q̇‖² and
-/// λ‖q̇ − q̇ₖ₋₁‖² compete with ‖J q̇‖², so weights tuned on one arm scale with s on
-/// another (a 0.35 m SO-101 has s ≈ 0.15); a hand acceleration the joints give scales
-/// with √s. Exactly 1 for the humanoid.
+/// limit's), relative to it: s = s₀(model) / s₀(humanoid), s₀ = ‖J(q_rest)‖²_F / 3 the
+/// mean squared singular value of the hand-position Jacobian at the rest posture
+/// (m²/rad²). μ‖q̇‖² and λ‖q̇ − q̇ₖ₋₁‖² compete with ‖J q̇‖², so weights tuned on one arm
+/// scale with s on another; a hand acceleration the joints give scales with √s. Exactly
+/// 1 for the humanoid; 0.22 for the SO-101, 0.6 for the Panda, 0.8 for the UR5, 1.6 for
+/// the UR10.
 pub fn arm_size(model: &RobotModel) -> Result<f64> {
     static HUMANOID: OnceLock<f64> = OnceLock::new();
     let humanoid = match HUMANOID.get() {

@@ -56,10 +56,13 @@ impl Dls {
 
     /// `dls_pose`: the same law on the 6-row hand pose task (position, m, and orientation,
     /// rad; [`HandPose`]), for tasks that set a hand orientation. Its manipulability is in
-    /// m³·rad³, so `singular_below` defaults to 1e-4.
+    /// m³·rad³, so `singular_below` defaults to 1e-4; its reference is not limited
+    /// (`task_acceleration` 0: one hand acceleration does not bound a reference of m/s and
+    /// rad/s).
     pub fn pose(model: &RobotModel) -> Result<Self> {
         Ok(Self {
             singular_below: 1e-4,
+            task_acceleration: 0.0,
             name: "dls_pose",
             clik: Clik::new(Box::new(HandPose::new(model, &model.profile().hand)?), model),
             ..Self::new(model)?

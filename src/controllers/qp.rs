@@ -89,23 +89,24 @@ impl std::fmt::Debug for Qp {
 }
 
 impl Qp {
-    /// Default velocity damping μ on the humanoid (× [`arm_size`](super::arm_size) on another arm). With
-    /// the smoothing below, μ is what stops the null-space motion the task leaves free;
-    /// 1e-3 let it slosh from joint to joint against the acceleration bounds
-    /// (docs/physics.md, "Chatter").
+    /// Default velocity damping μ on the humanoid (× [`arm_size`](super::arm_size) on
+    /// another arm). With the smoothing below, μ is what stops the null-space motion the
+    /// task leaves free; 1e-3 let it slosh from joint to joint against the acceleration
+    /// bounds (docs/physics.md, "Chatter").
     pub const DEFAULT_DAMPING: f64 = 0.03;
 
-    /// Default smoothing λ on the humanoid (× [`arm_size`](super::arm_size) on another arm), chosen with
-    /// μ and A over the 20-seed eval grid under
-    /// acceleration limits (docs/physics.md, "Chatter"). Recordings made before the
-    /// parameter existed replay with 0 ([`Controller::recorded_default`]).
+    /// Default smoothing λ on the humanoid (× [`arm_size`](super::arm_size) on another
+    /// arm), chosen with μ and A over the 20-seed eval grid under acceleration limits
+    /// (docs/physics.md, "Chatter"). Recordings made before the parameter existed replay
+    /// with 0 ([`Controller::recorded_default`]).
     pub const DEFAULT_SMOOTHING: f64 = 0.1;
 
-    /// Default A (m/s²) on the humanoid (× √[`arm_size`](super::arm_size) on another arm), how fast the
-    /// hand reference may change under acceleration limits while a damper is in play: 10 keeps the QP's obstacle cells of the eval
-    /// grid at ≤ 3 reversals per joint per second, 15 lets `obstacle_wall` chatter again.
-    /// Applied without dampers too it costs `slide`, `unreachable` and `push` 10–25
-    /// points (docs/physics.md, "Chatter"). Recordings made before it replay with 0, off.
+    /// Default A (m/s²) on the humanoid (× √[`arm_size`](super::arm_size) on another
+    /// arm): how fast the hand reference may change under acceleration limits while a
+    /// damper is in play. 10 keeps the QP's obstacle cells of the eval grid at ≤ 3
+    /// reversals per joint per second, 15 lets `obstacle_wall` chatter again; applied
+    /// without dampers too it costs `slide`, `unreachable` and `push` 10–25 points
+    /// (docs/physics.md, "Chatter"). Recordings made before it replay with 0, off.
     pub const DEFAULT_TASK_ACCELERATION: f64 = 10.0;
 
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
@@ -275,9 +276,9 @@ impl Controller for Qp {
 impl Qp {
     /// Fills P = w JᵀJ + (μ + λ) I, c = −w Jᵀ v − λ q̇ₖ₋₁ and the constraint rows A q̇ ≤ b:
     /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
-    /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, v is limited
-    /// to A·Δt from J q̇ₖ₋₁ when there is a damper, [lo, hi] are
-    /// [`acceleration::bounds`] around it, each damper's approach is also at most the
+    /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, [lo, hi]
+    /// are [`acceleration::bounds`] around it, v asks at most A·Δt more than J q̇ₖ₋₁ when
+    /// there is a damper ([`Qp::DEFAULT_TASK_ACCELERATION`]), each damper's approach is also at most the
     /// speed that brakes before d_s at a_d = ½ Σⱼ |∂d/∂qⱼ| aⱼ (half the rate at which the
     /// joints' limits aⱼ can change ḋ; [`acceleration::braking_speed`]), and a damper the
     /// bounds cannot meet is relaxed to the least −ḋ they allow (its slack: brake as
