@@ -200,7 +200,7 @@ fn every_controller_on_every_task_stays_within_the_acceleration_limits() {
 
 /// The QP's weights are tuned on the humanoid and scale with the arm: μ and λ with its
 /// size s (the mean squared singular value of the hand Jacobian at rest, over the
-/// humanoid's), A with √s, so a small arm is not damped into a crawl.
+/// humanoid's), A with √s (dls's A too), so a small arm is not damped into a crawl.
 #[test]
 fn the_qps_defaults_scale_with_the_size_of_the_arm() {
     use reachlab::controllers::{Qp, arm_size};
@@ -219,6 +219,9 @@ fn the_qps_defaults_scale_with_the_size_of_the_arm() {
     assert!((param(qp.as_ref(), "damping") - Qp::DEFAULT_DAMPING * s).abs() < 1e-12);
     assert!((param(qp.as_ref(), "smoothing") - Qp::DEFAULT_SMOOTHING * s).abs() < 1e-12);
     assert!((param(qp.as_ref(), "task_acceleration") - Qp::DEFAULT_TASK_ACCELERATION * s.sqrt()).abs() < 1e-12);
+    let dls = make_controller("dls", &panda).unwrap();
+    let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION * s.sqrt();
+    assert!((param(dls.as_ref(), "task_acceleration") - limit).abs() < 1e-12);
 }
 
 /// dls limits its hand reference the same way: at an unreachable target the stretched

@@ -43,23 +43,25 @@ fn controller_ticks_and_kinematics_do_not_allocate() {
     let mut qdot = vec![0.0; model.dof()];
     let hand = model.roles().hand;
     // The QP and detour (which wraps it) are checked below, on their active-set path.
-    for name in CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n)) {
+    // With and without the acceleration limits (dls limits its reference under them).
+    let limits = [None, Some(model.roles().acceleration.as_slice())];
+    let others = CONTROLLERS.iter().filter(|n| !["qp", "detour"].contains(*n));
+    for (name, acceleration) in others.flat_map(|n| limits.map(|a| (*n, a))) {
         let mut controller = make_controller(name, &model).unwrap();
         model.forward_kinematics(&q, &mut poses).unwrap();
-        let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02);
+        let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02).with_acceleration(acceleration);
         controller.command(&input, &mut qdot); // warm-up
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..10 {
             controller.command(&input, &mut qdot);
         }
         let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        assert_eq!(count, 0, "{name}: {count} allocations in 10 ticks");
+        assert_eq!(count, 0, "{name} (limits {}): {count} allocations in 10 ticks", acceleration.is_some());
     }
     // The QP's active-set path (q̇ = 0 feasible) allocates nothing either, obstacles
     // and dampers included; only its Clarabel fallback does. So does the detour around
     // it once its plan is made (the first tick, the warm-up).
     // With and without the acceleration limits it plans with.
-    let limits = [None, Some(model.roles().acceleration.as_slice())];
     for (controller, name, acceleration) in ["qp", "detour"]
         .iter()
         .flat_map(|c| ["reach", "obstacle_pole", "obstacle_window"].map(|t| (*c, t)))

@@ -123,9 +123,9 @@ impl Clik {
         true
     }
 
-    /// The whole resolved-rate tick: evaluate, under acceleration limits limit the
-    /// reference's change to `task_acceleration` × Δt ([`Clik::limit_reference_change`];
-    /// 0 = off), q̇ = J*(ẋ_d + K e) with the damping `damping(w)` for manipulability w,
+    /// The whole resolved-rate tick: evaluate; under acceleration limits, let the
+    /// reference ask at most `task_acceleration` × Δt more than the command in force gives
+    /// ([`Clik::limit_reference_change`]; 0 = off); q̇ = J*(ẋ_d + K e) with the damping `damping(w)` for manipulability w,
     /// clamp. Status `singular` when J Jᵀ cannot be inverted or w < `singular_below`,
     /// `saturated` when clamped, `infeasible` when the objective has no target or a
     /// buffer has the wrong size.

@@ -44,8 +44,8 @@ const MAX_DAMPERS: usize = 16;
 /// default) or by Clarabel (interior point, pure Rust; param `active_set = 0`). The
 /// active set starts from rest, or under acceleration limits from the command in force;
 /// when that start violates a damper (a link already inside d_s, or closing in faster
-/// than it may), it has no start and that QP goes to Clarabel. Status `infeasible` (zero command) when no solution
-/// exists; `saturated` when a bound or damper is active.
+/// than it may), it has no start and that QP goes to Clarabel. Status `infeasible`
+/// (zero command) when no solution exists; `saturated` when a bound or damper is active.
 pub struct Qp {
     /// Task gain K (1/s).
     pub gain: f64,
@@ -63,7 +63,8 @@ pub struct Qp {
     pub active_set: bool,
     /// Smoothing λ: weight of ‖q̇ − q̇ₖ₋₁‖² (0 = off).
     pub smoothing: f64,
-    /// A (m/s²): how fast the hand reference may change under acceleration limits (0 = off).
+    /// A (m/s²): how fast the hand reference may change under acceleration limits while
+    /// a damper is in play (0 = off).
     pub task_acceleration: f64,
     /// The last tick's command q̇ₖ₋₁ (rad/s; 0 at the start of an episode).
     previous: DVector<f64>,
@@ -278,8 +279,8 @@ impl Qp {
     /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
     /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, [lo, hi]
     /// are [`acceleration::bounds`] around it, v asks at most A·Δt more than J q̇ₖ₋₁ when
-    /// there is a damper ([`Qp::DEFAULT_TASK_ACCELERATION`]), each damper's approach is also at most the
-    /// speed that brakes before d_s at a_d = ½ Σⱼ |∂d/∂qⱼ| aⱼ (half the rate at which the
+    /// there is a damper ([`Qp::DEFAULT_TASK_ACCELERATION`]), each damper's approach is
+    /// also at most the speed that brakes before d_s at a_d = ½ Σⱼ |∂d/∂qⱼ| aⱼ (half the rate at which the
     /// joints' limits aⱼ can change ḋ; [`acceleration::braking_speed`]), and a damper the
     /// bounds cannot meet is relaxed to the least −ḋ they allow (its slack: brake as
     /// hard as the arm can), so that no damper alone makes the QP infeasible. Returns
