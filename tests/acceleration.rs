@@ -23,6 +23,21 @@ fn a_change_is_scaled_as_a_whole_so_the_step_keeps_its_direction() {
 }
 
 #[test]
+fn a_command_on_a_bound_within_rounding_does_not_freeze_the_others() {
+    // The first joint was already commanded at its braking bound (the QP plans on it),
+    // and lands on it again 1e-12 over: that is rounding, not a change to scale, so the
+    // second joint still gets its whole change. Before, the factor was (hi − p)/change
+    // ≈ 0 and every joint's command froze for the tick.
+    let (q, dt, a) = ([0.9, 0.0], 0.02, 10.0);
+    let hi = acceleration::braking_speed(LIMITS.upper - q[0], a, dt);
+    let previous = [hi - 1e-15, 0.0];
+    let mut command = [hi + 1e-12, 0.15];
+    acceleration::limit(&mut command, &previous, &q, &[LIMITS; 2], &[a, a], dt);
+    assert!(command[0] <= hi, "{command:?}");
+    assert_eq!(command[1], 0.15, "the free joint's change was scaled: {command:?}");
+}
+
+#[test]
 fn a_joint_driven_at_its_stop_brakes_in_time_and_never_passes_it() {
     // Full speed toward the upper stop every tick, integrated: the joint slows down and
     // stops at the stop, whatever the acceleration limit and period.

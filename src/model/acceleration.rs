@@ -44,13 +44,16 @@ const ROUNDING: f64 = 1e-9;
 /// Moves `command` (one entry per joint) into [`bounds`] by scaling its change from
 /// `previous` with one factor s ∈ [0, 1] for every joint, so the step keeps its direction
 /// in joint space, then clamping each joint whose bounds exclude even its previous
-/// command. Returns whether the command changed by more than rounding.
+/// command. A joint that asks for its bound within rounding is clamped onto it and
+/// does not set s (else a planner landing 1e-12 over a bound its previous command sat
+/// on would freeze every joint's change). Returns whether the command changed by more
+/// than rounding.
 pub fn limit(command: &mut [f64], previous: &[f64], q: &[f64], limits: &[JointLimits], accel: &[f64], dt: f64) -> bool {
     let mut scale: f64 = 1.0;
     for j in 0..command.len() {
         let (lo, hi) = bounds(q[j], previous[j], &limits[j], accel[j], dt);
         let (p, change) = (previous[j], command[j] - previous[j]);
-        if p < lo || p > hi || change == 0.0 {
+        if p < lo || p > hi || change == 0.0 || (lo - ROUNDING..=hi + ROUNDING).contains(&command[j]) {
             continue;
         }
         let room = if change > 0.0 { hi - p } else { lo - p };
