@@ -237,21 +237,43 @@ fn the_qps_defaults_scale_with_the_size_of_the_arm() {
     let dls = make_controller("dls", &panda).unwrap();
     let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION * s.sqrt();
     assert!((param(dls.as_ref(), "task_acceleration") - limit).abs() < 1e-12);
+    let nullspace = make_controller("nullspace", &panda).unwrap();
+    assert!((param(nullspace.as_ref(), "task_acceleration") - limit).abs() < 1e-12);
 }
 
-/// dls limits its hand reference the same way: at an unreachable target the stretched
-/// arm no longer swings a joint every tick (seed 18 swung 50 times a second without it).
+/// dls and nullspace limit their hand reference the same way, and damp it enough: at an
+/// unreachable target the stretched arm no longer swings a joint every tick (seed 18
+/// swung 50 times a second under both before).
 #[test]
-fn dls_holds_the_stretched_arm_still_at_an_unreachable_target() {
+fn dls_and_nullspace_hold_the_stretched_arm_still_at_an_unreachable_target() {
     let model = RobotChoice::named("humanoid").load().unwrap();
     let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), SimConfig::default()).unwrap();
-    let mut chatter = vec![];
-    for a in [reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION, 0.0] {
-        let mut dls = make_controller("dls", &model).unwrap();
-        dls.set_param("task_acceleration", a).unwrap();
-        chatter.push(run_episode(&mut engine, dls.as_mut(), 18, None).unwrap().chatter_per_s);
+    let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION;
+    // nullspace needs its damping too: at the old λ = 0.02 the arm still swings.
+    for (law, params) in [
+        ("dls", vec![("task_acceleration", limit)]),
+        ("dls", vec![("task_acceleration", 0.0)]),
+        ("nullspace", vec![("task_acceleration", limit)]),
+        ("nullspace", vec![("task_acceleration", 0.0)]),
+        ("nullspace", vec![("lambda", 0.02)]),
+    ] {
+        let mut c = make_controller(law, &model).unwrap();
+        for &(name, value) in &params {
+            c.set_param(name, value).unwrap();
+        }
+        let still = c.params().iter().all(|p| match p.name {
+            "task_acceleration" => p.value == limit,
+            "lambda" => p.value >= 0.05,
+            _ => true,
+        });
+        let chatter = run_episode(&mut engine, c.as_mut(), 18, None).unwrap().chatter_per_s;
+        assert_eq!(chatter <= 3.0, still, "{law} {params:?}: {chatter} reversals of a joint in a second");
     }
-    assert!(chatter[0] <= 3.0 && chatter[1] > 3.0, "reversals with and without the limit: {chatter:?}");
-    let e = make_controller("dls", &model).unwrap().set_param("task_acceleration", -1.0).unwrap_err().to_string();
-    assert!(e.contains("task_acceleration"), "{e}");
+    for law in ["dls", "nullspace"] {
+        let e = make_controller(law, &model).unwrap().set_param("task_acceleration", -1.0).unwrap_err().to_string();
+        assert!(e.contains("task_acceleration"), "{e}");
+    }
+    let e = make_controller("todorov", &model).unwrap().set_param("task_acceleration", 1.0).unwrap_err().to_string();
+    assert!(e.contains("task_acceleration") && e.contains("gain"), "todorov has no reference to limit: {e}");
 }
+

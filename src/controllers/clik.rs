@@ -112,6 +112,15 @@ impl Clik {
         }
     }
 
+    /// Under acceleration limits (`input.acceleration`), [`Clik::limit_reference_change`]
+    /// against the command in force with `most` = `task_acceleration` (m/s²) × Δt;
+    /// nothing without them or with `task_acceleration` 0.
+    pub fn limit_reference_under(&mut self, input: &ControlInput, task_acceleration: f64) {
+        if input.acceleration.is_some() {
+            self.limit_reference_change(input.command, task_acceleration * input.dt);
+        }
+    }
+
     /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference. False if the system is singular (λ = 0) or
     /// `out` does not have n entries; `out` is then zero.
     pub fn solve(&mut self, lambda: f64, out: &mut [f64]) -> bool {
@@ -143,9 +152,7 @@ impl Clik {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.evaluate(input, gain) else { return ControlReport::infeasible() };
-        if input.acceleration.is_some() {
-            self.limit_reference_change(input.command, task_acceleration * input.dt);
-        }
+        self.limit_reference_under(input, task_acceleration);
         let solved = self.solve(damping(eval.manipulability), qdot);
         let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
@@ -159,6 +166,17 @@ impl Clik {
 pub(crate) fn singular_below_param(value: f64) -> super::Param {
     super::Param {
         name: "singular_below", value, unit: "m³", doc: "√det(J Jᵀ) below which the status is singular"
+    }
+}
+
+/// The `task_acceleration` parameter shared by the laws that limit their hand reference
+/// ([`Clik::limit_reference_under`]; m/s²).
+pub(crate) fn task_acceleration_param(value: f64) -> super::Param {
+    super::Param {
+        name: "task_acceleration",
+        value,
+        unit: "m/s²",
+        doc: "A: under acceleration limits the hand reference changes by at most A·Δt a tick (0 = off)",
     }
 }
 

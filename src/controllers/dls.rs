@@ -1,6 +1,6 @@
 //! Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_d + K e).
 
-use super::clik::{Clik, singular_below_param};
+use super::clik::{Clik, singular_below_param, task_acceleration_param};
 use super::{ControlInput, ControlReport, Controller, HandPose, HandPosition, Param};
 use super::{positive, unknown_param};
 use crate::error::Result;
@@ -101,12 +101,7 @@ impl Controller for Dls {
                 doc: "w₀: damp only where √det(J Jᵀ) < w₀, λ² = λ_max²(1 − (w/w₀)²); 0 = constant λ",
             },
             singular_below_param(self.singular_below),
-            Param {
-                name: "task_acceleration",
-                value: self.task_acceleration,
-                unit: "m/s²",
-                doc: "A: under acceleration limits the hand reference changes by at most A·Δt a tick (0 = off)",
-            },
+            task_acceleration_param(self.task_acceleration),
         ]
     }
 

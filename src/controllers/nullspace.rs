@@ -1,6 +1,6 @@
 //! Main task plus posture in its null space.
 
-use super::clik::{Clik, norm};
+use super::clik::{Clik, norm, task_acceleration_param};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param, Posture};
 use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
@@ -22,7 +22,10 @@ pub enum NullSpaceForm {
 /// moves the redundant joints (13 DoF against 3 task rows) without, to first order,
 /// moving the hand: N = I − J⁺J is the exact projector (J N = 0), while the task term
 /// uses the damped J*. At a singularity, where J⁺ does not exist, N comes from the damped
-/// inverse and the status is `singular`.
+/// inverse and the status is `singular`. The projected form limits its hand reference
+/// under acceleration limits as [`Dls`](super::Dls) does (`task_acceleration`), and damps
+/// it with λ = 0.06 m: with both, the stretched arm at an unreachable target no longer
+/// swings a joint every tick (50 → 3 reversals a second; docs/physics.md, "Chatter").
 #[derive(Debug)]
 pub struct NullSpace {
     form: NullSpaceForm,
@@ -32,6 +35,10 @@ pub struct NullSpace {
     pub posture_gain: f64,
     /// Damping λ of J* (m).
     pub lambda: f64,
+    /// A (m/s²), projected form only: under acceleration limits the hand reference
+    /// changes by at most A·Δt a tick from the hand velocity of the command in force
+    /// (0 = off; [`Dls::task_acceleration`](super::Dls::task_acceleration)).
+    pub task_acceleration: f64,
     clik: Clik,
     posture: Posture,
     projector: DMatrix<f64>,
@@ -41,6 +48,13 @@ pub struct NullSpace {
 }
 
 impl NullSpace {
+    /// Default damping λ of the projected form's J* (m). It was 0.02 until 2026-12-23
+    /// (recorded in every header, so older recordings replay as they ran): at the
+    /// stretched singular posture a damped step along the elbow has loop gain
+    /// K·Δt·e·c/λ² (e the unreachable part of the error, c the second-order lever of the
+    /// elbow), above 2 at λ = 0.02 and below it at 0.06.
+    pub const DEFAULT_LAMBDA: f64 = 0.06;
+
     /// A controller for the `hand` frame, posture toward the robot's rest posture ([`Roles::rest`](crate::model::Roles::rest)).
     pub fn new(model: &RobotModel, form: NullSpaceForm) -> Result<Self> {
         let n = model.dof();
@@ -51,7 +65,14 @@ impl NullSpace {
                 NullSpaceForm::Todorov => 20.0,
             },
             posture_gain: 1.0,
-            lambda: 0.02,
+            lambda: match form {
+                NullSpaceForm::Projected => Self::DEFAULT_LAMBDA,
+                NullSpaceForm::Todorov => 0.02,
+            },
+            task_acceleration: match form {
+                NullSpaceForm::Projected => super::Dls::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
+                NullSpaceForm::Todorov => 0.0,
+            },
             clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
             posture: Posture::new(model.roles().rest.clone()),
             projector: DMatrix::zeros(n, n),
@@ -85,7 +106,7 @@ impl Controller for NullSpace {
             NullSpaceForm::Projected => ("1/s", "K in q̇ = J*K e + N k(q_rest − q)"),
             NullSpaceForm::Todorov => ("rad/(m²·s)", "k₁ in u = k₁ Jᵀ(y* − y) + k₂ N(q* − q)"),
         };
-        vec![
+        let mut params = vec![
             Param { name: "gain", value: self.gain, unit, doc },
             Param {
                 name: "posture_gain",
@@ -96,7 +117,11 @@ impl Controller for NullSpace {
             Param {
                 name: "lambda", value: self.lambda, unit: "m", doc: "damping λ of J* = Jᵀ(J Jᵀ + λ² I)⁻¹"
             },
-        ]
+        ];
+        if self.form == NullSpaceForm::Projected {
+            params.push(task_acceleration_param(self.task_acceleration));
+        }
+        params
     }
 
     fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
@@ -104,9 +129,16 @@ impl Controller for NullSpace {
             "gain" => self.gain = positive(name, value, false)?,
             "posture_gain" => self.posture_gain = positive(name, value, true)?,
             "lambda" => self.lambda = positive(name, value, true)?,
+            "task_acceleration" if self.form == NullSpaceForm::Projected => {
+                self.task_acceleration = positive(name, value, true)?
+            }
             _ => return Err(unknown_param(&self.params(), name)),
         }
         Ok(())
+    }
+
+    fn recorded_default(&self, name: &str) -> Option<f64> {
+        (name == "task_acceleration").then_some(0.0)
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
@@ -117,6 +149,7 @@ impl Controller for NullSpace {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, gain) else { return ControlReport::infeasible() };
+        self.clik.limit_reference_under(input, self.task_acceleration);
         if !self.posture.evaluate(input, &mut self.posture_error, &mut self.posture_jacobian) {
             return ControlReport::infeasible();
         }
