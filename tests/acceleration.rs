@@ -277,3 +277,37 @@ fn dls_and_nullspace_hold_the_stretched_arm_still_at_an_unreachable_target() {
     assert!(e.contains("task_acceleration") && e.contains("gain"), "todorov has no reference to limit: {e}");
 }
 
+/// `push` moves its hand reference smoothly (`aim_frequency`): a phase change or a re-aim
+/// at the moving cube used to be a step that every law turned into a jump of its command
+/// (transpose reversed a joint 7 times in a second on seed 11); now the reference moves
+/// less than a centimetre a tick and the command no longer chatters.
+#[test]
+fn push_moves_its_hand_reference_smoothly_and_its_laws_do_not_chatter() {
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    for (frequency, smooth) in [("8", true), ("0", false)] {
+        let params = std::collections::BTreeMap::from([("aim_frequency".to_string(), frequency.to_string())]);
+        let task = reachlab::tasks::make_task_with("push", &model, &params).unwrap();
+        let mut engine = Engine::new(&model, task, SimConfig::default()).unwrap();
+        let mut transpose = make_controller("transpose", &model).unwrap();
+        let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(11);
+        engine.reset(&mut rng, 11, 0, transpose.as_mut(), &mut ()).unwrap();
+        let mut before = engine.task().goal().hand_position.unwrap();
+        let mut largest_step = 0.0f64;
+        while engine.is_running() {
+            engine.step(transpose.as_mut(), &mut ()).unwrap();
+            let now = engine.task().goal().hand_position.unwrap();
+            largest_step = largest_step.max((now - before).norm());
+            before = now;
+        }
+        let chatter = engine.metrics().chatter_per_s;
+        assert_eq!(
+            largest_step < 0.01,
+            smooth,
+            "aim_frequency {frequency}: the reference moved {largest_step} m in a tick"
+        );
+        assert_eq!(chatter <= 3.0, smooth, "aim_frequency {frequency}: {chatter} reversals of a joint in a second");
+    }
+    let bad = std::collections::BTreeMap::from([("aim_frequency".to_string(), "-1".to_string())]);
+    let e = reachlab::tasks::make_task_with("push", &model, &bad).err().unwrap().to_string();
+    assert!(e.contains("aim_frequency") && e.contains("≥ 0"), "{e}");
+}

@@ -8,7 +8,7 @@ use reachlab::RobotModel;
 use reachlab::controllers::{Controller, make_controller};
 use reachlab::engine::{Engine, Observer, StepEvent, run_episode};
 use reachlab::sim::SimConfig;
-use reachlab::tasks::{ERROR_UNITS, Outcome, TASKS, Task, TaskRng, make_task};
+use reachlab::tasks::{ERROR_UNITS, Outcome, TASKS, Task, TaskRng, make_task, make_task_with};
 
 /// One rollout of up to `max_steps` control steps: its outcome, per-step rewards, the
 /// observations (reset first), a hash of every state, and the initial configuration.
@@ -200,11 +200,13 @@ fn the_ball_falls_and_the_cube_moves_in_the_simulation() {
 
 /// The farthest a link was from the scene (m, from parry) after a step that reported a
 /// robot–scene contact, over seeds 0–9 of `task` under `dls` (without its reference
-/// limit, the driver the figures below were measured with: this checks the contacts,
-/// not the law).
+/// limit, and `push` with its reference jumping from point to point: the drivers the
+/// figures below were measured with; this checks the contacts, not the law or the task).
 fn farthest_reported_touch(task: &str, config: SimConfig) -> f64 {
     let model = RobotModel::humanoid().unwrap();
-    let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), config).unwrap();
+    let unsmoothed = std::collections::BTreeMap::from([("aim_frequency".to_string(), "0".to_string())]);
+    let params = if task == "push" { unsmoothed } else { Default::default() };
+    let mut engine = Engine::new(&model, make_task_with(task, &model, &params).unwrap(), config).unwrap();
     let mut c = make_controller("dls", &model).unwrap();
     c.set_param("task_acceleration", 0.0).unwrap();
     let rollouts = (0..10).map(|seed| rollout(&mut engine, c.as_mut(), seed, 1000));

@@ -90,7 +90,9 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
     }
     let section = |prefix: &str| section(header, prefix);
     let sim_config = recorded_sim_config(header)?;
-    let task = make_task_with(get("task")?, &model, &section("task."))?;
+    let mut task_params = section("task.");
+    crate::tasks::fill_recorded_defaults(get("task")?, &mut task_params);
+    let task = make_task_with(get("task")?, &model, &task_params)?;
     let seed_text = get("seed")?;
     let seed: u64 = seed_text.parse().map_err(|_| damaged(path, format!("its seed '{seed_text}' is not a number")))?;
     let mut rng = TaskRng::seed_from_u64(seed);
@@ -118,7 +120,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
             .map_err(|e| damaged(path, format!("its `{RESET_OPTIONS_KEY}` does not parse: {e}")))?,
     };
     let mut sim_scratch = Sim::new(&model, sim_config)?;
-    let mut scratch_task = make_task_with(get("task")?, &model, &section("task."))?;
+    let mut scratch_task = make_task_with(get("task")?, &model, &task_params)?;
     let mut q = vec![0.0; model.dof()];
     for _ in 0..episode_since_seed {
         scratch_task.reset(&mut rng, &mut sim_scratch, &mut q)?;

@@ -198,6 +198,21 @@ pub const TASKS: &[&str] = &[
     "singular_start",
 ];
 
+/// The settings added to a task after recordings were made without them, with the value
+/// those recordings ran with: (task, field, JSON value).
+const RECORDED_DEFAULTS: &[(&str, &str, &str)] = &[("push", "aim_frequency", "0.0")];
+
+/// Adds to `params` (a recorded header's `task.*` fields) every setting of `task` the
+/// recording lacks because it was added after it, with the value it ran with, so
+/// [`make_task_with`] rebuilds the task the recording ran and replay stays bit for bit.
+pub fn fill_recorded_defaults(task: &str, params: &mut std::collections::BTreeMap<String, String>) {
+    for &(name, field, value) in RECORDED_DEFAULTS {
+        if name == task && !params.contains_key(field) {
+            params.insert(field.into(), value.into());
+        }
+    }
+}
+
 /// Builds a task by registry name for `model` with its default settings.
 pub fn make_task(name: &str, model: &RobotModel) -> Result<Box<dyn Task>> {
     make_task_with(name, model, &std::collections::BTreeMap::new())

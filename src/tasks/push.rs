@@ -26,11 +26,25 @@ pub struct PushConfig {
     pub hold_time: f64,
     /// Episode time limit (s). Default 8.
     pub time_limit: f64,
+    /// ω (1/s): the hand reference follows the point its phase aims at as a critically
+    /// damped second-order system, r̈ = ω²(p − r) − 2ω ṙ, so a phase change or a re-aim
+    /// at the moving cube is a smooth move, not a step that every law turns into a jump
+    /// of its command. Default 8 (95 % of a step in 0.6 s); 0 = the reference jumps to
+    /// the point, as it did before 2026-12-23 (recordings without it replay so).
+    pub aim_frequency: f64,
 }
 
 impl Default for PushConfig {
     fn default() -> Self {
-        Self { half_size: 0.03, mass: 0.2, distance: [0.1, 0.15], tolerance: 0.03, hold_time: 0.25, time_limit: 8.0 }
+        Self {
+            half_size: 0.03,
+            mass: 0.2,
+            distance: [0.1, 0.15],
+            tolerance: 0.03,
+            hold_time: 0.25,
+            time_limit: 8.0,
+            aim_frequency: 8.0,
+        }
     }
 }
 
@@ -66,7 +80,8 @@ enum Phase {
 /// the cube to the goal, the hand goes above the line-up point c − u (h + 7 cm), down to
 /// it, then pushes with the target c − u h + 4 cm u, re-aimed at every tick from the
 /// cube's current position; if the cube slides off the push line by more than 2.5 cm the
-/// hand lifts and lines up again. Rewards: `cube_to_goal` = −horizontal distance (m),
+/// hand lifts and lines up again. The reference moves to each of these points smoothly
+/// (critically damped at `aim_frequency` ω = 8 /s), not in steps. Rewards: `cube_to_goal` = −horizontal distance (m),
 /// `hand_to_cube` = −distance (m), `success`. Goal: hand position = the reference, gaze
 /// point = the cube. Observation: cube position (m), goal − cube (m), hand − cube (m).
 #[derive(Debug, Clone)]
@@ -81,6 +96,8 @@ pub struct Push {
     phase: Phase,
     hold: Hold,
     goal: Goal,
+    /// ṙ of the smoothed hand reference (m/s; [`PushConfig::aim_frequency`]).
+    aim_velocity: Vector3<f64>,
     /// The humanoid's scene on this robot.
     workspace: Workspace,
 }
@@ -97,6 +114,7 @@ impl Push {
                 ("tolerance", positive(config.tolerance), "a distance > 0 m"),
                 ("hold_time", non_negative(config.hold_time), "a time ≥ 0 s"),
                 ("time_limit", positive(config.time_limit), "a time > 0 s"),
+                ("aim_frequency", non_negative(config.aim_frequency), "a frequency ≥ 0 1/s (0 = no smoothing)"),
             ],
             &config,
         )?;
@@ -111,6 +129,7 @@ impl Push {
             phase: Phase::Above,
             hold: Hold::default(),
             goal: Goal::default(),
+            aim_velocity: Vector3::zeros(),
             workspace: Workspace::of(model)?,
         })
     }
@@ -151,6 +170,17 @@ impl Push {
     fn cube_error(&self) -> f64 {
         (self.goal_centre - self.cube).xy().norm()
     }
+}
+
+/// One step of `dt` (s) of the critically damped r̈ = ω²(p − r) − 2ω ṙ toward a point `p`
+/// held for the step, solved exactly (stable at any ω·dt): with x = r − p,
+/// x(t) = (x₀ + (ṙ₀ + ω x₀) t) e^(−ωt) and ṙ(t) = (ṙ₀ − ω (ṙ₀ + ω x₀) t) e^(−ωt).
+/// Returns (r, ṙ) in m and m/s.
+fn follow(r: Vector3<f64>, v: Vector3<f64>, p: Vector3<f64>, omega: f64, dt: f64) -> (Vector3<f64>, Vector3<f64>) {
+    let x = r - p;
+    let rise = v + omega * x;
+    let decay = (-omega * dt).exp();
+    (p + (x + rise * dt) * decay, (v - omega * rise * dt) * decay)
 }
 
 impl Task for Push {
@@ -204,6 +234,7 @@ impl Task for Push {
         self.goal_centre = self.cube + distance * Vector3::new(heading.cos(), heading.sin(), 0.0);
         self.hand_at = model.frame_pose(q0, self.hand)?.translation.vector;
         self.phase = Phase::Above;
+        self.aim_velocity = Vector3::zeros();
         self.hold = Hold::default();
         let reference = self.reference();
         self.goal = Goal { hand_position: Some(reference), gaze_point: Some(self.cube), ..Goal::default() };
@@ -222,8 +253,16 @@ impl Task for Push {
         sim.add_object(marker("goal", Vector3::new(g.x, g.y, top), self.config.tolerance, TARGET_RGBA))
     }
 
-    fn update(&mut self, _time: f64, _sim: &mut Sim) -> Result<()> {
-        let reference = self.reference();
+    fn update(&mut self, _time: f64, sim: &mut Sim) -> Result<()> {
+        let aim = self.reference();
+        let reference = match self.goal.hand_position {
+            Some(r) if self.config.aim_frequency > 0.0 => {
+                let (r, v) = follow(r, self.aim_velocity, aim, self.config.aim_frequency, sim.config().control_dt());
+                self.aim_velocity = v;
+                r
+            }
+            _ => aim,
+        };
         self.goal.hand_position = Some(reference);
         self.goal.gaze_point = Some(self.cube);
         Ok(())
