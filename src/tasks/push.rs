@@ -6,7 +6,7 @@ use super::{Outcome, Task, TaskRng, TaskView, Workspace};
 use crate::error::Result;
 use crate::model::{Geometry, LinkId, RobotModel};
 use crate::scene::Goal;
-use crate::scene::{Body, SceneObject};
+use crate::scene::{Body, SceneObject, SmoothPoint};
 use crate::sim::Sim;
 use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -96,8 +96,8 @@ pub struct Push {
     phase: Phase,
     hold: Hold,
     goal: Goal,
-    /// ṙ of the smoothed hand reference (m/s; [`PushConfig::aim_frequency`]).
-    aim_velocity: Vector3<f64>,
+    /// The smoothed hand reference ([`PushConfig::aim_frequency`]).
+    aim: SmoothPoint,
     /// The humanoid's scene on this robot.
     workspace: Workspace,
 }
@@ -129,7 +129,7 @@ impl Push {
             phase: Phase::Above,
             hold: Hold::default(),
             goal: Goal::default(),
-            aim_velocity: Vector3::zeros(),
+            aim: SmoothPoint::at_rest(Vector3::zeros()),
             workspace: Workspace::of(model)?,
         })
     }
@@ -170,17 +170,6 @@ impl Push {
     fn cube_error(&self) -> f64 {
         (self.goal_centre - self.cube).xy().norm()
     }
-}
-
-/// One step of `dt` (s) of the critically damped r̈ = ω²(p − r) − 2ω ṙ toward a point `p`
-/// held for the step, solved exactly (stable at any ω·dt): with x = r − p,
-/// x(t) = (x₀ + (ṙ₀ + ω x₀) t) e^(−ωt) and ṙ(t) = (ṙ₀ − ω (ṙ₀ + ω x₀) t) e^(−ωt).
-/// Returns (r, ṙ) in m and m/s.
-fn follow(r: Vector3<f64>, v: Vector3<f64>, p: Vector3<f64>, omega: f64, dt: f64) -> (Vector3<f64>, Vector3<f64>) {
-    let x = r - p;
-    let rise = v + omega * x;
-    let decay = (-omega * dt).exp();
-    (p + (x + rise * dt) * decay, (v - omega * rise * dt) * decay)
 }
 
 impl Task for Push {
@@ -234,9 +223,9 @@ impl Task for Push {
         self.goal_centre = self.cube + distance * Vector3::new(heading.cos(), heading.sin(), 0.0);
         self.hand_at = model.frame_pose(q0, self.hand)?.translation.vector;
         self.phase = Phase::Above;
-        self.aim_velocity = Vector3::zeros();
         self.hold = Hold::default();
         let reference = self.reference();
+        self.aim = SmoothPoint::at_rest(reference);
         self.goal = Goal { hand_position: Some(reference), gaze_point: Some(self.cube), ..Goal::default() };
         common::standard_scene(sim, &ws)?;
         let mass = self.config.mass * ws.scale.powi(3); // the same density
@@ -255,14 +244,7 @@ impl Task for Push {
 
     fn update(&mut self, _time: f64, sim: &mut Sim) -> Result<()> {
         let aim = self.reference();
-        let reference = match self.goal.hand_position {
-            Some(r) if self.config.aim_frequency > 0.0 => {
-                let (r, v) = follow(r, self.aim_velocity, aim, self.config.aim_frequency, sim.config().control_dt());
-                self.aim_velocity = v;
-                r
-            }
-            _ => aim,
-        };
+        let reference = self.aim.follow(aim, self.config.aim_frequency, sim.config().control_dt());
         self.goal.hand_position = Some(reference);
         self.goal.gaze_point = Some(self.cube);
         Ok(())
