@@ -168,27 +168,46 @@ fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
 
 /// The must-hold on the obstacle tasks, where the QP used to chatter (its dampers
 /// switching, its optimum jumping between the corners of the acceleration bounds): at
-/// most 3 reversals of a joint in any second, for the QP and the planner that drives it.
-/// Without the reference limit (`task_acceleration = 0`) the QP chatters again on the wall.
+/// most 3 reversals of a joint in any second, for the QP and the planner that drives it,
+/// and at the unreachable target. Each part is needed: without the reference limit
+/// (`task_acceleration = 0`) the QP chatters again on the wall, without its limit away
+/// from dampers (`clear_task_acceleration = 0`) at the unreachable target, and the planner
+/// whose point jumps from waypoint to waypoint (`aim_frequency = 0`) in the window.
 #[test]
 fn the_qp_and_the_planner_do_not_chatter_among_obstacles() {
     let model = RobotChoice::named("humanoid").load().unwrap();
-    let worst = |task: &str, controller: &str, params: &[(&str, f64)]| {
+    let worst = |task: &str, controller: &str, params: &[(&str, f64)], seeds: &[u64]| {
         let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
         let mut c = make_controller(controller, &model).unwrap();
         for &(name, value) in params {
             c.set_param(name, value).unwrap();
         }
-        (0..3).map(|seed| run_episode(&mut engine, c.as_mut(), seed, None).unwrap().chatter_per_s).fold(0.0, f64::max)
+        let mut worst = 0.0f64;
+        for &seed in seeds {
+            worst = worst.max(run_episode(&mut engine, c.as_mut(), seed, None).unwrap().chatter_per_s);
+        }
+        worst
     };
     for task in ["obstacle_wall", "obstacle_pole", "obstacle_window", "obstacle_moving"] {
         for controller in ["qp", "detour"] {
-            let reversals = worst(task, controller, &[]);
+            let reversals = worst(task, controller, &[], &[0, 1, 2]);
             assert!(reversals <= 3.0, "{controller} on {task}: {reversals} reversals of a joint in one second");
         }
     }
-    let unlimited = worst("obstacle_wall", "qp", &[("task_acceleration", 0.0)]);
-    assert!(unlimited > 3.0, "without the reference limit the QP on the wall reverses {unlimited} times a second");
+    for (task, controller, param, seed) in [
+        ("obstacle_wall", "qp", "task_acceleration", 0),
+        ("unreachable", "qp", "clear_task_acceleration", 19),
+        ("obstacle_window", "detour", "aim_frequency", 0),
+    ] {
+        let with = worst(task, controller, &[], &[seed]);
+        let without = worst(task, controller, &[(param, 0.0)], &[seed]);
+        assert!(
+            with <= 3.0 && without > 3.0,
+            "{controller} on {task} seed {seed}: {with} reversals, {without} without {param}"
+        );
+    }
+    let e = make_controller("detour", &model).unwrap().set_param("aim_frequency", -1.0).unwrap_err().to_string();
+    assert!(e.contains("aim_frequency"), "{e}");
 }
 
 /// Must hold on every eval episode: no joint is commanded faster than its acceleration
@@ -234,6 +253,8 @@ fn the_qps_defaults_scale_with_the_size_of_the_arm() {
     assert!((param(qp.as_ref(), "damping") - Qp::DEFAULT_DAMPING * s).abs() < 1e-12);
     assert!((param(qp.as_ref(), "smoothing") - Qp::DEFAULT_SMOOTHING * s).abs() < 1e-12);
     assert!((param(qp.as_ref(), "task_acceleration") - Qp::DEFAULT_TASK_ACCELERATION * s.sqrt()).abs() < 1e-12);
+    let clear = Qp::DEFAULT_CLEAR_TASK_ACCELERATION * s.sqrt();
+    assert!((param(qp.as_ref(), "clear_task_acceleration") - clear).abs() < 1e-12);
     let dls = make_controller("dls", &panda).unwrap();
     let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION * s.sqrt();
     assert!((param(dls.as_ref(), "task_acceleration") - limit).abs() < 1e-12);

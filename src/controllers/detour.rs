@@ -5,7 +5,7 @@
 use super::{ControlInput, ControlReport, Controller, Param, positive, set_inner_param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
-use crate::scene::{Goal, Obstacle};
+use crate::scene::{Goal, Obstacle, SmoothPoint};
 use nalgebra::Vector3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -27,7 +27,10 @@ const MAX_WAYPOINTS: usize = 64;
 /// target, skipping ahead as soon as a later one is in clear view. It replans when the
 /// target moves by more than a cell or the way to the next waypoint gets blocked (a
 /// moving obstacle); a search that found no path is not repeated until the target moves
-/// (the hand then heads straight for the target). Cells as close to an obstacle as the
+/// (the hand then heads straight for the target). The point handed to the inner
+/// controller follows the next waypoint (the target, at the last) smoothly from where
+/// the hand was at the start, critically damped at `aim_frequency` ω ([`SmoothPoint`]),
+/// so moving on to the next waypoint is not a step in its reference. Cells as close to an obstacle as the
 /// hand or the target already are stay open, so a hand the dampers let closer than
 /// `margin` can still leave. The grid is allocated at construction; only the search's
 /// open list may grow. Without obstacles, or without a hand target, it is the inner
@@ -39,6 +42,9 @@ pub struct Detour<C> {
     pub margin: f64,
     /// Grid cell size (m).
     pub cell: f64,
+    /// ω (1/s) of the smoothed point handed to the inner controller; 0 = the waypoints
+    /// themselves, in steps (before 2026-12-23).
+    pub aim_frequency: f64,
     hand: LinkId,
     grid: Grid,
     waypoints: Vec<Vector3<f64>>,
@@ -46,21 +52,31 @@ pub struct Detour<C> {
     planned_for: Option<Vector3<f64>>,
     /// Whether the last search found no path (it is not repeated for the same target).
     failed: bool,
+    /// The smoothed point, from the hand at the first command of an episode.
+    aim: Option<SmoothPoint>,
 }
 
 impl<C: Controller> Detour<C> {
+    /// Default ω of the smoothed point (1/s): 95 % of a step in 0.3 s. With it the planner
+    /// moves on from waypoint to waypoint without a jump of the command (≤ 2 reversals of
+    /// a joint in a second on the obstacle tasks, was 4–5) for 0.2–0.3 s more to reach;
+    /// 8 gives ≤ 1 for 0.6 s more (docs/physics.md, "Chatter").
+    pub const DEFAULT_AIM_FREQUENCY: f64 = 16.0;
+
     /// Wraps `inner` for the `hand` frame of `model`: margin 0.08 m, cell 0.03 m.
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
         Ok(Self {
             inner,
             margin: 0.08,
             cell: 0.03,
+            aim_frequency: Self::DEFAULT_AIM_FREQUENCY,
             hand: model.roles().hand,
             grid: Grid::new(),
             waypoints: Vec::with_capacity(MAX_WAYPOINTS),
             next: 0,
             planned_for: None,
             failed: false,
+            aim: None,
         })
     }
 
@@ -237,6 +253,12 @@ impl<C: Controller> Controller for Detour<C> {
         let mut p = vec![
             Param { name: "margin", value: self.margin, unit: "m", doc: "clearance of the hand path from obstacles" },
             Param { name: "cell", value: self.cell, unit: "m", doc: "A* grid cell size" },
+            Param {
+                name: "aim_frequency",
+                value: self.aim_frequency,
+                unit: "1/s",
+                doc: "ω: the inner controller's target follows the waypoints critically damped (0 = in steps)",
+            },
         ];
         p.extend(self.inner.params());
         p
@@ -246,6 +268,7 @@ impl<C: Controller> Controller for Detour<C> {
         match name {
             "margin" => self.margin = positive(name, value, false)?,
             "cell" => self.cell = positive(name, value, false)?,
+            "aim_frequency" => self.aim_frequency = positive(name, value, true)?,
             _ => {
                 let all = self.params();
                 set_inner_param(&mut self.inner, &all, name, value)?
@@ -263,7 +286,7 @@ impl<C: Controller> Controller for Detour<C> {
     }
 
     fn recorded_default(&self, name: &str) -> Option<f64> {
-        self.inner.recorded_default(name)
+        if name == "aim_frequency" { Some(0.0) } else { self.inner.recorded_default(name) }
     }
 
     fn reset(&mut self) {
@@ -271,6 +294,7 @@ impl<C: Controller> Controller for Detour<C> {
         self.next = 0;
         self.planned_for = None;
         self.failed = false;
+        self.aim = None;
         self.inner.reset();
     }
 
@@ -293,6 +317,8 @@ impl<C: Controller> Controller for Detour<C> {
             self.next += 1;
         }
         let waypoint = if self.next == last { target } else { self.waypoints[self.next] };
+        let aim = self.aim.get_or_insert(SmoothPoint::at_rest(hand));
+        let waypoint = aim.follow(waypoint, self.aim_frequency, input.dt);
         let velocity = if self.next == last { input.goal.hand_velocity } else { None };
         let goal = Goal { hand_position: Some(waypoint), hand_velocity: velocity, ..input.goal.clone() };
         let mut report = self.inner.command(&ControlInput { goal: &goal, ..*input }, qdot);

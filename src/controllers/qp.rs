@@ -26,7 +26,8 @@ const MAX_DAMPERS: usize = 16;
 /// `task_acceleration` ([`Qp::DEFAULT_TASK_ACCELERATION`], m/s²;
 /// `Clik::limit_reference_change`): a reference the arm can follow keeps the optimum
 /// inside the acceleration bounds instead of jumping between their corners as the
-/// dampers switch,
+/// dampers switch; with no damper in play, by at most A_clear·Δt, A_clear the param
+/// `clear_task_acceleration` ([`Qp::DEFAULT_CLEAR_TASK_ACCELERATION`]),
 ///
 /// subject to
 /// - joint velocity limits and position limits over the next step:
@@ -66,6 +67,8 @@ pub struct Qp {
     /// A (m/s²): how fast the hand reference may change under acceleration limits while
     /// a damper is in play (0 = off).
     pub task_acceleration: f64,
+    /// A_clear (m/s²): the same while no damper is in play (0 = off).
+    pub clear_task_acceleration: f64,
     /// The last tick's command q̇ₖ₋₁ (rad/s; 0 at the start of an episode).
     previous: DVector<f64>,
     clik: Clik,
@@ -110,6 +113,14 @@ impl Qp {
     /// (docs/physics.md, "Chatter"). Recordings made before it replay with 0, off.
     pub const DEFAULT_TASK_ACCELERATION: f64 = 10.0;
 
+    /// Default A_clear (m/s²) on the humanoid (× √[`arm_size`](super::arm_size)): how fast
+    /// the hand reference may change under acceleration limits while no damper is in
+    /// play. 30 stops the stretched arm's elbow swinging at an unreachable target (4 → 2
+    /// reversals of a joint in a second) and costs `slide` and `singular_start` 5
+    /// points; 20 costs `slide` 15 (docs/physics.md, "Chatter"). Recordings made before
+    /// it replay with 0, off.
+    pub const DEFAULT_CLEAR_TASK_ACCELERATION: f64 = 30.0;
+
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
     /// The defaults are the humanoid's; on another arm μ and λ scale with its size s
     /// and A with √s ([`arm_size`](super::arm_size)).
@@ -126,6 +137,7 @@ impl Qp {
             active_set: true,
             smoothing: Self::DEFAULT_SMOOTHING * size,
             task_acceleration: Self::DEFAULT_TASK_ACCELERATION * size.sqrt(),
+            clear_task_acceleration: Self::DEFAULT_CLEAR_TASK_ACCELERATION * size.sqrt(),
             previous: DVector::zeros(model.dof()),
             clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
@@ -175,6 +187,12 @@ impl Controller for Qp {
                 doc: "A: under acceleration limits, with a damper in play, the hand reference changes by at most A·Δt a tick (0 = off)",
             },
             Param {
+                name: "clear_task_acceleration",
+                value: self.clear_task_acceleration,
+                unit: "m/s²",
+                doc: "A_clear: the same limit while no damper is in play (0 = off)",
+            },
+            Param {
                 name: "active_set",
                 value: f64::from(u8::from(self.active_set)),
                 unit: "",
@@ -196,6 +214,7 @@ impl Controller for Qp {
             "damper_gain" => self.damper_gain = positive(name, value, false)?,
             "smoothing" => self.smoothing = positive(name, value, true)?,
             "task_acceleration" => self.task_acceleration = positive(name, value, true)?,
+            "clear_task_acceleration" => self.clear_task_acceleration = positive(name, value, true)?,
             "active_set" if value == 0.0 || value == 1.0 => self.active_set = value == 1.0,
             "active_set" => {
                 return Err(crate::Error::InvalidValue {
@@ -213,7 +232,7 @@ impl Controller for Qp {
     }
 
     fn recorded_default(&self, name: &str) -> Option<f64> {
-        matches!(name, "smoothing" | "task_acceleration").then_some(0.0)
+        matches!(name, "smoothing" | "task_acceleration" | "clear_task_acceleration").then_some(0.0)
     }
 
     fn validate(&self) -> Result<()> {
@@ -279,7 +298,8 @@ impl Qp {
     /// q̇ ≤ hi (n), −q̇ ≤ −lo (n), −∂d/∂q q̇ ≤ ξ (d − d_s)/(d_i − d_s) (one per damper).
     /// With acceleration limits in the input, q̇ₖ₋₁ is the command in force, [lo, hi]
     /// are [`acceleration::bounds`] around it, v asks at most A·Δt more than J q̇ₖ₋₁ when
-    /// there is a damper ([`Qp::DEFAULT_TASK_ACCELERATION`]), each damper's approach is
+    /// there is a damper ([`Qp::DEFAULT_TASK_ACCELERATION`]) and A_clear·Δt when there is
+    /// none ([`Qp::DEFAULT_CLEAR_TASK_ACCELERATION`]), each damper's approach is
     /// also at most the speed that brakes before d_s at a_d = ½ Σⱼ |∂d/∂qⱼ| aⱼ (half the rate at which the
     /// joints' limits aⱼ can change ḋ; [`acceleration::braking_speed`]), and a damper the
     /// bounds cannot meet is relaxed to the least −ḋ they allow (its slack: brake as
@@ -292,9 +312,8 @@ impl Qp {
             Some(_) => input.command,
             None => self.previous.as_slice(),
         };
-        if input.acceleration.is_some() && !rows.is_empty() {
-            self.clik.limit_reference_change(previous, self.task_acceleration * input.dt);
-        }
+        let most = if rows.is_empty() { self.clear_task_acceleration } else { self.task_acceleration };
+        self.clik.limit_reference_under(input, most);
         let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
         for (row, &before) in previous.iter().enumerate() {
             for col in 0..n {
