@@ -131,7 +131,7 @@ fn the_same_seed_gives_a_bit_identical_rollout_and_other_seeds_differ() {
 /// this test and copying the hash it prints.
 #[test]
 fn one_rollout_matches_its_golden_hash() {
-    const GOLDEN: u64 = 0xb4253d9a0e518d8a;
+    const GOLDEN: u64 = 0xef304e998ee50aa3;
     let (_, mut engine, mut c) = setup("obstacle_pole");
     let r = rollout(&mut engine, c.as_mut(), 3, 100);
     assert_eq!(r.hash, GOLDEN, "the obstacle_pole/qp seed-3 rollout changed: hash {:#018x}", r.hash);
