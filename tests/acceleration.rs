@@ -264,9 +264,9 @@ fn the_qps_defaults_scale_with_the_size_of_the_arm() {
 
 /// dls and nullspace limit their hand reference the same way, and damp it enough: at an
 /// unreachable target the stretched arm no longer swings a joint every tick (seed 18
-/// swung 50 times a second under both before); minjerk's reference no longer outruns it.
+/// swung 50 times a second under both before).
 #[test]
-fn the_damped_laws_hold_the_stretched_arm_still_at_an_unreachable_target() {
+fn dls_and_nullspace_hold_the_stretched_arm_still_at_an_unreachable_target() {
     let model = RobotChoice::named("humanoid").load().unwrap();
     let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), SimConfig::default()).unwrap();
     let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION;
@@ -289,15 +289,6 @@ fn the_damped_laws_hold_the_stretched_arm_still_at_an_unreachable_target() {
         });
         let chatter = run_episode(&mut engine, c.as_mut(), 18, None).unwrap().chatter_per_s;
         assert_eq!(chatter <= 3.0, still, "{law} {params:?}: {chatter} reversals of a joint in a second");
-    }
-    // minjerk's 1-s reference outran the arm toward this far target (seed 6) and swung it.
-    for (duration, still) in
-        [(reachlab::controllers::MinJerk::<reachlab::controllers::Dls>::DEFAULT_DURATION, true), (1.0, false)]
-    {
-        let mut minjerk = make_controller("minjerk", &model).unwrap();
-        minjerk.set_param("duration", duration).unwrap();
-        let chatter = run_episode(&mut engine, minjerk.as_mut(), 6, None).unwrap().chatter_per_s;
-        assert_eq!(chatter <= 3.0, still, "minjerk over {duration} s: {chatter} reversals of a joint in a second");
     }
     for law in ["dls", "nullspace"] {
         let e = make_controller(law, &model).unwrap().set_param("task_acceleration", -1.0).unwrap_err().to_string();

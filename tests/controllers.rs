@@ -400,8 +400,6 @@ fn minimum_jerk_follows_a_drifting_target_and_restarts_on_a_jump() {
     let hand = p.get(model.roles().hand).translation.vector;
     let qd = vec![0.0; 13];
     let mut c = MinJerk::new(Dls::new(&model).unwrap(), &model).unwrap();
-    // A 1-s movement: the timings below are in ticks of it.
-    c.duration = 1.0;
     let mut out = vec![0.0; 13];
     let tick = |c: &mut MinJerk<Dls>, target: Vector3<f64>, out: &mut [f64]| {
         let goal = Goal { hand_position: Some(target), ..Goal::default() };

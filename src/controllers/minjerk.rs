@@ -37,24 +37,9 @@ pub struct MinJerk<C> {
 }
 
 impl<C: Controller> MinJerk<C> {
-    /// Default movement time T (s). It was 1 s until 2026-12-23 (recorded in every header,
-    /// so older recordings replay as they ran): toward the farthest targets (0.9 m) the
-    /// reference's peak hand speed 1.875·D/T asked the stretched arm for more than its
-    /// joints' velocity limits give, the command saturated and swung (5 reversals of the
-    /// shoulder in a second at `unreachable`); at 1.25 s it does not (3), no task loses
-    /// success and `reach` takes 0.2 s longer (docs/physics.md, "Chatter").
-    pub const DEFAULT_DURATION: f64 = 1.25;
-
-    /// Wraps `inner` for the `hand` frame of `model`, T = [`MinJerk::DEFAULT_DURATION`].
+    /// Wraps `inner` for the `hand` frame of `model`, T = 1 s.
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
-        Ok(Self {
-            inner,
-            duration: Self::DEFAULT_DURATION,
-            hand: model.roles().hand,
-            start: Vector3::zeros(),
-            target: None,
-            elapsed: 0.0,
-        })
+        Ok(Self { inner, duration: 1.0, hand: model.roles().hand, start: Vector3::zeros(), target: None, elapsed: 0.0 })
     }
 }
 
