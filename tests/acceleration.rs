@@ -332,3 +332,30 @@ fn push_moves_its_hand_reference_smoothly_and_its_laws_do_not_chatter() {
     let e = reachlab::tasks::make_task_with("push", &model, &bad).err().unwrap().to_string();
     assert!(e.contains("aim_frequency") && e.contains("≥ 0"), "{e}");
 }
+
+/// The smoothed point is the exact critically damped response: two half steps are one
+/// whole step, a step of the target is 95 % covered in 4.74/ω s and never overshot, and
+/// ω = 0 jumps.
+#[test]
+fn a_smooth_point_is_the_exact_critically_damped_response() {
+    use nalgebra::Vector3;
+    use reachlab::scene::SmoothPoint;
+    let target = Vector3::new(0.1, 0.0, 0.0);
+    let (mut halves, mut whole) = (SmoothPoint::at_rest(Vector3::zeros()), SmoothPoint::at_rest(Vector3::zeros()));
+    let omega = 8.0;
+    let mut peak = 0.0f64;
+    for _ in 0..30 {
+        halves.follow(target, omega, 0.01);
+        halves.follow(target, omega, 0.01);
+        whole.follow(target, omega, 0.02);
+        assert!((halves.position - whole.position).norm() < 1e-12 && (halves.velocity - whole.velocity).norm() < 1e-12);
+        peak = peak.max(whole.position.x);
+    }
+    assert!(peak <= target.x, "overshot: {peak}");
+    let mut step = SmoothPoint::at_rest(Vector3::zeros());
+    step.follow(target, omega, 4.74 / omega);
+    assert!((step.position.x / target.x - 0.95).abs() < 0.01, "{}", step.position.x / target.x);
+    let mut jump = SmoothPoint::at_rest(Vector3::zeros());
+    assert_eq!(jump.follow(target, 0.0, 0.02), target);
+    assert_eq!(jump.velocity, Vector3::zeros());
+}

@@ -29,12 +29,12 @@ const MAX_WAYPOINTS: usize = 64;
 /// moving obstacle); a search that found no path is not repeated until the target moves
 /// (the hand then heads straight for the target). The point handed to the inner
 /// controller follows the next waypoint (the target, at the last) smoothly from where
-/// the hand was at the start, critically damped at `aim_frequency` ω ([`SmoothPoint`]),
-/// so moving on to the next waypoint is not a step in its reference. Cells as close to an obstacle as the
-/// hand or the target already are stay open, so a hand the dampers let closer than
-/// `margin` can still leave. The grid is allocated at construction; only the search's
-/// open list may grow. Without obstacles, or without a hand target, it is the inner
-/// controller.
+/// the hand was when obstacles appeared, critically damped at `aim_frequency` ω
+/// ([`SmoothPoint`]), so moving on to the next waypoint is not a step in its reference.
+/// Cells as close to an obstacle as the hand or the target already are stay open, so a
+/// hand the dampers let closer than `margin` can still leave. The grid is allocated at
+/// construction; only the search's open list may grow. Without obstacles, or without a
+/// hand target, it is the inner controller.
 #[derive(Debug)]
 pub struct Detour<C> {
     inner: C,
@@ -63,7 +63,8 @@ impl<C: Controller> Detour<C> {
     /// 8 gives ≤ 1 for 0.6 s more (docs/physics.md, "Chatter").
     pub const DEFAULT_AIM_FREQUENCY: f64 = 16.0;
 
-    /// Wraps `inner` for the `hand` frame of `model`: margin 0.08 m, cell 0.03 m.
+    /// Wraps `inner` for the `hand` frame of `model`: margin 0.08 m, cell 0.03 m, ω
+    /// [`Detour::DEFAULT_AIM_FREQUENCY`].
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
         Ok(Self {
             inner,
@@ -301,6 +302,7 @@ impl<C: Controller> Controller for Detour<C> {
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         let obstacles = &input.goal.obstacles;
         let Some(target) = input.goal.hand_position.filter(|_| !obstacles.is_empty()) else {
+            self.aim = None;
             return self.inner.command(input, qdot);
         };
         let hand = input.poses.get(self.hand).translation.vector;

@@ -123,7 +123,7 @@ impl Qp {
 
     /// A QP controller for the `hand` frame with obstacle dampers for every link.
     /// The defaults are the humanoid's; on another arm μ and λ scale with its size s
-    /// and A with √s ([`arm_size`](super::arm_size)).
+    /// and A and A_clear with √s ([`arm_size`](super::arm_size)).
     pub fn new(model: &RobotModel) -> Result<Self> {
         let influence = 0.15;
         let size = arm_size(model)?;

@@ -81,9 +81,10 @@ enum Phase {
 /// it, then pushes with the target c − u h + 4 cm u, re-aimed at every tick from the
 /// cube's current position; if the cube slides off the push line by more than 2.5 cm the
 /// hand lifts and lines up again. The reference moves to each of these points smoothly
-/// (critically damped at `aim_frequency` ω = 8 /s), not in steps. Rewards: `cube_to_goal` = −horizontal distance (m),
-/// `hand_to_cube` = −distance (m), `success`. Goal: hand position = the reference, gaze
-/// point = the cube. Observation: cube position (m), goal − cube (m), hand − cube (m).
+/// (critically damped at `aim_frequency` ω = 8 /s), not in steps. Rewards:
+/// `cube_to_goal` = −horizontal distance (m), `hand_to_cube` = −distance (m), `success`.
+/// Goal: hand position = the reference, gaze point = the cube. Observation: cube position
+/// (m), goal − cube (m), hand − cube (m).
 #[derive(Debug, Clone)]
 pub struct Push {
     config: PushConfig,
