@@ -182,11 +182,7 @@ fn the_qp_and_the_planner_do_not_chatter_among_obstacles() {
         for &(name, value) in params {
             c.set_param(name, value).unwrap();
         }
-        let mut worst = 0.0f64;
-        for &seed in seeds {
-            worst = worst.max(run_episode(&mut engine, c.as_mut(), seed, None).unwrap().chatter_per_s);
-        }
-        worst
+        seeds.iter().map(|&s| run_episode(&mut engine, c.as_mut(), s, None).unwrap().chatter_per_s).fold(0.0, f64::max)
     };
     for task in ["obstacle_wall", "obstacle_pole", "obstacle_window", "obstacle_moving"] {
         for controller in ["qp", "detour"] {
@@ -271,24 +267,17 @@ fn dls_and_nullspace_hold_the_stretched_arm_still_at_an_unreachable_target() {
     let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), SimConfig::default()).unwrap();
     let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION;
     // nullspace needs its damping too: at the old λ = 0.02 the arm still swings.
-    for (law, params) in [
-        ("dls", vec![("task_acceleration", limit)]),
-        ("dls", vec![("task_acceleration", 0.0)]),
-        ("nullspace", vec![("task_acceleration", limit)]),
-        ("nullspace", vec![("task_acceleration", 0.0)]),
-        ("nullspace", vec![("lambda", 0.02)]),
+    for (law, param, value, still) in [
+        ("dls", "task_acceleration", limit, true),
+        ("dls", "task_acceleration", 0.0, false),
+        ("nullspace", "task_acceleration", limit, true),
+        ("nullspace", "task_acceleration", 0.0, false),
+        ("nullspace", "lambda", 0.02, false),
     ] {
         let mut c = make_controller(law, &model).unwrap();
-        for &(name, value) in &params {
-            c.set_param(name, value).unwrap();
-        }
-        let still = c.params().iter().all(|p| match p.name {
-            "task_acceleration" => p.value == limit,
-            "lambda" => p.value >= 0.05,
-            _ => true,
-        });
+        c.set_param(param, value).unwrap();
         let chatter = run_episode(&mut engine, c.as_mut(), 18, None).unwrap().chatter_per_s;
-        assert_eq!(chatter <= 3.0, still, "{law} {params:?}: {chatter} reversals of a joint in a second");
+        assert_eq!(chatter <= 3.0, still, "{law} {param} = {value}: {chatter} reversals of a joint in a second");
     }
     for law in ["dls", "nullspace"] {
         let e = make_controller(law, &model).unwrap().set_param("task_acceleration", -1.0).unwrap_err().to_string();

@@ -86,17 +86,19 @@ impl Clik {
         })
     }
 
-    /// Limits how fast the reference may change: with u = J q̇ₖ₋₁ the task velocity the
-    /// command in force `command` (rad/s) gives, the reference v becomes
-    /// u + min(1, `most` / ‖v − u‖)(v − u), so it asks at most `most` (m/s per tick for
-    /// the hand position: a task acceleration × Δt) more than the arm already does, in
-    /// the direction it asked. A reference the arm can follow within its acceleration
-    /// limits keeps a solver's optimum inside them, instead of pinned to their corners
-    /// and jumping between them from tick to tick (bang-bang chatter). Nothing changes
-    /// when `command` does not have n entries or `most` is not positive and finite.
-    pub fn limit_reference_change(&mut self, command: &[f64], most: f64) {
-        let n = self.jacobian.ncols();
-        if command.len() != n || !(most > 0.0 && most.is_finite()) {
+    /// Under acceleration limits (`input.acceleration`), limits how fast the reference
+    /// may change: with u = J q̇ₖ₋₁ the task velocity the command in force
+    /// (`input.command`, rad/s) gives and most = `task_acceleration` (m/s² for the hand
+    /// position) × Δt, the reference v becomes u + min(1, most / ‖v − u‖)(v − u), so it
+    /// asks at most `most` more than the arm already does, in the direction it asked. A
+    /// reference the arm can follow within its acceleration limits keeps a solver's
+    /// optimum inside them, instead of pinned to their corners and jumping between them
+    /// from tick to tick (bang-bang chatter). Nothing changes without the limits, when the
+    /// command does not have n entries or `task_acceleration` is not positive and finite
+    /// (0 = off).
+    pub fn limit_reference_change(&mut self, input: &ControlInput, task_acceleration: f64) {
+        let (command, most) = (input.command, task_acceleration * input.dt);
+        if input.acceleration.is_none() || command.len() != self.jacobian.ncols() || !(most > 0.0 && most.is_finite()) {
             return;
         }
         let mut gap2 = 0.0;
@@ -109,15 +111,6 @@ impl Clik {
             for (v, u) in self.reference.iter_mut().zip(&self.followed) {
                 *v = u + most / gap * (*v - u);
             }
-        }
-    }
-
-    /// Under acceleration limits (`input.acceleration`), [`Clik::limit_reference_change`]
-    /// against the command in force with `most` = `task_acceleration` (m/s²) × Δt;
-    /// nothing without them or with `task_acceleration` 0.
-    pub fn limit_reference_under(&mut self, input: &ControlInput, task_acceleration: f64) {
-        if input.acceleration.is_some() {
-            self.limit_reference_change(input.command, task_acceleration * input.dt);
         }
     }
 
@@ -134,8 +127,8 @@ impl Clik {
 
     /// The whole resolved-rate tick: evaluate; under acceleration limits, let the
     /// reference ask at most `task_acceleration` × Δt more than the command in force gives
-    /// ([`Clik::limit_reference_change`]; 0 = off); q̇ = J*(ẋ_d + K e) with the damping `damping(w)` for manipulability w,
-    /// clamp. Status `singular` when J Jᵀ cannot be inverted or w < `singular_below`,
+    /// ([`Clik::limit_reference_change`]; 0 = off); q̇ = J*(ẋ_d + K e) with the damping
+    /// `damping(w)` for manipulability w; clamp. Status `singular` when J Jᵀ cannot be inverted or w < `singular_below`,
     /// `saturated` when clamped, `infeasible` when the objective has no target or a
     /// buffer has the wrong size.
     pub fn command(
@@ -152,7 +145,7 @@ impl Clik {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.evaluate(input, gain) else { return ControlReport::infeasible() };
-        self.limit_reference_under(input, task_acceleration);
+        self.limit_reference_change(input, task_acceleration);
         let solved = self.solve(damping(eval.manipulability), qdot);
         let unclamped_norm = if solved { norm(qdot) } else { f64::INFINITY };
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);
@@ -170,7 +163,7 @@ pub(crate) fn singular_below_param(value: f64) -> super::Param {
 }
 
 /// The `task_acceleration` parameter shared by the laws that limit their hand reference
-/// ([`Clik::limit_reference_under`]; m/s²).
+/// ([`Clik::limit_reference_change`]; m/s²).
 pub(crate) fn task_acceleration_param(value: f64) -> super::Param {
     super::Param {
         name: "task_acceleration",

@@ -149,7 +149,7 @@ impl Controller for NullSpace {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, gain) else { return ControlReport::infeasible() };
-        self.clik.limit_reference_under(input, self.task_acceleration);
+        self.clik.limit_reference_change(input, self.task_acceleration);
         if !self.posture.evaluate(input, &mut self.posture_error, &mut self.posture_jacobian) {
             return ControlReport::infeasible();
         }

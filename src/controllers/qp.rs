@@ -313,7 +313,7 @@ impl Qp {
             None => self.previous.as_slice(),
         };
         let most = if rows.is_empty() { self.clear_task_acceleration } else { self.task_acceleration };
-        self.clik.limit_reference_under(input, most);
+        self.clik.limit_reference_change(input, most);
         let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
         for (row, &before) in previous.iter().enumerate() {
             for col in 0..n {
