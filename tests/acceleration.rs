@@ -7,6 +7,12 @@ use reachlab::model::{JointLimits, RobotChoice, acceleration};
 use reachlab::sim::SimConfig;
 use reachlab::tasks::make_task;
 
+/// The default settings but executing every command however it chatters: these tests
+/// measure a controller's own chatter, which the chatter stop would end the episode on.
+fn every_command_executed() -> SimConfig {
+    SimConfig { chatter_stop: false, ..SimConfig::default() }
+}
+
 const LIMITS: JointLimits = JointLimits { lower: -1.0, upper: 1.0, velocity: 2.0, effort: 10.0 };
 
 #[test]
@@ -138,7 +144,7 @@ fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
     let model = RobotChoice::named("humanoid").load().unwrap();
     let mut chatter = vec![];
     for now in [false, true] {
-        let sim = SimConfig { acceleration_limits: now, ..SimConfig::default() };
+        let sim = SimConfig { acceleration_limits: now, ..every_command_executed() };
         let mut engine = Engine::new(&model, make_task("obstacle_window", &model).unwrap(), sim).unwrap();
         let mut qp = make_controller("qp", &model).unwrap();
         if !now {
@@ -177,7 +183,7 @@ fn the_qp_plans_with_the_acceleration_limits_and_does_not_chatter() {
 fn the_qp_and_the_planner_do_not_chatter_among_obstacles() {
     let model = RobotChoice::named("humanoid").load().unwrap();
     let worst = |task: &str, controller: &str, params: &[(&str, f64)], seeds: &[u64]| {
-        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
+        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), every_command_executed()).unwrap();
         let mut c = make_controller(controller, &model).unwrap();
         for &(name, value) in params {
             c.set_param(name, value).unwrap();
@@ -213,7 +219,7 @@ fn the_qp_and_the_planner_do_not_chatter_among_obstacles() {
 fn every_controller_on_every_task_stays_within_the_acceleration_limits() {
     let model = RobotChoice::named("humanoid").load().unwrap();
     for task in reachlab::tasks::TASKS {
-        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), SimConfig::default()).unwrap();
+        let mut engine = Engine::new(&model, make_task(task, &model).unwrap(), every_command_executed()).unwrap();
         for controller in reachlab::controllers::CONTROLLERS {
             let mut c = make_controller(controller, &model).unwrap();
             for seed in 0..2 {
@@ -264,7 +270,7 @@ fn the_qps_defaults_scale_with_the_size_of_the_arm() {
 #[test]
 fn dls_and_nullspace_hold_the_stretched_arm_still_at_an_unreachable_target() {
     let model = RobotChoice::named("humanoid").load().unwrap();
-    let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), SimConfig::default()).unwrap();
+    let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), every_command_executed()).unwrap();
     let limit = reachlab::controllers::Dls::DEFAULT_TASK_ACCELERATION;
     // nullspace needs its damping too: at the old λ = 0.02 the arm still swings.
     for (law, param, value, still) in [
@@ -297,7 +303,7 @@ fn push_moves_its_hand_reference_smoothly_and_its_laws_do_not_chatter() {
     for (frequency, smooth) in [("8", true), ("0", false)] {
         let params = std::collections::BTreeMap::from([("aim_frequency".to_string(), frequency.to_string())]);
         let task = reachlab::tasks::make_task_with("push", &model, &params).unwrap();
-        let mut engine = Engine::new(&model, task, SimConfig::default()).unwrap();
+        let mut engine = Engine::new(&model, task, every_command_executed()).unwrap();
         let mut transpose = make_controller("transpose", &model).unwrap();
         let mut rng = <reachlab::tasks::TaskRng as rand::SeedableRng>::seed_from_u64(11);
         engine.reset(&mut rng, 11, 0, transpose.as_mut(), &mut ()).unwrap();

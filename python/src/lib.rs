@@ -63,7 +63,9 @@ fn config(
     record_dir: Option<PathBuf>,
     acceleration_limits: bool,
 ) -> PyResult<EnvConfig> {
-    let sim = sim(dt, substeps, acceleration_limits);
+    // The gym's own defaults: no chatter stop (EnvConfig::sim).
+    let sim =
+        SimConfig { chatter_stop: EnvConfig::default().sim.chatter_stop, ..sim(dt, substeps, acceleration_limits) };
     Ok(EnvConfig { sim, action: action_mode(action)?, record: record_dir, robot: RobotChoice::named(robot) })
 }
 

@@ -195,6 +195,14 @@ pub struct PhysicsArgs {
     /// Let commands change as fast as the controller asks (the defaults until 2026-12-22).
     #[arg(long, conflicts_with = "acceleration_limits")]
     no_acceleration_limits: bool,
+    /// End an episode in a protective stop at the first command that would reverse a
+    /// joint's command more than 3 times within one second (`SimConfig::chatter_stop`; the
+    /// default).
+    #[arg(long)]
+    chatter_stop: bool,
+    /// Execute every command however it chatters (the defaults until 2026-12-23).
+    #[arg(long, conflicts_with = "chatter_stop")]
+    no_chatter_stop: bool,
 }
 
 impl PhysicsArgs {
@@ -216,6 +224,8 @@ impl PhysicsArgs {
         set("convex_decomposition", self.convex_decomposition.then(|| "true".into()));
         set("acceleration_limits", self.acceleration_limits.then(|| "true".into()));
         set("acceleration_limits", self.no_acceleration_limits.then(|| "false".into()));
+        set("chatter_stop", self.chatter_stop.then(|| "true".into()));
+        set("chatter_stop", self.no_chatter_stop.then(|| "false".into()));
         *sim = sim.with_settings(&given)?;
         Ok(())
     }

@@ -17,6 +17,11 @@ const LIMIT_HIT_MARGIN: f64 = 1e-3;
 /// A change of a joint's command larger than this counts toward chatter (rad/s or m/s).
 pub const CHATTER_STEP: f64 = 0.1;
 
+/// The most reversals of one joint's command within one second that a command may make
+/// under [`SimConfig::chatter_stop`](crate::sim::SimConfig::chatter_stop): the eval's
+/// chatter bound.
+pub const MAX_CHATTER_PER_S: usize = 3;
+
 /// What one episode did. Its JSON (serde) reads back equal, bit for bit: how an
 /// episode run elsewhere (a Ray worker) comes back.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -79,6 +84,15 @@ pub struct EpisodeMetrics {
     /// Fraction of control ticks whose command the acceleration limits changed
     /// ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
     pub acceleration_limited_fraction: f64,
+    /// When the episode ended in a chatter stop, the simulated time of the command it
+    /// refused (s; [`SimConfig::chatter_stop`](crate::sim::SimConfig::chatter_stop)):
+    /// executing it would have reversed a joint's command more than
+    /// [`MAX_CHATTER_PER_S`] times within one second. `None` otherwise.
+    #[serde(default)]
+    pub chatter_stop_s: Option<f64>,
+    /// The joint whose command would have reversed too often, with the stop.
+    #[serde(default)]
+    pub chatter_stop_joint: Option<String>,
     /// Sum of all reward terms over the episode.
     pub total_reward: f64,
     /// Wall-clock time of the episode (s).
@@ -114,6 +128,18 @@ fn error_unit<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<&'static s
     ERROR_UNITS.into_iter().find(|u| *u == unit).ok_or_else(|| {
         serde::de::Error::custom(format!("unknown error unit '{unit}'; valid: {}", ERROR_UNITS.join(", ")))
     })
+}
+
+/// Whether a command change `change` of a joint whose last change larger than
+/// [`CHATTER_STEP`] had direction `last` (−1, 0 or 1) reverses it, and the direction of
+/// its last such change after this one.
+fn reversal(change: f64, last: i8) -> (bool, i8) {
+    if change.abs() > CHATTER_STEP {
+        let direction = if change > 0.0 { 1 } else { -1 };
+        (last == -direction, direction)
+    } else {
+        (false, last)
+    }
 }
 
 /// The running sums of an episode (reset to zero at each start).
@@ -153,6 +179,8 @@ pub(super) struct Tally {
     /// reversed, at `reversed[j * window + k % window]`.
     window: usize,
     reversed: Vec<bool>,
+    /// The chatter stop, if the episode ended in one: time (s) and joint.
+    stop: Option<(f64, usize)>,
     started: Instant,
 }
 
@@ -171,6 +199,7 @@ impl Tally {
             reversals: vec![0; model.dof()],
             window,
             reversed: vec![false; model.dof() * window],
+            stop: None,
             started: Instant::now(),
         }
     }
@@ -186,6 +215,7 @@ impl Tally {
         self.last_change.fill(0);
         self.reversals.fill(0);
         self.reversed.fill(false);
+        self.stop = None;
         self.started = Instant::now();
     }
 
@@ -216,12 +246,8 @@ impl Tally {
             let acceleration = change.abs() / view.dt;
             s.peak_acceleration = s.peak_acceleration.max(acceleration);
             s.peak_acceleration_ratio = s.peak_acceleration_ratio.max(acceleration / limits[j]);
-            let mut reversed = false;
-            if change.abs() > CHATTER_STEP {
-                let direction = if change > 0.0 { 1 } else { -1 };
-                reversed = self.last_change[j] == -direction;
-                self.last_change[j] = direction;
-            }
+            let (reversed, direction) = reversal(change, self.last_change[j]);
+            self.last_change[j] = direction;
             let slot = &mut self.reversed[j * self.window + tick];
             self.reversals[j] = self.reversals[j] - usize::from(*slot) + usize::from(reversed);
             *slot = reversed;
@@ -240,6 +266,23 @@ impl Tally {
         }
     }
 
+    /// The first joint that `command`, executed at the next step, would make reverse
+    /// more than [`MAX_CHATTER_PER_S`] times within the window ending there, as
+    /// [`Tally::step`] would count it; `None` when none would.
+    pub(super) fn chatter_beyond_bound(&self, command: &[f64]) -> Option<usize> {
+        let tick = (self.sums.steps + 1) % self.window;
+        command.iter().enumerate().find_map(|(j, &c)| {
+            let (reversed, _) = reversal(c - self.command_before[j], self.last_change[j]);
+            let leaving = usize::from(self.reversed[j * self.window + tick]);
+            (reversed && self.reversals[j] - leaving + 1 > MAX_CHATTER_PER_S).then_some(j)
+        })
+    }
+
+    /// Notes that the episode ended in a chatter stop at `time_s` (s) on `joint`.
+    pub(super) fn chatter_stop(&mut self, time_s: f64, joint: usize) {
+        self.stop = Some((time_s, joint));
+    }
+
     /// The joints that hit a limit at the last step.
     pub(super) fn new_hits(&self) -> &[LimitHit] {
         &self.new_hits
@@ -251,7 +294,7 @@ impl Tally {
         let n = self.at_limit.len().max(1);
         EpisodeMetrics {
             seed,
-            success: task.success(),
+            success: task.success() && self.stop.is_none(),
             outcome,
             steps: s.steps,
             sim_time_s: sim.time(),
@@ -273,6 +316,8 @@ impl Tally {
             peak_command_acceleration_ratio: s.peak_acceleration_ratio,
             chatter_per_s: s.worst_reversals as f64,
             acceleration_limited_fraction: sim.acceleration_limited_ticks() as f64 / s.steps.max(1) as f64,
+            chatter_stop_s: self.stop.map(|(t, _)| t),
+            chatter_stop_joint: self.stop.and_then(|(_, j)| sim.model().joint_names().nth(j)).map(String::from),
             total_reward: s.total_reward,
             wall_time_s: self.started.elapsed().as_secs_f64(),
             file: None,

@@ -7,7 +7,10 @@
 //! 2. the task moves its goal and scene ([`Task::update`]);
 //! 3. the [`CommandSource`] writes the joint-velocity command (a controller, a gym
 //!    action, a recording's commands);
-//! 4. the simulator applies it for one control period (`substeps` physics steps);
+//! 4. the simulator applies it for one control period (`substeps` physics steps) —
+//!    unless it would make a joint's command chatter beyond [`MAX_CHATTER_PER_S`]
+//!    ([`SimConfig::chatter_stop`]): then it is taken back and the episode ends in a
+//!    protective stop, a failure, where it stands;
 //! 5. the robot state is read back and forward kinematics run;
 //! 6. the task evaluates once: reward terms and whether it ended (terminated before
 //!    truncated, so a failure on the last step is not read as a time-out);
@@ -26,7 +29,7 @@ mod source;
 
 pub use crate::stop::{request_stop, stop_generation, stopped_since};
 pub use header::episode_header;
-pub use metrics::{CHATTER_STEP, EpisodeMetrics};
+pub use metrics::{CHATTER_STEP, EpisodeMetrics, MAX_CHATTER_PER_S};
 pub use observer::{LimitHit, Observer, ResetEvent, StepEvent};
 pub use recorder::Recorder;
 pub use source::{CommandSource, describe_controller};
@@ -212,6 +215,18 @@ impl Engine {
         };
         let report = source.write_command(&input, &mut self.command);
         self.sim.apply(&self.command)?;
+        if self.sim.config().chatter_stop
+            && let Some(joint) = self.tally.chatter_beyond_bound(self.sim.command())
+        {
+            // A protective stop: the command is not executed, the episode ends here.
+            self.sim.withdraw();
+            self.tally.chatter_stop(self.sim.time(), joint);
+            let outcome = Outcome::Terminated { success: false };
+            self.outcome = outcome;
+            self.end(source, observer)?;
+            let status = report.map(|r| r.status);
+            return Ok(StepResult { outcome, reward: 0.0, success: false, status, time_s: self.sim.time() });
+        }
         self.sim.step()?;
         self.sim.observe(&mut self.q, &mut self.qd)?;
         self.model.forward_kinematics(&self.q, &mut self.poses)?;

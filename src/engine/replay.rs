@@ -288,21 +288,33 @@ pub fn verify(path: &Path) -> Result<Verdict> {
         None => &mut recorded,
     };
     engine.reset_with(&mut rng, seed, episode_since_seed, &options, source, &mut compare)?;
+    let summary = inspect(path)?.summary().cloned();
+    // A chatter stop refused one command after the last recorded state.
+    let stopped = summary.as_ref().is_some_and(|s| s.get("chatter_stop_s").is_some_and(|t| t != "null"));
     // A recording cut short (an interrupted run) is compared as far as it goes.
     while engine.is_running() && engine.steps() + 1 < samples.len() && compare.divergence.is_none() {
         engine.step(source, &mut compare)?;
     }
+    if stopped && compare.commands && engine.is_running() && compare.divergence.is_none() {
+        engine.step(source, &mut compare)?;
+    }
     if compare.divergence.is_none()
-        && let Some(summary) = inspect(path)?.summary()
+        && let Some(summary) = &summary
     {
         let mut replayed = engine.metrics().to_map();
         source.summarise(&mut replayed);
         // Replayed commands come without the controller's reports, whose saturation the
         // recorded summary counted, and as the acceleration limits left them, so the
-        // limits find nothing left to change.
+        // limits find nothing left to change. A gym episode's refused action is not in
+        // its recording, so its stop is not re-enacted.
         if controller.is_none() {
             replayed.remove("saturated_fraction");
             replayed.remove("acceleration_limited_fraction");
+            if stopped {
+                for key in ["outcome", "success", "chatter_stop_s", "chatter_stop_joint"] {
+                    replayed.remove(key);
+                }
+            }
         }
         compare.divergence = summary_divergence(summary, &replayed, engine.steps(), engine.sim().time());
     }

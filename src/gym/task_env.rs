@@ -24,9 +24,15 @@ const VELOCITY_MARGIN: f64 = 3.0;
 pub const RENDER_SIZE: (u32, u32) = (960, 320);
 
 /// How a [`TaskEnv`] runs.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct EnvConfig {
-    /// Physics settings (the control period is `dt × substeps`, 0.02 s by default).
+    /// Physics settings (the control period is `dt × substeps`, 0.02 s by default):
+    /// [`SimConfig::default`] but without the chatter stop
+    /// ([`SimConfig::chatter_stop`]). A stop ends an episode early, and a policy whose
+    /// rewards are negative (a distance) learns to seek it, so actions are executed
+    /// however they chatter, and the chatter is measured as `run` measures it
+    /// ([`EpisodeMetrics::chatter_per_s`](crate::engine::EpisodeMetrics::chatter_per_s)
+    /// of [`TaskEnv::engine`]); set it to train against the stop.
     pub sim: SimConfig,
     /// What an action means.
     pub action: ActionMode,
@@ -36,6 +42,17 @@ pub struct EnvConfig {
     /// The robot [`make`] builds the env on (default the humanoid), as `--robot` takes
     /// it: `RobotChoice::named("panda")`, a URDF or a robot profile.
     pub robot: RobotChoice,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        Self {
+            sim: SimConfig { chatter_stop: false, ..SimConfig::default() },
+            action: ActionMode::default(),
+            record: None,
+            robot: RobotChoice::default(),
+        }
+    }
 }
 
 /// Where an env's stream of episodes stands ([`TaskEnv::stream`]).

@@ -110,6 +110,21 @@ pub struct SimConfig {
     /// it existed.
     #[serde(default)]
     pub acceleration_limits: bool,
+    /// Whether an episode ends at the first command that would make a joint's command
+    /// reverse more than [`MAX_CHATTER_PER_S`](crate::engine::MAX_CHATTER_PER_S) times within one
+    /// second ([`EpisodeMetrics::chatter_per_s`](crate::engine::EpisodeMetrics::chatter_per_s)):
+    /// a protective stop, as a real arm's controller stops a motion it cannot execute.
+    /// The command is not executed; the episode terminates as a failure where it stands,
+    /// keeping every tick before it, and its metrics name the joint and the time
+    /// ([`EpisodeMetrics::chatter_stop_s`](crate::engine::EpisodeMetrics::chatter_stop_s)).
+    /// Default true: the exact laws at the stretched arm (`pinv`, `priority` and
+    /// `extended` on `unreachable`), which no limit brings under the bound, stop there
+    /// instead of swinging 50 times a second (docs/physics.md, "Chatter"). The gym's
+    /// [`EnvConfig`](crate::gym::EnvConfig) leaves it off: a stop ends an episode early,
+    /// which a negative reward makes worth seeking. Off for recordings made before it
+    /// existed.
+    #[serde(default)]
+    pub chatter_stop: bool,
 }
 
 /// Rapier's default prediction distance (m), which every recording made before
@@ -144,6 +159,7 @@ impl Default for SimConfig {
             reset_colliders: true,
             convex_decomposition: false,
             acceleration_limits: true,
+            chatter_stop: true,
         }
     }
 }
@@ -163,6 +179,7 @@ impl SimConfig {
             contact_recycling: rapier_recycling(),
             reset_colliders: false,
             acceleration_limits: false,
+            chatter_stop: false,
             ..Self::default()
         }
     }

@@ -30,8 +30,10 @@ pub struct Sim {
     previous: Vec<f64>,
     /// Every joint's limits, model order.
     limits: Vec<crate::model::JointLimits>,
-    /// Ticks since reset whose command the acceleration limits changed.
+    /// Ticks since reset whose command the acceleration limits changed, and whether the
+    /// last [`Sim::apply`] was one.
     limited_ticks: usize,
+    last_limited: bool,
     /// Joint position reference q_ref (rad): the integral of the command, which the
     /// motors hold so that a velocity command does not drift under load.
     reference: Vec<f64>,
@@ -67,6 +69,7 @@ impl Sim {
             previous: vec![0.0; n],
             limits: model.limits().copied().collect(),
             limited_ticks: 0,
+            last_limited: false,
             reference: vec![0.0; n],
             q_now: vec![0.0; n],
             max_violation: 0.0,
@@ -116,6 +119,7 @@ impl Sim {
         self.q_now.copy_from_slice(&self.reference);
         self.command.fill(0.0);
         self.limited_ticks = 0;
+        self.last_limited = false;
         self.max_violation = 0.0;
         self.max_stop_correction = 0.0;
         self.time = 0.0;
@@ -134,6 +138,7 @@ impl Sim {
         for ((c, &v), lim) in self.command.iter_mut().zip(qdot).zip(&self.limits) {
             *c = v.clamp(-lim.velocity, lim.velocity);
         }
+        self.last_limited = false;
         // The fields, not `acceleration_limits()`, so the command can be borrowed apart.
         if self.config.acceleration_limits {
             let dt = self.config.control_dt();
@@ -147,8 +152,17 @@ impl Sim {
                 dt,
             );
             self.limited_ticks += usize::from(limited);
+            self.last_limited = limited;
         }
         Ok(())
+    }
+
+    /// Takes back the last [`Sim::apply`]: the command before it is in force again, and
+    /// the acceleration limits' count forgets it (the engine's chatter stop refuses a
+    /// command this way; [`SimConfig::chatter_stop`]). Once between two applies.
+    pub fn withdraw(&mut self) {
+        self.command.copy_from_slice(&self.previous);
+        self.limited_ticks -= usize::from(std::mem::take(&mut self.last_limited));
     }
 
     /// Each joint's acceleration limit (rad/s² or m/s², model order; the robot profile's)
