@@ -188,6 +188,8 @@ fn print_json(all: &[EpisodeMetrics]) -> Result<()> {
                 "peak_command_acceleration": m.peak_command_acceleration,
                 "peak_command_acceleration_ratio": m.peak_command_acceleration_ratio,
                 "chatter_per_s": m.chatter_per_s,
+                "chatter_stop_s": m.chatter_stop_s,
+                "chatter_stop_joint": m.chatter_stop_joint,
                 "acceleration_limited_fraction": m.acceleration_limited_fraction,
                 "wall_time_s": m.wall_time_s,
             })
@@ -217,7 +219,11 @@ fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) -> Result<()> {
         out!(
             "{:>6} {:>8} {:>6} {:>8.2} {:>10} {:>10} {:>7.3} {:>8} {:>9.2} {:>8.4}  {}",
             m.seed,
-            if m.success { "yes" } else { "no" },
+            match (m.success, m.chatter_stop_s) {
+                (true, _) => "yes",
+                (false, None) => "no",
+                (false, Some(_)) => "stopped",
+            },
             m.steps,
             m.sim_time_s,
             format!("{:.4} {}", m.final_error, m.error_unit),
@@ -228,6 +234,15 @@ fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) -> Result<()> {
             m.rms_velocity_error,
             m.file.as_ref().map_or("-".into(), |f| f.display().to_string())
         );
+    }
+    for m in all {
+        if let (Some(t), Some(joint)) = (m.chatter_stop_s, &m.chatter_stop_joint) {
+            out!(
+                "seed {}: protective stop at {t:.2} s: {joint}'s command would have reversed more than {} times within 1 s (`--no-chatter-stop` executes it)",
+                m.seed,
+                reachlab::engine::MAX_CHATTER_PER_S
+            );
+        }
     }
     let mut times: Vec<f64> = all.iter().filter_map(|m| m.time_to_success_s).collect();
     let median = reachlab::eval::median(&mut times).map_or("-".into(), |t| format!("{t:.2} s"));

@@ -44,6 +44,9 @@ pub struct Cell {
     /// Worst chatter over all episodes: command reversals per joint per second (see
     /// [`EpisodeMetrics::chatter_per_s`]).
     pub max_chatter_per_s: f64,
+    /// Fraction of episodes that ended in a chatter stop (see
+    /// [`EpisodeMetrics::chatter_stop_s`]).
+    pub chatter_stop_rate: f64,
 }
 
 impl Cell {
@@ -72,6 +75,7 @@ impl Cell {
             max_command_acceleration: max(&|m| m.peak_command_acceleration),
             max_command_acceleration_ratio: max(&|m| m.peak_command_acceleration_ratio),
             max_chatter_per_s: max(&|m| m.chatter_per_s),
+            chatter_stop_rate: mean(&|m| f64::from(u8::from(m.chatter_stop_s.is_some()))),
         }
     }
 }

@@ -48,11 +48,11 @@ pub fn render(cells: &[Cell], format: Format, episodes: u64, seed: u64) -> Strin
 /// The cells as a Markdown table (one row per task × controller).
 pub fn markdown(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated | peak cmd accel. (rad/s²) | of limit | reversals (/joint/s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated | peak cmd accel. (rad/s²) | of limit | reversals (/joint/s) | chatter stops |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} | {:.2} | {:.0} |\n",
+            "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} | {:.2} | {:.0} | {:.0} % |\n",
             c.task,
             c.controller,
             100.0 * c.success_rate,
@@ -69,6 +69,7 @@ pub fn markdown(cells: &[Cell]) -> String {
             c.max_command_acceleration,
             c.max_command_acceleration_ratio,
             c.max_chatter_per_s,
+            100.0 * c.chatter_stop_rate,
         ));
     }
     out
@@ -102,11 +103,11 @@ pub fn success_grid(cells: &[Cell]) -> String {
 /// The cells as CSV with a header line.
 pub fn csv(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction,max_command_acceleration,max_command_acceleration_ratio,max_chatter_per_s\n",
+        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction,max_command_acceleration,max_command_acceleration_ratio,max_chatter_per_s,chatter_stop_rate\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             c.task,
             c.controller,
             c.episodes,
@@ -123,7 +124,8 @@ pub fn csv(cells: &[Cell]) -> String {
             c.mean_saturated_fraction,
             c.max_command_acceleration,
             c.max_command_acceleration_ratio,
-            c.max_chatter_per_s
+            c.max_chatter_per_s,
+            c.chatter_stop_rate
         ));
     }
     out
