@@ -236,12 +236,8 @@ fn print_table(s: &RunSettings, all: &[EpisodeMetrics]) -> Result<()> {
         );
     }
     for m in all {
-        if let (Some(t), Some(joint)) = (m.chatter_stop_s, &m.chatter_stop_joint) {
-            out!(
-                "seed {}: protective stop at {t:.2} s: {joint}'s command would have reversed more than {} times within 1 s (`--no-chatter-stop` executes it)",
-                m.seed,
-                reachlab::engine::MAX_CHATTER_PER_S
-            );
+        if let Some(why) = m.chatter_stop_reason() {
+            out!("seed {}: {why} (`--no-chatter-stop` executes it)", m.seed);
         }
     }
     let mut times: Vec<f64> = all.iter().filter_map(|m| m.time_to_success_s).collect();

@@ -102,6 +102,14 @@ pub struct EpisodeMetrics {
 }
 
 impl EpisodeMetrics {
+    /// Why the episode ended in a chatter stop, in one line (`None` when it did not).
+    pub fn chatter_stop_reason(&self) -> Option<String> {
+        let (t, joint) = (self.chatter_stop_s?, self.chatter_stop_joint.as_deref()?);
+        Some(format!(
+            "protective stop at {t:.2} s: {joint}'s command would have reversed more than {MAX_CHATTER_PER_S} times within 1 s"
+        ))
+    }
+
     /// The metrics as strings, for the `episode_summary` metadata record.
     pub fn to_map(&self) -> BTreeMap<String, String> {
         let mut map = BTreeMap::new();

@@ -114,7 +114,11 @@ impl Observer for Recorder<'_> {
 
     fn on_end(&mut self, time: f64, metrics: &EpisodeMetrics, summary: &BTreeMap<String, String>) -> Result<()> {
         let Some(mut r) = self.current.take() else { return Ok(()) };
-        let line = if metrics.success { "success" } else { "no success" };
+        let line = match metrics.chatter_stop_reason() {
+            Some(why) => why,
+            None if metrics.success => "success".into(),
+            None => "no success".into(),
+        };
         r.log(time, !metrics.success, &format!("episode end: {line} after {time:.2} s ({} steps)", metrics.steps))?;
         let mut summary = summary.clone();
         summary.insert("file".into(), r.path().display().to_string());
