@@ -39,6 +39,8 @@ fn the_exact_law_at_the_stretched_arm_stops_instead_of_swinging_and_replays() {
     let t = stopped.chatter_stop_s.expect("a stop");
     assert!(t > 0.5 && t < swinging.sim_time_s && (stopped.sim_time_s - t).abs() < 1e-9, "{t}");
     assert!(stopped.chatter_stop_joint.as_deref().is_some_and(|j| model.joint_names().any(|n| n == j)));
+    let summary = reachlab::record::inspect(&path).unwrap().summary().cloned().unwrap();
+    assert_eq!(summary.get("chatter_stop_joint"), stopped.chatter_stop_joint.as_ref(), "{summary:?}");
     assert!(matches!(verify(&path).unwrap(), Verdict::Identical { .. }), "the stop replays");
 
     // A damped law holds the stretched arm still on its own: no stop.
