@@ -293,6 +293,28 @@ fn dls_and_nullspace_hold_the_stretched_arm_still_at_an_unreachable_target() {
     assert!(e.contains("task_acceleration") && e.contains("gain"), "todorov has no reference to limit: {e}");
 }
 
+/// minjerk bounds its reference's peak hand speed (`max_speed`, 1.2 m/s on the humanoid):
+/// the 1-s movement to a target 0.9 m away asked 1.875 D/T ≈ 1.7 m/s, and the stretched
+/// arm swung between its velocity limits (`unreachable` seed 6: 5 reversals of a joint in
+/// a second). A long movement now takes longer; a short one keeps its second.
+#[test]
+fn minjerk_lengthens_a_long_movement_so_the_stretched_arm_does_not_swing() {
+    use reachlab::controllers::{Dls, MinJerk};
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    let minjerk = MinJerk::new(Dls::new(&model).unwrap(), &model).unwrap();
+    assert_eq!(minjerk.movement_time(0.3), 1.0);
+    assert!((minjerk.movement_time(0.9) - 1.875 * 0.9 / 1.2).abs() < 1e-12);
+    let mut engine = Engine::new(&model, make_task("unreachable", &model).unwrap(), every_command_executed()).unwrap();
+    for (max_speed, still) in [(MinJerk::<Dls>::DEFAULT_MAX_SPEED, true), (0.0, false)] {
+        let mut c = make_controller("minjerk", &model).unwrap();
+        c.set_param("max_speed", max_speed).unwrap();
+        let chatter = run_episode(&mut engine, c.as_mut(), 6, None).unwrap().chatter_per_s;
+        assert_eq!(chatter <= 3.0, still, "max_speed {max_speed}: {chatter} reversals of a joint in a second");
+    }
+    let e = make_controller("minjerk", &model).unwrap().set_param("max_speed", -1.0).unwrap_err().to_string();
+    assert!(e.contains("max_speed"), "{e}");
+}
+
 /// `push` moves its hand reference smoothly (`aim_frequency`): a phase change or a re-aim
 /// at the moving cube used to be a step that every law turned into a jump of its command
 /// (transpose reversed a joint 7 times in a second on seed 11); now the reference moves

@@ -36,8 +36,9 @@ pub struct RunArgs {
     /// Do not write recordings.
     #[arg(long)]
     no_record: bool,
-    /// Make the controller follow a minimum-jerk reference of this duration (s) to the
-    /// hand target instead of the target itself.
+    /// Make the controller follow a minimum-jerk reference of at least this duration (s)
+    /// to the hand target instead of the target itself (longer for a long movement, so
+    /// that its peak hand speed stays within minjerk's `max_speed`).
     #[arg(long, value_name = "SECONDS")]
     min_jerk: Option<f64>,
     #[command(flatten)]

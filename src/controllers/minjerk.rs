@@ -19,27 +19,60 @@ pub fn min_jerk(start: &Vector3<f64>, end: &Vector3<f64>, duration: f64, t: f64)
 /// Target displacement treated as a new movement rather than drift (m).
 const RETARGET_JUMP: f64 = 0.05;
 
+/// Peak hand speed of a minimum-jerk movement over distance D in time T, as a multiple
+/// of D/T: max of 30s²(1 − s)² at s = ½.
+const PEAK_SPEED_RATIO: f64 = 1.875;
+
 /// Wraps a controller: instead of the task's hand target it receives a minimum-jerk
 /// reference x_d(t), ẋ_d(t) from where the hand was when the target appeared to the
-/// target, over `duration` seconds: bell-shaped hand speed, as in human reaching. A
-/// target that jumps by more than 5 cm starts a new movement from the current reference;
-/// one that drifts (a moving goal) keeps the timing and moves the endpoint, with the
-/// task's target velocity added to ẋ_d. `reachlab run --controller minjerk` wraps `dls`.
+/// target: bell-shaped hand speed, as in human reaching. A movement over distance D
+/// takes T = max(`duration`, 1.875 D / `max_speed`), so its peak hand speed 1.875 D/T
+/// stays within `max_speed` (0 = no bound: T = `duration`). A target that jumps by more
+/// than 5 cm starts a new movement from the current reference; one that drifts (a
+/// moving goal) keeps the timing and moves the endpoint, with the task's target
+/// velocity added to ẋ_d. `reachlab run --controller minjerk` wraps `dls`.
 #[derive(Debug)]
 pub struct MinJerk<C> {
     inner: C,
-    /// Movement duration T (s).
+    /// Shortest movement duration T (s).
     pub duration: f64,
+    /// Peak hand speed a movement may ask for (m/s; 0 = no bound).
+    pub max_speed: f64,
     hand: LinkId,
     start: Vector3<f64>,
     target: Option<Vector3<f64>>,
     elapsed: f64,
+    /// T of the movement under way (s).
+    movement: f64,
 }
 
 impl<C: Controller> MinJerk<C> {
-    /// Wraps `inner` for the `hand` frame of `model`, T = 1 s.
+    /// Default peak hand speed on the humanoid (m/s; × √[`arm_size`](super::arm_size) on
+    /// another arm). Recordings made before it replay with 0, no bound.
+    pub const DEFAULT_MAX_SPEED: f64 = 1.2;
+
+    /// Wraps `inner` for the `hand` frame of `model`, T ≥ 1 s.
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
-        Ok(Self { inner, duration: 1.0, hand: model.roles().hand, start: Vector3::zeros(), target: None, elapsed: 0.0 })
+        Ok(Self {
+            inner,
+            duration: 1.0,
+            max_speed: Self::DEFAULT_MAX_SPEED * super::arm_size(model)?.sqrt(),
+            hand: model.roles().hand,
+            start: Vector3::zeros(),
+            target: None,
+            elapsed: 0.0,
+            movement: 1.0,
+        })
+    }
+
+    /// T of a movement over `distance` (m): `duration`, or longer so that its peak hand
+    /// speed is within `max_speed` (s).
+    pub fn movement_time(&self, distance: f64) -> f64 {
+        if self.max_speed > 0.0 {
+            self.duration.max(PEAK_SPEED_RATIO * distance / self.max_speed)
+        } else {
+            self.duration
+        }
     }
 }
 
@@ -49,8 +82,20 @@ impl<C: Controller> Controller for MinJerk<C> {
     }
 
     fn params(&self) -> Vec<Param> {
-        let mut p =
-            vec![Param { name: "duration", value: self.duration, unit: "s", doc: "movement time T of the reference" }];
+        let mut p = vec![
+            Param {
+                name: "duration",
+                value: self.duration,
+                unit: "s",
+                doc: "shortest movement time T of the reference",
+            },
+            Param {
+                name: "max_speed",
+                value: self.max_speed,
+                unit: "m/s",
+                doc: "peak hand speed: T ≥ 1.875 D / max_speed for a movement of D (0 = no bound)",
+            },
+        ];
         p.extend(self.inner.params());
         p
     }
@@ -58,6 +103,7 @@ impl<C: Controller> Controller for MinJerk<C> {
     fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
         match name {
             "duration" => self.duration = positive(name, value, false)?,
+            "max_speed" => self.max_speed = positive(name, value, true)?,
             _ => {
                 let all = self.params();
                 set_inner_param(&mut self.inner, &all, name, value)?
@@ -75,7 +121,7 @@ impl<C: Controller> Controller for MinJerk<C> {
     }
 
     fn recorded_default(&self, name: &str) -> Option<f64> {
-        self.inner.recorded_default(name)
+        if name == "max_speed" { Some(0.0) } else { self.inner.recorded_default(name) }
     }
 
     fn reset(&mut self) {
@@ -90,18 +136,20 @@ impl<C: Controller> Controller for MinJerk<C> {
             // A target that jumps (or the first one): a new movement from the current
             // reference (or the hand).
             Some(old) if (old - target).norm() > RETARGET_JUMP => {
-                self.start = min_jerk(&self.start, &old, self.duration, self.elapsed).0;
+                self.start = min_jerk(&self.start, &old, self.movement, self.elapsed).0;
                 self.elapsed = 0.0;
+                self.movement = self.movement_time((target - self.start).norm());
             }
             None => {
                 self.start = input.poses.get(self.hand).translation.vector;
                 self.elapsed = 0.0;
+                self.movement = self.movement_time((target - self.start).norm());
             }
             // A target that drifts (a moving goal): keep the timing, move the endpoint.
             Some(_) => {}
         }
         self.target = Some(target);
-        let (x, mut v) = min_jerk(&self.start, &target, self.duration, self.elapsed);
+        let (x, mut v) = min_jerk(&self.start, &target, self.movement, self.elapsed);
         if let Some(target_velocity) = input.goal.hand_velocity {
             v += target_velocity;
         }
