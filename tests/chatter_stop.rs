@@ -59,6 +59,9 @@ fn the_gym_executes_chattering_actions_unless_asked_to_stop_them() {
             let sign = if k % 2 == 0 { 0.2 } else { -0.2 };
             let step = env.step(&[sign; 13]).unwrap();
             if step.terminated {
+                // Nothing was executed, so nothing is rewarded.
+                assert_eq!(step.reward, 0.0);
+                assert!(step.info.reward_terms.iter().all(|(_, r)| *r == 0.0), "{:?}", step.info.reward_terms);
                 return (k, env.engine().metrics());
             }
         }

@@ -218,14 +218,7 @@ impl Engine {
         if self.sim.config().chatter_stop
             && let Some(joint) = self.tally.chatter_beyond_bound(self.sim.command())
         {
-            // A protective stop: the command is not executed, the episode ends here.
-            self.sim.withdraw();
-            self.tally.chatter_stop(self.sim.time(), joint);
-            let outcome = Outcome::Terminated { success: false };
-            self.outcome = outcome;
-            self.end(source, observer)?;
-            let status = report.map(|r| r.status);
-            return Ok(StepResult { outcome, reward: 0.0, success: false, status, time_s: self.sim.time() });
+            return self.protective_stop(joint, report.map(|r| r.status), source, observer);
         }
         self.sim.step()?;
         self.sim.observe(&mut self.q, &mut self.qd)?;
@@ -273,6 +266,25 @@ impl Engine {
             self.end(source, observer)?;
         }
         Ok(StepResult { outcome, reward, success, status: report.map(|r| r.status), time_s: self.sim.time() })
+    }
+
+    /// The chatter stop ([`SimConfig::chatter_stop`]): the command just applied would
+    /// make `joint` chatter, so it is taken back and the episode ends where it stands, a
+    /// failure with no reward (every reward term 0) and nothing stepped.
+    fn protective_stop(
+        &mut self,
+        joint: usize,
+        status: Option<ControlStatus>,
+        source: &mut (impl CommandSource + ?Sized),
+        observer: &mut (impl Observer + ?Sized),
+    ) -> Result<StepResult> {
+        self.sim.withdraw();
+        self.tally.chatter_stop(self.sim.time(), joint);
+        self.rewards.fill(0.0);
+        let outcome = Outcome::Terminated { success: false };
+        self.outcome = outcome;
+        self.end(source, observer)?;
+        Ok(StepResult { outcome, reward: 0.0, success: false, status, time_s: self.sim.time() })
     }
 
     /// Ends a running episode where it stands (a caller's reset, close or drop before
