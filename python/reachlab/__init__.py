@@ -13,7 +13,10 @@ Importing registers every task as a Gymnasium env, `reachlab/<Task>-v0` (`reach`
 kwargs: `robot` (`humanoid`, `panda`, `ur5`, a URDF or a robot profile), `action`
 (`joint_velocity`, `hand_velocity`, `residual`), `dt` and `substeps` (the control
 period is their product, s), `record_dir` (every episode to MCAP there),
-`acceleration_limits`, `render_mode` (`"rgb_array"`).
+`acceleration_limits`, `chatter_stop` (default False: an action is executed however it
+chatters; True ends the episode, `terminated` with reward 0, at the first action that
+would reverse a joint's command more than 3 times in a second), `render_mode`
+(`"rgb_array"`).
 
 `gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")` gives the
 native vector env (`ReachlabVectorEnv`): the N envs stepped in parallel in Rust, with

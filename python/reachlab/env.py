@@ -25,12 +25,12 @@ class ReachlabEnv(gymnasium.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, task, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1, record_dir=None,
-                 acceleration_limits=True, render_mode=None):
+                 acceleration_limits=True, render_mode=None, chatter_stop=False):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
         self._kwargs = dict(task=task, robot=robot, action=action, dt=dt, substeps=substeps,
                             record_dir=None if record_dir is None else str(record_dir),
-                            acceleration_limits=acceleration_limits)
+                            acceleration_limits=acceleration_limits, chatter_stop=chatter_stop)
         self._native = NativeEnv(**self._kwargs)
         self.render_mode = render_mode
         self.task = task

@@ -21,7 +21,7 @@ from . import _native
 
 def episode(task, controller, seed, settings):
     """One episode's metrics as JSON: what each thread or Ray task runs. `settings`:
-    `robot`, `dt`, `substeps`, `acceleration_limits`, `record_dir`."""
+    `robot`, `dt`, `substeps`, `acceleration_limits`, `chatter_stop`, `record_dir`."""
     return _native.eval_episode(task, controller, seed, **settings)
 
 
@@ -55,7 +55,7 @@ class Evaluation:
 
 def evaluate(tasks="all", controllers="all", episodes=20, seed=0, robot="humanoid", dt=0.02, substeps=1,
              acceleration_limits=True, record_dir=None, address=None, threads=None, max_retries=3,
-             progress=False):
+             progress=False, chatter_stop=True):
     """Runs episode i of every task × controller from seed `seed + i` and returns the
     `Evaluation`. `tasks` and `controllers` are lists or comma-separated names, or
     `"all"` (every one the robot can run). Physics settings as the envs take them; with
@@ -72,7 +72,7 @@ def evaluate(tasks="all", controllers="all", episodes=20, seed=0, robot="humanoi
     if episodes < 1:
         raise ValueError(f"episodes is {episodes}; an evaluation runs at least one per cell")
     settings = dict(robot=robot, dt=float(dt), substeps=int(substeps), acceleration_limits=bool(acceleration_limits),
-                    record_dir=None if record_dir is None else os.fspath(record_dir))
+                    chatter_stop=bool(chatter_stop), record_dir=None if record_dir is None else os.fspath(record_dir))
     jobs = [(t, c, seed + i) for t in tasks for c in controllers for i in range(episodes)]
     started = time.monotonic()
     if address is None and not _ray_initialised():
@@ -166,13 +166,19 @@ def main(argv=None):
                         help="bound each command's change by the robot's acceleration limits (the default)")
     limits.add_argument("--no-acceleration-limits", dest="acceleration_limits", action="store_false",
                         help="let commands change as fast as the controller asks")
+    stop = p.add_mutually_exclusive_group()
+    stop.add_argument("--chatter-stop", dest="chatter_stop", action="store_true", default=True,
+                      help="end an episode whose next command would reverse a joint's more than 3 times in 1 s (the default)")
+    stop.add_argument("--no-chatter-stop", dest="chatter_stop", action="store_false",
+                      help="execute every command however it chatters")
     p.add_argument("--record-dir")
     p.add_argument("--address", help="a Ray cluster's address ('auto': the one `ray start` started here)")
     p.add_argument("--threads", type=int)
     a = p.parse_args(argv)
     try:
         result = evaluate(a.tasks, a.controllers, a.episodes, a.seed, a.robot, a.dt, a.substeps,
-                          a.acceleration_limits, a.record_dir, a.address, a.threads, progress=sys.stderr.isatty())
+                          a.acceleration_limits, a.record_dir, a.address, a.threads, progress=sys.stderr.isatty(),
+                          chatter_stop=a.chatter_stop)
     except (ValueError, RuntimeError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

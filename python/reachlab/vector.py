@@ -23,7 +23,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
 
     def __init__(self, task, num_envs, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1,
                  record_dir=None, acceleration_limits=True, autoreset_mode=AutoresetMode.NEXT_STEP, threads=None,
-                 render_mode=None):
+                 render_mode=None, chatter_stop=False):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
         try:
@@ -32,7 +32,8 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
             raise ValueError(f"autoreset_mode {autoreset_mode!r}; valid: {[m.value for m in AutoresetMode]}") from None
         self._native = NativeVecEnv(task, num_envs, robot=robot, action=action, dt=dt, substeps=substeps,
                                     record_dir=None if record_dir is None else str(record_dir),
-                                    acceleration_limits=acceleration_limits, autoreset_mode=mode.value,
+                                    acceleration_limits=acceleration_limits, chatter_stop=chatter_stop,
+                                    autoreset_mode=mode.value,
                                     threads=threads)
         self.num_envs = num_envs
         self.task = task

@@ -36,7 +36,8 @@ impl NativeEnv {
     /// `action`, a control period of `dt × substeps` (s), recording every episode to
     /// `record_dir` if given.
     #[new]
-    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true))]
+    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, chatter_stop = false))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         task: &str,
         robot: &str,
@@ -45,8 +46,9 @@ impl NativeEnv {
         substeps: u32,
         record_dir: Option<PathBuf>,
         acceleration_limits: bool,
+        chatter_stop: bool,
     ) -> PyResult<Self> {
-        let config = config(robot, action, dt, substeps, record_dir, acceleration_limits)?;
+        let config = config(robot, action, dt, substeps, record_dir, acceleration_limits, chatter_stop)?;
         let env = reachlab::make(task, config).map_err(python_error)?;
         Ok(Self { env: Mutex::new(env) })
     }

@@ -49,7 +49,7 @@ pub fn eval_grid(
 /// metrics as JSON, which `eval_table` reads back bit for bit. The GIL is released; a
 /// stop request (`request_stop`) ends it at its next step.
 #[pyfunction]
-#[pyo3(signature = (task, controller, seed, robot = "humanoid", dt = 0.02, substeps = 1, acceleration_limits = true, record_dir = None))]
+#[pyo3(signature = (task, controller, seed, robot = "humanoid", dt = 0.02, substeps = 1, acceleration_limits = true, record_dir = None, chatter_stop = true))]
 #[allow(clippy::too_many_arguments)]
 pub fn eval_episode(
     py: Python<'_>,
@@ -61,8 +61,9 @@ pub fn eval_episode(
     substeps: u32,
     acceleration_limits: bool,
     record_dir: Option<PathBuf>,
+    chatter_stop: bool,
 ) -> PyResult<String> {
-    let sim = sim(dt, substeps, acceleration_limits);
+    let sim = sim(dt, substeps, acceleration_limits, chatter_stop);
     py.detach(|| {
         let m = run_one(&*robot_model(robot)?, task, controller, &sim, seed, record_dir.as_deref())?;
         serde_json::to_string(&m).map_err(|e| Error::Sim(format!("episode metrics to JSON: {e}")))

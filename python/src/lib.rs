@@ -47,9 +47,10 @@ fn action_mode(name: &str) -> PyResult<ActionMode> {
 
 /// The physics settings of the keyword arguments every env and the evaluation take: a
 /// physics step of `dt` (s) run `substeps` times per control period, with or without the
-/// acceleration limits.
-fn sim(dt: f64, substeps: u32, acceleration_limits: bool) -> SimConfig {
-    SimConfig { dt, substeps, acceleration_limits, ..SimConfig::default() }
+/// acceleration limits and the chatter stop (off in the envs by default, as in
+/// `EnvConfig`; on in the evaluation, as in `reachlab eval`).
+fn sim(dt: f64, substeps: u32, acceleration_limits: bool, chatter_stop: bool) -> SimConfig {
+    SimConfig { dt, substeps, acceleration_limits, chatter_stop, ..SimConfig::default() }
 }
 
 /// An env's settings from the keyword arguments every env class takes: `robot` as
@@ -62,10 +63,9 @@ fn config(
     substeps: u32,
     record_dir: Option<PathBuf>,
     acceleration_limits: bool,
+    chatter_stop: bool,
 ) -> PyResult<EnvConfig> {
-    // The gym's own defaults: no chatter stop (EnvConfig::sim).
-    let sim =
-        SimConfig { chatter_stop: EnvConfig::default().sim.chatter_stop, ..sim(dt, substeps, acceleration_limits) };
+    let sim = sim(dt, substeps, acceleration_limits, chatter_stop);
     Ok(EnvConfig { sim, action: action_mode(action)?, record: record_dir, robot: RobotChoice::named(robot) })
 }
 

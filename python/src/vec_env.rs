@@ -79,7 +79,7 @@ impl NativeVecEnv {
     /// records into `record_dir/envI`), finished envs resetting as `autoreset_mode` says,
     /// stepped on `threads` worker threads besides the caller's (default: cores − 1).
     #[new]
-    #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, autoreset_mode = "NextStep", threads = None))]
+    #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, chatter_stop = false, autoreset_mode = "NextStep", threads = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -91,13 +91,14 @@ impl NativeVecEnv {
         substeps: u32,
         record_dir: Option<PathBuf>,
         acceleration_limits: bool,
+        chatter_stop: bool,
         autoreset_mode: &str,
         threads: Option<usize>,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs is 0; a vector env needs at least one env"));
         }
-        let config = config(robot, action, dt, substeps, record_dir, acceleration_limits)?;
+        let config = config(robot, action, dt, substeps, record_dir, acceleration_limits, chatter_stop)?;
         let mode = autoreset(autoreset_mode)?;
         let vec = py.detach(|| match threads {
             None => VecEnv::make(task, num_envs, config, mode),

@@ -74,6 +74,23 @@ def test_a_step_after_the_episode_ended_is_a_runtime_error():
         env.step(np.zeros(13, dtype=np.float32))
 
 
+def test_chattering_actions_run_unless_the_chatter_stop_is_asked_for():
+    # Every joint back and forth: each change after the first reverses the last one, so
+    # with the stop the fifth action (the fourth reversal in a second) ends the episode.
+    for stop, steps in [(False, 20), (True, 5)]:
+        env = gymnasium.make("reachlab/Reach-v0", chatter_stop=stop)
+        env.reset(seed=0)
+        for k in range(20):
+            action = np.full(13, 0.2 if k % 2 == 0 else -0.2, dtype=np.float32)
+            obs, reward, terminated, truncated, info = env.step(action)
+            if terminated:
+                break
+        assert k + 1 == steps, (stop, k)
+        if stop:
+            assert terminated and reward == 0.0 and not info["success"]
+        env.close()
+
+
 def test_a_pickled_env_resets_and_steps_exactly_as_the_original():
     env = gymnasium.make("reachlab/Push-v0", action="hand_velocity")
     env.reset(seed=11)
