@@ -16,9 +16,12 @@ use std::time::Instant;
 
 /// Env steps per second of `reach` on `model` with `joint_velocity` actions
 /// (pre-generated uniform samples, as the MuJoCo anchor does), finished episodes reset
-/// inside the timing.
+/// inside the timing. The actions run as the gym runs them, however they chatter (its
+/// [`EnvConfig::sim`] has no chatter stop, which would end each random episode within a
+/// few steps and time resets).
 pub fn env_rate(model: &RobotModel, sim: SimConfig, steps: usize) -> Result<f64> {
     let task = make_task("reach", model)?;
+    let sim = SimConfig { chatter_stop: EnvConfig::default().sim.chatter_stop, ..sim };
     let mut env = crate::gym::TaskEnv::new(model.clone(), task, EnvConfig { sim, ..Default::default() })?;
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
     let actions: Vec<Vec<f32>> = (0..1000).map(|_| env.action_space().sample(&mut rng)).collect();
