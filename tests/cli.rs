@@ -206,6 +206,10 @@ fn min_jerk_wraps_any_controller_and_the_recording_names_both() {
         "priority",
         "--min-jerk",
         "0.8",
+        "--param",
+        "max_speed=1.5",
+        "--param",
+        "hand_gain=4",
         "--episodes",
         "1",
         "--out",
@@ -219,6 +223,8 @@ fn min_jerk_wraps_any_controller_and_the_recording_names_both() {
     let header = info.header().unwrap();
     assert_eq!((header["controller"].as_str(), header["controller.inner"].as_str()), ("minjerk", "priority"));
     assert_eq!(header["controller.duration"], "0.8");
+    // --param reaches the reference's own parameters and the wrapped controller's.
+    assert_eq!((header["controller.max_speed"].as_str(), header["controller.hand_gain"].as_str()), ("1.5", "4"));
     let o = reachlab(&["run", "--min-jerk", "0", "--no-record"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("duration"));
 }

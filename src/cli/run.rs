@@ -94,13 +94,14 @@ pub fn run(args: RunArgs) -> Result<()> {
     let s = args.settings()?;
     let model = load_robot(&s.robot)?;
     let mut controller = make_controller(&s.controller, &model)?;
-    for (name, value) in &s.params {
-        controller.set_param(name, *value)?;
-    }
     if let Some(duration) = s.min_jerk {
         let mut wrapped = MinJerk::new(controller, &model)?;
         wrapped.set_param("duration", duration)?;
         controller = Box::new(wrapped);
+    }
+    // After wrapping, so that `--param` reaches the reference's own (`max_speed`) too.
+    for (name, value) in &s.params {
+        controller.set_param(name, *value)?;
     }
     let mut engine = Engine::new(&model, make_task(&s.task, &model)?, s.sim)?;
     let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
