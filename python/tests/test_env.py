@@ -139,7 +139,10 @@ except KeyboardInterrupt:
     print("KeyboardInterrupt", flush=True)
     raise
 """
-    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # Python raises KeyboardInterrupt only where SIGINT is not ignored, and a runner's
+    # background job ignores it: the child gets the default disposition back.
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     assert p.stdout.readline().strip() == "stepping"
     time.sleep(0.3)
     p.send_signal(signal.SIGINT)

@@ -98,7 +98,9 @@ def test_the_command_line_prints_the_table_and_ctrl_c_ends_it_within_a_second():
     cmd = [sys.executable, "-m", "reachlab", "eval", "--tasks", "reach", "--controllers", "dls", "--episodes", "2"]
     out = subprocess.run(cmd, capture_output=True, text=True, check=True)
     assert out.stdout.startswith("| task | controller | success |") and "| reach | dls |" in out.stdout
-    long = subprocess.Popen(cmd[:-1] + ["20000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # SIGINT back to its default in the child, which a runner's background job ignores.
+    long = subprocess.Popen(cmd[:-1] + ["20000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     time.sleep(2.0)
     long.send_signal(signal.SIGINT)
     t = time.monotonic()
