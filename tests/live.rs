@@ -41,9 +41,18 @@ fn a_foxglove_client_sees_the_recording_channels_while_the_episode_runs() {
     let mut server_info = None;
     let (mut joint_messages, mut times, mut urdf) = (0, 0, false);
     let mut subscribed = 0;
-    let deadline = Instant::now() + Duration::from_secs(20);
+    let started = Instant::now();
+    let deadline = started + Duration::from_secs(20);
     while Instant::now() < deadline && !(joint_messages >= 20 && times >= 20 && urdf) {
-        match socket.read().unwrap() {
+        let message = match socket.read() {
+            Ok(m) => m,
+            // The server went away (the episode ended): say how far the client got.
+            Err(e) => panic!(
+                "{e} after {:.2} s: {joint_messages} joint states, {times} times, URDF {urdf}, {subscribed} subscriptions",
+                started.elapsed().as_secs_f64()
+            ),
+        };
+        match message {
             Message::Text(text) => {
                 let v: Value = serde_json::from_str(&text).unwrap();
                 match v["op"].as_str() {
