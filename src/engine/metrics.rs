@@ -17,9 +17,11 @@ const LIMIT_HIT_MARGIN: f64 = 1e-3;
 /// A change of a joint's command larger than this counts toward chatter (rad/s or m/s).
 pub const CHATTER_STEP: f64 = 0.1;
 
-/// The most reversals of one joint's command within one second that a command may make
-/// under [`SimConfig::chatter_stop`](crate::sim::SimConfig::chatter_stop): the eval's
-/// chatter bound.
+/// The most reversals of one joint's command (changes larger than [`CHATTER_STEP`]
+/// against the direction of its previous such change) within one second, the last
+/// round(1 s / control period) ticks, that a command may make under
+/// [`SimConfig::chatter_stop`](crate::sim::SimConfig::chatter_stop): the eval's chatter
+/// bound (reversals per joint per second).
 pub const MAX_CHATTER_PER_S: usize = 3;
 
 /// What one episode did. Its JSON (serde) reads back equal, bit for bit: how an
@@ -90,7 +92,8 @@ pub struct EpisodeMetrics {
     /// [`MAX_CHATTER_PER_S`] times within one second. `None` otherwise.
     #[serde(default)]
     pub chatter_stop_s: Option<f64>,
-    /// The joint whose command would have reversed too often, with the stop.
+    /// With a chatter stop, the name of the joint (as the model names it) whose command
+    /// would have reversed too often; `None` when the episode did not stop.
     #[serde(default)]
     pub chatter_stop_joint: Option<String>,
     /// Sum of all reward terms over the episode.
@@ -247,21 +250,6 @@ impl Tally {
         s.path_length += (hand - self.hand_before).norm();
         self.hand_before = hand;
         s.velocity_err2 += view.qd.iter().zip(view.command).map(|(v, c)| (v - c).powi(2)).sum::<f64>();
-        let tick = s.steps % self.window;
-        let limits = &view.model.roles().acceleration;
-        for (j, &c) in view.command.iter().enumerate() {
-            let change = c - self.command_before[j];
-            let acceleration = change.abs() / view.dt;
-            s.peak_acceleration = s.peak_acceleration.max(acceleration);
-            s.peak_acceleration_ratio = s.peak_acceleration_ratio.max(acceleration / limits[j]);
-            let (reversed, direction) = reversal(change, self.last_change[j]);
-            self.last_change[j] = direction;
-            let slot = &mut self.reversed[j * self.window + tick];
-            self.reversals[j] = self.reversals[j] - usize::from(*slot) + usize::from(reversed);
-            *slot = reversed;
-            s.worst_reversals = s.worst_reversals.max(self.reversals[j]);
-            self.command_before[j] = c;
-        }
         self.new_hits.clear();
         for (joint, ((&q, lim), at)) in view.q.iter().zip(view.model.limits()).zip(self.at_limit.iter_mut()).enumerate()
         {
@@ -272,6 +260,21 @@ impl Tally {
             }
             *at = below.min(above) <= 2.0 * LIMIT_HIT_MARGIN;
         }
+        let tick = self.sums.steps % self.window;
+        let limits = &view.model.roles().acceleration;
+        for (j, &c) in view.command.iter().enumerate() {
+            let change = c - self.command_before[j];
+            let acceleration = change.abs() / view.dt;
+            let (reversed, direction, reversals) = self.windowed_reversal(j, tick, change);
+            self.last_change[j] = direction;
+            self.reversed[j * self.window + tick] = reversed;
+            self.reversals[j] = reversals;
+            self.command_before[j] = c;
+            let s = &mut self.sums;
+            s.peak_acceleration = s.peak_acceleration.max(acceleration);
+            s.peak_acceleration_ratio = s.peak_acceleration_ratio.max(acceleration / limits[j]);
+            s.worst_reversals = s.worst_reversals.max(reversals);
+        }
     }
 
     /// The first joint that `command`, executed at the next step, would make reverse
@@ -280,10 +283,19 @@ impl Tally {
     pub(super) fn chatter_beyond_bound(&self, command: &[f64]) -> Option<usize> {
         let tick = (self.sums.steps + 1) % self.window;
         command.iter().enumerate().find_map(|(j, &c)| {
-            let (reversed, _) = reversal(c - self.command_before[j], self.last_change[j]);
-            let leaving = usize::from(self.reversed[j * self.window + tick]);
-            (reversed && self.reversals[j] - leaving + 1 > MAX_CHATTER_PER_S).then_some(j)
+            let (reversed, _, reversals) = self.windowed_reversal(j, tick, c - self.command_before[j]);
+            (reversed && reversals > MAX_CHATTER_PER_S).then_some(j)
         })
+    }
+
+    /// Joint `j`'s command change `change` (rad/s) entered at window slot `tick`: whether
+    /// it reverses the joint's last change, the direction of the last change after it,
+    /// and the joint's reversals within the window ending there (the slot's old entry
+    /// leaves it as this one comes in).
+    fn windowed_reversal(&self, j: usize, tick: usize, change: f64) -> (bool, i8, usize) {
+        let (reversed, direction) = reversal(change, self.last_change[j]);
+        let leaving = usize::from(self.reversed[j * self.window + tick]);
+        (reversed, direction, self.reversals[j] - leaving + usize::from(reversed))
     }
 
     /// Notes that the episode ended in a chatter stop at `time_s` (s) on `joint`.
