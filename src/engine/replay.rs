@@ -290,7 +290,7 @@ pub fn verify(path: &Path) -> Result<Verdict> {
     engine.reset_with(&mut rng, seed, episode_since_seed, &options, source, &mut compare)?;
     let summary = inspect(path)?.summary().cloned();
     // A chatter stop refused one command after the last recorded state.
-    let stopped = summary.as_ref().is_some_and(|s| s.get("chatter_stop_s").is_some_and(|t| t != "null"));
+    let stopped = summary.as_ref().is_some_and(|s| s.get("chatter_stop_s").is_some_and(|t| t.parse::<f64>().is_ok()));
     // A recording cut short (an interrupted run) is compared as far as it goes.
     while engine.is_running() && engine.steps() + 1 < samples.len() && compare.divergence.is_none() {
         engine.step(source, &mut compare)?;

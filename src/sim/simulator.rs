@@ -118,6 +118,7 @@ impl Sim {
         self.world = world;
         self.q_now.copy_from_slice(&self.reference);
         self.command.fill(0.0);
+        self.previous.fill(0.0);
         self.limited_ticks = 0;
         self.last_limited = false;
         self.max_violation = 0.0;
@@ -159,8 +160,9 @@ impl Sim {
 
     /// Takes back the last [`Sim::apply`]: the command before it is in force again, and
     /// the acceleration limits' count forgets it (the engine's chatter stop refuses a
-    /// command this way; [`SimConfig::chatter_stop`]). Once between two applies.
-    pub fn withdraw(&mut self) {
+    /// command this way; [`SimConfig::chatter_stop`]). After a reset and before any apply,
+    /// the zero command stays.
+    pub(crate) fn withdraw(&mut self) {
         self.command.copy_from_slice(&self.previous);
         self.limited_ticks -= usize::from(std::mem::take(&mut self.last_limited));
     }
