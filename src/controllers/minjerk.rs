@@ -53,20 +53,23 @@ impl<C: Controller> MinJerk<C> {
 
     /// Wraps `inner` for the `hand` frame of `model`, T ≥ 1 s.
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
+        let duration = 1.0;
         Ok(Self {
             inner,
-            duration: 1.0,
+            duration,
             max_speed: Self::DEFAULT_MAX_SPEED * super::arm_size(model)?.sqrt(),
             hand: model.roles().hand,
             start: Vector3::zeros(),
             target: None,
             elapsed: 0.0,
-            movement: 1.0,
+            movement: duration,
         })
     }
 
-    /// T of a movement over `distance` (m): `duration`, or longer so that its peak hand
-    /// speed is within `max_speed` (s).
+    /// T of a movement over `distance` D (m): T = max(`duration`, 1.875 D / `max_speed`)
+    /// (s), so that its peak hand speed 1.875 D/T is within `max_speed`; T = `duration`
+    /// when `max_speed` is 0. A changed `duration` or `max_speed` takes effect at the next
+    /// movement.
     pub fn movement_time(&self, distance: f64) -> f64 {
         if self.max_speed > 0.0 {
             self.duration.max(PEAK_SPEED_RATIO * distance / self.max_speed)
