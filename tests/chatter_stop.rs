@@ -58,6 +58,7 @@ fn the_gym_executes_chattering_actions_unless_asked_to_stop_them() {
         for k in 0..50 {
             let sign = if k % 2 == 0 { 0.2 } else { -0.2 };
             let step = env.step(&[sign; 13]).unwrap();
+            assert_eq!(step.info.chatter_stop, step.terminated, "step {k}: only the stop ends this episode");
             if step.terminated {
                 // Nothing was executed, so nothing is rewarded.
                 assert_eq!(step.reward, 0.0);
@@ -70,19 +71,35 @@ fn the_gym_executes_chattering_actions_unless_asked_to_stop_them() {
     let (steps, free) = swing(EnvConfig::default());
     assert_eq!((steps, free.chatter_stop_s), (50, None), "off by default in the gym");
     assert!(free.chatter_per_s > MAX_CHATTER_PER_S as f64);
-    let config = EnvConfig { sim: SimConfig::default(), ..EnvConfig::default() };
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("chatter_stop_gym");
+    let _ = std::fs::remove_dir_all(&dir);
+    let config = EnvConfig { sim: SimConfig::default(), record: Some(dir.clone()), ..EnvConfig::default() };
     let (steps, stopped) = swing(config);
     // The first change sets a direction; each later one reverses it: the fourth
     // reversal is the fifth step, refused.
     assert_eq!(steps, MAX_CHATTER_PER_S + 1, "{stopped:?}");
     assert_eq!(stopped.chatter_per_s, MAX_CHATTER_PER_S as f64);
     assert!(stopped.chatter_stop_s.is_some());
+    // The executed actions replay (the refused one is not in the recording).
+    let path = dir.join("reach_joint_velocity_ep0.mcap");
+    assert_eq!(verify(&path).unwrap(), Verdict::Identical { steps }, "{}", path.display());
 }
 
 #[test]
 fn recordings_made_before_the_stop_replay_without_it() {
     assert!(SimConfig::default().chatter_stop);
     assert!(!SimConfig::recorded_preset().chatter_stop);
+    // extended from its singular start, recorded before the limits and the stop: re-run
+    // with the stop it would end early, so only a replay without it is identical.
+    let fixture =
+        concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/recordings/default/singular_start_extended_seed7.mcap");
+    let model = RobotChoice::named("humanoid").load().unwrap();
+    let with_stop = SimConfig { chatter_stop: true, ..SimConfig::recorded_preset() };
+    let mut engine = Engine::new(&model, make_task("singular_start", &model).unwrap(), with_stop).unwrap();
+    let mut extended = make_controller("extended", &model).unwrap();
+    let stopped = run_episode(&mut engine, extended.as_mut(), 7, None).unwrap();
+    assert!(stopped.chatter_stop_s.is_some(), "{stopped:?}");
+    assert!(matches!(verify(std::path::Path::new(fixture)).unwrap(), Verdict::Identical { .. }));
     let e = SimConfig::default()
         .with_settings(&[("chatter_stop".to_string(), "3".to_string())].into())
         .unwrap_err()

@@ -18,7 +18,8 @@ class ReachlabEnv(gymnasium.Env):
     entries outside are clipped and counted in `info["clipped"]`, a wrong shape or a NaN
     raises `ValueError`. `terminated` when the task ends (success or failure),
     `truncated` at its time limit. `info`: the reward terms by name, `success`,
-    `clipped`, `clipped_total`, `acceleration_limited`, `time_s`, the executing
+    `clipped`, `clipped_total`, `acceleration_limited`, `chatter_stop` (True at the step
+    a chatter stop refused, with `chatter_stop=True`), `time_s`, the executing
     controller's `status`, and at a reset the `seed` used when it reseeded.
     """
 
@@ -56,7 +57,7 @@ class ReachlabEnv(gymnasium.Env):
             target=None if target is None else [float(x) for x in target],
             start_posture=None if start is None else [float(x) for x in start],
         )
-        info = self._info(False, 0, 0, False, 0.0, None, [0.0] * len(self._terms))
+        info = self._info(False, 0, 0, False, False, 0.0, None, [0.0] * len(self._terms))
         if used is not None:
             info["seed"] = used
         return obs, info
@@ -79,13 +80,14 @@ class ReachlabEnv(gymnasium.Env):
     def close(self):
         self._native.close()
 
-    def _info(self, success, clipped, clipped_total, limited, time_s, status, terms):
+    def _info(self, success, clipped, clipped_total, limited, stopped, time_s, status, terms):
         return {
             "reward_terms": dict(zip(self._terms, terms)),
             "success": bool(success),
             "clipped": int(clipped),
             "clipped_total": int(clipped_total),
             "acceleration_limited": bool(limited),
+            "chatter_stop": bool(stopped),
             "time_s": float(time_s),
             "status": status,
         }

@@ -58,7 +58,8 @@ def evaluate(tasks="all", controllers="all", episodes=20, seed=0, robot="humanoi
              progress=False, chatter_stop=True):
     """Runs episode i of every task × controller from seed `seed + i` and returns the
     `Evaluation`. `tasks` and `controllers` are lists or comma-separated names, or
-    `"all"` (every one the robot can run). Physics settings as the envs take them; with
+    `"all"` (every one the robot can run). Physics settings as the envs take them, but
+    with the chatter stop on by default, as `reachlab eval` runs (the envs leave it off); with
     `record_dir`, episodes are recorded under `record_dir/TASK/CONTROLLER_seedS.mcap`.
 
     Locally (no `address`, and Ray not initialised) episodes run on `threads` threads

@@ -111,12 +111,13 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         """The info of a step (or reset) as Gymnasium batches it, for the envs in `mask`:
         their entries, zero (None for the status) elsewhere, as `SyncVectorEnv` leaves
         them."""
-        success, clipped, clipped_total, limited, time_s, status, terms = _keep(arrays, mask)
+        success, clipped, clipped_total, limited, stopped, time_s, status, terms = _keep(arrays, mask)
         info = {"reward_terms": {}, "_reward_terms": mask}
         for k, name in enumerate(self._terms):
             info["reward_terms"][name], info["reward_terms"]["_" + name] = terms[:, k], mask
         for key, value in (("success", success), ("clipped", clipped), ("clipped_total", clipped_total),
-                           ("acceleration_limited", limited), ("time_s", time_s), ("status", status)):
+                           ("acceleration_limited", limited), ("chatter_stop", stopped), ("time_s", time_s),
+                           ("status", status)):
             info[key], info["_" + key] = value, mask
         return info
 
@@ -125,7 +126,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         nothing clipped, time 0."""
         n = self.num_envs
         blank = (np.zeros(n, np.bool_), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.bool_),
-                 np.zeros(n), [None] * n, np.zeros((n, len(self._terms))))
+                 np.zeros(n, np.bool_), np.zeros(n), [None] * n, np.zeros((n, len(self._terms))))
         return self._info(blank, mask)
 
 

@@ -25,10 +25,10 @@ impl NativeEnv {
 
 /// What a step returns: observation, reward, terminated, truncated, success, entries
 /// clipped now and since the reset, whether the acceleration limits changed the
-/// command, simulated time (s), the controller's status, the reward terms (in the order
+/// command, whether the step was the chatter stop, simulated time (s), the controller's status, the reward terms (in the order
 /// of `reward_term_names`).
 type StepTuple<'py> =
-    (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, f64, Option<&'static str>, Vec<f64>);
+    (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, bool, f64, Option<&'static str>, Vec<f64>);
 
 #[pymethods]
 impl NativeEnv {
@@ -92,6 +92,7 @@ impl NativeEnv {
             s.clipped,
             clipped_total,
             s.acceleration_limited,
+            s.chatter_stop,
             s.time_s,
             s.status.map(|st| st.as_str()),
             terms,

@@ -39,11 +39,14 @@ type VecStepTuple<'py> = (
 /// reseeded with.
 type VecResetTuple<'py> = (Bound<'py, PyArray2<f32>>, Vec<Option<u64>>);
 
-/// The info arrays of a vector step.
+/// The info arrays of a vector step, one entry per env: success, entries clipped now and
+/// since the reset, acceleration limited, chatter stop, simulated time (s), the
+/// controller's status, the reward terms `[N × terms]`.
 type StepInfo<'py> = (
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<i64>>,
     Bound<'py, PyArray1<i64>>,
+    Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<f64>>,
     Vec<Option<&'static str>>,
@@ -149,6 +152,7 @@ impl NativeVecEnv {
                 PyArray1::from_iter(py, o.iter().map(|x| x.clipped as i64)),
                 PyArray1::from_iter(py, s.clipped_totals.iter().map(|&c| c as i64)),
                 flags(|x| x.acceleration_limited),
+                flags(|x| x.chatter_stop),
                 PyArray1::from_iter(py, o.iter().map(|x| x.time_s)),
                 o.iter().map(|x| x.status.map(|st| st.as_str())).collect(),
                 rows(py, s.reward_terms, k)?,

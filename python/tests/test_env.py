@@ -83,6 +83,7 @@ def test_chattering_actions_run_unless_the_chatter_stop_is_asked_for():
         for k in range(20):
             action = np.full(13, 0.2 if k % 2 == 0 else -0.2, dtype=np.float32)
             obs, reward, terminated, truncated, info = env.step(action)
+            assert info["chatter_stop"] == (stop and terminated), (stop, k)
             if terminated:
                 break
         assert k + 1 == steps, (stop, k)

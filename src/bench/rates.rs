@@ -21,7 +21,7 @@ use std::time::Instant;
 /// few steps and time resets).
 pub fn env_rate(model: &RobotModel, sim: SimConfig, steps: usize) -> Result<f64> {
     let task = make_task("reach", model)?;
-    let sim = SimConfig { chatter_stop: EnvConfig::default().sim.chatter_stop, ..sim };
+    let sim = SimConfig { chatter_stop: false, ..sim };
     let mut env = crate::gym::TaskEnv::new(model.clone(), task, EnvConfig { sim, ..Default::default() })?;
     let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(0);
     let actions: Vec<Vec<f32>> = (0..1000).map(|_| env.action_space().sample(&mut rng)).collect();

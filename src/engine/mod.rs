@@ -62,6 +62,9 @@ pub struct StepResult {
     pub status: Option<ControlStatus>,
     /// Simulated time after the step (s).
     pub time_s: f64,
+    /// Whether the step was the chatter stop ([`SimConfig::chatter_stop`]): its command
+    /// was refused and the episode ended a failure with reward 0.
+    pub chatter_stop: bool,
 }
 
 /// A robot, a task and the simulator, with the buffers of one episode: the loop every
@@ -265,7 +268,14 @@ impl Engine {
         if outcome.is_done() {
             self.end(source, observer)?;
         }
-        Ok(StepResult { outcome, reward, success, status: report.map(|r| r.status), time_s: self.sim.time() })
+        Ok(StepResult {
+            outcome,
+            reward,
+            success,
+            status: report.map(|r| r.status),
+            time_s: self.sim.time(),
+            chatter_stop: false,
+        })
     }
 
     /// The chatter stop ([`SimConfig::chatter_stop`]): the command just applied would
@@ -284,7 +294,7 @@ impl Engine {
         let outcome = Outcome::Terminated { success: false };
         self.outcome = outcome;
         self.end(source, observer)?;
-        Ok(StepResult { outcome, reward: 0.0, success: false, status, time_s: self.sim.time() })
+        Ok(StepResult { outcome, reward: 0.0, success: false, status, time_s: self.sim.time(), chatter_stop: true })
     }
 
     /// Ends a running episode where it stands (a caller's reset, close or drop before

@@ -48,6 +48,10 @@ pub struct StepOutcome {
     /// Whether the acceleration limits changed this step's command
     /// ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
     pub acceleration_limited: bool,
+    /// Whether this step was the chatter stop: the action was refused and the episode
+    /// terminated, a failure with reward 0
+    /// ([`SimConfig::chatter_stop`](crate::sim::SimConfig::chatter_stop)).
+    pub chatter_stop: bool,
     /// Simulated time after the step (s).
     pub time_s: f64,
     /// The executing controller's status (`None` for `joint_velocity`).
@@ -71,6 +75,9 @@ pub struct Info {
     pub clipped_total: usize,
     /// Whether the acceleration limits changed this step's command.
     pub acceleration_limited: bool,
+    /// Whether this step was the chatter stop (the action refused, the episode
+    /// terminated with reward 0).
+    pub chatter_stop: bool,
     /// Simulated time (s).
     pub time_s: f64,
     /// The executing controller's status (`None` for `joint_velocity` and at a reset).
@@ -152,6 +159,7 @@ pub trait Env: Send {
             clipped: 0,
             clipped_total: 0,
             acceleration_limited: false,
+            chatter_stop: false,
             time_s: 0.0,
             status: None,
         };
@@ -170,6 +178,7 @@ pub trait Env: Send {
             clipped: out.clipped,
             clipped_total: self.clipped_total(),
             acceleration_limited: out.acceleration_limited,
+            chatter_stop: out.chatter_stop,
             time_s: out.time_s,
             status: out.status,
         };

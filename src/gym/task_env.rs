@@ -272,6 +272,7 @@ impl Env for TaskEnv {
             success: step.success,
             clipped: self.source.clipped_now,
             acceleration_limited: self.engine.sim().acceleration_limited_ticks() > limited_before,
+            chatter_stop: step.chatter_stop,
             time_s: step.time_s,
             status: step.status,
         })

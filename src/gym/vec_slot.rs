@@ -14,6 +14,7 @@ pub(super) const IDLE: StepOutcome = StepOutcome {
     success: false,
     clipped: 0,
     acceleration_limited: false,
+    chatter_stop: false,
     time_s: 0.0,
     status: None,
 };
