@@ -229,6 +229,45 @@ fn min_jerk_wraps_any_controller_and_the_recording_names_both() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("duration"));
 }
 
+#[test]
+fn task_params_set_the_task_and_the_recording_replays_them() {
+    let out = tmp("cli_task_param");
+    let config = out.join("run.toml");
+    std::fs::write(&config, "task = \"reach\"\n[task_params]\ntolerance = 0.0001\n").unwrap();
+    let dir = out.to_str().unwrap();
+    let args = ["run", "--config", config.to_str().unwrap(), "--controller", "dls", "--episodes", "1", "--out", dir];
+    let o = reachlab(&[&args[..], &["--task-param", "time_limit=0.5", "--json"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // 0.5 s of 0.02-s ticks, and a tolerance no episode meets in that time.
+    assert_eq!((v["episodes"][0]["steps"].as_u64(), v["episodes"][0]["success"].as_bool()), (Some(25), Some(false)));
+    let file = v["episodes"][0]["file"].as_str().unwrap();
+    let info = reachlab::record::inspect(Path::new(file)).unwrap();
+    let header = info.header().unwrap();
+    assert_eq!((header["task.time_limit"].as_str(), header["task.tolerance"].as_str()), ("0.5", "0.0001"));
+    let o = reachlab(&["replay", file, "--verify"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+
+    let o = reachlab(&[&args[..], &["--task-param", "time_limt=0.5"]].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("time_limt") && err.contains("time_limit"), "{err}");
+    let o = reachlab(&[&args[..], &["--task-param", "time_limit"]].concat());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("NAME=VALUE"));
+}
+
+#[test]
+fn the_run_file_in_the_manual_runs() {
+    let manual = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md")).unwrap();
+    let (_, after) = manual.split_once("A run file for `--config`:\n\n```toml\n").expect("the run file example");
+    let (toml, _) = after.split_once("```").unwrap();
+    let config = tmp("cli_manual_run_file").join("run.toml");
+    std::fs::write(&config, toml).unwrap();
+    let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--episodes", "1", "--no-record", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["episodes"].as_array().map(Vec::len), Some(1), "{v}");
+}
+
 /// `reachlab eval` output for a small fixed run. Re-mint on purpose with
 /// `REACHLAB_BLESS=1 cargo test --test cli eval_`.
 #[test]

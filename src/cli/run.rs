@@ -1,12 +1,12 @@
 //! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
 
 use super::progress::Progress;
-use super::settings::{PhysicsArgs, RobotArgs, RunFile, RunSettings, load_robot, parse_param};
+use super::settings::{PhysicsArgs, RobotArgs, RunFile, RunSettings, load_robot, parse_param, parse_task_param};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::engine::{Engine, EpisodeMetrics, Recorder};
 use reachlab::record::LiveServer;
-use reachlab::tasks::make_task;
+use reachlab::tasks::make_task_with;
 use reachlab::{Error, Result};
 use std::path::PathBuf;
 
@@ -24,6 +24,10 @@ pub struct RunArgs {
     /// Controller parameter, repeatable: `--param gain=10`.
     #[arg(long = "param", value_name = "NAME=VALUE")]
     params: Vec<String>,
+    /// Task setting, repeatable, the value as JSON: `--task-param time_limit=8` (a wrong
+    /// name is an error listing the task's settings; the recording's header keeps them).
+    #[arg(long = "task-param", value_name = "NAME=VALUE")]
+    task_params: Vec<String>,
     /// Number of episodes; episode i uses seed S + i [default: 5].
     #[arg(long)]
     episodes: Option<u64>,
@@ -75,6 +79,10 @@ impl RunArgs {
             let (name, value) = parse_param(p)?;
             s.params.insert(name, value);
         }
+        for p in &self.task_params {
+            let (name, value) = parse_task_param(p)?;
+            s.task_params.insert(name, value);
+        }
         s.episodes = self.episodes.unwrap_or(s.episodes);
         s.seed = self.seed.unwrap_or(s.seed);
         if let Some(v) = &self.out {
@@ -103,7 +111,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     for (name, value) in &s.params {
         controller.set_param(name, *value)?;
     }
-    let mut engine = Engine::new(&model, make_task(&s.task, &model)?, s.sim)?;
+    let mut engine = Engine::new(&model, make_task_with(&s.task, &model, &s.task_params)?, s.sim)?;
     let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
     let mut progress = Progress::new(s.episodes, "episodes");
     let mut all = Vec::new();

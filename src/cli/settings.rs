@@ -14,6 +14,8 @@ pub struct RunSettings {
     pub task: String,
     pub controller: String,
     pub params: BTreeMap<String, f64>,
+    /// Task settings by name, each a JSON value (`tasks::make_task_with`).
+    pub task_params: BTreeMap<String, String>,
     pub episodes: u64,
     pub seed: u64,
     pub out: PathBuf,
@@ -33,6 +35,7 @@ impl Default for RunSettings {
             task: "reach".into(),
             controller: "transpose".into(),
             params: BTreeMap::new(),
+            task_params: BTreeMap::new(),
             episodes: 5,
             seed: 0,
             out: PathBuf::from("logs"),
@@ -66,6 +69,8 @@ impl Default for RunSettings {
 /// [params]
 /// lambda = 0.05
 /// gain = 5.0
+/// [task_params]       # optional: the task's settings (`--task-param`)
+/// time_limit = 8.0
 /// ```
 #[derive(Debug, Default, Deserialize)]
 pub struct RunFile {
@@ -73,6 +78,8 @@ pub struct RunFile {
     controller: Option<String>,
     #[serde(default)]
     params: BTreeMap<String, f64>,
+    #[serde(default)]
+    task_params: BTreeMap<String, toml::Value>,
     episodes: Option<u64>,
     seed: Option<u64>,
     out: Option<PathBuf>,
@@ -92,7 +99,7 @@ pub struct RunFile {
 }
 
 /// The run file's own keys (the simulator's come from `SimConfig`).
-const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, min_jerk, robot, hand, base_link, gaze, package_path, strict, [params]";
+const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, min_jerk, robot, hand, base_link, gaze, package_path, strict, [params], [task_params]";
 
 impl RunFile {
     /// Reads and parses a run file; errors name the file and the bad key or value.
@@ -115,7 +122,7 @@ impl RunFile {
 
     /// The simulator settings of the file, as JSON text by name.
     fn sim_settings(&self) -> BTreeMap<String, String> {
-        self.sim.iter().map(|(k, v)| (k.clone(), serde_json::to_string(v).unwrap_or_default())).collect()
+        as_json(&self.sim)
     }
 
     /// Applies the file's values over `settings`.
@@ -128,6 +135,7 @@ impl RunFile {
             settings.controller = v;
         }
         settings.params.extend(self.params);
+        settings.task_params.extend(as_json(&self.task_params));
         if let Some(v) = self.episodes {
             settings.episodes = v;
         }
@@ -297,13 +305,31 @@ pub fn load_robot(choice: &RobotChoice) -> Result<RobotModel> {
 
 /// Parses `NAME=VALUE` with a numeric value.
 pub fn parse_param(text: &str) -> Result<(String, f64)> {
-    let (name, value) = text.split_once('=').ok_or_else(|| Error::InvalidValue {
-        what: format!("--param '{text}'"),
-        why: "expected NAME=VALUE, for example gain=10".into(),
-    })?;
-    let number: f64 = value.trim().parse().map_err(|_| Error::InvalidValue {
+    let (name, value) = split_assignment("--param", text, "gain=10")?;
+    let number: f64 = value.parse().map_err(|_| Error::InvalidValue {
         what: format!("--param {name}"),
         why: format!("'{value}' is not a number"),
     })?;
-    Ok((name.trim().to_string(), number))
+    Ok((name, number))
+}
+
+/// `--task-param NAME=VALUE`: the name and the value as JSON text (a number, `true`, a
+/// list `[0.4,0.1,0.3]`; a bare word is a string), which the task checks when it is built.
+pub fn parse_task_param(text: &str) -> Result<(String, String)> {
+    let (name, value) = split_assignment("--task-param", text, "time_limit=8")?;
+    Ok((name, value.to_string()))
+}
+
+/// `NAME=VALUE` given to `flag`, trimmed; `example` shows the form in the error.
+fn split_assignment<'a>(flag: &str, text: &'a str, example: &str) -> Result<(String, &'a str)> {
+    let (name, value) = text.split_once('=').ok_or_else(|| Error::InvalidValue {
+        what: format!("{flag} '{text}'"),
+        why: format!("expected NAME=VALUE, for example {example}"),
+    })?;
+    Ok((name.trim().to_string(), value.trim()))
+}
+
+/// TOML values by name as JSON text, as the settings parsers take them.
+fn as_json(values: &BTreeMap<String, toml::Value>) -> BTreeMap<String, String> {
+    values.iter().map(|(k, v)| (k.clone(), serde_json::to_string(v).unwrap_or_default())).collect()
 }
