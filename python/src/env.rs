@@ -25,8 +25,8 @@ impl NativeEnv {
 
 /// What a step returns: observation, reward, terminated, truncated, success, entries
 /// clipped now and since the reset, whether the acceleration limits changed the
-/// command, whether the step was the chatter stop, simulated time (s), the controller's status, the reward terms (in the order
-/// of `reward_term_names`).
+/// command, whether the step was the chatter stop, simulated time (s), the controller's
+/// status, the reward terms (in the order of `reward_term_names`).
 type StepTuple<'py> =
     (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, bool, f64, Option<&'static str>, Vec<f64>);
 

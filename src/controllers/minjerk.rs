@@ -135,21 +135,20 @@ impl<C: Controller> Controller for MinJerk<C> {
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         let Some(target) = input.goal.hand_position else { return self.inner.command(input, qdot) };
-        match self.target {
+        let new_start = match self.target {
             // A target that jumps (or the first one): a new movement from the current
             // reference (or the hand).
             Some(old) if (old - target).norm() > RETARGET_JUMP => {
-                self.start = min_jerk(&self.start, &old, self.movement, self.elapsed).0;
-                self.elapsed = 0.0;
-                self.movement = self.movement_time((target - self.start).norm());
+                Some(min_jerk(&self.start, &old, self.movement, self.elapsed).0)
             }
-            None => {
-                self.start = input.poses.get(self.hand).translation.vector;
-                self.elapsed = 0.0;
-                self.movement = self.movement_time((target - self.start).norm());
-            }
+            None => Some(input.poses.get(self.hand).translation.vector),
             // A target that drifts (a moving goal): keep the timing, move the endpoint.
-            Some(_) => {}
+            Some(_) => None,
+        };
+        if let Some(start) = new_start {
+            self.start = start;
+            self.elapsed = 0.0;
+            self.movement = self.movement_time((target - start).norm());
         }
         self.target = Some(target);
         let (x, mut v) = min_jerk(&self.start, &target, self.movement, self.elapsed);
