@@ -62,6 +62,7 @@ keys = [
     ("reach on the Panda with its meshes, period 0.05 s, dt 0.05 × 1", "panda_env_steps_per_s_at_0_05_s_one_step", 0.05),
     ("reach on the Panda with its meshes, period 0.02 s", "panda_env_steps_per_s", 0.02),
 ]
+ROBOTS = [(name, f"assets/robots/{name}.toml") for name in ["panda", "ur5", "ur10", "xarm7", "so101", "z1", "kinova"]]
 pusher()  # warm-up: imports, first gym.make
 measured = []
 for _ in range(rounds):
@@ -69,11 +70,13 @@ for _ in range(rounds):
     ours = json.loads(subprocess.run(
         ["target/release/reachlab", "bench", "--env-only", "--json", "--steps", str(steps), "--repeats", "1"],
         check=True, capture_output=True, text=True).stdout)
-    # The Panda with its meshes (9 convex-hull colliders), as `--robot` runs it.
-    panda = json.loads(subprocess.run(
-        ["target/release/reachlab", "bench", "--env-only", "--json", "--steps", str(steps), "--repeats", "1",
-         "--robot", "assets/robots/panda.toml"], check=True, capture_output=True, text=True).stdout)
-    ours.update({f"panda_{k}": v for k, v in panda.items() if k.startswith("env_steps_per_s")})
+    # Every shipped arm with its meshes, as `--robot` runs it (the Panda's keys also
+    # under panda_ for the table above).
+    for name, profile in ROBOTS:
+        arm = json.loads(subprocess.run(
+            ["target/release/reachlab", "bench", "--env-only", "--json", "--steps", str(steps), "--repeats", "1",
+             "--robot", profile], check=True, capture_output=True, text=True).stdout)
+        ours.update({f"{name}_{k}": v for k, v in arm.items() if k.startswith("env_steps_per_s")})
     after = pusher()
     measured.append((ours, (before + after) / 2))
 json.dump([{"reachlab": o, "pusher_v5": p} for o, p in measured], open(f"{out}/rounds.json", "w"), indent=1)
@@ -89,6 +92,16 @@ for name, key, period in keys:
     per_sim, pusher_per_sim = 1e3 / (eps * period), 1e3 / (p * 0.05)
     print(f"| {name} | {eps:.0f} | {ratios[mid]:.2f}× | {' / '.join(f'{x:.2f}' for x in ratios)} | "
           f"{1e6 / eps:.1f} | {per_sim:.1f} | {pusher_per_sim / per_sim:.2f}× |")
+print()
+print("| robot (its meshes), period 0.02 s, one core (median round) | env steps/s | µs per step | ÷ the humanoid's time | each round | ÷ Pusher-v5 |")
+print("|---|---|---|---|---|---|")
+for name, _ in [("humanoid", None)] + ROBOTS:
+    key = "env_steps_per_s" if name == "humanoid" else f"{name}_env_steps_per_s"
+    cost = [o["env_steps_per_s"] / o[key] for o, _ in measured]  # time per step ÷ the humanoid's, same round
+    mid = sorted(range(rounds), key=lambda r: cost[r])[rounds // 2]
+    eps, p = measured[mid][0][key], measured[mid][1]
+    print(f"| {name} | {eps:.0f} | {1e6 / eps:.1f} | {cost[mid]:.2f}× | {' / '.join(f'{x:.2f}' for x in cost)} | {eps / p:.2f}× |")
+print()
 print(f"VecEnv of 2: {full['vec_env_steps_per_s']:.0f} env steps/s, {full['vec_env_speedup']:.2f}× the same envs on one thread, "
       f"{full['vec_env_rollout_speedup']:.2f}× as a rollout; on two free threads they give {full['vec_env_free_threads_speedup']:.2f}× (VecEnv {100 * full['vec_env_efficiency']:.0f} % of that)")
 for name, file in [("one env step", "mujoco_lockstep"), ("five env steps", "mujoco_lockstep_5")]:

@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod bench;
+mod cache;
 pub mod controllers;
 pub mod engine;
 pub mod error;

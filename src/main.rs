@@ -39,8 +39,9 @@ enum Command {
     Bench(cli::bench::BenchArgs),
     /// Forward kinematics and Jacobian of a frame for a list of configurations (JSON).
     Kin(cli::kin::KinArgs),
-    /// List the tasks and controllers with their parameters, defaults and units.
-    List,
+    /// List the tasks and controllers with their parameters, defaults and units; with
+    /// --robot, that robot's profile, collision hulls and self-collision pairs.
+    List(cli::list::ListArgs),
 }
 
 fn main() -> ExitCode {
@@ -67,7 +68,7 @@ fn main() -> ExitCode {
         Command::Ik(args) => cli::ik::run(args),
         Command::Bench(args) => cli::bench::run(args),
         Command::Kin(args) => cli::kin::run(args),
-        Command::List => cli::list::run(),
+        Command::List(args) => cli::list::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

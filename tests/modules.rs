@@ -10,7 +10,7 @@ use std::path::Path;
 /// layer or a later one.
 const LAYERS: &[&[&str]] = &[
     &["error", "stop"],
-    &["files", "fields"],
+    &["files", "fields", "cache"],
     &["model"],
     &["scene", "ik"],
     &["controllers", "sim"],

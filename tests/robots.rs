@@ -222,3 +222,92 @@ fn the_documented_robot_profile_loads() {
     assert_eq!(robot.roles().acceleration[1], 7.5);
     robot.posture("stretched").unwrap();
 }
+
+/// The SO-101's collision meshes (up to 4,841 hull vertices) collide as hulls of at
+/// most 64 of them, each within 3.1 mm of its exact hull; the sampled allowed-collision
+/// matrix leaves out pairs, the same from the cache as computed; `reachlab list
+/// --robot` shows what docs/robots.md says it shows, and the profile it prints loads
+/// back as the same profile.
+#[test]
+fn a_mesh_arm_collides_as_capped_hulls_and_lists_them_with_its_collision_pairs() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let profile = format!("{}/assets/robots/so101.toml", env!("CARGO_MANIFEST_DIR"));
+    let choice = reachlab::model::RobotChoice {
+        package_path: vec![share.clone()],
+        ..reachlab::model::RobotChoice::named(&profile)
+    };
+    let model = choice.load().unwrap();
+    let mut most = 0;
+    for link in model.links() {
+        for (_, geometry) in &link.collisions {
+            if let Geometry::Mesh { mesh: Some(mesh), filename, .. } = geometry {
+                let capped = mesh.hull(64).unwrap();
+                let exact = mesh.hull(0).unwrap();
+                assert!(capped.vertices.len() <= 64 && capped.error <= 3.1e-3, "{filename}: {capped:?}");
+                assert_eq!((exact.vertices.len(), exact.error), (capped.exact_vertices, 0.0), "{filename}");
+                // A subset of the exact hull's vertices: inside it.
+                assert!(capped.vertices.iter().all(|v| exact.vertices.contains(v)), "{filename}");
+                most = most.max(exact.vertices.len());
+            }
+        }
+    }
+    assert!(most > 4000, "the SO-101's largest hull has {most} vertices");
+
+    let pairs = |config: SimConfig| -> Vec<(String, String, reachlab::sim::PairClass)> {
+        let sim = Sim::new(&model, config).unwrap();
+        sim.collision_pairs().map(|(a, b, c)| (a.to_string(), b.to_string(), c)).collect()
+    };
+    let sampled = pairs(SimConfig::default());
+    let unsampled = pairs(SimConfig { sampled_collision_pairs: false, ..SimConfig::default() });
+    let skipped = |p: &[(String, String, reachlab::sim::PairClass)]| p.iter().filter(|x| x.2.ignored()).count();
+    assert!(skipped(&sampled) > skipped(&unsampled), "{sampled:?}");
+    // Pairs left out without sampling stay left out for the same reason.
+    for (with, without) in sampled.iter().zip(&unsampled) {
+        assert!(!without.2.ignored() || with.2 == without.2, "{with:?} vs {without:?}");
+    }
+    assert_eq!(pairs(SimConfig::default()), sampled, "from the process cache");
+
+    let bin = env!("CARGO_BIN_EXE_reachlab");
+    let cache = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("so101_cache");
+    let _ = std::fs::remove_dir_all(&cache);
+    let list = || {
+        let o = std::process::Command::new(bin)
+            .args(["list", "--robot", &profile])
+            .env("REACHLAB_PACKAGE_PATH", &share)
+            .env("REACHLAB_CACHE_DIR", &cache)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let (computed, cached) = (list(), list());
+    assert_eq!(computed, cached, "a second process reads the disk cache and lists the same");
+    assert!(std::fs::read_dir(cache.join("hulls")).unwrap().count() > 10 && cache.join("pairs").is_dir());
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/robots.md")).unwrap();
+    let (_, after) = doc.split_once("```text\n$ reachlab list --robot assets/robots/so101.toml\n").unwrap();
+    for line in after.split_once("```").unwrap().0.lines().filter(|l| *l != "…") {
+        assert!(computed.lines().any(|l| l == line), "docs/robots.md shows '{line}', not in:\n{computed}");
+    }
+    let checked = sampled.iter().filter(|p| !p.2.ignored()).count();
+    assert!(computed.contains(&format!("# self-collision: {checked} of {} pairs", sampled.len())), "{computed}");
+
+    let frozen = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("so101_frozen.toml");
+    let urdf = "package://example-robot-data/robots/so_arm_description/urdf/so101.urdf";
+    let body: String = computed.lines().filter(|l| !l.starts_with('#')).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&frozen, format!("urdf = {urdf:?}\n{body}")).unwrap();
+    let back = reachlab::model::RobotChoice {
+        package_path: vec![share],
+        ..reachlab::model::RobotChoice::named(frozen.to_str().unwrap())
+    };
+    let back = back.load().unwrap_or_else(|e| panic!("{e}\n{body}"));
+    let sorted = |p: &reachlab::RobotProfile| {
+        let mut p = p.clone();
+        p.rest.sort_by(|a, b| a.0.cmp(&b.0));
+        p.acceleration_limits.sort_by(|a, b| a.0.cmp(&b.0));
+        p.postures.sort_by(|a, b| a.0.cmp(&b.0));
+        p.postures.iter_mut().for_each(|(_, values)| values.sort_by(|a, b| a.0.cmp(&b.0)));
+        p
+    };
+    assert_eq!(sorted(back.profile()), sorted(model.profile()));
+}

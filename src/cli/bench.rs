@@ -40,6 +40,25 @@ pub struct BenchArgs {
     /// humanoid's).
     #[command(flatten)]
     robot: RobotArgs,
+    /// A simulator setting (a `SimConfig` field, as in a run file's `[sim]`) applied to
+    /// every setting measured, e.g. `--sim hull_vertices=0` for exact hulls (repeatable).
+    #[arg(long = "sim", value_name = "NAME=VALUE")]
+    sim: Vec<String>,
+}
+
+impl BenchArgs {
+    /// `config` with the `--sim` settings applied.
+    fn overlay(&self, config: SimConfig) -> Result<SimConfig> {
+        let mut given = std::collections::BTreeMap::new();
+        for item in &self.sim {
+            let (name, value) = item.split_once('=').ok_or_else(|| reachlab::Error::InvalidValue {
+                what: "--sim".into(),
+                why: format!("'{item}': give NAME=VALUE, e.g. hull_vertices=0"),
+            })?;
+            given.insert(name.trim().to_string(), value.trim().to_string());
+        }
+        config.with_settings(&given)
+    }
 }
 
 fn run_settings(args: &BenchArgs) -> Result<()> {
@@ -196,13 +215,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return run_scaling(&args);
     }
     let (steps, repeats) = (args.steps, args.repeats);
-    let default = SimConfig::default();
+    let default = args.overlay(SimConfig::default())?;
     // (key suffix, label, setting); the first is the default.
     let settings = [
         ("", "0.02 s (the default: dt 0.02 × 1, split branches)", default),
-        ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", at(0.01, 5)),
-        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", at(0.05, 1)),
-        ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", pusher_setting()),
+        ("_at_0_05_s", "0.05 s (dt 0.01 × 5)", args.overlay(at(0.01, 5))?),
+        ("_at_0_05_s_one_step", "0.05 s (dt 0.05 × 1)", args.overlay(at(0.05, 1))?),
+        ("_at_0_05_s_split", "0.05 s (dt 0.05 × 1, split branches)", args.overlay(pusher_setting())?),
     ];
     let robot = args.robot.load()?;
     let bare = robot.clone().without_collisions();

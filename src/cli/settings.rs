@@ -195,6 +195,15 @@ pub struct PhysicsArgs {
     /// convex hull (`SimConfig::convex_decomposition`).
     #[arg(long)]
     convex_decomposition: bool,
+    /// Most vertices of a collision mesh's convex hull, 8 to 4096, or 0 for exact hulls
+    /// (`SimConfig::hull_vertices`) [default: 64].
+    #[arg(long, value_name = "N")]
+    hull_vertices: Option<u32>,
+    /// Check every pair of links a joint does not join for self-collision, including
+    /// the pairs sampling shows always touch or never come near
+    /// (`SimConfig::sampled_collision_pairs` off).
+    #[arg(long)]
+    no_sampled_collision_pairs: bool,
     /// Bound every joint's command change per tick by its acceleration limit (the robot
     /// profile's), with braking room before each stop (`SimConfig::acceleration_limits`;
     /// the default).
@@ -230,6 +239,8 @@ impl PhysicsArgs {
         set("contact_prediction", self.contact_prediction.map(|v| v.to_string()));
         set("contact_recycling", self.contact_recycling.then(|| "true".into()));
         set("convex_decomposition", self.convex_decomposition.then(|| "true".into()));
+        set("hull_vertices", self.hull_vertices.map(|v| v.to_string()));
+        set("sampled_collision_pairs", self.no_sampled_collision_pairs.then(|| "false".into()));
         set("acceleration_limits", self.acceleration_limits.then(|| "true".into()));
         set("acceleration_limits", self.no_acceleration_limits.then(|| "false".into()));
         set("chatter_stop", self.chatter_stop.then(|| "true".into()));
@@ -278,6 +289,11 @@ impl RobotArgs {
 
     /// The robot the flags name, loaded; says on stderr what was repaired and which
     /// hand frame was chosen for it.
+    /// Whether a robot was named (`--robot`).
+    pub fn given(&self) -> bool {
+        self.robot.is_some()
+    }
+
     pub fn load(&self) -> Result<RobotModel> {
         let mut choice = RobotChoice::default();
         self.apply(&mut choice);

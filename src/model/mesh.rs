@@ -1,6 +1,7 @@
 //! Triangle meshes of URDF `<mesh>` geometry: STL, OBJ and COLLADA (DAE) files read
 //! with mesh-loader, scaled, checked, and shared between every model that uses them.
 
+use super::hull::Hull;
 use crate::error::{Error, Result};
 use rapier3d::prelude::SharedShape;
 use std::collections::HashMap;
@@ -18,8 +19,8 @@ pub struct TriangleMesh {
     pub vertices: Vec<[f32; 3]>,
     /// Triangles as indices into `vertices`, counter-clockwise seen from outside.
     pub triangles: Vec<[u32; 3]>,
-    /// Its convex hull as a collision shape, computed once by the simulator.
-    hull: OnceLock<Option<SharedShape>>,
+    /// Its convex hulls as collision shapes, by vertex cap, each computed once.
+    hulls: Mutex<Vec<(usize, Option<Arc<Hull>>)>>,
     /// Its convex decomposition, computed once when a simulator asks for it.
     decomposition: OnceLock<Option<SharedShape>>,
 }
@@ -47,13 +48,20 @@ impl TriangleMesh {
         if let Some(t) = triangles.iter().find(|t| t.iter().any(|&i| i as usize >= vertices.len())) {
             return Err(format!("triangle {t:?} indexes past its {} vertices", vertices.len()));
         }
-        Ok(Self { vertices, triangles, hull: OnceLock::new(), decomposition: OnceLock::new() })
+        Ok(Self { vertices, triangles, hulls: Mutex::new(Vec::new()), decomposition: OnceLock::new() })
     }
 
-    /// Its convex hull (`None` when the points are flat or degenerate), computed on first
-    /// use and then shared by every simulator built from this mesh.
-    pub(crate) fn hull(&self) -> Option<SharedShape> {
-        self.hull.get_or_init(|| SharedShape::convex_hull(&self.points())).clone()
+    /// Its convex hull with at most `max_vertices` vertices (0: exact; [`Hull::of`]),
+    /// `None` when there is none ([`Hull::of`]). Computed on first use (or read
+    /// from the disk cache) and then shared by every simulator built from this mesh.
+    pub fn hull(&self, max_vertices: usize) -> Option<Arc<Hull>> {
+        let mut hulls = self.hulls.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((_, hull)) = hulls.iter().find(|(cap, _)| *cap == max_vertices) {
+            return hull.clone();
+        }
+        let hull = Hull::cached(&self.points(), &self.triangles, max_vertices).map(Arc::new);
+        hulls.push((max_vertices, hull.clone()));
+        hull
     }
 
     /// Its approximate convex decomposition (parry's VHACD with its default parameters:
@@ -70,7 +78,11 @@ impl TriangleMesh {
                     .filter_map(|(vertices, indices)| SharedShape::convex_mesh(vertices, &indices))
                     .map(|part| (rapier3d::math::Pose::IDENTITY, part))
                     .collect();
-                if parts.is_empty() { self.hull() } else { Some(SharedShape::compound(parts)) }
+                if parts.is_empty() {
+                    self.hull(0).map(|h| h.shape.clone())
+                } else {
+                    Some(SharedShape::compound(parts))
+                }
             })
             .clone()
     }

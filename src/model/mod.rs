@@ -8,6 +8,7 @@ pub mod acceleration;
 mod choice;
 mod generated;
 mod geometry;
+mod hull;
 mod kinematics;
 mod mesh;
 mod package;
@@ -18,6 +19,7 @@ mod urdf;
 pub use choice::{PANDA_ACCELERATION, PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR_ACCELERATION, UR5_URDF};
 pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
+pub use hull::{HULL_TOLERANCE, Hull};
 pub use kinematics::{LinkPoses, manipulability};
 pub use mesh::{MAX_MESH_TRIANGLES, TriangleMesh};
 pub use package::{PACKAGE_PATH_VARS, resolve as resolve_mesh_path};
@@ -82,6 +84,12 @@ impl JointLimits {
     /// 0 so a joint past a limit may always stop or return.
     pub fn velocity_bounds(&self, q: f64, horizon: f64) -> (f64, f64) {
         (((self.lower - q) / horizon).min(0.0), ((self.upper - q) / horizon).max(0.0))
+    }
+
+    /// The range random configurations are drawn from: `[lower, upper]` cut to one turn,
+    /// `[−π, π]` (so a continuous joint draws from one turn), in rad or m.
+    pub fn one_turn(&self) -> std::ops::RangeInclusive<f64> {
+        self.lower.max(-std::f64::consts::PI)..=self.upper.min(std::f64::consts::PI)
     }
 
     /// How far `q` lies outside `[lower, upper]` (0 inside), in rad or m.

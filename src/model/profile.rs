@@ -84,6 +84,41 @@ pub struct GazeRole {
 }
 
 impl RobotProfile {
+    /// The profile as the body of a robot profile file (TOML, every key but `urdf`), so
+    /// an inferred profile can be frozen: `reachlab list --robot X` prints it.
+    pub fn to_toml(&self) -> String {
+        let names = |list: &[String]| list.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ");
+        let table = |out: &mut String, title: &str, values: &[(String, f64)]| {
+            if !values.is_empty() {
+                out.push_str(&format!("\n[{title}]\n"));
+                for (name, value) in values {
+                    out.push_str(&format!("{name:?} = {value}\n"));
+                }
+            }
+        };
+        let mut out = format!(
+            "hand = {:?}\nshoulder = {:?}\narm_joints = [{}]\n",
+            self.hand,
+            self.shoulder,
+            names(&self.arm_joints)
+        );
+        if !self.positioning_joints.is_empty() {
+            out.push_str(&format!("positioning_joints = [{}]\n", names(&self.positioning_joints)));
+        }
+        if self.base != Base::default() {
+            out.push_str(&format!("base = {{ xyz = {:?}, rpy = {:?} }}\n", self.base.xyz, self.base.rpy));
+        }
+        if let Some(gaze) = &self.gaze {
+            out.push_str(&format!("gaze = {{ frame = {:?}, joints = [{}] }}\n", gaze.frame, names(&gaze.joints)));
+        }
+        table(&mut out, "rest", &self.rest);
+        for (name, posture) in &self.postures {
+            table(&mut out, &format!("postures.{name}"), posture);
+        }
+        table(&mut out, "acceleration_limits", &self.acceleration_limits);
+        out
+    }
+
     /// The built-in humanoid's roles: hand `hand`; arm = the torso and right-arm joints;
     /// gaze frame `gaze` aimed by the neck and eyes; rest with the forearm forward at
     /// waist height and the head tilted down toward the table. Acceleration limits are

@@ -99,6 +99,26 @@ pub struct SimConfig {
     /// and a compound costs more per contact test than one hull.
     #[serde(default)]
     pub convex_decomposition: bool,
+    /// Most vertices of a collision mesh's convex hull (0: the exact hull, however many
+    /// vertices it has). Default 64: a hull with more is simplified at load by
+    /// farthest-point insertion to a subset of its vertices
+    /// ([`Hull`](crate::model::Hull)), which lies inside it within a distance that
+    /// `reachlab list --robot X` reports per mesh (at most 3.1 mm on the shipped arms).
+    /// Rapier's cost per collider grows with its hull's vertices (AABBs, support points,
+    /// continuous-collision sweeps): the SO-101's exact hulls have up to 4,841, and it
+    /// stepped 14× slower than the humanoid with them (docs/bench.md). Recordings made
+    /// before it existed ran with exact hulls.
+    #[serde(default)]
+    pub hull_vertices: u32,
+    /// Whether self-collision also skips the pairs of links that sampling shows touch
+    /// by design or never come near (an allowed-collision matrix computed as MoveIt's
+    /// setup assistant does: 10,000 configurations drawn within the joint limits,
+    /// "always" ≥ 95 % within 2 mm, "never" none within 1 cm; cached on disk; `reachlab
+    /// list --robot X` prints it). Pairs a joint joins and pairs touching at the
+    /// reference configuration are skipped either way. Default true; recordings made
+    /// before it existed ran without it.
+    #[serde(default)]
+    pub sampled_collision_pairs: bool,
     /// Whether a joint's command may change from one control tick to the next by at
     /// most its acceleration limit × the control period, and is kept slow enough near a
     /// stop to brake for it (the robot profile's
@@ -158,6 +178,8 @@ impl Default for SimConfig {
             contact_recycling: false,
             reset_colliders: true,
             convex_decomposition: false,
+            hull_vertices: 64,
+            sampled_collision_pairs: true,
             acceleration_limits: true,
             chatter_stop: true,
         }
@@ -178,6 +200,8 @@ impl SimConfig {
             contact_prediction: rapier_prediction(),
             contact_recycling: rapier_recycling(),
             reset_colliders: false,
+            hull_vertices: 0,
+            sampled_collision_pairs: false,
             acceleration_limits: false,
             chatter_stop: false,
             ..Self::default()

@@ -14,6 +14,7 @@
 //! joints move twice as far and report half their speed.)
 
 use super::SimConfig;
+use super::collision_pairs::{self, BodyShape, PairClass, TOUCH_DISTANCE};
 use crate::error::{Error, Result};
 use crate::model::{Geometry, JointKind, RobotModel, pose32};
 use nalgebra::Isometry3;
@@ -48,6 +49,9 @@ pub(crate) struct RapierRobot {
     pub multibodies: Vec<MultibodyJointHandle>,
     /// The mounts of split-off branches, parents before children.
     pub mounts: Vec<Mount>,
+    /// Every pair of collision bodies, by the links whose frames they have, and how
+    /// self-collision treats it.
+    pub pairs: Vec<(usize, usize, PairClass)>,
 }
 
 /// The fixed body carrying a split-off branch's multibody, moved onto the body the
@@ -90,14 +94,17 @@ impl PhysicsHooks for SelfCollisionFilter {
 /// Robot bodies that can have their own collision group (group 32 is the scene's).
 const MAX_SELF_COLLISION_BODIES: usize = 31;
 
-/// Link pairs closer than this in the reference configuration never collide (m).
-const REFERENCE_CLEARANCE: f32 = 2e-3;
-
 /// A Rapier collider shape for a geometry (URDF cylinders and capsules lie along z;
 /// Rapier's cylinder along y, hence the extra rotation). A mesh collides as its convex
-/// hull, or with `decompose` as its convex decomposition, each computed once per mesh
+/// hull of at most `hull_vertices` vertices (0: exact; [`Hull`](crate::model::Hull)), or
+/// with `decompose` as its convex decomposition, each computed once per mesh
 /// ([`TriangleMesh`](crate::model::TriangleMesh)).
-pub(crate) fn collider_for(geometry: &Geometry, owner: &str, decompose: bool) -> Result<(ColliderBuilder, Pose)> {
+pub(crate) fn collider_for(
+    geometry: &Geometry,
+    owner: &str,
+    decompose: bool,
+    hull_vertices: u32,
+) -> Result<(ColliderBuilder, Pose)> {
     let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
     Ok(match *geometry {
         Geometry::Box { half_extents: h } => {
@@ -116,7 +123,11 @@ pub(crate) fn collider_for(geometry: &Geometry, owner: &str, decompose: bool) ->
             )));
         }
         Geometry::Mesh { ref filename, mesh: Some(ref mesh), .. } => {
-            let shape = if decompose { mesh.decomposition() } else { mesh.hull() };
+            let shape = if decompose {
+                mesh.decomposition()
+            } else {
+                mesh.hull(hull_vertices as usize).map(|h| h.shape.clone())
+            };
             let shape = shape.ok_or_else(|| {
                 Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
             })?;
@@ -181,16 +192,22 @@ pub(crate) fn build(
 
     // Collision groups: each collider-carrying body gets its own group and ignores
     // itself, the body its own joint attaches to, and any body its shapes come within
-    // REFERENCE_CLEARANCE of in the reference configuration. Such pairs touch by design
+    // TOUCH_DISTANCE of in the reference configuration. Such pairs touch by design
     // (like MoveIt's "default" collision pairs: the Panda's link1/link3 capsules overlap
-    // everywhere, the UR5's base and upper arm are 0.9 mm apart at q = 0); every other
-    // pair of links collides. With more than 31 such bodies the groups run out, and a
+    // everywhere, the UR5's base and upper arm are 0.9 mm apart at q = 0). With
+    // `sampled_collision_pairs`, pairs that touch in nearly every sampled configuration
+    // or come near in none are ignored too (collision_pairs.rs); every other pair of
+    // links collides. With more than 31 such bodies the groups run out, and a
     // contact filter holds the pairs instead.
     let mut specs = Vec::new(); // (body, pose in the body frame, pose in the world, builder)
     for (li, link) in links.iter().enumerate() {
         for (pose, geometry) in &link.collisions {
-            let (builder, frame) =
-                collider_for(geometry, &format!("link '{}'", link.name), config.convex_decomposition)?;
+            let (builder, frame) = collider_for(
+                geometry,
+                &format!("link '{}'", link.name),
+                config.convex_decomposition,
+                config.hull_vertices,
+            )?;
             let local = pose32(&(offset[li] * pose)) * frame;
             let world = pose32(&(poses.get(crate::model::LinkId(li)) * pose)) * frame;
             specs.push((body_of[li], local, world, builder.user_data(ROBOT_TAG | li as u128)));
@@ -205,21 +222,39 @@ pub(crate) fn build(
         shapes(a).any(|sa| {
             shapes(b).any(|sb| {
                 rapier3d::parry::query::distance(&sa.2, sa.3.shape.as_ref(), &sb.2, sb.3.shape.as_ref())
-                    .is_ok_and(|d| d.distance < REFERENCE_CLEARANCE)
+                    .is_ok_and(|d| d.distance < TOUCH_DISTANCE)
             })
         })
     };
-    // ignored[i * n + k]: whether colliding bodies i and k never collide.
+    // classes[i * n + k]: how colliding bodies i and k are treated.
     let n = colliding.len();
-    let mut ignored = vec![false; n * n];
+    let mut classes = vec![PairClass::Checked; n * n];
     for (i, &a) in colliding.iter().enumerate() {
         for (k, &b) in colliding.iter().enumerate().skip(i + 1) {
-            if parent_of(a) == Some(b) || parent_of(b) == Some(a) || touching(a, b) {
-                ignored[i * n + k] = true;
-                ignored[k * n + i] = true;
-            }
+            let class = if parent_of(a) == Some(b) || parent_of(b) == Some(a) {
+                PairClass::Adjacent
+            } else if touching(a, b) {
+                PairClass::Reference
+            } else {
+                PairClass::Checked
+            };
+            classes[i * n + k] = class;
+            classes[k * n + i] = class;
         }
     }
+    if config.sampled_collision_pairs {
+        let shapes: Vec<BodyShape<'_>> = specs
+            .iter()
+            .map(|s| BodyShape { body: colliding.binary_search(&s.0).unwrap_or(0), local: s.1, shape: &s.3.shape })
+            .collect();
+        let body_links: Vec<usize> = colliding.iter().map(|&b| owners[b]).collect();
+        collision_pairs::sample(model, &body_links, &shapes, &mut classes);
+    }
+    let ignored: Vec<bool> = classes.iter().map(|c| c.ignored()).collect();
+    let pairs = (0..n)
+        .flat_map(|i| (i + 1..n).map(move |k| (i, k)))
+        .map(|(i, k)| (owners[colliding[i]], owners[colliding[k]], classes[i * n + k]));
+    let pairs = pairs.collect();
     let mut groups = vec![InteractionGroups::new(Group::GROUP_1, Group::ALL, InteractionTestMode::And); owners.len()];
     let mut pair_filter = None;
     if n <= MAX_SELF_COLLISION_BODIES {
@@ -294,6 +329,7 @@ pub(crate) fn build(
         pair_filter,
         multibodies,
         mounts,
+        pairs,
     })
 }
 

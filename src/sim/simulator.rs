@@ -1,9 +1,9 @@
 //! The physics: a Rapier world holding the robot as a fixed-root multibody (one more
 //! per branch with [`SimConfig::split_branches`]) and a scene of objects.
 
-use super::SimConfig;
 use super::rapier_robot::{self, ROBOT_TAG, SCENE_TAG};
 use super::world::{SceneHandle, World, lost};
+use super::{PairClass, SimConfig};
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkId, RobotModel};
 use crate::scene::{ContactPoint, ContactSummary, SceneObject};
@@ -99,6 +99,15 @@ impl Sim {
     /// with [`SimConfig::split_branches`] (2 for the humanoid: trunk and arm, head).
     pub fn multibodies(&self) -> usize {
         self.world.robot.multibodies.len()
+    }
+
+    /// The robot's allowed-collision matrix: every pair of collision bodies (each named
+    /// by the link whose frame it has, a link and the fixed links merged into it) and
+    /// whether and why self-collision skips it
+    /// ([`SimConfig::sampled_collision_pairs`]).
+    pub fn collision_pairs(&self) -> impl Iterator<Item = (&str, &str, PairClass)> + '_ {
+        let name = |l: usize| self.model.links()[l].name.as_str();
+        self.world.robot.pairs.iter().map(move |&(a, b, class)| (name(a), name(b), class))
     }
 
     /// Starts an episode: rebuilds the Rapier world from scratch (so nothing carries over
@@ -458,7 +467,7 @@ const MAX_REFERENCE_LEAD: f64 = 0.05;
 fn check_config(c: &SimConfig) -> Result<()> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     let non_negative = |x: f64| x.is_finite() && x >= 0.0;
-    let checks: [(&str, bool, String, &str); 12] = [
+    let checks: [(&str, bool, String, &str); 13] = [
         ("dt", c.dt.is_finite() && (1e-4..=0.1).contains(&c.dt), c.dt.to_string(), "must be in [0.0001, 0.1] s"),
         ("substeps", (1..=100).contains(&c.substeps), c.substeps.to_string(), "must be 1 to 100"),
         (
@@ -496,6 +505,12 @@ fn check_config(c: &SimConfig) -> Result<()> {
             "must be in [0, 0.1] m",
         ),
         (
+            "hull_vertices",
+            c.hull_vertices == 0 || (MIN_HULL_VERTICES..=MAX_HULL_VERTICES).contains(&c.hull_vertices),
+            c.hull_vertices.to_string(),
+            "must be 0 (exact hulls) or 8 to 4096",
+        ),
+        (
             "control period",
             c.control_dt() <= 1.0,
             format!("{} s (dt × substeps)", c.control_dt()),
@@ -509,6 +524,12 @@ fn check_config(c: &SimConfig) -> Result<()> {
         None => Ok(()),
     }
 }
+
+/// Fewest vertices a simplified hull may be capped at ([`SimConfig::hull_vertices`]): a
+/// box's eight corners.
+const MIN_HULL_VERTICES: u32 = 8;
+/// Most vertices a hull may be capped at.
+const MAX_HULL_VERTICES: u32 = 4096;
 
 impl std::fmt::Debug for Sim {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {

@@ -109,7 +109,7 @@ impl World {
             return Ok(SceneHandle::default());
         }
         let what = format!("scene object '{}'", object.id);
-        let (builder, frame) = rapier_robot::collider_for(&object.geometry, &what, false)?;
+        let (builder, frame) = rapier_robot::collider_for(&object.geometry, &what, false, 0)?;
         let builder = builder
             .collision_groups(InteractionGroups::new(SCENE_GROUP, Group::ALL, InteractionTestMode::And))
             .user_data(SCENE_TAG | index as u128);

@@ -155,10 +155,7 @@ impl Task for Unreachable {
         let mut starts = vec![self.start.home.clone()];
         for _ in 0..8 {
             // Continuous joints (infinite limits) draw from one turn.
-            let q: Vec<f64> = model
-                .limits()
-                .map(|l| rng.random_range(l.lower.max(-std::f64::consts::PI)..=l.upper.min(std::f64::consts::PI)))
-                .collect();
+            let q: Vec<f64> = model.limits().map(|l| rng.random_range(l.one_turn())).collect();
             starts.push(q);
         }
         let mut found = None;

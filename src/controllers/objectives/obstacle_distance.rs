@@ -44,7 +44,9 @@ impl Primitive {
             Geometry::Capsule { radius, length } => {
                 (Primitive::Capsule(Capsule::new_z(0.5 * length as f32, radius as f32)), Isometry3::identity())
             }
-            Geometry::Mesh { mesh: Some(ref mesh), .. } => (Primitive::Hull(mesh.hull()?), Isometry3::identity()),
+            Geometry::Mesh { mesh: Some(ref mesh), .. } => {
+                (Primitive::Hull(mesh.hull(0)?.shape.clone()), Isometry3::identity())
+            }
             Geometry::Mesh { mesh: None, .. } => return None,
         })
     }
