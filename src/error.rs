@@ -126,6 +126,15 @@ pub enum Error {
     /// the command stops quietly, as Unix tools do.
     #[error("standard output was closed")]
     OutputClosed,
+    /// A task cannot be set up on this robot: no start or target its draws gave met its
+    /// constraints. An evaluation reports the cell as infeasible, with `why`, and goes on.
+    #[error("task '{task}' cannot be set up on this robot: {why}")]
+    Infeasible {
+        /// The task.
+        task: String,
+        /// What could not be drawn, and the task's config.
+        why: String,
+    },
     /// Something this build or this machine lacks (a cargo feature, a program), with how
     /// to get it.
     #[error("{what} is not available: {why}")]

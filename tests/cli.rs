@@ -664,3 +664,78 @@ fn export_and_view_write_rerun_files_or_say_how_to() {
     let stderr = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && stderr.contains("WIDTHxHEIGHT"), "{stderr}");
 }
+
+/// A planar two-link arm: its hand never leaves the plane z = 0.
+const PLANAR_ARM: &str = r#"<robot name="planar">
+  <link name="base"/>
+  <link name="upper"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="fore"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="tip"/>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
+  <joint name="tip" type="fixed"><parent link="fore"/><child link="tip"/><origin xyz="0.4 0 0"/></joint>
+</robot>"#;
+
+/// A cell whose task cannot be set up on the robot is `infeasible`, with the seed and
+/// why, in every format, and the other cells run: a planar arm has no start posture for
+/// the wall (its hand cannot rise over the table), yet it reaches.
+#[test]
+fn an_infeasible_cell_says_why_in_every_format_and_the_grid_goes_on() {
+    let urdf = tmp("infeasible").join("planar.urdf");
+    std::fs::write(&urdf, PLANAR_ARM).unwrap();
+    let eval = |format: &str| {
+        let args =
+            ["eval", "--robot", urdf.to_str().unwrap(), "--tasks", "obstacle_wall,reach", "--controllers", "dls"];
+        let o = reachlab(&[&args[..], &["--episodes", "2", "--format", format]].concat());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            String::from_utf8_lossy(&o.stderr)
+                .contains("infeasible obstacle_wall × dls: seed 0: no collision-free start")
+        );
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let md = eval("md");
+    assert!(md.contains("| obstacle_wall | dls | infeasible |") && md.contains("| reach | dls | "), "{md}");
+    assert!(md.contains("obstacle_wall × dls: infeasible: seed 0: no collision-free start in 1000 draws"), "{md}");
+    let grid = eval("grid");
+    assert!(
+        grid.contains("| obstacle_wall | infeasible |") && grid.lines().any(|l| l.starts_with("| reach | ")),
+        "{grid}"
+    );
+    let csv = eval("csv");
+    assert!(csv.lines().next().unwrap().ends_with(",infeasible"), "{csv}");
+    assert!(csv.lines().nth(1).unwrap().contains(",\"seed 0: no collision-free start"), "{csv}");
+    assert!(csv.lines().nth(2).unwrap().ends_with(','), "the reach cell ran: {csv}");
+    let json: serde_json::Value = serde_json::from_str(&eval("json")).unwrap();
+    let cells = json["cells"].as_array().unwrap();
+    assert!(cells[0]["infeasible"].as_str().unwrap().starts_with("seed 0: no collision-free start"), "{json}");
+    assert_eq!(cells[0]["episodes"], 0);
+    assert!(cells[1].get("infeasible").is_none() && cells[1]["episodes"] == 2, "{json}");
+}
+
+/// `eval --robots` prints one robot × task table of each task's best controller; a task
+/// a robot cannot attempt is `–` there (the Panda has no gaze frame), and `--format md`
+/// adds each robot's cells.
+#[test]
+fn eval_robots_prints_each_tasks_best_controller_per_robot() {
+    let args = ["eval", "--robots", "humanoid,panda", "--tasks", "reach,gaze", "--controllers", "pinv,dls,gaze"];
+    let o = reachlab(&[&args[..], &["--episodes", "2", "--format", "grid"]].concat());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let grid = String::from_utf8(o.stdout).unwrap();
+    let lines: Vec<&str> = grid.lines().collect();
+    assert_eq!(lines[0], "| task | humanoid | panda |", "{grid}");
+    // Both hand controllers reach every time: the first in controller order is named.
+    assert_eq!(lines[2], "| reach | 100 % (pinv) | 100 % (pinv) |", "{grid}");
+    assert_eq!(lines[3], "| gaze | 100 % (gaze) | – |", "{grid}");
+    let o = reachlab(&[&args[..], &["--episodes", "2", "--format", "md"]].concat());
+    let md = String::from_utf8(o.stdout).unwrap();
+    assert!(md.contains("### humanoid") && md.contains("### panda") && md.contains("skipped task gaze"), "{md}");
+    let o = reachlab(&["eval", "--robots", "humanoid,,panda", "--episodes", "1"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("empty name"));
+    let o = reachlab(&["eval", "--robots", "humanoid", "--tasks", "reech", "--episodes", "1"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("reech"));
+    let o = reachlab(&["eval", "--robots", "humanoid", "--robot", "panda", "--episodes", "1"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("cannot be used with"));
+}

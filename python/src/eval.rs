@@ -64,9 +64,13 @@ pub fn eval_episode(
     chatter_stop: bool,
 ) -> PyResult<String> {
     let sim = sim(dt, substeps, acceleration_limits, chatter_stop);
-    py.detach(|| {
-        let m = run_one(&*robot_model(robot)?, task, controller, &sim, seed, record_dir.as_deref())?;
-        serde_json::to_string(&m).map_err(|e| Error::Sim(format!("episode metrics to JSON: {e}")))
+    py.detach(|| match run_one(&*robot_model(robot)?, task, controller, &sim, seed, record_dir.as_deref()) {
+        Ok(m) => serde_json::to_string(&m).map_err(|e| Error::Sim(format!("episode metrics to JSON: {e}"))),
+        // The task cannot be set up on this robot: `eval_table` makes the cell infeasible.
+        Err(Error::Infeasible { why, .. }) => {
+            Ok(serde_json::json!({ "infeasible": format!("seed {seed}: {why}") }).to_string())
+        }
+        Err(e) => Err(e),
     })
     .map_err(python_error)
 }
@@ -85,6 +89,15 @@ pub fn eval_table(
     let cells = cells
         .iter()
         .map(|(task, controller, episodes)| {
+            // An episode whose task could not be set up (the first, in seed order) makes
+            // the cell infeasible, as in `reachlab eval`.
+            let infeasible = episodes.iter().find_map(|json| {
+                let v: serde_json::Value = serde_json::from_str(json).ok()?;
+                v.get("infeasible")?.as_str().map(str::to_string)
+            });
+            if let Some(why) = infeasible {
+                return Ok(Cell::infeasible(task, controller, why));
+            }
             let all = episodes
                 .iter()
                 .map(|json| serde_json::from_str::<EpisodeMetrics>(json))

@@ -28,7 +28,8 @@ fn python_error(e: Error) -> PyErr {
         | Error::UnknownName { .. }
         | Error::UnknownFrame { .. }
         | Error::UnknownJoint { .. }
-        | Error::MissingRole { .. } => PyValueError::new_err(e.to_string()),
+        | Error::MissingRole { .. }
+        | Error::Infeasible { .. } => PyValueError::new_err(e.to_string()),
         _ => PyRuntimeError::new_err(e.to_string()),
     }
 }

@@ -3,7 +3,9 @@
 use super::settings::{PhysicsArgs, RobotArgs};
 use clap::Args;
 use reachlab::Result;
-use reachlab::eval::{Format, evaluate, grid, render};
+use reachlab::eval::{
+    Format, Grid, RobotEval, evaluate, grid, grid_for_comparison, render, render_robots, robot_label,
+};
 use reachlab::sim::SimConfig;
 use std::path::PathBuf;
 
@@ -34,33 +36,77 @@ pub struct EvalArgs {
     physics: PhysicsArgs,
     #[command(flatten)]
     robot: RobotArgs,
+    /// Several robots, comma-separated, each as --robot takes it (`humanoid,panda,
+    /// assets/robots/ur5.toml`): a robot × task table of each task's best controller and
+    /// its success rate; `--format md` adds every robot's cells.
+    #[arg(long, value_name = "LIST", conflicts_with = "robot")]
+    robots: Option<String>,
     /// Worker threads [default: the number of cores].
     #[arg(long)]
     threads: Option<usize>,
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    let model = args.robot.load()?;
-    // Given `all`, every task and controller the robot can do.
-    let grid = grid(&model, &args.tasks, &args.controllers)?;
-    for why in &grid.skipped {
-        eprintln!("skipped {why}");
-    }
-    let (tasks, controllers) = (grid.tasks, grid.controllers);
     let threads = args.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let started = std::time::Instant::now();
-    let record = args.record.then_some(args.out.as_path());
     let mut sim = SimConfig::default();
     args.physics.apply(&mut sim)?;
     let seeds: Vec<u64> = (0..args.episodes).map(|i| args.seed.wrapping_add(i)).collect();
-    let cells = evaluate(&model, &tasks, &controllers, &sim, &seeds, record, threads)?;
-    out!("{}", render(&cells, args.format, args.episodes, args.seed));
-    eprintln!(
-        "{} tasks × {} controllers × {} episodes in {:.1} s wall on {threads} threads",
-        tasks.len(),
-        controllers.len(),
-        args.episodes,
-        started.elapsed().as_secs_f64()
-    );
+    let started = std::time::Instant::now();
+    let Some(list) = &args.robots else {
+        let model = args.robot.load()?;
+        let record = args.record.then_some(args.out.as_path());
+        let (grid, cells) = evaluate_robot(&args, &model, false, &sim, &seeds, record, threads)?;
+        out!("{}", render(&cells, args.format, args.episodes, args.seed));
+        eprintln!(
+            "{} tasks × {} controllers × {} episodes in {:.1} s wall on {threads} threads",
+            grid.tasks.len(),
+            grid.controllers.len(),
+            args.episodes,
+            started.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    };
+    let names: Vec<&str> = list.split(',').map(str::trim).collect();
+    if names.iter().any(|n| n.is_empty()) {
+        return Err(reachlab::Error::InvalidValue {
+            what: "--robots".into(),
+            why: format!("'{list}' has an empty name; give robots separated by commas, e.g. humanoid,panda,ur5"),
+        });
+    }
+    // Every robot loads before any runs, so a bad name fails at once.
+    let models = names.iter().map(|n| args.robot.load_named(n)).collect::<Result<Vec<_>>>()?;
+    let mut evals = vec![];
+    for (name, model) in names.iter().zip(&models) {
+        let label = robot_label(name);
+        eprintln!("robot {label}:");
+        let record = args.record.then(|| args.out.join(&label));
+        let (grid, cells) = evaluate_robot(&args, model, true, &sim, &seeds, record.as_deref(), threads)?;
+        evals.push(RobotEval { robot: label, cells, skipped: grid.skipped });
+    }
+    out!("{}", render_robots(&evals, args.format, args.episodes, args.seed));
+    eprintln!("{} robots in {:.1} s wall on {threads} threads", evals.len(), started.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// One robot's grid (given `all`, or when `compared` with other robots, every listed
+/// task and controller it can do; what it cannot and which cells are infeasible is said
+/// on stderr) and its cells over `seeds`.
+fn evaluate_robot(
+    args: &EvalArgs,
+    model: &reachlab::RobotModel,
+    compared: bool,
+    sim: &SimConfig,
+    seeds: &[u64],
+    record: Option<&std::path::Path>,
+    threads: usize,
+) -> Result<(Grid, Vec<reachlab::eval::Cell>)> {
+    let grid = if compared { grid_for_comparison } else { grid }(model, &args.tasks, &args.controllers)?;
+    for why in &grid.skipped {
+        eprintln!("skipped {why}");
+    }
+    let cells = evaluate(model, &grid.tasks, &grid.controllers, sim, seeds, record, threads)?;
+    for c in cells.iter().filter(|c| c.infeasible.is_some()) {
+        eprintln!("infeasible {} × {}: {}", c.task, c.controller, c.infeasible.as_deref().unwrap_or(""));
+    }
+    Ok((grid, cells))
 }

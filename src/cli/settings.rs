@@ -289,6 +289,14 @@ impl RobotArgs {
 
     /// The robot the flags name, loaded; says on stderr what was repaired and which
     /// hand frame was chosen for it.
+    /// The robot named `robot` (as `--robot` takes it) with these flags' other settings
+    /// (package path, strict).
+    pub fn load_named(&self, robot: &str) -> Result<RobotModel> {
+        let mut choice = RobotChoice::named(robot);
+        self.apply(&mut choice);
+        load_robot(&choice)
+    }
+
     /// Whether a robot was named (`--robot`).
     pub fn given(&self) -> bool {
         self.robot.is_some()

@@ -47,6 +47,10 @@ pub struct Cell {
     /// Fraction of episodes that ended in a chatter stop (see
     /// [`EpisodeMetrics::chatter_stop_s`]).
     pub chatter_stop_rate: f64,
+    /// Why the task could not be set up on this robot, from the first seed that failed
+    /// (`seed S: …`); `None` for a cell that ran. An infeasible cell has no episodes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub infeasible: Option<String>,
 }
 
 impl Cell {
@@ -76,7 +80,14 @@ impl Cell {
             max_command_acceleration_ratio: max(&|m| m.peak_command_acceleration_ratio),
             max_chatter_per_s: max(&|m| m.chatter_per_s),
             chatter_stop_rate: mean(&|m| f64::from(u8::from(m.chatter_stop_s.is_some()))),
+            infeasible: None,
         }
+    }
+
+    /// A cell whose task could not be set up: `why` (with the seed), no episodes, every
+    /// figure 0 (success) or NaN.
+    pub fn infeasible(task: &str, controller: &str, why: String) -> Self {
+        Self { episodes: 0, infeasible: Some(why), success_rate: 0.0, ..Self::from_episodes(task, controller, &[]) }
     }
 }
 

@@ -22,24 +22,43 @@ pub struct Grid {
 /// entry, a name given twice, an unknown name or one the robot cannot run is an error
 /// saying what is valid.
 pub fn grid(model: &RobotModel, tasks: &str, controllers: &str) -> Result<Grid> {
+    grid_of(model, tasks, controllers, false)
+}
+
+/// [`grid`] for one of several robots compared (`reachlab eval --robots`): a listed
+/// name this robot cannot run is left out as `all` leaves it out, with why in
+/// [`Grid::skipped`]; an unknown name is still an error.
+pub fn grid_for_comparison(model: &RobotModel, tasks: &str, controllers: &str) -> Result<Grid> {
+    grid_of(model, tasks, controllers, true)
+}
+
+fn grid_of(model: &RobotModel, tasks: &str, controllers: &str, lenient: bool) -> Result<Grid> {
     let mut skipped = vec![];
-    let tasks_ = runnable("task", tasks, TASKS, &mut skipped, |t| make_task(t, model).map(drop))?;
-    let controllers_ =
-        runnable("controller", controllers, CONTROLLERS, &mut skipped, |c| make_controller(c, model).map(drop))?;
+    let tasks_ = runnable("task", tasks, TASKS, lenient, &mut skipped, |t| make_task(t, model).map(drop))?;
+    let controllers_ = runnable("controller", controllers, CONTROLLERS, lenient, &mut skipped, |c| {
+        make_controller(c, model).map(drop)
+    })?;
     Ok(Grid { tasks: tasks_, controllers: controllers_, skipped })
 }
 
-/// The names of `list` that `make` accepts: of `all`, those it accepts (why each other
-/// one is not goes to `skipped`); of a list, every one, or the first refusal.
+/// The names of `list` that `make` accepts: of `all` (or of any list, `lenient`), those
+/// it accepts (why each other one is not goes to `skipped`); of a list, every one, or
+/// the first refusal.
 fn runnable(
-    kind: &str,
+    kind: &'static str,
     list: &str,
     all: &[&str],
+    lenient: bool,
     skipped: &mut Vec<String>,
     make: impl Fn(&str) -> Result<()>,
 ) -> Result<Vec<String>> {
     let mut names = names(&format!("{kind}s"), list, all)?;
-    if list == "all" {
+    if lenient {
+        if let Some(unknown) = names.iter().find(|n| !all.contains(&n.as_str())) {
+            return Err(Error::UnknownName { kind, name: unknown.clone(), valid: all.join(", ") });
+        }
+    }
+    if list == "all" || lenient {
         keep_possible(kind, &mut names, skipped, make);
     } else {
         names.iter().try_for_each(|n| make(n))?;

@@ -2,10 +2,12 @@
 
 mod cell;
 mod grid;
+mod robots;
 mod table;
 
 pub use cell::{Cell, median};
-pub use grid::{Grid, grid};
+pub use grid::{Grid, grid, grid_for_comparison};
+pub use robots::{RobotEval, best_cell, render_robots, robot_label};
 pub use table::{Format, csv, markdown, render, success_grid};
 
 use crate::controllers::make_controller;
@@ -107,7 +109,14 @@ fn run_cell(
         if crate::stop::stopped_since(generation) {
             return Err(Error::Interrupted { time_s: 0.0 });
         }
-        all.push(run_episode(&mut engine, c.as_mut(), s, episode_file(record, task, controller, s).as_deref())?);
+        match run_episode(&mut engine, c.as_mut(), s, episode_file(record, task, controller, s).as_deref()) {
+            Ok(metrics) => all.push(metrics),
+            // The task cannot be set up on this robot: the cell says why, the grid goes on.
+            Err(Error::Infeasible { why, .. }) => {
+                return Ok(Cell::infeasible(task, controller, format!("seed {s}: {why}")));
+            }
+            Err(e) => return Err(e),
+        }
     }
     Ok(Cell::from_episodes(task, controller, &all))
 }

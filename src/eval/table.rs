@@ -51,6 +51,10 @@ pub fn markdown(cells: &[Cell]) -> String {
         "| task | controller | success | median t (s) | median final error | scene contact | self contact | max pen. (mm) | max limit viol. (mrad) | max stop corr. (mrad) | path (m) | saturated | peak cmd accel. (rad/s²) | of limit | reversals (/joint/s) | chatter stops |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
+        if c.infeasible.is_some() {
+            out.push_str(&format!("| {} | {} | infeasible |{}\n", c.task, c.controller, " – |".repeat(13)));
+            continue;
+        }
         out.push_str(&format!(
             "| {} | {} | {:.0} % | {} | {} {} | {:.0} % | {:.0} % | {:.1} | {:.2} | {:.2} | {:.2} | {:.0} % | {:.0} | {:.2} | {:.0} | {:.0} % |\n",
             c.task,
@@ -72,6 +76,11 @@ pub fn markdown(cells: &[Cell]) -> String {
             100.0 * c.chatter_stop_rate,
         ));
     }
+    for c in cells {
+        if let Some(why) = &c.infeasible {
+            out.push_str(&format!("\n{} × {}: infeasible: {why}", c.task, c.controller));
+        }
+    }
     out
 }
 
@@ -92,8 +101,11 @@ pub fn success_grid(cells: &[Cell]) -> String {
     for t in tasks {
         out.push_str(&format!("| {t} |"));
         for c in &controllers {
-            let rate = cells.iter().find(|x| x.task == t && x.controller == *c).map(|x| x.success_rate);
-            out.push_str(&rate.map_or(" – |".into(), |r| format!(" {:.0} |", 100.0 * r)));
+            out.push_str(&match cells.iter().find(|x| x.task == t && x.controller == *c) {
+                None => " – |".into(),
+                Some(x) if x.infeasible.is_some() => " infeasible |".into(),
+                Some(x) => format!(" {:.0} |", 100.0 * x.success_rate),
+            });
         }
         out.push('\n');
     }
@@ -103,11 +115,11 @@ pub fn success_grid(cells: &[Cell]) -> String {
 /// The cells as CSV with a header line.
 pub fn csv(cells: &[Cell]) -> String {
     let mut out = String::from(
-        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction,max_command_acceleration,max_command_acceleration_ratio,max_chatter_per_s,chatter_stop_rate\n",
+        "task,controller,episodes,success_rate,median_time_to_success_s,median_final_error,error_unit,collision_rate,self_contact_rate,max_penetration_m,max_limit_violation_rad,max_stop_correction_rad,mean_path_length_m,mean_saturated_fraction,max_command_acceleration,max_command_acceleration_ratio,max_chatter_per_s,chatter_stop_rate,infeasible\n",
     );
     for c in cells {
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             c.task,
             c.controller,
             c.episodes,
@@ -125,10 +137,16 @@ pub fn csv(cells: &[Cell]) -> String {
             c.max_command_acceleration,
             c.max_command_acceleration_ratio,
             c.max_chatter_per_s,
-            c.chatter_stop_rate
+            c.chatter_stop_rate,
+            c.infeasible.as_deref().map_or(String::new(), quoted)
         ));
     }
     out
+}
+
+/// A CSV field quoted, since a reason has commas; quotes inside doubled (RFC 4180).
+pub(super) fn quoted(text: &str) -> String {
+    format!("\"{}\"", text.replace('"', "\"\""))
 }
 
 /// Three significant digits.

@@ -234,8 +234,8 @@ pub const MAX_DRAWS: usize = 1000;
 
 /// The error for a sampler that found nothing in [`MAX_DRAWS`] draws.
 pub fn unsatisfiable(task: &str, what: &str, config: &dyn std::fmt::Debug) -> Error {
-    Error::InvalidValue {
-        what: format!("{task} task config"),
+    Error::Infeasible {
+        task: task.into(),
         why: format!("no {what} in {MAX_DRAWS} draws satisfied the constraints; the config is {config:?}"),
     }
 }
