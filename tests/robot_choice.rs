@@ -103,7 +103,8 @@ fn a_robot_profile_names_its_urdf_roles_rest_and_base() {
 #[test]
 fn tasks_a_robot_cannot_do_fail_at_creation_and_say_why() {
     let panda = RobotChoice::named("panda").load().unwrap();
-    for (task, says) in [("gaze", "no gaze frame"), ("reach_gaze", "no gaze frame"), ("singular_start", "stretched")] {
+    // singular_start runs on it, from its inferred stretched posture (below).
+    for (task, says) in [("gaze", "no gaze frame"), ("reach_gaze", "no gaze frame")] {
         let e = make_task(task, &panda).err().unwrap_or_else(|| panic!("{task} accepted the Panda")).to_string();
         assert!(e.contains(says), "{task}: {e}");
     }
@@ -121,4 +122,48 @@ fn the_tasks_scenes_scale_with_the_robot_and_stay_put_for_the_humanoid() {
         assert!((0.8..1.3).contains(&ws.scale), "{name}: scale {}", ws.scale);
         assert_eq!(ws.height(reachlab::tasks::TABLE_TOP), 0.0, "{name}: the table is the arm's mounting surface");
     }
+}
+
+/// An arm whose profile names no `stretched` posture gets one from its kinematics: of
+/// 5,000 random settings of the joints it sets (the rest at rest), none scores higher
+/// on its objective, ‖p_hand − p_shoulder‖ + 0.1 (z_hand − z_shoulder), by more than
+/// 1 mm; it points up, and `singular_start` is built from it. The humanoid keeps its own.
+#[test]
+fn an_arm_without_a_stretched_posture_gets_its_straightest_one() {
+    use rand::{RngExt, SeedableRng};
+    for name in ["ur5", "panda"] {
+        let robot = reachlab::model::RobotChoice::named(name).load().unwrap();
+        let (q, set) = robot.posture("stretched").unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(set.iter().any(|&s| s), "{name}");
+        let roles = robot.roles();
+        let reach = |q: &[f64]| {
+            let poses = robot.link_poses(q).unwrap();
+            poses.get(roles.hand).translation.vector - poses.get(roles.shoulder).translation.vector
+        };
+        let score = |q: &[f64]| {
+            let d = reach(q);
+            d.norm() + 0.1 * d.z
+        };
+        let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
+        let limits: Vec<_> = robot.limits().cloned().collect();
+        let best = (0..5000)
+            .map(|_| {
+                let mut r = roles.rest.clone();
+                for (i, ri) in r.iter_mut().enumerate().filter(|(i, _)| set[*i]) {
+                    *ri = rng.random_range(limits[i].one_turn());
+                }
+                score(&r)
+            })
+            .fold(f64::MIN, f64::max);
+        assert!(score(&q) >= best - 1e-3, "{name}: {} against {best}", score(&q));
+        let stretched = reach(&q);
+        assert!(stretched.z > 0.5 * stretched.norm(), "{name} points up: {stretched:?}");
+        reachlab::tasks::make_task("singular_start", &robot).unwrap();
+    }
+    let humanoid = reachlab::RobotModel::humanoid().unwrap();
+    let own = &humanoid.profile().postures.iter().find(|(n, _)| n == "stretched").unwrap().1;
+    assert_eq!(
+        own.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(),
+        ["r_shoulder_pitch", "r_shoulder_roll", "r_elbow"]
+    );
 }

@@ -14,6 +14,7 @@ mod mesh;
 mod package;
 mod profile;
 mod repair;
+mod stretched;
 mod urdf;
 
 pub use choice::{PANDA_ACCELERATION, PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR_ACCELERATION, UR5_URDF};

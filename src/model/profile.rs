@@ -370,10 +370,19 @@ fn overlay(model: &RobotModel, base: &[f64], posture: &str, values: &[(String, f
 }
 
 impl RobotModel {
-    /// The model with `profile`'s roles, checked against its frames and joints.
+    /// The model with `profile`'s roles, checked against its frames and joints. A
+    /// profile with no `stretched` posture gets one inferred from the kinematics (the
+    /// arm as straight as its limits allow, pointing up; `model/stretched.rs`),
+    /// so `singular_start` runs on any arm.
     pub fn with_profile(mut self, profile: RobotProfile) -> Result<Self> {
         self.roles = Roles::resolve(&self, &profile)?;
         self.profile = profile;
+        if !self.profile.postures.iter().any(|(name, _)| name == "stretched") {
+            let values = super::stretched::infer(&self)?;
+            if !values.is_empty() {
+                self.profile.postures.push(("stretched".into(), values));
+            }
+        }
         Ok(self)
     }
 

@@ -1,0 +1,75 @@
+//! The `stretched` posture of a robot whose profile names none, inferred from its
+//! kinematics: the arm as straight as its limits allow, where `singular_start` begins.
+//!
+//! Over the rest posture, the joints that position the hand (the profile's three
+//! positioning joints, else every arm joint but the first, which on an arm standing on
+//! a table turns it about the vertical) are set, by coordinate ascent, to maximise
+//! ‖p_hand − p_shoulder‖ + [`HEIGHT_WEIGHT`] · (z_hand − z_shoulder): the hand as far
+//! from the shoulder as it goes (the arm straight, a singular posture: the Jacobian
+//! loses the rank along it) and, of the straight postures, the one pointing highest,
+//! clear of the table. Deterministic: a grid of [`GRID`] values per joint over its
+//! range (one turn for a continuous joint), then two finer passes, three sweeps each; a
+//! joint keeps its rest value unless another is better by more than 1 µm.
+
+use super::{LinkPoses, RobotModel};
+use crate::error::Result;
+
+/// Weight of the hand's height over the shoulder against its distance (m per m).
+pub const HEIGHT_WEIGHT: f64 = 0.1;
+/// Values tried per joint in the first pass.
+const GRID: usize = 72;
+/// Improvements smaller than this keep a joint where it is (m).
+const MIN_GAIN: f64 = 1e-6;
+
+/// The stretched posture's values, by joint name, for the joints it sets.
+pub(crate) fn infer(model: &RobotModel) -> Result<Vec<(String, f64)>> {
+    let roles = model.roles();
+    let joints: Vec<usize> = match roles.positioning {
+        Some(p) => p.to_vec(),
+        None => (0..model.dof()).filter(|&i| roles.arm[i]).skip(1).collect(),
+    };
+    let mut q = roles.rest.clone();
+    let mut poses = model.new_link_poses();
+    let score = |q: &[f64], poses: &mut LinkPoses| -> Result<f64> {
+        model.forward_kinematics(q, poses)?;
+        let d = poses.get(roles.hand).translation.vector - poses.get(roles.shoulder).translation.vector;
+        Ok(d.norm() + HEIGHT_WEIGHT * d.z)
+    };
+    let limits: Vec<_> = model.limits().cloned().collect();
+    let mut best = score(&q, &mut poses)?;
+    // Pass 0 spans each range; passes 1 and 2 search ± 2 steps of the pass before.
+    let mut step = vec![0.0; model.dof()];
+    for pass in 0..3 {
+        for _ in 0..3 {
+            for &j in &joints {
+                let range = limits[j].one_turn();
+                let (lo, hi) = if pass == 0 {
+                    step[j] = (range.end() - range.start()) / GRID as f64;
+                    (*range.start(), *range.end())
+                } else {
+                    ((q[j] - 2.0 * step[j]).max(*range.start()), (q[j] + 2.0 * step[j]).min(*range.end()))
+                };
+                let tries = if pass == 0 { GRID } else { 16 };
+                let kept = q[j];
+                let mut chosen = kept;
+                for k in 0..=tries {
+                    q[j] = lo + (hi - lo) * k as f64 / tries as f64;
+                    let s = score(&q, &mut poses)?;
+                    if s > best + MIN_GAIN {
+                        (best, chosen) = (s, q[j]);
+                    }
+                }
+                q[j] = chosen;
+            }
+        }
+        if pass > 0 {
+            joints.iter().for_each(|&j| step[j] /= 4.0);
+        } else {
+            joints.iter().for_each(|&j| step[j] /= 2.0);
+        }
+    }
+    let names: Vec<&str> = model.joint_names().collect();
+    // Rounded to 1 mrad (or 1 µm), so a profile printed with it reads well; the limits
+    // still hold (the posture is clamped into them where it is used).
+    Ok(joints.iter().map(|&j| (names[j].to_string(), (1e3 * q[j]).round() / 1e3)).collect())
+}
