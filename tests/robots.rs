@@ -311,3 +311,36 @@ fn a_mesh_arm_collides_as_capped_hulls_and_lists_them_with_its_collision_pairs()
     };
     assert_eq!(sorted(back.profile()), sorted(model.profile()));
 }
+
+/// The Kinova's rest-seeded start postures for the wall and the pole always put its
+/// wrist within 3 cm of the obstacle, so those tasks had no start; the extra IK starts
+/// (`start_searches`) find one on every seed, and the detour gets past the wall. A
+/// recording made before them rebuilds its task with one IK start.
+#[test]
+fn the_kinova_finds_start_postures_clear_of_the_wall_and_the_pole() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let profile = format!("{}/assets/robots/kinova.toml", env!("CARGO_MANIFEST_DIR"));
+    let choice =
+        reachlab::model::RobotChoice { package_path: vec![share], ..reachlab::model::RobotChoice::named(&profile) };
+    let model = choice.load().unwrap();
+    let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let seeds: Vec<u64> = (0..6).collect();
+    let cells = reachlab::eval::evaluate(
+        &model,
+        &names(&["obstacle_wall", "obstacle_pole"]),
+        &names(&["detour"]),
+        &SimConfig::default(),
+        &seeds,
+        None,
+        2,
+    )
+    .unwrap();
+    for c in &cells {
+        assert!(c.infeasible.is_none(), "{}: {:?}", c.task, c.infeasible);
+        assert!(c.success_rate >= 0.5, "{}: {}", c.task, c.success_rate);
+    }
+    let mut recorded = BTreeMap::new();
+    reachlab::tasks::fill_recorded_defaults("obstacle_wall", &mut recorded);
+    assert_eq!(recorded.get("start_searches").map(String::as_str), Some("1"));
+}

@@ -200,7 +200,13 @@ pub const TASKS: &[&str] = &[
 
 /// The settings added to a task after recordings were made without them, with the value
 /// those recordings ran with: (task, field, JSON value).
-const RECORDED_DEFAULTS: &[(&str, &str, &str)] = &[("push", "aim_frequency", "0.0")];
+const RECORDED_DEFAULTS: &[(&str, &str, &str)] = &[
+    ("push", "aim_frequency", "0.0"),
+    ("obstacle_wall", "start_searches", "1"),
+    ("obstacle_pole", "start_searches", "1"),
+    ("obstacle_window", "start_searches", "1"),
+    ("obstacle_moving", "start_searches", "1"),
+];
 
 /// Adds to `params` (a recorded header's `task.*` fields) every setting of `task` the
 /// recording lacks because it was added after it, with the value it ran with, so

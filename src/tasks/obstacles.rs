@@ -11,6 +11,7 @@ use crate::scene::{Body, SceneObject};
 use crate::scene::{Goal, Obstacle};
 use crate::sim::Sim;
 use nalgebra::{Isometry3, Vector3};
+use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -50,7 +51,21 @@ pub struct ObstacleConfig {
     pub jitter: f64,
     /// Weight of the control-effort term (s²/rad²). Default 0.001.
     pub effort_weight: f64,
+    /// IK starts tried for each start point once [`HOME_ONLY_DRAWS`] draws from the rest
+    /// posture alone found no start posture clear of the scene: the rest posture and
+    /// `start_searches − 1` postures drawn once per task from a fixed seed, so an arm
+    /// whose rest-seeded solution always runs a link into an obstacle (the Kinova's
+    /// wrist beside the wall) finds another. 1 to 64. Default 8; recordings made before
+    /// it ran with 1.
+    pub start_searches: usize,
 }
+
+/// Draws of the start point that try the rest posture alone as the IK start before
+/// [`ObstacleConfig::start_searches`] starts are tried: more than any humanoid episode
+/// needs, so its episodes are what they were.
+pub const HOME_ONLY_DRAWS: usize = 100;
+/// The seed of the extra IK starts of [`ObstacleConfig::start_searches`].
+const START_SEED: u64 = 0x0b57_ac1e;
 
 impl ObstacleConfig {
     /// The preset for a layout, with the default settings.
@@ -61,7 +76,16 @@ impl ObstacleConfig {
             Layout::Window => "obstacle_window",
             Layout::Moving => "obstacle_moving",
         };
-        Self { name, layout, tolerance: 0.02, hold_time: 0.25, time_limit: 6.0, jitter: 0.04, effort_weight: 0.001 }
+        Self {
+            name,
+            layout,
+            tolerance: 0.02,
+            hold_time: 0.25,
+            time_limit: 6.0,
+            jitter: 0.04,
+            effort_weight: 0.001,
+            start_searches: 8,
+        }
     }
 }
 
@@ -86,7 +110,8 @@ const BALL_RADIUS: f64 = 0.05;
 pub struct ObstacleReach {
     config: ObstacleConfig,
     hand: LinkId,
-    home: Start,
+    /// The IK starts of a start point: the rest posture, then the fixed extra ones.
+    starts: Vec<Vec<f64>>,
     goal: Goal,
     target: Vector3<f64>,
     /// Ball of `Moving`: centre at t = 0 (m).
@@ -110,12 +135,18 @@ impl ObstacleReach {
                 ("time_limit", positive(config.time_limit), "a time > 0 s"),
                 ("jitter", non_negative(config.jitter) && config.jitter <= 0.1, "a distance in [0, 0.1] m"),
                 ("effort_weight", non_negative(config.effort_weight), "a weight ≥ 0"),
+                ("start_searches", (1..=64).contains(&config.start_searches), "a count from 1 to 64"),
             ],
             &config,
         )?;
+        let mut rng = TaskRng::seed_from_u64(START_SEED);
+        let mut starts = vec![Start::home(model).home];
+        starts.extend(
+            (1..config.start_searches).map(|_| model.limits().map(|l| rng.random_range(l.one_turn())).collect()),
+        );
         Ok(Self {
             hand: model.roles().hand,
-            home: Start::home(model),
+            starts,
             config,
             goal: Goal::default(),
             target: Vector3::zeros(),
@@ -297,13 +328,8 @@ impl Task for ObstacleReach {
         let mut poses = model.new_link_poses();
         let mut distances = ObstacleDistance::new(&model, self.workspace.length(0.03), 1);
         let ball_velocity = Vector3::new(0.0, 0.0, -self.workspace.length(FALL_SPEED));
-        for _ in 0..common::MAX_DRAWS {
+        for draw in 0..common::MAX_DRAWS {
             let (start, target, objects) = self.layout(rng);
-            let (miss, q) =
-                crate::ik::hand_position_ik(&model, self.hand, &start, std::slice::from_ref(&self.home.home), 200)?;
-            if miss > 1e-3 {
-                continue;
-            }
             let mut scene = vec![self.workspace.object(common::table())];
             scene.extend(objects);
             let goal = Goal {
@@ -312,12 +338,25 @@ impl Task for ObstacleReach {
                 obstacles: Self::obstacle_goal(&scene, ball_velocity),
                 ..Goal::default()
             };
-            model.forward_kinematics(&q, &mut poses)?;
+            // The first IK start whose solution reaches the start point with every link
+            // 3 cm off the scene.
+            let searches = if draw < HOME_ONLY_DRAWS { 1 } else { self.starts.len() };
             let zero = vec![0.0; model.dof()];
-            let input = ControlInput::kinematic(&model, &q, &zero, &poses, &goal, 0.02);
-            if !distances.rows(&input).is_empty() {
-                continue; // a link starts within 3 cm of an obstacle
+            let mut found = None;
+            for seed in &self.starts[..searches] {
+                let (miss, q) =
+                    crate::ik::hand_position_ik(&model, self.hand, &start, std::slice::from_ref(seed), 200)?;
+                if miss > 1e-3 {
+                    continue;
+                }
+                model.forward_kinematics(&q, &mut poses)?;
+                let input = ControlInput::kinematic(&model, &q, &zero, &poses, &goal, 0.02);
+                if distances.rows(&input).is_empty() {
+                    found = Some(q);
+                    break;
+                }
             }
+            let Some(q) = found else { continue };
             if q0.len() != q.len() {
                 return Err(crate::Error::Dimension {
                     what: "initial configuration buffer".into(),
