@@ -665,26 +665,14 @@ fn export_and_view_write_rerun_files_or_say_how_to() {
     assert!(!bad.status.success() && stderr.contains("WIDTHxHEIGHT"), "{stderr}");
 }
 
-/// A planar two-link arm: its hand never leaves the plane z = 0.
-const PLANAR_ARM: &str = r#"<robot name="planar">
-  <link name="base"/>
-  <link name="upper"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="fore"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tip"/>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
-    <axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
-  <joint name="tip" type="fixed"><parent link="fore"/><child link="tip"/><origin xyz="0.4 0 0"/></joint>
-</robot>"#;
 
 /// A cell whose task cannot be set up on the robot is `infeasible`, with the seed and
 /// why, in every format, and the other cells run: a planar arm has no start posture for
 /// the wall (its hand cannot rise over the table), yet it reaches.
 #[test]
 fn an_infeasible_cell_says_why_in_every_format_and_the_grid_goes_on() {
-    let urdf = tmp("infeasible").join("planar.urdf");
-    std::fs::write(&urdf, PLANAR_ARM).unwrap();
+    // A planar two-link arm: its hand never leaves the plane z = 0.
+    let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/planar_arm.urdf");
     let eval = |format: &str| {
         let args =
             ["eval", "--robot", urdf.to_str().unwrap(), "--tasks", "obstacle_wall,reach", "--controllers", "dls"];

@@ -109,24 +109,14 @@ def test_the_command_line_prints_the_table_and_ctrl_c_ends_it_within_a_second():
     assert long.returncode == 130 and "interrupted" in err
 
 
-PLANAR_ARM = """<robot name="planar">
-  <link name="base"/>
-  <link name="upper"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="fore"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tip"/>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
-    <axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
-    <origin xyz="0.5 0 0"/><axis xyz="0 0 1"/><limit lower="-3.14" upper="3.14" effort="1" velocity="1"/></joint>
-  <joint name="tip" type="fixed"><parent link="fore"/><child link="tip"/><origin xyz="0.4 0 0"/></joint>
-</robot>"""
+#: A planar two-link arm: its hand never leaves the plane z = 0.
+PLANAR_ARM = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "fixtures", "planar_arm.urdf")
 
 
-def test_an_infeasible_cell_is_reported_as_reachlab_eval_reports_it(tmp_path):
+def test_an_infeasible_cell_is_reported_as_reachlab_eval_reports_it():
     """A planar arm cannot start the wall task: the cell is infeasible, the reach cell
     runs, and the table is the binary's."""
-    urdf = tmp_path / "planar.urdf"
-    urdf.write_text(PLANAR_ARM)
+    urdf = os.path.abspath(PLANAR_ARM)
     result = reachlab.eval(tasks="obstacle_wall,reach", controllers="dls", episodes=2, robot=str(urdf))
     assert "| obstacle_wall | infeasible |" in result.table("grid")
     assert result.metrics("obstacle_wall", "dls")[0]["infeasible"].startswith("seed 0: no collision-free start")

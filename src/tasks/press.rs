@@ -52,7 +52,10 @@ pub struct PressConfig {
     /// within twice `tolerance` of the moving reference. Default 0.9.
     pub contact_fraction: f64,
     /// Admittance gain k_f of the force reference (m/(s·N)): the task asks for a normal
-    /// hand velocity −k_f (F* − F). Default 0.0005.
+    /// hand velocity −k_f (F* − F). Default 0.0005 for press, 0.00005 for slide (since
+    /// 2026-12-24; 0.0005 before, which recordings keep): under the acceleration limits
+    /// the hand lags its reference, and the stiffer loop made a sliding hand bounce off
+    /// the table, below the 90 % of steps in contact.
     pub force_gain: f64,
     /// Episode time limit (s). Default 6 (press), 7 (slide).
     pub time_limit: f64,
@@ -78,7 +81,14 @@ impl PressConfig {
 
     /// `slide`.
     pub fn slide() -> Self {
-        Self { name: "slide", kind: Contact::Slide, force: [4.0, 8.0], time_limit: 7.0, ..Self::press() }
+        Self {
+            name: "slide",
+            kind: Contact::Slide,
+            force: [4.0, 8.0],
+            time_limit: 7.0,
+            force_gain: 0.00005,
+            ..Self::press()
+        }
     }
 }
 
