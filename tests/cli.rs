@@ -665,7 +665,6 @@ fn export_and_view_write_rerun_files_or_say_how_to() {
     assert!(!bad.status.success() && stderr.contains("WIDTHxHEIGHT"), "{stderr}");
 }
 
-
 /// A cell whose task cannot be set up on the robot is `infeasible`, with the seed and
 /// why, in every format, and the other cells run: a planar arm has no start posture for
 /// the wall (its hand cannot rise over the table), yet it reaches.

@@ -167,3 +167,38 @@ fn an_arm_without_a_stretched_posture_gets_its_straightest_one() {
         ["r_shoulder_pitch", "r_shoulder_roll", "r_elbow"]
     );
 }
+
+/// A profile's `tcp` puts a fixed frame `tcp` at that offset from the hand, and it is
+/// the hand from then on: tasks and controllers place it, `list` prints it, a second
+/// profile moves it instead of adding another, and a bad offset is refused.
+#[test]
+fn a_profile_tcp_is_the_hand_every_task_and_controller_uses() {
+    let dir = tmp("tcp");
+    let urdf = assets().join("panda.urdf");
+    let write = |body: &str| {
+        let path = dir.join("arm.toml");
+        std::fs::write(&path, format!("urdf = {:?}\nhand = \"panda_link8\"\n{body}", urdf.to_str().unwrap())).unwrap();
+        RobotChoice::named(path.to_str().unwrap()).load()
+    };
+    let robot = write("tcp = [0, 0, 0.1]\n").unwrap();
+    let tcp = robot.link_id(reachlab::model::TCP_FRAME).unwrap();
+    assert_eq!(robot.roles().hand, tcp);
+    assert_eq!(robot.hand_frame(), "tcp");
+    let q = robot.roles().rest.clone();
+    let flange = robot.frame_pose(&q, robot.link_id("panda_link8").unwrap()).unwrap();
+    let at = robot.frame_pose(&q, tcp).unwrap();
+    assert!((at.translation.vector - (flange * nalgebra::Point3::new(0.0, 0.0, 0.1)).coords).norm() < 1e-12);
+    assert!(((at.translation.vector - flange.translation.vector).norm() - 0.1).abs() < 1e-12);
+    assert!(robot.profile().to_toml().contains("tcp = [0, 0, 0.1]\n"));
+    // The controllers drive the tcp: dls brings it, not the flange, onto a reach target
+    // (the task measures the tcp; a flange-driven arm would stay 0.1 m off).
+    for seed in 0..3 {
+        let sim = reachlab::sim::SimConfig::default();
+        let m = reachlab::eval::run_one(&robot, "reach", "dls", &sim, seed, None).unwrap();
+        assert!(m.success && m.final_error < 0.02, "seed {seed}: {m:?}");
+    }
+    let again = robot.clone().with_profile(robot.profile().clone()).unwrap();
+    assert_eq!(again.links().len(), robot.links().len(), "a second profile moves the frame");
+    let e = write("tcp = [0, nan, 0.1]\n").unwrap_err().to_string();
+    assert!(e.contains("tcp") && e.contains("not finite"), "{e}");
+}

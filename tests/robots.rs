@@ -344,3 +344,27 @@ fn the_kinova_finds_start_postures_clear_of_the_wall_and_the_pole() {
     reachlab::tasks::fill_recorded_defaults("obstacle_wall", &mut recorded);
     assert_eq!(recorded.get("start_searches").map(String::as_str), Some("1"));
 }
+
+/// Every shipped profile's rest posture, where episodes start, is clear of the tasks'
+/// table: after one physics step at rest no link touches it (the Z1's rest once put its
+/// gripper 10 cm into the table, and every task began in contact).
+#[test]
+fn every_shipped_profile_rests_clear_of_the_table() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    for arm in ["panda", "ur5", "ur10", "xarm7", "so101", "z1", "kinova"] {
+        let profile = format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR"));
+        let choice = reachlab::model::RobotChoice {
+            package_path: vec![share.clone()],
+            ..reachlab::model::RobotChoice::named(&profile)
+        };
+        let model = choice.load().unwrap();
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let workspace = reachlab::tasks::Workspace::of(&model).unwrap();
+        sim.add_object(workspace.object(reachlab::tasks::table())).unwrap();
+        sim.reset(&model.roles().rest).unwrap();
+        sim.step().unwrap();
+        let contacts = sim.contacts();
+        assert_eq!(contacts.robot_scene_pairs, 0, "{arm} rests touching the table: {contacts:?}");
+    }
+}

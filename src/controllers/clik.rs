@@ -205,7 +205,7 @@ pub fn arm_size(model: &RobotModel) -> Result<f64> {
 
 /// s₀ = ‖J(q_rest)‖²_F / 3 of the hand-position Jacobian (m²/rad²).
 fn hand_jacobian_size(model: &RobotModel) -> Result<f64> {
-    let hand = model.link_id(&model.profile().hand)?;
+    let hand = model.link_id(model.hand_frame())?;
     let j = model.jacobian(&model.roles().rest, hand, &Vector3::zeros())?;
     Ok(j.rows(0, 3).iter().map(|x| x * x).sum::<f64>() / 3.0)
 }

@@ -50,7 +50,7 @@ impl Dls {
             singular_below: 1e-3,
             task_acceleration: Self::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
             name: "dls",
-            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
         })
     }
 
@@ -64,7 +64,7 @@ impl Dls {
             singular_below: 1e-4,
             task_acceleration: 0.0,
             name: "dls_pose",
-            clik: Clik::new(Box::new(HandPose::new(model, &model.profile().hand)?), model),
+            clik: Clik::new(Box::new(HandPose::new(model, model.hand_frame())?), model),
             ..Self::new(model)?
         })
     }

@@ -62,7 +62,7 @@ impl Extended {
         Ok(Self {
             gain: 5.0,
             posture_gain: 1.0,
-            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
             hand: model.roles().hand,
             partition,
             rest: model.roles().rest.clone(),

@@ -73,7 +73,7 @@ impl NullSpace {
                 NullSpaceForm::Projected => super::Dls::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
                 NullSpaceForm::Todorov => 0.0,
             },
-            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
             posture: Posture::new(model.roles().rest.clone()),
             projector: DMatrix::zeros(n, n),
             inverse: DampedInverse::new(3, n),

@@ -36,7 +36,7 @@ impl Pinv {
         Ok(Self {
             gain: Self::DEFAULT_GAIN,
             singular_below: 1e-3,
-            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
         })
     }
 }

@@ -119,7 +119,7 @@ impl Priority {
             levels.push((Box::new(Gaze::new(model, &gaze.frame)?), 20.0));
         }
         let main = levels.len();
-        levels.push((Box::new(HandPosition::new(model, &model.profile().hand)?), 5.0));
+        levels.push((Box::new(HandPosition::new(model, model.hand_frame())?), 5.0));
         levels.push((Box::new(Posture::new(model.roles().rest.clone())), 1.0));
         Self::new(model, levels, main)
     }

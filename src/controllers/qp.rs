@@ -139,7 +139,7 @@ impl Qp {
             task_acceleration: Self::DEFAULT_TASK_ACCELERATION * size.sqrt(),
             clear_task_acceleration: Self::DEFAULT_CLEAR_TASK_ACCELERATION * size.sqrt(),
             previous: DVector::zeros(model.dof()),
-            clik: Clik::new(Box::new(HandPosition::new(model, &model.profile().hand)?), model),
+            clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
             p: DMatrix::zeros(model.dof(), model.dof()),
             c: DVector::zeros(model.dof()),

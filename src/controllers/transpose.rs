@@ -27,7 +27,7 @@ impl Transpose {
     pub fn new(model: &RobotModel) -> Result<Self> {
         Ok(Self {
             gain: Self::DEFAULT_GAIN,
-            objective: HandPosition::new(model, &model.profile().hand)?,
+            objective: HandPosition::new(model, model.hand_frame())?,
             error: [0.0; 3],
             jacobian: DMatrix::zeros(3, model.dof()),
         })

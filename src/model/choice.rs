@@ -69,6 +69,7 @@ struct ProfileFile {
     base: Base,
     #[serde(default)]
     acceleration_limits: BTreeMap<String, f64>,
+    tcp: Option<[f64; 3]>,
     #[serde(default)]
     package_path: Vec<PathBuf>,
     #[serde(default)]
@@ -216,6 +217,7 @@ fn load_profile(path: &Path, package_path: &[PathBuf], strict: bool) -> Result<R
     profile.positioning_joints = file.positioning_joints;
     profile.base = file.base;
     profile.acceleration_limits = file.acceleration_limits.into_iter().collect();
+    profile.tcp = file.tcp;
     model.with_profile(profile)
 }
 

@@ -24,7 +24,7 @@ pub use hull::{HULL_TOLERANCE, Hull};
 pub use kinematics::{LinkPoses, manipulability};
 pub use mesh::{MAX_MESH_TRIANGLES, TriangleMesh};
 pub use package::{PACKAGE_PATH_VARS, resolve as resolve_mesh_path};
-pub use profile::{Base, DEFAULT_ACCELERATION, GazeRole, RobotProfile, Roles};
+pub use profile::{Base, DEFAULT_ACCELERATION, GazeRole, RobotProfile, Roles, TCP_FRAME};
 pub use repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, MIN_GYRATION, MIN_MASS, Repair};
 pub use urdf::{UrdfOptions, mesh_key};
 

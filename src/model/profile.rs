@@ -42,7 +42,19 @@ pub struct RobotProfile {
     /// URDF has none; joints not named get [`DEFAULT_ACCELERATION`].
     #[serde(default)]
     pub acceleration_limits: Vec<(String, f64)>,
+    /// The tool centre point as an offset from the `hand` frame, in that frame (m): a
+    /// gripper's fingertips rather than its flange. When given, the model gets a fixed
+    /// frame [`TCP_FRAME`] there, and it is the hand every task places and every
+    /// controller drives (contact tasks press with it, reach tolerances hold at it); the
+    /// recordings' `/tf` and the viewers show it. `None`: the hand frame's origin.
+    #[serde(default)]
+    pub tcp: Option<[f64; 3]>,
 }
+
+/// Name of the frame a profile's [`RobotProfile::tcp`] adds to the model.
+pub const TCP_FRAME: &str = "tcp";
+/// Name of the fixed joint that holds [`TCP_FRAME`] on the hand.
+const TCP_JOINT: &str = "tcp_joint";
 
 /// Acceleration limit of a joint its robot's profile does not name (rad/s² or m/s²):
 /// the order of the slower joints of the Panda (7.5–20) and of what Universal Robots'
@@ -111,6 +123,9 @@ impl RobotProfile {
         if let Some(gaze) = &self.gaze {
             out.push_str(&format!("gaze = {{ frame = {:?}, joints = [{}] }}\n", gaze.frame, names(&gaze.joints)));
         }
+        if let Some([x, y, z]) = self.tcp {
+            out.push_str(&format!("tcp = [{x}, {y}, {z}]\n"));
+        }
         table(&mut out, "rest", &self.rest);
         for (name, posture) in &self.postures {
             table(&mut out, &format!("postures.{name}"), posture);
@@ -174,6 +189,7 @@ impl RobotProfile {
                 ("eyes_tilt", 50.0),
                 ("eyes_version", 50.0),
             ]),
+            tcp: None,
         }
     }
 
@@ -228,6 +244,7 @@ impl RobotProfile {
             positioning_joints: vec![],
             base: Base::default(),
             acceleration_limits: vec![],
+            tcp: None,
         }
     }
 
@@ -375,7 +392,12 @@ impl RobotModel {
     /// arm as straight as its limits allow, pointing up; `model/stretched.rs`),
     /// so `singular_start` runs on any arm.
     pub fn with_profile(mut self, profile: RobotProfile) -> Result<Self> {
-        self.roles = Roles::resolve(&self, &profile)?;
+        let mut resolved = profile.clone();
+        if let Some(offset) = profile.tcp {
+            self.put_tcp(&profile.hand, offset)?;
+            resolved.hand = TCP_FRAME.to_string();
+        }
+        self.roles = Roles::resolve(&self, &resolved)?;
         self.profile = profile;
         if !self.profile.postures.iter().any(|(name, _)| name == "stretched") {
             let values = super::stretched::infer(&self)?;
@@ -384,6 +406,56 @@ impl RobotModel {
             }
         }
         Ok(self)
+    }
+
+    /// Puts the [`TCP_FRAME`] at `offset` (m) in the frame `hand`: a new fixed link, or
+    /// the one an earlier profile put there moved. A URDF link of that name elsewhere is
+    /// an error.
+    fn put_tcp(&mut self, hand: &str, offset: [f64; 3]) -> Result<()> {
+        let invalid = |why: String| Error::InvalidValue { what: "the profile's tcp".into(), why };
+        if let Some(v) = offset.iter().find(|v| !v.is_finite()) {
+            return Err(invalid(format!("{v} is not finite; give the offset from the hand frame as [x, y, z] m")));
+        }
+        let parent = self.link_id(hand)?;
+        let origin = Isometry3::translation(offset[0], offset[1], offset[2]);
+        if let Ok(existing) = self.link_id(TCP_FRAME) {
+            let joint = self.links[existing.0].parent_joint.map(|j| &mut self.joints[j]);
+            return match joint {
+                Some(j) if j.kind == super::JointKind::Fixed && j.name == TCP_JOINT => {
+                    (j.parent, j.origin) = (parent, origin);
+                    Ok(())
+                }
+                _ => Err(invalid(format!(
+                    "the URDF has a link '{TCP_FRAME}' of its own; name that frame as the hand instead"
+                ))),
+            };
+        }
+        let child = LinkId(self.links.len());
+        self.links.push(super::Link {
+            name: TCP_FRAME.into(),
+            parent_joint: Some(self.joints.len()),
+            inertial: super::Inertial::default(),
+            collisions: vec![],
+            visuals: vec![],
+        });
+        self.joints.push(super::Joint {
+            name: TCP_JOINT.into(),
+            kind: super::JointKind::Fixed,
+            parent,
+            child,
+            origin,
+            axis: nalgebra::Vector3::x_axis(),
+            limits: super::JointLimits { lower: 0.0, upper: 0.0, velocity: 0.0, effort: 0.0 },
+            damping: 0.0,
+            dof: None,
+        });
+        Ok(())
+    }
+
+    /// The name of the frame that is the hand: the profile's `hand`, or [`TCP_FRAME`]
+    /// when the profile gives a `tcp`.
+    pub fn hand_frame(&self) -> &str {
+        &self.links[self.roles.hand.0].name
     }
 
     /// The roles by name.

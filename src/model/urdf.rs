@@ -307,6 +307,7 @@ pub(super) fn parse(text: &str, urdf_dir: Option<&Path>, options: &UrdfOptions) 
         positioning_joints: vec![],
         base: Default::default(),
         acceleration_limits: vec![],
+        tcp: None,
     };
     let model = RobotModel {
         name: robot.name,
