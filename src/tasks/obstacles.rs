@@ -51,7 +51,7 @@ pub struct ObstacleConfig {
     pub jitter: f64,
     /// Weight of the control-effort term (s²/rad²). Default 0.001.
     pub effort_weight: f64,
-    /// IK starts tried for each start point once [`HOME_ONLY_DRAWS`] draws from the rest
+    /// IK starts tried for each start point once 100 draws (`HOME_ONLY_DRAWS`) from the rest
     /// posture alone found no start posture clear of the scene: the rest posture and
     /// `start_searches − 1` postures drawn once per task from a fixed seed, so an arm
     /// whose rest-seeded solution always runs a link into an obstacle (the Kinova's
