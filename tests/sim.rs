@@ -400,3 +400,16 @@ fn a_concave_mesh_collides_as_its_hull_or_as_its_decomposition() {
     assert!(touches(false), "the ball is inside the U's hull");
     assert!(!touches(true), "the ball sits in the U's notch, clear of every part");
 }
+
+/// Continuous collision detection is on by default and in every recording made before
+/// the switch existed; off, contact still works: the humanoid presses the table.
+#[test]
+fn continuous_collision_is_a_switch_and_contact_works_without_it() {
+    assert!(SimConfig::default().continuous_collision && SimConfig::recorded_preset().continuous_collision);
+    let model = reachlab::RobotModel::humanoid().unwrap();
+    let off = SimConfig { continuous_collision: false, ..SimConfig::default() };
+    let m = reachlab::eval::run_one(&model, "press", "dls", &off, 0, None).unwrap();
+    assert!(m.success && m.contact_steps > 0, "{m:?}");
+    let settings = std::collections::BTreeMap::from([("continuous_collision".to_string(), "false".to_string())]);
+    assert!(!SimConfig::default().with_settings(&settings).unwrap().continuous_collision);
+}

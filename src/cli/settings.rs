@@ -204,6 +204,10 @@ pub struct PhysicsArgs {
     /// (`SimConfig::sampled_collision_pairs` off).
     #[arg(long)]
     no_sampled_collision_pairs: bool,
+    /// Without Rapier's continuous collision detection (`SimConfig::continuous_collision`
+    /// off).
+    #[arg(long)]
+    no_continuous_collision: bool,
     /// Bound every joint's command change per tick by its acceleration limit (the robot
     /// profile's), with braking room before each stop (`SimConfig::acceleration_limits`;
     /// the default).
@@ -241,6 +245,7 @@ impl PhysicsArgs {
         set("convex_decomposition", self.convex_decomposition.then(|| "true".into()));
         set("hull_vertices", self.hull_vertices.map(|v| v.to_string()));
         set("sampled_collision_pairs", self.no_sampled_collision_pairs.then(|| "false".into()));
+        set("continuous_collision", self.no_continuous_collision.then(|| "false".into()));
         set("acceleration_limits", self.acceleration_limits.then(|| "true".into()));
         set("acceleration_limits", self.no_acceleration_limits.then(|| "false".into()));
         set("chatter_stop", self.chatter_stop.then(|| "true".into()));

@@ -92,6 +92,12 @@ pub struct SimConfig {
     /// before it existed.
     #[serde(default)]
     pub reset_colliders: bool,
+    /// Whether Rapier runs its continuous collision detection (one CCD substep, Rapier's
+    /// default; every recording so far ran with it): a fast body's sweep over the step is
+    /// checked for a tunnelled contact. It costs about 10 % of the SO-101's step (parry
+    /// recomputes each hull's mass properties per sweep; docs/speed.md). Default true.
+    #[serde(default = "rapier_ccd")]
+    pub continuous_collision: bool,
     /// Whether a collision mesh collides as its approximate convex decomposition
     /// (parry's VHACD: a compound of convex parts that follows a concave link, such as a
     /// gripper's open jaws) instead of its convex hull (default false). Each mesh is
@@ -159,6 +165,10 @@ fn rapier_recycling() -> bool {
     true
 }
 
+fn rapier_ccd() -> bool {
+    true
+}
+
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
@@ -177,6 +187,7 @@ impl Default for SimConfig {
             contact_prediction: rapier_prediction(),
             contact_recycling: false,
             reset_colliders: true,
+            continuous_collision: true,
             convex_decomposition: false,
             hull_vertices: 64,
             sampled_collision_pairs: true,

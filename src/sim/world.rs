@@ -56,6 +56,7 @@ impl World {
                 num_internal_stabilization_iterations: config.stabilization_iterations as usize,
                 normalized_prediction_distance: config.contact_prediction as f32,
                 contact_recycling: config.contact_recycling,
+                max_ccd_substeps: usize::from(config.continuous_collision),
                 ..IntegrationParameters::default()
             },
             gravity: Vector::new(0.0, 0.0, config.gravity_z as f32),
