@@ -260,3 +260,28 @@ fn a_moving_scene_is_republished_in_the_recording() {
     assert_eq!(header.get("task.layout").map(String::as_str), Some("Moving"));
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// The window's hole fits the robot's wrist: on the humanoid it is the 0.2 m hole it
+/// always was (the same scene, object for object, with `fit_window` off), on the Panda
+/// it is wider; a recording made before `fit_window` rebuilds its task without it.
+#[test]
+fn the_window_hole_fits_the_wrist_and_stays_the_humanoids_on_the_humanoid() {
+    let scene = |model: &RobotModel, fit: bool| {
+        let params = std::collections::BTreeMap::from([("fit_window".to_string(), fit.to_string())]);
+        let mut task = make_task_with("obstacle_window", model, &params).unwrap();
+        let mut sim = reachlab::sim::Sim::new(model, SimConfig::default()).unwrap();
+        let mut q = vec![0.0; model.dof()];
+        task.reset(&mut TaskRng::seed_from_u64(3), &mut sim, &mut q).unwrap();
+        let window: Vec<String> =
+            sim.objects().iter().filter(|o| o.id.starts_with("window")).map(|o| format!("{o:?}")).collect();
+        assert_eq!(window.len(), 4);
+        window
+    };
+    let humanoid = RobotModel::humanoid().unwrap();
+    assert_eq!(scene(&humanoid, true), scene(&humanoid, false));
+    let panda = reachlab::model::RobotChoice::named("panda").load().unwrap();
+    assert_ne!(scene(&panda, true), scene(&panda, false));
+    let mut recorded = std::collections::BTreeMap::new();
+    reachlab::tasks::fill_recorded_defaults("obstacle_window", &mut recorded);
+    assert_eq!(recorded.get("fit_window").map(String::as_str), Some("false"));
+}

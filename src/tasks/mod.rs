@@ -205,6 +205,7 @@ const RECORDED_DEFAULTS: &[(&str, &str, &str)] = &[
     ("obstacle_wall", "start_searches", "1"),
     ("obstacle_pole", "start_searches", "1"),
     ("obstacle_window", "start_searches", "1"),
+    ("obstacle_window", "fit_window", "false"),
     ("obstacle_moving", "start_searches", "1"),
 ];
 

@@ -58,6 +58,12 @@ pub struct ObstacleConfig {
     /// wrist beside the wall) finds another. 1 to 64. Default 8; recordings made before
     /// it ran with 1.
     pub start_searches: usize,
+    /// Window: whether the 0.2 m hole is widened on each side by how much farther the
+    /// robot's hand reaches from its hand frame than the humanoid's does ([`hand_radius`],
+    /// in the humanoid's scale), so a gripper that cannot fit the humanoid's hole gets
+    /// one it can thread (the Panda's, 0.14 m from its tool centre point, could not).
+    /// Default true; recordings made before it ran without.
+    pub fit_window: bool,
 }
 
 /// Draws of the start point that try the rest posture alone as the IK start before
@@ -85,6 +91,7 @@ impl ObstacleConfig {
             jitter: 0.04,
             effort_weight: 0.001,
             start_searches: 8,
+            fit_window: true,
         }
     }
 }
@@ -112,6 +119,9 @@ pub struct ObstacleReach {
     hand: LinkId,
     /// The IK starts of a start point: the rest posture, then the fixed extra ones.
     starts: Vec<Vec<f64>>,
+    /// How much wider the window's hole is on each side than the humanoid's (m, in the
+    /// humanoid's scale; [`ObstacleConfig::fit_window`]).
+    hole_widening: f64,
     goal: Goal,
     target: Vector3<f64>,
     /// Ball of `Moving`: centre at t = 0 (m).
@@ -144,9 +154,17 @@ impl ObstacleReach {
         starts.extend(
             (1..config.start_searches).map(|_| model.limits().map(|l| rng.random_range(l.one_turn())).collect()),
         );
+        let workspace = Workspace::of(model)?;
+        let hole_widening = if config.fit_window && config.layout == Layout::Window {
+            let humanoid = crate::model::RobotModel::humanoid()?;
+            (hand_radius(model)? / workspace.scale - hand_radius(&humanoid)?).clamp(0.0, MAX_HOLE_WIDENING)
+        } else {
+            0.0
+        };
         Ok(Self {
             hand: model.roles().hand,
             starts,
+            hole_widening,
             config,
             goal: Goal::default(),
             target: Vector3::zeros(),
@@ -155,7 +173,7 @@ impl ObstacleReach {
             collided: false,
             error: f64::INFINITY,
             observation: [0.0; 7],
-            workspace: Workspace::of(model)?,
+            workspace,
         })
     }
 
@@ -184,8 +202,9 @@ impl ObstacleReach {
                 let opening = jitter(Vector3::new(0.45, -0.2, 1.2));
                 let start = jitter(Vector3::new(0.28, -0.42, 0.92));
                 let target = jitter(opening + Vector3::new(0.12, 0.0, 0.0));
-                // The wall spans y ∈ [−0.65, 0.25], z ∈ [0.8, 1.55] around a 0.2 × 0.2 m hole.
-                let (x, half_hole, t) = (opening.x, 0.1, 0.01);
+                // The wall spans y ∈ [−0.65, 0.25], z ∈ [0.8, 1.55] around a 0.2 × 0.2 m hole
+                // (wider for a hand wider than the humanoid's).
+                let (x, half_hole, t) = (opening.x, 0.1 + self.hole_widening, 0.01);
                 let (y0, y1, z0, z1) = (-0.65, 0.25, 0.8, 1.55);
                 let (ylo, yhi) = (opening.y - half_hole, opening.y + half_hole);
                 let (zlo, zhi) = (opening.z - half_hole, opening.z + half_hole);
@@ -436,4 +455,81 @@ impl Task for ObstacleReach {
     fn observe(&self, out: &mut [f64]) {
         common::write(out, &self.observation);
     }
+}
+
+/// The most the window's hole widens on each side (m, humanoid scale): a hole of at
+/// most 0.32 m keeps the wall in the way of every link but the wrist's.
+const MAX_HOLE_WIDENING: f64 = 0.06;
+
+/// Joints from the hand that make the wrist, whose links must pass the window's hole.
+const WRIST_JOINTS: usize = 3;
+
+/// The radius of the cross-section that must pass the window's hole behind the hand
+/// (m): the largest distance from the approach axis (from the wrist's origin to the
+/// hand's) of any collision geometry the wrist's [`WRIST_JOINTS`] joints move (the
+/// wrist links, the hand, a gripper's fingers, a tool), at rest. A box or cylinder
+/// counts its corners, a sphere or capsule its centre or ends plus the radius, a mesh
+/// its vertices.
+pub fn hand_radius(model: &RobotModel) -> Result<f64> {
+    let hand = model.roles().hand;
+    let poses = model.link_poses(&model.roles().rest)?;
+    // The link the third moving joint from the hand moves (the wrist): its subtree is
+    // what threads the hole behind the hand.
+    let mut top = hand;
+    let mut at = hand;
+    let mut moving = 0;
+    while let Some(ji) = model.links()[at.0].parent_joint {
+        let joint = &model.joints()[ji];
+        if joint.kind.is_moving() {
+            top = joint.child;
+            moving += 1;
+            if moving == WRIST_JOINTS {
+                break;
+            }
+        }
+        at = joint.parent;
+    }
+    let mut below = vec![false; model.links().len()];
+    below[top.0] = true;
+    for joint in model.joints() {
+        below[joint.child.0] |= below[joint.parent.0];
+    }
+    // The approach axis: from the wrist's origin to the hand's, in the hand frame.
+    let frame = poses.get(hand).inverse();
+    let wrist = (frame * poses.get(top)).translation.vector;
+    let axis = if wrist.norm() > 1e-9 { -wrist.normalize() } else { Vector3::z() };
+    let off_axis = |p: Vector3<f64>| (p - axis * p.dot(&axis)).norm();
+    let mut radius: f64 = 0.0;
+    for (li, link) in model.links().iter().enumerate().filter(|(li, _)| below[*li]) {
+        let to_hand = frame * poses.get(crate::model::LinkId(li));
+        for (pose, geometry) in &link.collisions {
+            let place = to_hand * pose;
+            let far = |p: Vector3<f64>, pad: f64| off_axis((place * nalgebra::Point3::from(p)).coords) + pad;
+            let corners = |h: Vector3<f64>| {
+                (0..8).map(move |i| Vector3::new(h.x * sign(i & 1), h.y * sign(i & 2), h.z * sign(i & 4)))
+            };
+            let reach = match geometry {
+                Geometry::Box { half_extents } => corners(*half_extents).map(|c| far(c, 0.0)).fold(0.0, f64::max),
+                Geometry::Sphere { radius } => far(Vector3::zeros(), *radius),
+                Geometry::Cylinder { radius, length } => {
+                    corners(Vector3::new(*radius, *radius, 0.5 * length)).map(|c| far(c, 0.0)).fold(0.0, f64::max)
+                }
+                Geometry::Capsule { radius, length } => far(Vector3::new(0.0, 0.0, 0.5 * length), *radius)
+                    .max(far(Vector3::new(0.0, 0.0, -0.5 * length), *radius)),
+                Geometry::Mesh { mesh: Some(mesh), .. } => mesh
+                    .vertices
+                    .iter()
+                    .map(|v| far(Vector3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])), 0.0))
+                    .fold(0.0, f64::max),
+                Geometry::Mesh { mesh: None, .. } => 0.0,
+            };
+            radius = radius.max(reach);
+        }
+    }
+    Ok(radius)
+}
+
+/// −1 where `bit` is 0, +1 where it is set.
+fn sign(bit: usize) -> f64 {
+    if bit == 0 { -1.0 } else { 1.0 }
 }
