@@ -59,10 +59,11 @@ pub struct ObstacleConfig {
     /// it ran with 1.
     pub start_searches: usize,
     /// Window: whether the 0.2 m hole is widened on each side by how much farther the
-    /// robot's hand reaches from its hand frame than the humanoid's does ([`hand_radius`],
-    /// in the humanoid's scale), so a gripper that cannot fit the humanoid's hole gets
-    /// one it can thread (the Panda's, 0.14 m from its tool centre point, could not).
-    /// Default true; recordings made before it ran without.
+    /// robot's wrist geometry (what its last three joints move: wrist links, hand,
+    /// fingers) lies from the approach axis than the humanoid's, in the humanoid's scale
+    /// and by at most 6 cm, so a wrist that cannot pass the humanoid's hole (the Panda's
+    /// gripper, the UR's offset wrist) gets one it can thread. 0 on the humanoid. Default
+    /// true; recordings made before it ran without.
     pub fit_window: bool,
 }
 
@@ -157,7 +158,7 @@ impl ObstacleReach {
         let workspace = Workspace::of(model)?;
         let hole_widening = if config.fit_window && config.layout == Layout::Window {
             let humanoid = crate::model::RobotModel::humanoid()?;
-            (hand_radius(model)? / workspace.scale - hand_radius(&humanoid)?).clamp(0.0, MAX_HOLE_WIDENING)
+            (wrist_radius(model)? / workspace.scale - wrist_radius(&humanoid)?).clamp(0.0, MAX_HOLE_WIDENING)
         } else {
             0.0
         };
@@ -470,7 +471,7 @@ const WRIST_JOINTS: usize = 3;
 /// wrist links, the hand, a gripper's fingers, a tool), at rest. A box or cylinder
 /// counts its corners, a sphere or capsule its centre or ends plus the radius, a mesh
 /// its vertices.
-pub fn hand_radius(model: &RobotModel) -> Result<f64> {
+fn wrist_radius(model: &RobotModel) -> Result<f64> {
     let hand = model.roles().hand;
     let poses = model.link_poses(&model.roles().rest)?;
     // The link the third moving joint from the hand moves (the wrist): its subtree is
