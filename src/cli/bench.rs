@@ -49,14 +49,7 @@ pub struct BenchArgs {
 impl BenchArgs {
     /// `config` with the `--sim` settings applied.
     fn overlay(&self, config: SimConfig) -> Result<SimConfig> {
-        let mut given = std::collections::BTreeMap::new();
-        for item in &self.sim {
-            let (name, value) = item.split_once('=').ok_or_else(|| reachlab::Error::InvalidValue {
-                what: "--sim".into(),
-                why: format!("'{item}': give NAME=VALUE, e.g. hull_vertices=0"),
-            })?;
-            given.insert(name.trim().to_string(), value.trim().to_string());
-        }
+        let given = self.sim.iter().map(|s| super::settings::parse_sim_setting(s)).collect::<Result<_>>()?;
         config.with_settings(&given)
     }
 }

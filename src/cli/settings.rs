@@ -342,6 +342,13 @@ pub fn parse_param(text: &str) -> Result<(String, f64)> {
     Ok((name, number))
 }
 
+/// `--sim NAME=VALUE`: a simulator setting by its `SimConfig` field name, the value as
+/// text, which `SimConfig::with_settings` checks.
+pub fn parse_sim_setting(text: &str) -> Result<(String, String)> {
+    let (name, value) = split_assignment("--sim", text, "hull_vertices=0")?;
+    Ok((name, value.to_string()))
+}
+
 /// `--task-param NAME=VALUE`: the name and the value as JSON text (a number, `true`, a
 /// list `[0.4,0.1,0.3]`; a bare word is a string), which the task checks when it is built.
 pub fn parse_task_param(text: &str) -> Result<(String, String)> {

@@ -87,7 +87,7 @@ impl Cell {
     /// A cell whose task could not be set up: `why` (with the seed), no episodes, every
     /// figure 0 (success) or NaN.
     pub fn infeasible(task: &str, controller: &str, why: String) -> Self {
-        Self { episodes: 0, infeasible: Some(why), success_rate: 0.0, ..Self::from_episodes(task, controller, &[]) }
+        Self { infeasible: Some(why), ..Self::from_episodes(task, controller, &[]) }
     }
 }
 

@@ -2,7 +2,7 @@
 //! each robot's best controller and its success rate.
 
 use super::Cell;
-use super::table::{Format, quoted};
+use super::table::{Format, first_seen, quoted};
 
 /// One robot's evaluation: its label (`ur5` for `assets/robots/ur5.toml`), its cells,
 /// and why each task or controller it cannot run was left out.
@@ -51,12 +51,7 @@ fn summary(eval: &RobotEval, task: &str) -> String {
 /// controller per cell; `md`, that and then each robot's full table; `csv`, one line per
 /// robot × task; `json`, every robot's cells.
 pub fn render_robots(evals: &[RobotEval], format: Format, episodes: u64, seed: u64) -> String {
-    let mut tasks: Vec<&str> = vec![];
-    for c in evals.iter().flat_map(|e| &e.cells) {
-        if !tasks.contains(&c.task.as_str()) {
-            tasks.push(&c.task);
-        }
-    }
+    let tasks = first_seen(evals.iter().flat_map(|e| &e.cells).map(|c| c.task.as_str()));
     let table = || {
         let names: Vec<&str> = evals.iter().map(|e| e.robot.as_str()).collect();
         let mut out = format!("| task | {} |\n|---|{}\n", names.join(" | "), "---|".repeat(names.len()));

@@ -87,16 +87,8 @@ pub fn markdown(cells: &[Cell]) -> String {
 /// Success rates as a Markdown grid: one row per task, one column per controller (in
 /// the order they first appear).
 pub fn success_grid(cells: &[Cell]) -> String {
-    let mut tasks: Vec<&str> = vec![];
-    let mut controllers: Vec<&str> = vec![];
-    for c in cells {
-        if !tasks.contains(&c.task.as_str()) {
-            tasks.push(&c.task);
-        }
-        if !controllers.contains(&c.controller.as_str()) {
-            controllers.push(&c.controller);
-        }
-    }
+    let tasks = first_seen(cells.iter().map(|c| c.task.as_str()));
+    let controllers = first_seen(cells.iter().map(|c| c.controller.as_str()));
     let mut out = format!("| task | {} |\n|---|{}\n", controllers.join(" | "), "---|".repeat(controllers.len()));
     for t in tasks {
         out.push_str(&format!("| {t} |"));
@@ -142,6 +134,17 @@ pub fn csv(cells: &[Cell]) -> String {
         ));
     }
     out
+}
+
+/// The distinct names, in the order they first appear.
+pub(super) fn first_seen<'a>(names: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+    let mut seen: Vec<&str> = vec![];
+    for name in names {
+        if !seen.contains(&name) {
+            seen.push(name);
+        }
+    }
+    seen
 }
 
 /// A CSV field quoted, since a reason has commas; quotes inside doubled (RFC 4180).

@@ -3,7 +3,7 @@
 //! Rapier's cost per collider grows with its hull's vertices: every AABB is a pass over
 //! them, every support point a linear scan, every continuous-collision sweep the hull's
 //! mass properties from its triangles. Real robot meshes give hulls of hundreds to
-//! thousands of vertices (the SO-101's up to 1,500); a few dozen hold the shape to a
+//! thousands of vertices (the SO-101's up to 4,841); a few dozen hold the shape to a
 //! millimetre. The simplification is greedy farthest-point insertion, qhull's rule when
 //! MuJoCo caps a hull (`maxhullvert`): start from the exact hull's extreme tetrahedron and
 //! add, one at a time, the exact-hull vertex farthest outside the hull so far, until the
@@ -62,8 +62,10 @@ impl Hull {
     /// The hull of `vertices` (a subset of the exact hull `exact`'s vertices), with its
     /// error measured against `exact`.
     fn from_vertices(vertices: Vec<Vec3>, exact: &[Vec3]) -> Option<Self> {
-        let polyhedron = ConvexPolyhedron::from_convex_hull(&vertices)?;
-        let faces = Faces::of(&vertices)?;
+        // One hull computation for both (what `ConvexPolyhedron::from_convex_hull` does).
+        let (hull, indices) = rapier3d::parry::transformation::try_convex_hull(&vertices).ok()?;
+        let faces = Faces::on(&hull, &indices);
+        let polyhedron = ConvexPolyhedron::from_convex_mesh(hull, &indices)?;
         let error = exact.iter().map(|&p| faces.distance(p)).fold(0.0, f32::max);
         Some(Self { shape: SharedShape::new(polyhedron), vertices, exact_vertices: exact.len(), error })
     }
@@ -129,8 +131,14 @@ struct Faces {
 }
 
 impl Faces {
+    /// The faces of the convex hull of `points`.
     fn of(points: &[Vec3]) -> Option<Self> {
         let (hull, indices) = rapier3d::parry::transformation::try_convex_hull(points).ok()?;
+        Some(Self::on(&hull, &indices))
+    }
+
+    /// The faces of a convex hull given as vertices and outward-wound triangles.
+    fn on(hull: &[Vec3], indices: &[[u32; 3]]) -> Self {
         let triangles: Vec<[Vec3; 3]> = indices.iter().map(|t| t.map(|i| hull[i as usize])).collect();
         let planes = triangles
             .iter()
@@ -139,7 +147,7 @@ impl Faces {
                 (n, n.dot(p))
             })
             .collect();
-        Some(Self { triangles, planes })
+        Self { triangles, planes }
     }
 
     /// The largest distance of `p` in front of a face's plane (0 inside; m): a lower

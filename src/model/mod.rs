@@ -75,6 +75,9 @@ pub struct JointLimits {
 }
 
 impl JointLimits {
+    /// The limits of a fixed joint: all zero.
+    pub const FIXED: Self = Self { lower: 0.0, upper: 0.0, velocity: 0.0, effort: 0.0 };
+
     /// `q` moved inside `[lower, upper]`.
     pub fn clamp_position(&self, q: f64) -> f64 {
         q.clamp(self.lower, self.upper)

@@ -445,7 +445,7 @@ impl RobotModel {
             child,
             origin,
             axis: nalgebra::Vector3::x_axis(),
-            limits: super::JointLimits { lower: 0.0, upper: 0.0, velocity: 0.0, effort: 0.0 },
+            limits: super::JointLimits::FIXED,
             damping: 0.0,
             dof: None,
         });

@@ -18,6 +18,8 @@ use crate::error::Result;
 pub const HEIGHT_WEIGHT: f64 = 0.1;
 /// Values tried per joint in the first pass.
 const GRID: usize = 72;
+/// Values tried per joint in each finer pass.
+const FINE_TRIES: usize = 16;
 /// Improvements smaller than this keep a joint where it is (m).
 const MIN_GAIN: f64 = 1e-6;
 
@@ -37,21 +39,19 @@ pub(crate) fn infer(model: &RobotModel) -> Result<Vec<(String, f64)>> {
     };
     let limits: Vec<_> = model.limits().cloned().collect();
     let mut best = score(&q, &mut poses)?;
-    // Pass 0 spans each range; passes 1 and 2 search ± 2 steps of the pass before.
-    let mut step = vec![0.0; model.dof()];
+    // Pass 0 spans each range in GRID steps; pass p > 0 searches ± (range / GRID) / 4^(p−1)
+    // about the value so far in FINE_TRIES steps.
     for pass in 0..3 {
         for _ in 0..3 {
             for &j in &joints {
-                let range = limits[j].one_turn();
-                let (lo, hi) = if pass == 0 {
-                    step[j] = (range.end() - range.start()) / GRID as f64;
-                    (*range.start(), *range.end())
+                let (start, end) = limits[j].one_turn().into_inner();
+                let (lo, hi, tries) = if pass == 0 {
+                    (start, end, GRID)
                 } else {
-                    ((q[j] - 2.0 * step[j]).max(*range.start()), (q[j] + 2.0 * step[j]).min(*range.end()))
+                    let half = (end - start) / GRID as f64 / 4f64.powi(pass - 1);
+                    ((q[j] - half).max(start), (q[j] + half).min(end), FINE_TRIES)
                 };
-                let tries = if pass == 0 { GRID } else { 16 };
-                let kept = q[j];
-                let mut chosen = kept;
+                let mut chosen = q[j];
                 for k in 0..=tries {
                     q[j] = lo + (hi - lo) * k as f64 / tries as f64;
                     let s = score(&q, &mut poses)?;
@@ -61,11 +61,6 @@ pub(crate) fn infer(model: &RobotModel) -> Result<Vec<(String, f64)>> {
                 }
                 q[j] = chosen;
             }
-        }
-        if pass > 0 {
-            joints.iter().for_each(|&j| step[j] /= 4.0);
-        } else {
-            joints.iter().for_each(|&j| step[j] /= 2.0);
         }
     }
     let names: Vec<&str> = model.joint_names().collect();

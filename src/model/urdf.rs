@@ -389,7 +389,7 @@ fn limits(j: &urdf_rs::Joint, kind: JointKind, repairs: &mut Repairs) -> Result<
     let l = &j.limit;
     let (lower, upper) = match kind {
         JointKind::Fixed => {
-            return Ok(JointLimits { lower: 0.0, upper: 0.0, velocity: 0.0, effort: 0.0 });
+            return Ok(JointLimits::FIXED);
         }
         JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
         JointKind::Revolute | JointKind::Prismatic => {

@@ -14,8 +14,8 @@
 //!   kinematics keep them apart (a base and a wrist three links away);
 //! - [`PairClass::Checked`]: the rest, which Rapier checks.
 //!
-//! Both ignored classes cost Rapier narrow-phase tests and, for `Always`, contact
-//! constraints every step. The result is cached ([`crate::cache`], kind `pairs`) under
+//! Left checked, both classes would cost Rapier narrow-phase tests and, for `Always`,
+//! contact constraints every step. The result is cached ([`crate::cache`], kind `pairs`) under
 //! a hash of every shape, pose and joint it was computed from.
 
 use crate::cache::{self, Fnv};

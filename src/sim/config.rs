@@ -112,7 +112,7 @@ pub struct SimConfig {
     /// `reachlab list --robot X` reports per mesh (at most 3.1 mm on the shipped arms).
     /// Rapier's cost per collider grows with its hull's vertices (AABBs, support points,
     /// continuous-collision sweeps): the SO-101's exact hulls have up to 4,841, and it
-    /// stepped 14× slower than the humanoid with them (docs/bench.md). Recordings made
+    /// stepped 19.6× slower than the humanoid with them (docs/speed.md). Recordings made
     /// before it existed ran with exact hulls.
     #[serde(default)]
     pub hull_vertices: u32,

@@ -157,8 +157,7 @@ impl ObstacleReach {
         );
         let workspace = Workspace::of(model)?;
         let hole_widening = if config.fit_window && config.layout == Layout::Window {
-            let humanoid = crate::model::RobotModel::humanoid()?;
-            (wrist_radius(model)? / workspace.scale - wrist_radius(&humanoid)?).clamp(0.0, MAX_HOLE_WIDENING)
+            (wrist_radius(model)? / workspace.scale - humanoid_wrist_radius()?).clamp(0.0, MAX_HOLE_WIDENING)
         } else {
             0.0
         };
@@ -204,7 +203,7 @@ impl ObstacleReach {
                 let start = jitter(Vector3::new(0.28, -0.42, 0.92));
                 let target = jitter(opening + Vector3::new(0.12, 0.0, 0.0));
                 // The wall spans y ∈ [−0.65, 0.25], z ∈ [0.8, 1.55] around a 0.2 × 0.2 m hole
-                // (wider for a hand wider than the humanoid's).
+                // (wider for a wrist wider than the humanoid's).
                 let (x, half_hole, t) = (opening.x, 0.1 + self.hole_widening, 0.01);
                 let (y0, y1, z0, z1) = (-0.65, 0.25, 0.8, 1.55);
                 let (ylo, yhi) = (opening.y - half_hole, opening.y + half_hole);
@@ -528,6 +527,16 @@ fn wrist_radius(model: &RobotModel) -> Result<f64> {
         }
     }
     Ok(radius)
+}
+
+/// The humanoid's [`wrist_radius`], computed once.
+fn humanoid_wrist_radius() -> Result<f64> {
+    static RADIUS: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    if let Some(r) = RADIUS.get() {
+        return Ok(*r);
+    }
+    let radius = wrist_radius(&crate::model::RobotModel::humanoid()?)?;
+    Ok(*RADIUS.get_or_init(|| radius))
 }
 
 /// −1 where `bit` is 0, +1 where it is set.
