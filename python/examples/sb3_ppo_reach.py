@@ -9,8 +9,9 @@ Prints the success rate on the held-out seeds and the wall time; exits 1 if the 
 rate is below --min-success. Observations and rewards are normalised (SB3's
 VecNormalize); the policy is scored deterministically on `reachlab/Reach-v0` from seeds
 1,000,000 on (training draws its episodes from seed --seed on). Under the acceleration
-limits (the default) the full run (1M steps) reached 97 % in 405 s on a 2-core machine,
-500k steps 78 % in 186 s (without the limits: 100 % and, at 250k steps, 69 %).
+limits (the default) the full run (1M steps) reached 97 % in 405 s on a 2-core machine
+(92 % with torch 2.16.0), 500k steps 78 % in 186 s (21 % with torch 2.16.0; without the
+limits: 100 % and, at 250k steps, 69 %).
 """
 import argparse
 import sys
