@@ -667,14 +667,22 @@ fn export_and_view_write_rerun_files_or_say_how_to() {
 
 /// A cell whose task cannot be set up on the robot is `infeasible`, with the seed and
 /// why, in every format, and the other cells run: a planar arm has no start posture for
-/// the wall (its hand cannot rise over the table), yet it reaches.
+/// the wall (its hand cannot rise over the table) and no reach target it can reach (its
+/// hand never leaves its plane), yet it runs `unreachable`.
 #[test]
 fn an_infeasible_cell_says_why_in_every_format_and_the_grid_goes_on() {
     // A planar two-link arm: its hand never leaves the plane z = 0.
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/planar_arm.urdf");
     let eval = |format: &str| {
-        let args =
-            ["eval", "--robot", urdf.to_str().unwrap(), "--tasks", "obstacle_wall,reach", "--controllers", "dls"];
+        let args = [
+            "eval",
+            "--robot",
+            urdf.to_str().unwrap(),
+            "--tasks",
+            "obstacle_wall,unreachable,reach",
+            "--controllers",
+            "dls",
+        ];
         let o = reachlab(&[&args[..], &["--episodes", "2", "--format", format]].concat());
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(
@@ -684,17 +692,18 @@ fn an_infeasible_cell_says_why_in_every_format_and_the_grid_goes_on() {
         String::from_utf8(o.stdout).unwrap()
     };
     let md = eval("md");
-    assert!(md.contains("| obstacle_wall | dls | infeasible |") && md.contains("| reach | dls | "), "{md}");
+    assert!(md.contains("| obstacle_wall | dls | infeasible |") && md.contains("| unreachable | dls | "), "{md}");
+    assert!(md.contains("reach × dls: infeasible: seed 0: no target the hand can reach"), "{md}");
     assert!(md.contains("obstacle_wall × dls: infeasible: seed 0: no collision-free start in 1000 draws"), "{md}");
     let grid = eval("grid");
     assert!(
-        grid.contains("| obstacle_wall | infeasible |") && grid.lines().any(|l| l.starts_with("| reach | ")),
+        grid.contains("| obstacle_wall | infeasible |") && grid.lines().any(|l| l.starts_with("| unreachable | ")),
         "{grid}"
     );
     let csv = eval("csv");
     assert!(csv.lines().next().unwrap().ends_with(",infeasible"), "{csv}");
     assert!(csv.lines().nth(1).unwrap().contains(",\"seed 0: no collision-free start"), "{csv}");
-    assert!(csv.lines().nth(2).unwrap().ends_with(','), "the reach cell ran: {csv}");
+    assert!(csv.lines().nth(2).unwrap().ends_with(','), "the unreachable cell ran: {csv}");
     let json: serde_json::Value = serde_json::from_str(&eval("json")).unwrap();
     let cells = json["cells"].as_array().unwrap();
     assert!(cells[0]["infeasible"].as_str().unwrap().starts_with("seed 0: no collision-free start"), "{json}");

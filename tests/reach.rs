@@ -89,7 +89,12 @@ fn invalid_reach_configs_are_rejected_by_field() {
         Engine::new(&model, Box::new(Reach::new(&model, impossible).unwrap()), SimConfig::default()).unwrap();
     let mut c = make_controller("transpose", &model).unwrap();
     let err = run_episode(&mut engine, c.as_mut(), 0, None).unwrap_err().to_string();
-    assert!(err.contains("no target in 1000 draws"), "{err}");
+    assert!(
+        err.contains(
+            "no target the hand can reach (position IK within 5 mm from the start or the rest posture) in 1000 draws"
+        ),
+        "{err}"
+    );
 }
 
 #[test]

@@ -36,7 +36,7 @@ fn every_shipped_robot_loads_with_its_roles() {
 fn a_urdf_takes_its_roles_from_the_flags_or_its_longest_chain() {
     let urdf = assets().join("panda.urdf").display().to_string();
     let inferred = RobotChoice::named(&urdf).load().unwrap();
-    assert_eq!(inferred.profile().hand, "panda_hand", "the tip of the longest chain");
+    assert_eq!(inferred.profile().hand, "panda_hand", "the end of the longest chain");
     assert_eq!(inferred.profile().arm_joints.len(), 7);
     assert_eq!(inferred.profile().shoulder, "panda_link1");
     let named = RobotChoice {

@@ -361,10 +361,135 @@ fn every_shipped_profile_rests_clear_of_the_table() {
         let model = choice.load().unwrap();
         let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
         let workspace = reachlab::tasks::Workspace::of(&model).unwrap();
-        sim.add_object(workspace.object(reachlab::tasks::table())).unwrap();
+        sim.add_object(reachlab::tasks::common::placed(&workspace, reachlab::tasks::table())).unwrap();
         sim.reset(&model.roles().rest).unwrap();
         sim.step().unwrap();
         let contacts = sim.contacts();
         assert_eq!(contacts.robot_scene_pairs, 0, "{arm} rests touching the table: {contacts:?}");
     }
+}
+
+/// Three arms that have no profile in `assets/robots/`, loaded as bare URDFs with at most
+/// `--hand`: a 6-DoF arm (UR3), a 7-DoF arm (Baxter's right arm) and a humanoid's arm
+/// with its torso fixed (Talos's left arm, whose hand is inferred: the palm its fingers
+/// branch from, with a TCP 15 cm out at its jaws). From the inferred rest posture, which
+/// is clear of the table and of the arm itself, `reach` with dls succeeds on at least 90 % of 20 seeds and
+/// `obstacle_pole` with the QP on at least 60 % (the must-hold; at q = 0 they
+/// scored 0–85 % and 0–95 %).
+#[test]
+fn bare_urdfs_reach_and_pass_the_pole_from_their_inferred_rest() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let seeds: Vec<u64> = (0..20).collect();
+    for (urdf, hand, inferred_hand) in [
+        ("ur_description/urdf/ur3_robot.urdf", None, "ee_link"),
+        ("baxter_description/urdf/baxter.urdf", Some("right_gripper"), "right_gripper"),
+        ("talos_data/robots/talos_left_arm.urdf", None, "gripper_left_base_link"),
+    ] {
+        let choice = reachlab::model::RobotChoice {
+            package_path: vec![share.clone()],
+            hand: hand.map(String::from),
+            ..reachlab::model::RobotChoice::named(dir.join(urdf).to_str().unwrap())
+        };
+        let model = choice.load().unwrap_or_else(|e| panic!("{urdf}: {e}"));
+        assert_eq!(model.profile().hand, inferred_hand, "{urdf}");
+        assert_eq!(model.profile().tcp.is_some(), urdf.contains("talos"), "{urdf}: tcp {:?}", model.profile().tcp);
+        assert!(!model.profile().rest.is_empty(), "{urdf}: no rest inferred");
+        assert_eq!(choice.load().unwrap().profile(), model.profile(), "{urdf}: the inference is deterministic");
+        // The rest touches neither the table nor the arm itself.
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let workspace = reachlab::tasks::Workspace::of(&model).unwrap();
+        sim.add_object(reachlab::tasks::common::placed(&workspace, reachlab::tasks::table())).unwrap();
+        sim.reset(&model.roles().rest).unwrap();
+        sim.step().unwrap();
+        let contacts = sim.contacts();
+        assert_eq!((contacts.robot_scene_pairs, contacts.self_pairs), (0, 0), "{urdf} at rest: {contacts:?}");
+        let rate = |task: &str, controller: &str| {
+            let cells = reachlab::eval::evaluate(
+                &model,
+                &names(&[task]),
+                &names(&[controller]),
+                &SimConfig::default(),
+                &seeds,
+                None,
+                2,
+            )
+            .unwrap_or_else(|e| panic!("{urdf} {task}: {e}"));
+            cells[0].success_rate
+        };
+        let (reach, pole) = (rate("reach", "dls"), rate("obstacle_pole", "qp"));
+        eprintln!("{urdf}: reach/dls {:.0} %, obstacle_pole/qp {:.0} %", 100.0 * reach, 100.0 * pole);
+        assert!(reach >= 0.9, "{urdf}: reach with dls {reach}");
+        assert!(pole >= 0.6, "{urdf}: obstacle_pole with qp {pole}");
+    }
+}
+
+/// On a left arm the humanoid's reach sector (to the right of the shoulder) is partly out
+/// of reach: with `reachable_targets` off, some of Talos's left-arm targets are more than
+/// 5 mm beyond what position IK within the limits attains; with it (the default) none is.
+/// A recording made before the setting rebuilds its task with it off.
+#[test]
+fn reach_targets_out_of_an_arms_reach_are_redrawn() {
+    use rand::SeedableRng;
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let choice = reachlab::model::RobotChoice {
+        package_path: vec![share],
+        ..reachlab::model::RobotChoice::named(dir.join("talos_data/robots/talos_left_arm.urdf").to_str().unwrap())
+    };
+    let model = choice.load().unwrap();
+    let hand = model.roles().hand;
+    let unreachable = |reachable_targets: &str| {
+        let params = BTreeMap::from([("reachable_targets".to_string(), reachable_targets.to_string())]);
+        let mut task = reachlab::tasks::make_task_with("reach", &model, &params).unwrap();
+        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
+        let mut q = vec![0.0; model.dof()];
+        (0..20)
+            .filter(|&seed| {
+                let mut rng = reachlab::tasks::TaskRng::seed_from_u64(seed);
+                task.reset(&mut rng, &mut sim, &mut q).unwrap();
+                let target = task.goal().hand_position.unwrap();
+                // Many starts: the closest approach within the limits, as near as IK finds it.
+                let mut draw = reachlab::tasks::TaskRng::seed_from_u64(7);
+                let starts: Vec<Vec<f64>> = (0..16)
+                    .map(|_| model.limits().map(|l| rand::RngExt::random_range(&mut draw, l.one_turn())).collect())
+                    .chain([q.clone(), model.roles().rest.clone()])
+                    .collect();
+                let (miss, _) = reachlab::ik::hand_position_ik(&model, hand, &target, &starts, 300).unwrap();
+                miss > 0.005
+            })
+            .count()
+    };
+    assert!(unreachable("false") > 0, "every target was reachable without the check: the test shows nothing");
+    assert_eq!(unreachable("true"), 0);
+    let mut recorded = BTreeMap::new();
+    reachlab::tasks::fill_recorded_defaults("reach", &mut recorded);
+    assert_eq!(recorded.get("reachable_targets").map(String::as_str), Some("false"));
+}
+
+/// A bare URDF's TCP is inferred from its hand's collision geometry: the farthest point
+/// of the hand and its fingers along the approach axis (the way the wrist points). The
+/// Panda's hand frame is `panda_hand` (the palm its fingers branch from), and its TCP
+/// lies 11.3 cm along z, at the fingertips' ends (Franka's own `panda_hand_tcp`, the
+/// fingertips' centre, is at 10.34 cm); a UR's `ee_link`, a flange with no geometry
+/// beyond it, gets none. `list --robot` prints it, ready to freeze into a profile.
+#[test]
+fn a_bare_urdfs_tcp_is_the_farthest_point_of_its_hand_along_the_approach_axis() {
+    let Some((dir, _)) = corpus() else { return };
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let load = |urdf: &str| {
+        let choice = reachlab::model::RobotChoice {
+            package_path: vec![share.clone()],
+            ..reachlab::model::RobotChoice::named(dir.join(urdf).to_str().unwrap())
+        };
+        choice.load().unwrap()
+    };
+    let panda = load("panda_description/urdf/panda.urdf");
+    assert_eq!(panda.profile().hand, "panda_hand");
+    let [x, y, z] = panda.profile().tcp.expect("the Panda's hand has fingers beyond its origin");
+    assert!(x == 0.0 && y == 0.0 && (0.105..0.12).contains(&z), "{:?}", panda.profile().tcp);
+    assert_eq!(panda.links()[panda.roles().hand.0].name, reachlab::model::TCP_FRAME);
+    assert!(panda.profile().to_toml().contains(&format!("tcp = [0, 0, {z}]")), "{}", panda.profile().to_toml());
+    assert_eq!(load("ur_description/urdf/ur3_robot.urdf").profile().tcp, None);
 }

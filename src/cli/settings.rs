@@ -261,7 +261,7 @@ pub struct RobotArgs {
     /// The robot: humanoid (default), panda, ur5, a URDF file, or a robot profile (.toml).
     #[arg(long)]
     robot: Option<String>,
-    /// For a URDF: the hand frame [default: the tip of its longest chain].
+    /// For a URDF: the hand frame [default: the end of its longest chain, above any fingers].
     #[arg(long, value_name = "LINK")]
     hand: Option<String>,
     /// For a URDF: the link the arm starts from [default: the root].
@@ -323,7 +323,7 @@ pub fn load_robot(choice: &RobotChoice) -> Result<RobotModel> {
     }
     if choice.robot.ends_with(".urdf") && choice.hand.is_none() {
         eprintln!(
-            "note: robot '{}': hand frame '{}', the tip of its longest chain ({} joints); choose another with --hand",
+            "note: robot '{}': hand frame '{}', the end of its longest chain above any fingers ({} joints); choose another with --hand",
             model.name(),
             model.profile().hand,
             model.profile().arm_joints.len()

@@ -23,7 +23,7 @@ pub const SHIPPED_ROBOTS: [&str; 3] = ["humanoid", "panda", "ur5"];
 /// positioning_joints = ["panda_joint1", "panda_joint2", "panda_joint4"]  # optional
 /// gaze = { frame = "camera", joints = ["pan", "tilt"] }   # optional
 /// base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }             # optional: the robot's world pose
-/// [rest]                              # the rest posture by joint (rad or m; others 0)
+/// [rest]                              # the rest by joint (rad or m; others 0; no table: inferred)
 /// panda_joint4 = -2.356
 /// [acceleration_limits]               # rad/s² or m/s² by joint (others DEFAULT_ACCELERATION)
 /// panda_joint2 = 7.5
@@ -34,7 +34,7 @@ pub struct RobotChoice {
     /// A shipped name ([`SHIPPED_ROBOTS`]), a URDF file (`.urdf`), or a robot profile
     /// (`.toml`, see [`RobotChoice::load`]). Empty means `humanoid`.
     pub robot: String,
-    /// For a URDF: the hand frame (default: the tip of its longest chain).
+    /// For a URDF: the hand frame (default: the end of its longest chain, above any fingers).
     pub hand: Option<String>,
     /// For a URDF: the link the arm starts from; the arm is the joints between it and
     /// the hand (default: the root).
@@ -106,7 +106,9 @@ impl RobotChoice {
     ///   hand is `panda_hand`, its rest the "ready" posture; the UR5's hand is `ee_link`,
     ///   its rest elbow-up with the tool pointing down);
     /// - a `.urdf` file: its meshes found next to it and on the package path, its roles
-    ///   from `hand`, `base_link` and `gaze`, or [`RobotProfile::inferred`];
+    ///   from `hand`, `base_link` and `gaze`, or [`RobotProfile::inferred`], a TCP inferred
+    ///   from the hand's collision geometry (`model/tcp.rs`) and an inferred rest posture
+    ///   ([`RobotModel::with_profile_and_inferred_rest`]);
     /// - a `.toml` robot profile (see [`RobotChoice`]): the URDF it names (a path
     ///   relative to the file, or `package://`), its roles, rest posture and base pose.
     ///
@@ -143,11 +145,12 @@ impl RobotChoice {
                     }
                     None => RobotProfile::inferred(&model),
                 };
-                let profile = match &self.gaze {
+                let mut profile = match &self.gaze {
                     Some(frame) => profile.with_gaze(&model, frame)?,
                     None => profile,
                 };
-                model.with_profile(profile)
+                profile.tcp = super::tcp::infer(&model, model.link_id(&profile.hand)?)?;
+                model.with_profile_and_inferred_rest(profile)
             }
             Some("toml") => {
                 self.refuse_role_flags(robot)?;
@@ -218,7 +221,7 @@ fn load_profile(path: &Path, package_path: &[PathBuf], strict: bool) -> Result<R
     profile.base = file.base;
     profile.acceleration_limits = file.acceleration_limits.into_iter().collect();
     profile.tcp = file.tcp;
-    model.with_profile(profile)
+    model.with_profile_and_inferred_rest(profile)
 }
 
 /// A shipped arm: its URDF and its roles.

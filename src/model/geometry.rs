@@ -1,6 +1,8 @@
 //! Shapes and mass properties of links.
 
 use nalgebra::{Isometry3, Matrix3, Vector3};
+use rapier3d::glamx::Quat;
+use rapier3d::prelude::{Pose, SharedShape};
 
 /// A primitive shape in its own frame (URDF conventions: cylinders and capsules lie
 /// along the local z axis). Sizes in metres.
@@ -43,6 +45,29 @@ pub enum Geometry {
 }
 
 impl Geometry {
+    /// The geometry as a parry shape and the shape's pose in the geometry's frame (parry's
+    /// cylinder lies along y, hence a quarter turn about x; the other shapes sit at
+    /// identity). A mesh is its convex hull of at most `hull_vertices` vertices (0:
+    /// exact; [`Hull`](super::Hull)); `None` for a mesh read without its points or whose
+    /// points are flat.
+    pub fn shape(&self, hull_vertices: usize) -> Option<(SharedShape, Pose)> {
+        let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
+        Some(match *self {
+            Geometry::Box { half_extents: h } => {
+                (SharedShape::cuboid(h.x as f32, h.y as f32, h.z as f32), Pose::IDENTITY)
+            }
+            Geometry::Sphere { radius } => (SharedShape::ball(radius as f32), Pose::IDENTITY),
+            Geometry::Cylinder { radius, length } => {
+                (SharedShape::cylinder(0.5 * length as f32, radius as f32), along_z)
+            }
+            Geometry::Capsule { radius, length } => {
+                (SharedShape::capsule_z(0.5 * length as f32, radius as f32), Pose::IDENTITY)
+            }
+            Geometry::Mesh { mesh: Some(ref mesh), .. } => (mesh.hull(hull_vertices)?.shape.clone(), Pose::IDENTITY),
+            Geometry::Mesh { mesh: None, .. } => return None,
+        })
+    }
+
     /// Signed distance from a point given in the shape's frame to its surface (m;
     /// negative inside). `None` for a mesh (see [`Geometry::Mesh`]). Exact for spheres, capsules and cylinders;
     /// for boxes the exact Euclidean distance outside and −(depth to the nearest face) inside.

@@ -23,6 +23,9 @@ use std::collections::BinaryHeap;
 /// outside it (m): 0.1 mm, below any robot mesh's modelling error.
 pub const HULL_TOLERANCE: f32 = 1e-4;
 
+/// Most vertices of a simplified hull by default ([`SimConfig::hull_vertices`](crate::sim::SimConfig::hull_vertices)).
+pub const DEFAULT_HULL_VERTICES: usize = 64;
+
 /// A collision mesh's convex hull as the simulator collides with it.
 #[derive(Clone)]
 pub struct Hull {

@@ -5,6 +5,7 @@
 //! link's frame is the frame of the joint that carries it.
 
 pub mod acceleration;
+mod ascent;
 mod choice;
 mod generated;
 mod geometry;
@@ -14,19 +15,23 @@ mod mesh;
 mod package;
 mod profile;
 mod repair;
+mod rest;
 mod stretched;
+mod tcp;
 mod urdf;
+mod workspace;
 
 pub use choice::{PANDA_ACCELERATION, PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR_ACCELERATION, UR5_URDF};
 pub(crate) use geometry::pose32;
 pub use geometry::{Geometry, Inertial, Visual};
-pub use hull::{HULL_TOLERANCE, Hull};
+pub use hull::{DEFAULT_HULL_VERTICES, HULL_TOLERANCE, Hull};
 pub use kinematics::{LinkPoses, manipulability};
 pub use mesh::{MAX_MESH_TRIANGLES, TriangleMesh};
 pub use package::{PACKAGE_PATH_VARS, resolve as resolve_mesh_path};
 pub use profile::{Base, DEFAULT_ACCELERATION, GazeRole, RobotProfile, Roles, TCP_FRAME};
 pub use repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, MIN_GYRATION, MIN_MASS, Repair};
 pub use urdf::{UrdfOptions, mesh_key};
+pub use workspace::{TABLE_TOP, Workspace};
 
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Unit, Vector3};

@@ -51,6 +51,9 @@ pub struct RobotProfile {
     pub tcp: Option<[f64; 3]>,
 }
 
+/// Most moving joints a finger has: a longer chain below a branching link is an arm.
+pub const MAX_FINGER_JOINTS: usize = 4;
+
 /// Name of the frame a profile's [`RobotProfile::tcp`] adds to the model.
 pub const TCP_FRAME: &str = "tcp";
 /// Name of the fixed joint that holds [`TCP_FRAME`] on the hand.
@@ -194,16 +197,26 @@ impl RobotProfile {
     }
 
     /// The roles read off a model that comes without a profile: the hand is the tip of
-    /// the chain with the most moving joints (the first such leaf in model order), and
-    /// the rest as [`RobotProfile::for_hand`] makes them.
+    /// the chain with the most moving joints (the first such leaf in model order), or,
+    /// where that chain ends in a finger, the palm the fingers branch from: the lowest
+    /// link above the tip with more than one child, if 1 to 4 (`MAX_FINGER_JOINTS`) moving
+    /// joints lie between it and the tip and at least three above it (the Panda's
+    /// `panda_hand`, Talos's `gripper_left_base_link`). The rest as
+    /// [`RobotProfile::for_hand`] makes them.
     pub fn inferred(model: &RobotModel) -> Self {
-        let is_parent: Vec<bool> =
-            (0..model.links().len()).map(|l| model.joints().iter().any(|j| j.parent.0 == l)).collect();
-        let (tip, _) = (0..model.links().len())
-            .filter(|&l| !is_parent[l])
+        let children = |l: usize| model.joints().iter().filter(|j| j.parent.0 == l).count();
+        let (tip, joints) = (0..model.links().len())
+            .filter(|&l| children(l) == 0)
             .map(|l| (l, chain(model, LinkId(l), None).len()))
             .fold((0, 0), |best, (l, n)| if n > best.1 { (l, n) } else { best });
-        Self::with_hand(model, LinkId(tip), None)
+        let palm = ancestors(model, LinkId(tip)).skip(1).find(|l| children(l.0) > 1);
+        let hand = palm
+            .filter(|&palm| {
+                let above = chain(model, palm, None).len();
+                (1..=MAX_FINGER_JOINTS).contains(&(joints - above)) && above >= 3
+            })
+            .unwrap_or(LinkId(tip));
+        Self::with_hand(model, hand, None)
     }
 
     /// The roles of an arm that ends at the frame `hand`: the arm is every moving joint
@@ -392,13 +405,7 @@ impl RobotModel {
     /// arm as straight as its limits allow, pointing up; `model/stretched.rs`),
     /// so `singular_start` runs on any arm.
     pub fn with_profile(mut self, profile: RobotProfile) -> Result<Self> {
-        let mut resolved = profile.clone();
-        if let Some(offset) = profile.tcp {
-            self.put_tcp(&profile.hand, offset)?;
-            resolved.hand = TCP_FRAME.to_string();
-        }
-        self.roles = Roles::resolve(&self, &resolved)?;
-        self.profile = profile;
+        self.set_roles(profile)?;
         if !self.profile.postures.iter().any(|(name, _)| name == "stretched") {
             let values = super::stretched::infer(&self)?;
             if !values.is_empty() {
@@ -406,6 +413,31 @@ impl RobotModel {
             }
         }
         Ok(self)
+    }
+
+    /// The model with `profile`'s roles, as [`RobotModel::with_profile`] gives them, and,
+    /// if the profile names no rest posture, one inferred from the kinematics: the hand
+    /// where the humanoid's rests in proportion, the arm well-conditioned, away from its
+    /// limits and above the table (`model/rest.rs`). What a URDF or a profile file
+    /// without `[rest]` loads with; a recording's profile replays as it was written.
+    pub fn with_profile_and_inferred_rest(mut self, mut profile: RobotProfile) -> Result<Self> {
+        if profile.rest.is_empty() {
+            self.set_roles(profile.clone())?;
+            profile.rest = super::rest::infer(&self)?;
+        }
+        self.with_profile(profile)
+    }
+
+    /// Resolves `profile`'s roles on the model (adding its TCP frame) and keeps it.
+    fn set_roles(&mut self, profile: RobotProfile) -> Result<()> {
+        let mut resolved = profile.clone();
+        if let Some(offset) = profile.tcp {
+            self.put_tcp(&profile.hand, offset)?;
+            resolved.hand = TCP_FRAME.to_string();
+        }
+        self.roles = Roles::resolve(self, &resolved)?;
+        self.profile = profile;
+        Ok(())
     }
 
     /// Puts the [`TCP_FRAME`] at `offset` (m) in the frame `hand`: a new fixed link, or

@@ -189,7 +189,7 @@ impl Default for SimConfig {
             reset_colliders: true,
             continuous_collision: true,
             convex_decomposition: false,
-            hull_vertices: 64,
+            hull_vertices: crate::model::DEFAULT_HULL_VERTICES as u32,
             sampled_collision_pairs: true,
             acceleration_limits: true,
             chatter_stop: true,

@@ -105,35 +105,20 @@ pub(crate) fn collider_for(
     decompose: bool,
     hull_vertices: u32,
 ) -> Result<(ColliderBuilder, Pose)> {
-    let along_z = Pose::from_rotation(Quat::from_rotation_x(std::f32::consts::FRAC_PI_2));
-    Ok(match *geometry {
-        Geometry::Box { half_extents: h } => {
-            (ColliderBuilder::cuboid(h.x as f32, h.y as f32, h.z as f32), Pose::IDENTITY)
-        }
-        Geometry::Sphere { radius } => (ColliderBuilder::ball(radius as f32), Pose::IDENTITY),
-        Geometry::Cylinder { radius, length } => {
-            (ColliderBuilder::cylinder(0.5 * length as f32, radius as f32), along_z)
-        }
-        Geometry::Capsule { radius, length } => {
-            (ColliderBuilder::capsule_z(0.5 * length as f32, radius as f32), Pose::IDENTITY)
-        }
-        Geometry::Mesh { ref filename, mesh: None, .. } => {
-            return Err(Error::Sim(format!(
-                "{owner} has mesh collision geometry '{filename}', but the model was read without its meshes (UrdfOptions::meshes)"
-            )));
-        }
-        Geometry::Mesh { ref filename, mesh: Some(ref mesh), .. } => {
-            let shape = if decompose {
-                mesh.decomposition()
-            } else {
-                mesh.hull(hull_vertices as usize).map(|h| h.shape.clone())
-            };
-            let shape = shape.ok_or_else(|| {
-                Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
-            })?;
-            (ColliderBuilder::new(shape), Pose::IDENTITY)
-        }
-    })
+    if let Geometry::Mesh { ref filename, mesh: None, .. } = *geometry {
+        return Err(Error::Sim(format!(
+            "{owner} has mesh collision geometry '{filename}', but the model was read without its meshes (UrdfOptions::meshes)"
+        )));
+    }
+    let shape = match *geometry {
+        Geometry::Mesh { mesh: Some(ref mesh), .. } if decompose => mesh.decomposition().map(|s| (s, Pose::IDENTITY)),
+        _ => geometry.shape(hull_vertices as usize),
+    };
+    let (shape, frame) = shape.ok_or_else(|| {
+        let filename = if let Geometry::Mesh { ref filename, .. } = *geometry { filename.as_str() } else { "" };
+        Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
+    })?;
+    Ok((ColliderBuilder::new(shape), frame))
 }
 
 pub(crate) fn build(

@@ -9,8 +9,7 @@ use crate::sim::Sim;
 use nalgebra::{Isometry3, Translation3, Vector3};
 use rand::RngExt;
 
-/// Height of the table top (m).
-pub const TABLE_TOP: f64 = 0.75;
+pub use crate::model::TABLE_TOP;
 
 /// The table in front of the robot: top at 0.75 m, x from 0.35 to 0.95 m, y from −0.6
 /// to 0.4 m.
@@ -54,8 +53,18 @@ pub const OBSTACLE_RGBA: [f32; 4] = [0.85, 0.25, 0.2, 0.9];
 /// Empties the scene and adds the ground and the table, placed for the robot.
 pub fn standard_scene(sim: &mut Sim, workspace: &Workspace) -> Result<()> {
     sim.clear_scene()?;
-    sim.add_object(workspace.object(ground()))?;
-    sim.add_object(workspace.object(table()))
+    sim.add_object(placed(workspace, ground()))?;
+    sim.add_object(placed(workspace, table()))
+}
+
+/// A scene object of the humanoid's tasks, placed and scaled for the robot.
+pub fn placed(workspace: &Workspace, o: SceneObject) -> SceneObject {
+    let at = workspace.point(o.pose.translation.vector);
+    SceneObject {
+        geometry: workspace.geometry(o.geometry),
+        pose: Isometry3::from_parts(Translation3::from(at), o.pose.rotation),
+        ..o
+    }
 }
 
 /// Where an episode starts: a posture of the robot's profile, and which joints get

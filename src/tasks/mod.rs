@@ -11,8 +11,8 @@ mod push;
 mod reach;
 mod track;
 mod unreachable;
-mod workspace;
 
+pub use crate::model::Workspace;
 pub use common::{TABLE_TOP, ground, table};
 pub use gaze::{GazeConfig, GazeTask};
 pub use obstacles::{Layout, ObstacleConfig, ObstacleReach};
@@ -21,7 +21,6 @@ pub use push::{Push, PushConfig};
 pub use reach::{Reach, ReachConfig};
 pub use track::{Track, TrackConfig};
 pub use unreachable::{Unreachable, UnreachableConfig};
-pub use workspace::Workspace;
 
 use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
@@ -202,6 +201,10 @@ pub const TASKS: &[&str] = &[
 /// those recordings ran with: (task, field, JSON value).
 const RECORDED_DEFAULTS: &[(&str, &str, &str)] = &[
     ("push", "aim_frequency", "0.0"),
+    ("reach", "reachable_targets", "false"),
+    ("reach_pose", "reachable_targets", "false"),
+    ("reach_gaze", "reachable_targets", "false"),
+    ("singular_start", "reachable_targets", "false"),
     ("obstacle_wall", "start_searches", "1"),
     ("obstacle_pole", "start_searches", "1"),
     ("obstacle_window", "start_searches", "1"),

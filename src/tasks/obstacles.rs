@@ -182,7 +182,7 @@ impl ObstacleReach {
     fn layout(&self, rng: &mut TaskRng) -> (Vector3<f64>, Vector3<f64>, Vec<SceneObject>) {
         let (start, target, objects) = self.humanoid_layout(rng);
         let ws = &self.workspace;
-        (ws.point(start), ws.point(target), objects.into_iter().map(|o| ws.object(o)).collect())
+        (ws.point(start), ws.point(target), objects.into_iter().map(|o| common::placed(ws, o)).collect())
     }
 
     /// [`ObstacleReach::layout`] in the humanoid's frame.
@@ -349,7 +349,7 @@ impl Task for ObstacleReach {
         let ball_velocity = Vector3::new(0.0, 0.0, -self.workspace.length(FALL_SPEED));
         for draw in 0..common::MAX_DRAWS {
             let (start, target, objects) = self.layout(rng);
-            let mut scene = vec![self.workspace.object(common::table())];
+            let mut scene = vec![common::placed(&self.workspace, common::table())];
             scene.extend(objects);
             let goal = Goal {
                 hand_position: Some(target),
@@ -393,7 +393,7 @@ impl Task for ObstacleReach {
             self.collided = false;
             self.measure(start);
             sim.clear_scene()?;
-            sim.add_object(self.workspace.object(common::ground()))?;
+            sim.add_object(common::placed(&self.workspace, common::ground()))?;
             for object in scene {
                 sim.add_object(object)?;
             }

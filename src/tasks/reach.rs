@@ -54,7 +54,17 @@ pub struct ReachConfig {
     pub gaze_tolerance: Option<f64>,
     /// Weight of the control-effort term −w Σ q̇ᵢ² (s²/rad²). Default 0.001.
     pub effort_weight: f64,
+    /// Whether position targets the hand cannot reach within the joint limits are
+    /// redrawn: a target stays only if position IK from the start or the rest posture
+    /// ([`hand_position_ik`](crate::ik::hand_position_ik), 200 steps each) comes within
+    /// 5 mm (`REACHABLE_MISS`) of it, so a sector drawn for the humanoid's right arm fits a
+    /// left arm or a shorter one. Default true (recordings made before it: false).
+    pub reachable_targets: bool,
 }
+
+/// How near position IK must bring the hand to a target for it to count as reachable
+/// ([`ReachConfig::reachable_targets`], m).
+pub const REACHABLE_MISS: f64 = 0.005;
 
 impl Default for ReachConfig {
     fn default() -> Self {
@@ -81,6 +91,7 @@ impl ReachConfig {
             posture_noise: 0.6,
             gaze_tolerance: None,
             effort_weight: 0.001,
+            reachable_targets: true,
         }
     }
 
@@ -221,12 +232,13 @@ impl Reach {
     }
 
     /// Draws the target position (and orientation for pose targets) for a hand that
-    /// starts at `start`.
+    /// starts at `start`, at the posture `start_q`.
     fn draw_target(
         &self,
         rng: &mut TaskRng,
         model: &RobotModel,
         start: &Vector3<f64>,
+        start_q: &[f64],
     ) -> Result<(Vector3<f64>, Option<UnitQuaternion<f64>>)> {
         let c = &self.config;
         let mut q = vec![0.0; model.dof()];
@@ -242,11 +254,24 @@ impl Reach {
                 (common::spherical(self.shoulder, radius, az, el), None)
             };
             let ws = &self.workspace;
-            if p.z >= ws.height(c.min_height) && (p - start).norm() >= ws.length(c.min_travel) {
-                return Ok((p, r));
+            if p.z < ws.height(c.min_height) || (p - start).norm() < ws.length(c.min_travel) {
+                continue;
             }
+            if r.is_none() && c.reachable_targets {
+                let starts = [start_q.to_vec(), model.roles().rest.clone()];
+                let (miss, _) = crate::ik::hand_position_ik(model, self.hand, &p, &starts, 200)?;
+                if miss > REACHABLE_MISS {
+                    continue;
+                }
+            }
+            return Ok((p, r));
         }
-        Err(common::unsatisfiable(c.name, "target", c))
+        let what = if c.reachable_targets && c.orientation_tolerance.is_none() {
+            "target the hand can reach (position IK within 5 mm from the start or the rest posture)"
+        } else {
+            "target"
+        };
+        Err(common::unsatisfiable(c.name, what, c))
     }
 }
 
@@ -290,7 +315,7 @@ impl Task for Reach {
         let model = sim.model().clone();
         self.start.draw(rng, &model, self.config.start_noise, q0)?;
         let start = model.frame_pose(q0, self.hand)?.translation.vector;
-        let (target, orientation) = self.draw_target(rng, &model, &start)?;
+        let (target, orientation) = self.draw_target(rng, &model, &start, q0)?;
         self.target = target;
         self.goal = Goal {
             hand_position: Some(target),

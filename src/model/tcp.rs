@@ -1,0 +1,64 @@
+//! The tool centre point of a bare URDF's hand, inferred from its collision geometry:
+//! the farthest point of the hand (and of the fingers below it) along its approach axis.
+//!
+//! The approach axis is the hand frame's axis (±x, ±y or ±z) nearest the direction from
+//! the last moving joint above the hand to the hand's origin, the way the wrist points
+//! (Panda's `panda_hand`: +z; a UR's `ee_link`: +x). The TCP lies on that axis, as far
+//! out as the geometry of the hand and its descendants reaches along it at q = 0
+//! (within the limits), taken from each shape's support point. No TCP when the hand's
+//! origin sits on that joint (no direction), when no geometry reaches past the origin
+//! by more than [`MIN_TCP_OFFSET`], or when the hand has no collision geometry.
+
+use super::{LinkId, RobotModel, pose32};
+use crate::error::Result;
+use nalgebra::Vector3;
+use rapier3d::glamx::Vec3;
+
+/// Shortest offset worth a TCP frame (m).
+pub const MIN_TCP_OFFSET: f64 = 0.005;
+
+/// The TCP offset in the frame `hand` (m), if the geometry gives one.
+pub(crate) fn infer(model: &RobotModel, hand: LinkId) -> Result<Option<[f64; 3]>> {
+    let links = model.links();
+    let zero: Vec<f64> = model.limits().map(|l| l.clamp_position(0.0)).collect();
+    let poses = model.link_poses(&zero)?;
+    let hand_pose = poses.get(hand);
+    // The wrist's direction: from the origin of the last moving joint above the hand.
+    let Some(joint) =
+        std::iter::successors(links[hand.0].parent_joint, |&j| links[model.joints()[j].parent.0].parent_joint)
+            .map(|j| &model.joints()[j])
+            .find(|j| j.dof.is_some())
+    else {
+        return Ok(None);
+    };
+    let wrist = hand_pose.inverse_transform_point(&poses.get(joint.child).translation.vector.into()).coords;
+    if wrist.norm() < 1e-3 {
+        return Ok(None);
+    }
+    let k = (0..3).max_by(|&a, &b| wrist[a].abs().total_cmp(&wrist[b].abs())).unwrap_or(2);
+    let mut axis = Vector3::zeros();
+    axis[k] = -wrist[k].signum(); // the wrist lies behind the hand
+    // The hand and every link below it.
+    let below = |l: usize| {
+        std::iter::successors(Some(l), |&l| links[l].parent_joint.map(|j| model.joints()[j].parent.0))
+            .any(|a| a == hand.0)
+    };
+    let mut reach = f64::NEG_INFINITY;
+    for (l, link) in links.iter().enumerate().filter(|(l, _)| below(*l)) {
+        for (pose, geometry) in &link.collisions {
+            let Some((shape, frame)) = geometry.shape(super::DEFAULT_HULL_VERTICES) else { continue };
+            let Some(support) = shape.as_support_map() else { continue };
+            // The shape's pose in the hand frame; its farthest point along the axis.
+            let in_hand = pose32(&(hand_pose.inverse() * poses.get(LinkId(l)) * pose)) * frame;
+            let a = Vec3::new(axis.x as f32, axis.y as f32, axis.z as f32);
+            let p = in_hand.transform_point(support.local_support_point(in_hand.inverse_transform_vector(a)));
+            reach = reach.max(f64::from(p.dot(a)));
+        }
+    }
+    if reach < MIN_TCP_OFFSET {
+        return Ok(None);
+    }
+    // Rounded to 0.1 mm, so a profile printed with it reads well.
+    let offset = axis * ((reach * 1e4).round() / 1e4);
+    Ok(Some([offset.x, offset.y, offset.z]))
+}
