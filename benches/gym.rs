@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             k += 1;
             let s = env.step_into(&actions[k % actions.len()], &mut obs).unwrap();
-            if s.terminated || s.truncated {
+            if s.terminated() || s.truncated() {
                 env.reset_into(None, &mut obs).unwrap();
             }
         })
@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
                         let mut obs = vec![0.0; e.observation_space().dim()];
                         for a in actions.iter().take(100) {
                             let s = e.step_into(a, &mut obs).unwrap();
-                            if s.terminated || s.truncated {
+                            if s.terminated() || s.truncated() {
                                 e.reset_into(None, &mut obs).unwrap();
                             }
                         }

@@ -166,7 +166,7 @@ fn explore(vec: &mut VecEnv<TaskEnv>, steps: usize, rng: &mut impl rand::Rng) ->
         }
         let step = vec.step(&actions).expect("step");
         for i in 0..n {
-            if step.outcomes[i].terminated || step.outcomes[i].truncated || step.outcomes[i].time_s == 0.0 {
+            if step.outcomes[i].terminated() || step.outcomes[i].truncated() || step.outcomes[i].time_s == 0.0 {
                 continue; // an episode boundary: no transition
             }
             let (p0, p1) = (hand(&before, i), hand(step.obs, i));

@@ -32,7 +32,7 @@ fn main() -> reachlab::Result<()> {
                 let how = if step.terminated { "terminated" } else { "truncated" };
                 println!(
                     "episode {episode} (seed {:?}): return {total:.2} over {steps} steps, {how}, success {}",
-                    info.seed, step.info.success
+                    info.seed, step.info.step.success
                 );
                 break;
             }

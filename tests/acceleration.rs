@@ -123,15 +123,15 @@ fn gym_actions_go_through_the_same_limits_and_say_so() {
     let mut env = reachlab::make("reach", config).unwrap();
     env.reset(Some(0)).unwrap();
     let step = env.step(&[1.0; 13]).unwrap(); // full speed from rest: far over a·dt
-    assert!(step.info.acceleration_limited);
+    assert!(step.info.step.acceleration_limited);
     let step = env.step(&[-1.0; 13]).unwrap();
-    assert!(step.info.acceleration_limited, "reversing at once is limited too");
+    assert!(step.info.step.acceleration_limited, "reversing at once is limited too");
     assert!(EnvConfig::default().sim.acceleration_limits, "on by default");
     let config =
         EnvConfig { sim: SimConfig { acceleration_limits: false, ..SimConfig::default() }, ..EnvConfig::default() };
     let mut free = reachlab::make("reach", config).unwrap();
     free.reset(Some(0)).unwrap();
-    assert!(!free.step(&[1.0; 13]).unwrap().info.acceleration_limited, "unless turned off");
+    assert!(!free.step(&[1.0; 13]).unwrap().info.step.acceleration_limited, "unless turned off");
 }
 
 /// The QP plans with the limits the simulator enforces: under them its commands are

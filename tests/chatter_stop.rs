@@ -58,7 +58,7 @@ fn the_gym_executes_chattering_actions_unless_asked_to_stop_them() {
         for k in 0..50 {
             let sign = if k % 2 == 0 { 0.2 } else { -0.2 };
             let step = env.step(&[sign; 13]).unwrap();
-            assert_eq!(step.info.chatter_stop, step.terminated, "step {k}: only the stop ends this episode");
+            assert_eq!(step.info.step.chatter_stop, step.terminated, "step {k}: only the stop ends this episode");
             if step.terminated {
                 // Nothing was executed, so nothing is rewarded.
                 assert_eq!(step.reward, 0.0);

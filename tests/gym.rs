@@ -3,7 +3,7 @@
 //! learning example.
 
 use reachlab::Error;
-use reachlab::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepOutcome, TaskEnv, VecEnv, check_env};
+use reachlab::gym::{ActionMode, Autoreset, ENVS, Env, EnvConfig, StepInfo, TaskEnv, VecEnv, check_env};
 use reachlab::sim::SimConfig;
 use reachlab::tasks::ResetOptions;
 
@@ -68,7 +68,7 @@ fn invalid_actions_are_errors_that_say_what_is_valid_and_clipping_is_counted() {
     bad[4] = 2.0;
     bad[7] = -5.0;
     let s = e.step(&bad).unwrap();
-    assert_eq!((s.info.clipped, s.info.clipped_total), (2, 2));
+    assert_eq!((s.info.step.clipped, s.info.clipped_total), (2, 2));
     assert_eq!(e.step(&bad).unwrap().info.clipped_total, 4);
     // A clipped action is the same as the clipped one.
     let mut a = env("reach", ActionMode::JointVelocity);
@@ -112,7 +112,7 @@ fn hand_velocity_moves_the_hand_and_residual_zero_is_the_controller() {
         let s = r.step(&[0.0; 13]).unwrap();
         steps += 1;
         if s.terminated || s.truncated {
-            break s.info.success;
+            break s.info.step.success;
         }
     };
     let model = reachlab::RobotModel::humanoid().unwrap();
@@ -173,12 +173,12 @@ fn the_vector_env_equals_envs_stepped_one_by_one_in_both_autoreset_modes_on_any_
             let s = vec.step(&flat).unwrap();
             got.extend(s.obs.chunks(s.obs.len() / n).map(<[f32]>::to_vec));
             for (i, o) in s.outcomes.iter().enumerate() {
-                let done = o.terminated || o.truncated;
+                let done = o.terminated() || o.truncated();
                 assert_eq!(s.has_final[i], mode == Autoreset::SameStep && done);
                 finals += usize::from(s.has_final[i]);
                 assert_eq!(s.reset_only[i], mode == Autoreset::NextStep && was_done[i], "env {i} step {t}");
                 if mode == Autoreset::NextStep && was_done[i] {
-                    let blank = StepOutcome { reward: 0.0, terminated: false, truncated: false, ..*o };
+                    let blank = StepInfo { reward: 0.0, outcome: reachlab::tasks::Outcome::Running, ..*o };
                     assert_eq!(*o, blank, "the step after the end only resets");
                     idle += 1;
                 }
@@ -227,7 +227,7 @@ fn a_rollout_gives_every_env_the_steps_it_would_get_stepped_one_by_one() {
                 assert_eq!(r.actions[row * 13..(row + 1) * 13], scripted(t, i)[..]);
             }
         }
-        let ends = r.outcomes.iter().filter(|o| o.terminated || o.truncated).count();
+        let ends = r.outcomes.iter().filter(|o| o.terminated() || o.truncated()).count();
         assert_eq!(ends, n, "{mode:?}: every gaze episode (200 steps) ended once");
         assert_eq!(r.has_final.iter().filter(|&&f| f).count(), if mode == Autoreset::SameStep { n } else { 0 });
         // The vector env goes on from the rollout's last step.
@@ -277,7 +277,7 @@ fn finish_episodes_stops_each_env_at_the_end_of_its_own_episode() {
             assert_eq!(r.obs[row * dim..(row + 1) * dim], want[i][t + 1][..], "env {i} step {t}");
         }
         let last = r.outcomes[i * max + lengths[i] - 1];
-        assert!(last.terminated || last.truncated, "env {i} ends at its last step");
+        assert!(last.terminated() || last.truncated(), "env {i} ends at its last step");
     }
     // A plain rollout takes all its steps; each env's next step is then its reset.
     assert!(vec.rollout(5, |_, _, _, a| a.fill(0.0)).unwrap().lengths.iter().all(|&l| l == 5));
@@ -463,7 +463,7 @@ fn with_autoreset_disabled_a_finished_env_waits_for_reset_mask() {
     let mut ended = None;
     for t in 0..vec.max_episode_steps() {
         let s = vec.step(&vec![0.0; n * dim]).unwrap();
-        if s.outcomes[0].terminated || s.outcomes[0].truncated {
+        if s.outcomes[0].terminated() || s.outcomes[0].truncated() {
             ended = Some(t);
             break;
         }

@@ -35,7 +35,7 @@ fn child(folder: &Path) {
     let mut stdin = std::io::stdin().lock();
     loop {
         let step = env.step(&action).unwrap();
-        println!("{TIME_MARK}{}", step.info.time_s);
+        println!("{TIME_MARK}{}", step.info.step.time_s);
         let mut line = String::new();
         if stdin.read_line(&mut line).unwrap() == 0 || step.terminated || step.truncated {
             return;

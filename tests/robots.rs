@@ -32,6 +32,51 @@ fn corpus() -> Option<(PathBuf, Value)> {
     Some((dir, serde_json::from_str(&fixture).unwrap()))
 }
 
+/// The robot `robot` (a path, as `--robot` takes it) with `hand`, its meshes found in the
+/// corpus whose robots directory is `dir`.
+fn load_robot(dir: &std::path::Path, robot: &str, hand: Option<&str>) -> RobotModel {
+    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
+    let choice = reachlab::model::RobotChoice {
+        package_path: vec![share],
+        hand: hand.map(String::from),
+        ..reachlab::model::RobotChoice::named(robot)
+    };
+    choice.load().unwrap_or_else(|e| panic!("{robot}: {e}"))
+}
+
+/// The success rate of `controller` on `task` over `seeds` (recording into `record`).
+fn success_rate(
+    model: &RobotModel,
+    task: &str,
+    controller: &str,
+    seeds: &[u64],
+    record: Option<&std::path::Path>,
+) -> f64 {
+    let names = |name: &str| vec![name.to_string()];
+    let cells =
+        reachlab::eval::evaluate(model, &names(task), &names(controller), &SimConfig::default(), seeds, record, 2)
+            .unwrap_or_else(|e| panic!("{} {task}: {e}", model.name()));
+    cells[0].success_rate
+}
+
+/// The contacts after one physics step at the robot's rest posture beside the tasks'
+/// table.
+fn contacts_at_rest(model: &RobotModel) -> reachlab::scene::ContactSummary {
+    let mut sim = Sim::new(model, SimConfig::default()).unwrap();
+    let workspace = reachlab::tasks::Workspace::of(model).unwrap();
+    sim.add_object(reachlab::tasks::common::placed(&workspace, reachlab::tasks::table())).unwrap();
+    sim.reset(&model.roles().rest).unwrap();
+    sim.step().unwrap();
+    sim.contacts()
+}
+
+/// The value a recording made before `task`'s setting `field` existed rebuilds it with.
+fn recorded_default(task: &str, field: &str) -> Option<String> {
+    let mut recorded = BTreeMap::new();
+    reachlab::tasks::fill_recorded_defaults(task, &mut recorded);
+    recorded.remove(field)
+}
+
 fn floats(v: &Value) -> Vec<f64> {
     v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
@@ -165,21 +210,8 @@ fn five_arms_reach_avoid_the_pole_and_push_and_their_recordings_replay() {
             ..reachlab::model::RobotChoice::named(&profile)
         };
         let model = choice.load().unwrap_or_else(|e| panic!("{arm}: {e}"));
-        let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
         let record = tmp.join(arm);
-        let rate = |task: &str, controller: &str, record: Option<&std::path::Path>| {
-            let cells = reachlab::eval::evaluate(
-                &model,
-                &names(&[task]),
-                &names(&[controller]),
-                &SimConfig::default(),
-                &seeds,
-                record,
-                2,
-            )
-            .unwrap_or_else(|e| panic!("{arm} {task}: {e}"));
-            cells[0].success_rate
-        };
+        let rate = |task: &str, controller: &str, record| success_rate(&model, task, controller, &seeds, record);
         let reach = rate("reach", "dls", Some(&record));
         let pole = rate("obstacle_pole", "qp", None);
         let push = rate("push", "dls", None);
@@ -319,11 +351,7 @@ fn a_mesh_arm_collides_as_capped_hulls_and_lists_them_with_its_collision_pairs()
 #[test]
 fn the_kinova_finds_start_postures_clear_of_the_wall_and_the_pole() {
     let Some((dir, _)) = corpus() else { return };
-    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
-    let profile = format!("{}/assets/robots/kinova.toml", env!("CARGO_MANIFEST_DIR"));
-    let choice =
-        reachlab::model::RobotChoice { package_path: vec![share], ..reachlab::model::RobotChoice::named(&profile) };
-    let model = choice.load().unwrap();
+    let model = load_robot(&dir, &format!("{}/assets/robots/kinova.toml", env!("CARGO_MANIFEST_DIR")), None);
     let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let seeds: Vec<u64> = (0..6).collect();
     let cells = reachlab::eval::evaluate(
@@ -340,9 +368,7 @@ fn the_kinova_finds_start_postures_clear_of_the_wall_and_the_pole() {
         assert!(c.infeasible.is_none(), "{}: {:?}", c.task, c.infeasible);
         assert!(c.success_rate >= 0.5, "{}: {}", c.task, c.success_rate);
     }
-    let mut recorded = BTreeMap::new();
-    reachlab::tasks::fill_recorded_defaults("obstacle_wall", &mut recorded);
-    assert_eq!(recorded.get("start_searches").map(String::as_str), Some("1"));
+    assert_eq!(recorded_default("obstacle_wall", "start_searches").as_deref(), Some("1"));
 }
 
 /// Every shipped profile's rest posture, where episodes start, is clear of the tasks'
@@ -351,20 +377,9 @@ fn the_kinova_finds_start_postures_clear_of_the_wall_and_the_pole() {
 #[test]
 fn every_shipped_profile_rests_clear_of_the_table() {
     let Some((dir, _)) = corpus() else { return };
-    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
     for arm in ["panda", "ur5", "ur10", "xarm7", "so101", "z1", "kinova"] {
-        let profile = format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR"));
-        let choice = reachlab::model::RobotChoice {
-            package_path: vec![share.clone()],
-            ..reachlab::model::RobotChoice::named(&profile)
-        };
-        let model = choice.load().unwrap();
-        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-        let workspace = reachlab::tasks::Workspace::of(&model).unwrap();
-        sim.add_object(reachlab::tasks::common::placed(&workspace, reachlab::tasks::table())).unwrap();
-        sim.reset(&model.roles().rest).unwrap();
-        sim.step().unwrap();
-        let contacts = sim.contacts();
+        let model = load_robot(&dir, &format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR")), None);
+        let contacts = contacts_at_rest(&model);
         assert_eq!(contacts.robot_scene_pairs, 0, "{arm} rests touching the table: {contacts:?}");
     }
 }
@@ -379,45 +394,22 @@ fn every_shipped_profile_rests_clear_of_the_table() {
 #[test]
 fn bare_urdfs_reach_and_pass_the_pole_from_their_inferred_rest() {
     let Some((dir, _)) = corpus() else { return };
-    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
-    let names = |list: &[&str]| list.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let seeds: Vec<u64> = (0..20).collect();
     for (urdf, hand, inferred_hand) in [
         ("ur_description/urdf/ur3_robot.urdf", None, "ee_link"),
         ("baxter_description/urdf/baxter.urdf", Some("right_gripper"), "right_gripper"),
         ("talos_data/robots/talos_left_arm.urdf", None, "gripper_left_base_link"),
     ] {
-        let choice = reachlab::model::RobotChoice {
-            package_path: vec![share.clone()],
-            hand: hand.map(String::from),
-            ..reachlab::model::RobotChoice::named(dir.join(urdf).to_str().unwrap())
-        };
-        let model = choice.load().unwrap_or_else(|e| panic!("{urdf}: {e}"));
+        let model = load_robot(&dir, dir.join(urdf).to_str().unwrap(), hand);
         assert_eq!(model.profile().hand, inferred_hand, "{urdf}");
         assert_eq!(model.profile().tcp.is_some(), urdf.contains("talos"), "{urdf}: tcp {:?}", model.profile().tcp);
         assert!(!model.profile().rest.is_empty(), "{urdf}: no rest inferred");
-        assert_eq!(choice.load().unwrap().profile(), model.profile(), "{urdf}: the inference is deterministic");
+        let again = load_robot(&dir, dir.join(urdf).to_str().unwrap(), hand);
+        assert_eq!(again.profile(), model.profile(), "{urdf}: the inference is deterministic");
         // The rest touches neither the table nor the arm itself.
-        let mut sim = Sim::new(&model, SimConfig::default()).unwrap();
-        let workspace = reachlab::tasks::Workspace::of(&model).unwrap();
-        sim.add_object(reachlab::tasks::common::placed(&workspace, reachlab::tasks::table())).unwrap();
-        sim.reset(&model.roles().rest).unwrap();
-        sim.step().unwrap();
-        let contacts = sim.contacts();
+        let contacts = contacts_at_rest(&model);
         assert_eq!((contacts.robot_scene_pairs, contacts.self_pairs), (0, 0), "{urdf} at rest: {contacts:?}");
-        let rate = |task: &str, controller: &str| {
-            let cells = reachlab::eval::evaluate(
-                &model,
-                &names(&[task]),
-                &names(&[controller]),
-                &SimConfig::default(),
-                &seeds,
-                None,
-                2,
-            )
-            .unwrap_or_else(|e| panic!("{urdf} {task}: {e}"));
-            cells[0].success_rate
-        };
+        let rate = |task: &str, controller: &str| success_rate(&model, task, controller, &seeds, None);
         let (reach, pole) = (rate("reach", "dls"), rate("obstacle_pole", "qp"));
         eprintln!("{urdf}: reach/dls {:.0} %, obstacle_pole/qp {:.0} %", 100.0 * reach, 100.0 * pole);
         assert!(reach >= 0.9, "{urdf}: reach with dls {reach}");
@@ -433,12 +425,7 @@ fn bare_urdfs_reach_and_pass_the_pole_from_their_inferred_rest() {
 fn reach_targets_out_of_an_arms_reach_are_redrawn() {
     use rand::SeedableRng;
     let Some((dir, _)) = corpus() else { return };
-    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
-    let choice = reachlab::model::RobotChoice {
-        package_path: vec![share],
-        ..reachlab::model::RobotChoice::named(dir.join("talos_data/robots/talos_left_arm.urdf").to_str().unwrap())
-    };
-    let model = choice.load().unwrap();
+    let model = load_robot(&dir, dir.join("talos_data/robots/talos_left_arm.urdf").to_str().unwrap(), None);
     let hand = model.roles().hand;
     let unreachable = |reachable_targets: &str| {
         let params = BTreeMap::from([("reachable_targets".to_string(), reachable_targets.to_string())]);
@@ -463,9 +450,7 @@ fn reach_targets_out_of_an_arms_reach_are_redrawn() {
     };
     assert!(unreachable("false") > 0, "every target was reachable without the check: the test shows nothing");
     assert_eq!(unreachable("true"), 0);
-    let mut recorded = BTreeMap::new();
-    reachlab::tasks::fill_recorded_defaults("reach", &mut recorded);
-    assert_eq!(recorded.get("reachable_targets").map(String::as_str), Some("false"));
+    assert_eq!(recorded_default("reach", "reachable_targets").as_deref(), Some("false"));
 }
 
 /// A bare URDF's TCP is inferred from its hand's collision geometry: the farthest point
@@ -477,14 +462,7 @@ fn reach_targets_out_of_an_arms_reach_are_redrawn() {
 #[test]
 fn a_bare_urdfs_tcp_is_the_farthest_point_of_its_hand_along_the_approach_axis() {
     let Some((dir, _)) = corpus() else { return };
-    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
-    let load = |urdf: &str| {
-        let choice = reachlab::model::RobotChoice {
-            package_path: vec![share.clone()],
-            ..reachlab::model::RobotChoice::named(dir.join(urdf).to_str().unwrap())
-        };
-        choice.load().unwrap()
-    };
+    let load = |urdf: &str| load_robot(&dir, dir.join(urdf).to_str().unwrap(), None);
     let panda = load("panda_description/urdf/panda.urdf");
     assert_eq!(panda.profile().hand, "panda_hand");
     let [x, y, z] = panda.profile().tcp.expect("the Panda's hand has fingers beyond its origin");

@@ -52,23 +52,17 @@ class ReachlabEnv(gymnasium.Env):
         start = options.pop("start_posture", None)
         if options:
             raise ValueError(f"unknown reset options {sorted(options)}; valid: ['start_posture', 'target']")
-        obs, used = self._native.reset(
+        return self._native.reset(
             seed=seed,
             target=None if target is None else [float(x) for x in target],
             start_posture=None if start is None else [float(x) for x in start],
         )
-        info = self._info(False, 0, 0, False, False, 0.0, None, [0.0] * len(self._terms))
-        if used is not None:
-            info["seed"] = used
-        return obs, info
 
     def step(self, action):
         a = np.ascontiguousarray(action, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ValueError(f"action of shape {a.shape}; expected {self.action_space.shape} (float32 in [-1, 1])")
-        obs, reward, terminated, truncated, *rest = self._native.step(a)
-        info = self._info(*rest)
-        return obs, float(reward), bool(terminated), bool(truncated), info
+        return self._native.step(a)
 
     def render(self):
         """The state as an RGB array (rows × columns × 3, uint8): the robot and the scene
@@ -79,18 +73,6 @@ class ReachlabEnv(gymnasium.Env):
 
     def close(self):
         self._native.close()
-
-    def _info(self, success, clipped, clipped_total, limited, stopped, time_s, status, terms):
-        return {
-            "reward_terms": dict(zip(self._terms, terms)),
-            "success": bool(success),
-            "clipped": int(clipped),
-            "clipped_total": int(clipped_total),
-            "acceleration_limited": bool(limited),
-            "chatter_stop": bool(stopped),
-            "time_s": float(time_s),
-            "status": status,
-        }
 
     # Pickling (SubprocVecEnv, Ray workers): the config and where the stream of episodes
     # stands, so the copy's next resets without a seed draw what the original's would.

@@ -73,8 +73,8 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
             raise ValueError(f"options['reset_mask'] must be a bool numpy array of shape ({n},), got {mask!r}")
         elif not mask.any():
             raise ValueError("options['reset_mask'] has no True entry; it must reset at least one env")
-        obs, used = self._native.reset(seeds=seeds, mask=[bool(m) for m in mask])
-        info = self._reset_info(mask)
+        obs, used, blank = self._native.reset(seeds=seeds, mask=[bool(m) for m in mask])
+        info = self._info(blank, mask)
         reseeded = np.array([s is not None for s in used])
         if reseeded.any():
             info["seed"] = np.array([s or 0 for s in used], dtype=np.int64)
@@ -85,14 +85,14 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         a = np.ascontiguousarray(actions, dtype=np.float32)
         if a.shape != self.action_space.shape:
             raise ValueError(f"actions of shape {a.shape}; expected {self.action_space.shape} (float32 in [-1, 1])")
-        obs, rewards, terminated, truncated, arrays, (has_final, final_obs) = self._native.step(a)
+        obs, rewards, terminated, truncated, columns, (has_final, final_obs) = self._native.step(a)
         everyone = np.ones(self.num_envs, dtype=np.bool_)
         if not has_final.any():
-            return obs, rewards, terminated, truncated, self._info(arrays, everyone)
+            return obs, rewards, terminated, truncated, self._info(columns, everyone)
         # SAME_STEP: an env that ended has reset, so the top level has its reset's info
         # and `final_info` the step's.
-        info = self._info(_keep(arrays, ~has_final), everyone)
-        info["final_info"], info["_final_info"] = self._info(arrays, has_final), has_final
+        info = self._info(_keep(columns, ~has_final), everyone)
+        info["final_info"], info["_final_info"] = self._info(columns, has_final), has_final
         info["final_obs"], info["_final_obs"] = np.full(self.num_envs, None, dtype=object), has_final
         for i in np.flatnonzero(has_final):
             info["final_obs"][i] = final_obs[i]
@@ -107,36 +107,31 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
     def close_extras(self, **kwargs):
         self._native.close()
 
-    def _info(self, arrays, mask):
+    def _info(self, columns, mask):
         """The info of a step (or reset) as Gymnasium batches it, for the envs in `mask`:
-        their entries, zero (None for the status) elsewhere, as `SyncVectorEnv` leaves
-        them."""
-        success, clipped, clipped_total, limited, stopped, time_s, status, terms = _keep(arrays, mask)
+        their entries, zero (None where not a number) elsewhere, as `SyncVectorEnv`
+        leaves them. `columns` holds one entry per env for each field of the step record
+        (the Rust `StepInfo`), `clipped_total` and the `[N × terms]` reward terms."""
+        kept = _keep(columns, mask)
         info = {"reward_terms": {}, "_reward_terms": mask}
         for k, name in enumerate(self._terms):
-            info["reward_terms"][name], info["reward_terms"]["_" + name] = terms[:, k], mask
-        for key, value in (("success", success), ("clipped", clipped), ("clipped_total", clipped_total),
-                           ("acceleration_limited", limited), ("chatter_stop", stopped), ("time_s", time_s),
-                           ("status", status)):
-            info[key], info["_" + key] = value, mask
+            info["reward_terms"][name], info["reward_terms"]["_" + name] = kept["reward_terms"][:, k], mask
+        for key, value in kept.items():
+            if key != "reward_terms":
+                info[key], info["_" + key] = value, mask
         return info
 
-    def _reset_info(self, mask):
-        """The info of a reset of the envs in `mask`: zero reward terms, no success,
-        nothing clipped, time 0."""
-        n = self.num_envs
-        blank = (np.zeros(n, np.bool_), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.bool_),
-                 np.zeros(n, np.bool_), np.zeros(n), [None] * n, np.zeros((n, len(self._terms))))
-        return self._info(blank, mask)
 
-
-def _keep(arrays, mask):
-    """The info arrays with every env's entries outside `mask` zero (None for the
-    status)."""
-    *numbers, status, terms = arrays
-    statuses = np.full(len(mask), None, dtype=object)
-    statuses[:] = [s if m else None for s, m in zip(status, mask)]
-    if mask.all():
-        return (*numbers, statuses, terms)
-    kept = (np.where(mask, a, np.zeros_like(a)) for a in numbers)
-    return (*kept, statuses, np.where(mask[:, None], terms, 0.0))
+def _keep(columns, mask):
+    """The info columns with every env's entries outside `mask` zero (None in a column
+    that is not a numpy array: the controller status)."""
+    kept = {}
+    for key, column in columns.items():
+        if isinstance(column, np.ndarray) and column.dtype != object:
+            where = mask if column.ndim == 1 else mask[:, None]
+            kept[key] = column if mask.all() else np.where(where, column, np.zeros_like(column))
+        else:
+            objects = np.full(len(mask), None, dtype=object)
+            objects[:] = [v if m else None for v, m in zip(column, mask)]
+            kept[key] = objects
+    return kept

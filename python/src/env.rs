@@ -1,10 +1,12 @@
 //! `NativeEnv`: one task env for `reachlab.ReachlabEnv`.
 
+use crate::info;
 use crate::{config, python_error};
 use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use reachlab::gym::{Env, EpisodeStream, TaskEnv};
+use pyo3::types::PyDict;
+use reachlab::gym::{Env, EpisodeStream, Info, StepInfo, TaskEnv};
 use reachlab::tasks::ResetOptions;
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
@@ -23,12 +25,9 @@ impl NativeEnv {
     }
 }
 
-/// What a step returns: observation, reward, terminated, truncated, success, entries
-/// clipped now and since the reset, whether the acceleration limits changed the
-/// command, whether the step was the chatter stop, simulated time (s), the controller's
-/// status, the reward terms (in the order of `reward_term_names`).
-type StepTuple<'py> =
-    (Bound<'py, PyArray1<f32>>, f64, bool, bool, bool, usize, usize, bool, bool, f64, Option<&'static str>, Vec<f64>);
+/// What a step returns: observation, reward, terminated, truncated and the `info` dict
+/// (`info.rs`).
+type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, PyDict>);
 
 #[pymethods]
 impl NativeEnv {
@@ -53,9 +52,9 @@ impl NativeEnv {
         Ok(Self { env: Mutex::new(env) })
     }
 
-    /// Starts an episode: the first observation (a new array) and the seed used when it
-    /// (re)seeded. `target` (m, world) and `start_posture` (model order) fix what they
-    /// name instead of drawing it.
+    /// Starts an episode: the first observation (a new array) and the reset's `info` dict
+    /// (with `seed`, the seed used, when it (re)seeded). `target` (m, world) and
+    /// `start_posture` (model order) fix what they name instead of drawing it.
     #[pyo3(signature = (seed = None, target = None, start_posture = None))]
     fn reset<'py>(
         &self,
@@ -63,40 +62,29 @@ impl NativeEnv {
         seed: Option<u64>,
         target: Option<[f64; 3]>,
         start_posture: Option<Vec<f64>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Option<u64>)> {
+    ) -> PyResult<(Bound<'py, PyArray1<f32>>, Bound<'py, PyDict>)> {
         let options = ResetOptions { target, start_posture };
-        let (obs, used) = py.detach(|| {
+        let (obs, info) = py.detach(|| {
             let mut env = self.env()?;
             let mut obs = vec![0.0; env.observation_space().dim()];
             let used = env.reset_with_into(seed, &options, &mut obs).map_err(python_error)?;
-            Ok::<_, PyErr>((obs, used))
+            Ok::<_, PyErr>((obs, Info::new(&*env, used, StepInfo::RESET)))
         })?;
-        Ok((PyArray1::from_vec(py, obs), used))
+        Ok((PyArray1::from_vec(py, obs), info::dict(py, &info)?))
     }
 
-    /// One control period with `action` (float32, the action space's shape).
+    /// One control period with `action` (float32): the observation, reward, terminated,
+    /// truncated and the `info` dict.
     fn step<'py>(&self, py: Python<'py>, action: PyReadonlyArray1<'py, f32>) -> PyResult<StepTuple<'py>> {
         let action = action.as_slice().map_err(|e| PyValueError::new_err(format!("action: {e}")))?.to_vec();
-        let (obs, s, clipped_total, terms) = py.detach(|| {
+        let (obs, info) = py.detach(|| {
             let mut env = self.env()?;
             let mut obs = vec![0.0; env.observation_space().dim()];
             let s = env.step_into(&action, &mut obs).map_err(python_error)?;
-            Ok::<_, PyErr>((obs, s, env.clipped_total(), env.reward_terms().1.to_vec()))
+            Ok::<_, PyErr>((obs, Info::new(&*env, None, s)))
         })?;
-        Ok((
-            PyArray1::from_vec(py, obs),
-            s.reward,
-            s.terminated,
-            s.truncated,
-            s.success,
-            s.clipped,
-            clipped_total,
-            s.acceleration_limited,
-            s.chatter_stop,
-            s.time_s,
-            s.status.map(|st| st.as_str()),
-            terms,
-        ))
+        let s = info.step;
+        Ok((PyArray1::from_vec(py, obs), s.reward, s.terminated(), s.truncated(), info::dict(py, &info)?))
     }
 
     /// The observation space's bounds and the action space's (float32).

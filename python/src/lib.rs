@@ -7,6 +7,7 @@
 
 mod env;
 mod eval;
+mod info;
 mod vec_env;
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};

@@ -1,11 +1,13 @@
 //! `NativeVecEnv`: N task envs stepped together on the Rust [`VecEnv`]'s threads, for
 //! `reachlab.ReachlabVectorEnv`.
 
+use crate::info;
 use crate::{config, python_error};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use reachlab::gym::{Autoreset, Env, TaskEnv, VecEnv};
+use pyo3::types::PyDict;
+use reachlab::gym::{Autoreset, Env, StepInfo, TaskEnv, VecEnv};
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
@@ -22,36 +24,21 @@ fn autoreset(name: &str) -> PyResult<Autoreset> {
 }
 
 /// What a vector step returns, one row or entry per env: observations `[N × obs]`,
-/// rewards, terminated, truncated, the info arrays (success, entries clipped now and in
-/// the episode, whether the acceleration limits changed the command, simulated time (s),
-/// controller statuses, reward terms `[N × terms]`) and whether each env ended and reset
-/// at this step (`SameStep`) with the final observations (rows valid where it did).
+/// rewards, terminated, truncated, the info columns (`info.rs`) and whether each env
+/// ended and reset at this step (`SameStep`) with the final observations (rows valid
+/// where it did).
 type VecStepTuple<'py> = (
     Bound<'py, PyArray2<f32>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<bool>>,
     Bound<'py, PyArray1<bool>>,
-    StepInfo<'py>,
+    Bound<'py, PyDict>,
     (Bound<'py, PyArray1<bool>>, Bound<'py, PyArray2<f32>>),
 );
 
-/// What a vector reset returns: the observations `[N × obs]` and the seed each env
-/// reseeded with.
-type VecResetTuple<'py> = (Bound<'py, PyArray2<f32>>, Vec<Option<u64>>);
-
-/// The info arrays of a vector step, one entry per env: success, entries clipped now and
-/// since the reset, acceleration limited, chatter stop, simulated time (s), the
-/// controller's status, the reward terms `[N × terms]`.
-type StepInfo<'py> = (
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<i64>>,
-    Bound<'py, PyArray1<i64>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<bool>>,
-    Bound<'py, PyArray1<f64>>,
-    Vec<Option<&'static str>>,
-    Bound<'py, PyArray2<f64>>,
-);
+/// What a vector reset returns: the observations `[N × obs]`, the seed each env
+/// reseeded with, and the info columns of a reset (nothing done at time 0).
+type VecResetTuple<'py> = (Bound<'py, PyArray2<f32>>, Vec<Option<u64>>, Bound<'py, PyDict>);
 
 /// N envs of one task stepped in parallel, with the GIL released. One Python thread at
 /// a time: a call while another thread's call runs is an error, not a wait.
@@ -128,7 +115,9 @@ impl NativeVecEnv {
         let d = vec.obs_dim();
         let obs = py.detach(|| vec.reset_seeded(&mask, &seeds)).map_err(python_error)?;
         let obs = rows(py, obs, d)?;
-        Ok((obs, vec.reset_seeds().to_vec()))
+        let k = vec.reward_term_names().len();
+        let blank = info::columns(py, &vec![StepInfo::RESET; n], &vec![0; n], &vec![0.0; n * k], k)?;
+        Ok((obs, vec.reset_seeds().to_vec(), blank))
     }
 
     /// One control period of every env, env i with row i of `actions` (`[N × act]`,
@@ -141,22 +130,13 @@ impl NativeVecEnv {
         let (d, k) = (vec.obs_dim(), vec.reward_term_names().len());
         let s = py.detach(|| vec.step(&actions)).map_err(python_error)?;
         let o = s.outcomes;
-        let flags = |f: fn(&reachlab::gym::StepOutcome) -> bool| PyArray1::from_iter(py, o.iter().map(f));
+        let flags = |f: fn(&StepInfo) -> bool| PyArray1::from_iter(py, o.iter().map(f));
         Ok((
             rows(py, s.obs, d)?,
             PyArray1::from_iter(py, o.iter().map(|x| x.reward)),
-            flags(|x| x.terminated),
-            flags(|x| x.truncated),
-            (
-                flags(|x| x.success),
-                PyArray1::from_iter(py, o.iter().map(|x| x.clipped as i64)),
-                PyArray1::from_iter(py, s.clipped_totals.iter().map(|&c| c as i64)),
-                flags(|x| x.acceleration_limited),
-                flags(|x| x.chatter_stop),
-                PyArray1::from_iter(py, o.iter().map(|x| x.time_s)),
-                o.iter().map(|x| x.status.map(|st| st.as_str())).collect(),
-                rows(py, s.reward_terms, k)?,
-            ),
+            flags(StepInfo::terminated),
+            flags(StepInfo::truncated),
+            info::columns(py, o, s.clipped_totals, s.reward_terms, k)?,
             (PyArray1::from_slice(py, s.has_final), rows(py, s.final_obs, d)?),
         ))
     }

@@ -114,17 +114,17 @@ PLANAR_ARM = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "fixtu
 
 
 def test_an_infeasible_cell_is_reported_as_reachlab_eval_reports_it():
-    """A planar arm cannot start the wall task: the cell is infeasible, the reach cell
-    runs, and the table is the binary's."""
+    """A planar arm cannot start the wall task: the cell is infeasible, the unreachable
+    cell runs, and the table is the binary's."""
     urdf = os.path.abspath(PLANAR_ARM)
-    result = reachlab.eval(tasks="obstacle_wall,reach", controllers="dls", episodes=2, robot=str(urdf))
+    result = reachlab.eval(tasks="obstacle_wall,unreachable", controllers="dls", episodes=2, robot=str(urdf))
     assert "| obstacle_wall | infeasible |" in result.table("grid")
     assert result.metrics("obstacle_wall", "dls")[0]["infeasible"].startswith("seed 0: no collision-free start")
-    assert "infeasible" not in result.metrics("reach", "dls")[0]
+    assert "infeasible" not in result.metrics("unreachable", "dls")[0]
     binary = os.environ.get("REACHLAB_BIN")
     if not binary:
         pytest.skip("REACHLAB_BIN is not set (.ci/run sets it to the reachlab binary)")
     for fmt in ["md", "grid", "csv", "json"]:
-        cli = subprocess.run([binary, "eval", "--robot", str(urdf), "--tasks", "obstacle_wall,reach", "--controllers",
+        cli = subprocess.run([binary, "eval", "--robot", str(urdf), "--tasks", "obstacle_wall,unreachable", "--controllers",
                               "dls", "--episodes", "2", "--format", fmt], capture_output=True, text=True, check=True)
         assert cli.stdout.rstrip("\n") == result.table(fmt)

@@ -30,7 +30,7 @@ pub fn env_rate(model: &RobotModel, sim: SimConfig, steps: usize) -> Result<f64>
     let started = Instant::now();
     for k in 0..steps {
         let s = env.step_into(&actions[k % actions.len()], &mut obs)?;
-        if s.terminated || s.truncated {
+        if s.terminated() || s.truncated() {
             env.reset_into(None, &mut obs)?;
         }
     }

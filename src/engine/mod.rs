@@ -48,23 +48,60 @@ use std::path::Path;
 /// only when some were given.
 pub const RESET_OPTIONS_KEY: &str = "reset_options";
 
-/// What one control step did (`Copy`, allocation-free).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepResult {
+/// What one control step did: the one record of a step that every front end passes on
+/// (`Copy`, allocation-free). The gym's [`Env::step_into`](crate::gym::Env::step_into)
+/// returns it, its [`Info`](crate::gym::Info) wraps it, and Python's `info` dict and the
+/// vector env's arrays are built from its serialised fields, so a field added here
+/// reaches Python with no other edit. `outcome` and `reward` are not serialised: they are
+/// the step's `terminated`, `truncated` and `reward`.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct StepInfo {
     /// How the episode stands after the step.
+    #[serde(skip)]
     pub outcome: Outcome,
     /// Sum of the task's reward terms for the step.
+    #[serde(skip)]
     pub reward: f64,
     /// Whether the episode so far counts as a success ([`Task::success`]).
     pub success: bool,
-    /// The executing controller's status (`None` when the command came straight from
-    /// an action or a recording).
-    pub status: Option<ControlStatus>,
-    /// Simulated time after the step (s).
-    pub time_s: f64,
+    /// Command entries the source clipped into its range at this step (a gym action's
+    /// entries clipped into [−1, 1]; 0 for a controller or a recording).
+    pub clipped: usize,
+    /// Whether the acceleration limits changed this step's command
+    /// ([`SimConfig::acceleration_limits`]).
+    pub acceleration_limited: bool,
     /// Whether the step was the chatter stop ([`SimConfig::chatter_stop`]): its command
     /// was refused and the episode ended a failure with reward 0.
     pub chatter_stop: bool,
+    /// Simulated time after the step (s).
+    pub time_s: f64,
+    /// The executing controller's status (`None` when the command came straight from
+    /// an action or a recording).
+    pub status: Option<ControlStatus>,
+}
+
+impl StepInfo {
+    /// The record of a reset, and of an env not stepped yet: nothing happened at time 0.
+    pub const RESET: Self = Self {
+        outcome: Outcome::Running,
+        reward: 0.0,
+        success: false,
+        clipped: 0,
+        acceleration_limited: false,
+        chatter_stop: false,
+        time_s: 0.0,
+        status: None,
+    };
+
+    /// Whether the task reached a terminal state (Gymnasium's `terminated`).
+    pub fn terminated(&self) -> bool {
+        matches!(self.outcome, Outcome::Terminated { .. })
+    }
+
+    /// Whether the time limit ran out (Gymnasium's `truncated`).
+    pub fn truncated(&self) -> bool {
+        self.outcome == Outcome::Truncated
+    }
 }
 
 /// A robot, a task and the simulator, with the buffers of one episode: the loop every
@@ -182,7 +219,7 @@ impl Engine {
         &mut self,
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
-    ) -> Result<StepResult> {
+    ) -> Result<StepInfo> {
         if !self.running {
             return Err(Error::EpisodeOver);
         }
@@ -201,11 +238,12 @@ impl Engine {
         &mut self,
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
-    ) -> Result<StepResult> {
+    ) -> Result<StepInfo> {
         if stopped_since(self.stop_generation) {
             return Err(Error::Interrupted { time_s: self.sim.time() });
         }
         self.task.update(self.sim.time(), &mut self.sim)?;
+        let limited_before = self.sim.acceleration_limited_ticks();
         let input = ControlInput {
             model: &self.model,
             q: &self.q,
@@ -221,7 +259,8 @@ impl Engine {
         if self.sim.config().chatter_stop
             && let Some(joint) = self.tally.chatter_beyond_bound(self.sim.command())
         {
-            return self.protective_stop(joint, report.map(|r| r.status), source, observer);
+            let status = report.map(|r| r.status);
+            return self.protective_stop(joint, status, limited_before, source, observer);
         }
         self.sim.step()?;
         self.sim.observe(&mut self.q, &mut self.qd)?;
@@ -268,13 +307,15 @@ impl Engine {
         if outcome.is_done() {
             self.end(source, observer)?;
         }
-        Ok(StepResult {
+        Ok(StepInfo {
             outcome,
             reward,
             success,
-            status: report.map(|r| r.status),
-            time_s: self.sim.time(),
+            clipped: source.clipped_now(),
+            acceleration_limited: self.sim.acceleration_limited_ticks() > limited_before,
             chatter_stop: false,
+            time_s: self.sim.time(),
+            status: report.map(|r| r.status),
         })
     }
 
@@ -285,16 +326,26 @@ impl Engine {
         &mut self,
         joint: usize,
         status: Option<ControlStatus>,
+        limited_before: usize,
         source: &mut (impl CommandSource + ?Sized),
         observer: &mut (impl Observer + ?Sized),
-    ) -> Result<StepResult> {
+    ) -> Result<StepInfo> {
         self.sim.withdraw();
         self.tally.chatter_stop(self.sim.time(), joint);
         self.rewards.fill(0.0);
         let outcome = Outcome::Terminated { success: false };
         self.outcome = outcome;
         self.end(source, observer)?;
-        Ok(StepResult { outcome, reward: 0.0, success: false, status, time_s: self.sim.time(), chatter_stop: true })
+        Ok(StepInfo {
+            outcome,
+            reward: 0.0,
+            success: false,
+            clipped: source.clipped_now(),
+            acceleration_limited: self.sim.acceleration_limited_ticks() > limited_before,
+            chatter_stop: true,
+            time_s: self.sim.time(),
+            status,
+        })
     }
 
     /// Ends a running episode where it stands (a caller's reset, close or drop before

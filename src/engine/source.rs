@@ -27,6 +27,11 @@ pub trait CommandSource {
     fn describe(&self, header: &mut BTreeMap<String, String>);
     /// Adds the source's own figures to an episode's summary (a gym env's clipped actions).
     fn summarise(&self, _summary: &mut BTreeMap<String, String>) {}
+    /// Entries of the last step's input clipped into their range (a gym action's into
+    /// [−1, 1]); 0 for a source that clips nothing.
+    fn clipped_now(&self) -> usize {
+        0
+    }
 }
 
 /// A controller commands through its law.

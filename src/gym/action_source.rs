@@ -111,4 +111,7 @@ impl CommandSource for ActionSource {
     fn summarise(&self, summary: &mut BTreeMap<String, String>) {
         summary.insert("clipped_actions".into(), self.clipped_total.to_string());
     }
+    fn clipped_now(&self) -> usize {
+        self.clipped_now
+    }
 }

@@ -92,8 +92,8 @@ pub fn check_env(env: &mut dyn Env, seed: u64, steps: usize) -> Result<()> {
     }
     bad[0] = 3.0;
     let clipped = env.step(&bad)?;
-    if clipped.info.clipped != 1 {
-        return Err(fail(format!("an action of 3.0 reported {} clipped entries, not 1", clipped.info.clipped)));
+    if clipped.info.step.clipped != 1 {
+        return Err(fail(format!("an action of 3.0 reported {} clipped entries, not 1", clipped.info.step.clipped)));
     }
     env.close()?;
     env.close()?;

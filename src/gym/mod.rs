@@ -23,7 +23,6 @@ pub use space::BoxSpace;
 pub use task_env::{EnvConfig, EpisodeStream, TaskEnv, make};
 pub use vec_env::{Autoreset, VecEnv, VecStep};
 
-use crate::controllers::ControlStatus;
 use crate::error::Result;
 use crate::picture::RgbImage;
 use crate::tasks::{ResetOptions, TaskRng};
@@ -31,34 +30,10 @@ use crate::tasks::{ResetOptions, TaskRng};
 /// Names accepted by [`make`]: one env per task.
 pub const ENVS: &[&str] = crate::tasks::TASKS;
 
-/// What one step did, besides the observation (allocation-free; see [`Info`] for the
-/// full record).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepOutcome {
-    /// Sum of the task's reward terms after the physics step.
-    pub reward: f64,
-    /// The task reached a terminal state (success, or failure such as a collision).
-    pub terminated: bool,
-    /// The time limit ran out.
-    pub truncated: bool,
-    /// Whether the episode so far counts as a success.
-    pub success: bool,
-    /// Action entries clipped into [−1, 1] at this step.
-    pub clipped: usize,
-    /// Whether the acceleration limits changed this step's command
-    /// ([`SimConfig::acceleration_limits`](crate::sim::SimConfig::acceleration_limits)).
-    pub acceleration_limited: bool,
-    /// Whether this step was the chatter stop: the action was refused and the episode
-    /// terminated, a failure with reward 0
-    /// ([`SimConfig::chatter_stop`](crate::sim::SimConfig::chatter_stop)).
-    pub chatter_stop: bool,
-    /// Simulated time after the step (s).
-    pub time_s: f64,
-    /// The executing controller's status (`None` for `joint_velocity`).
-    pub status: Option<ControlStatus>,
-}
+pub use crate::engine::StepInfo;
 
-/// The information of a reset or a step (Gymnasium's `info` dict).
+/// The information of a reset or a step (Gymnasium's `info` dict): the step's
+/// [`StepInfo`] with what only the env knows. Built by [`Info::new`] alone.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Info {
     /// The seed the env was (re)seeded with at this reset: the caller's, or one drawn
@@ -67,21 +42,27 @@ pub struct Info {
     pub seed: Option<u64>,
     /// The reward terms by name (after the physics step; all zero at a reset).
     pub reward_terms: Vec<(&'static str, f64)>,
-    /// Whether the episode so far counts as a success.
-    pub success: bool,
-    /// Action entries clipped into [−1, 1] at this step.
-    pub clipped: usize,
     /// Action entries clipped since the reset.
     pub clipped_total: usize,
-    /// Whether the acceleration limits changed this step's command.
-    pub acceleration_limited: bool,
-    /// Whether this step was the chatter stop (the action refused, the episode
-    /// terminated with reward 0).
-    pub chatter_stop: bool,
-    /// Simulated time (s).
-    pub time_s: f64,
-    /// The executing controller's status (`None` for `joint_velocity` and at a reset).
-    pub status: Option<ControlStatus>,
+    /// What the step did ([`StepInfo::RESET`] at a reset).
+    pub step: StepInfo,
+}
+
+impl Info {
+    /// The info of `env` after a reset that used `seed` (then `step` is
+    /// [`StepInfo::RESET`], and the reward terms and `clipped_total` are zero) or after the
+    /// step `step` (a step always advances time, so only a reset's record is `RESET`).
+    pub fn new(env: &(impl Env + ?Sized), seed: Option<u64>, step: StepInfo) -> Self {
+        let (names, values) = env.reward_terms();
+        let reset = step == StepInfo::RESET;
+        let value = |i: usize| if reset { 0.0 } else { values.get(i).copied().unwrap_or(0.0) };
+        Self {
+            seed,
+            reward_terms: names.iter().enumerate().map(|(i, n)| (*n, value(i))).collect(),
+            clipped_total: if reset { 0 } else { env.clipped_total() },
+            step,
+        }
+    }
 }
 
 /// The result of [`Env::step`].
@@ -118,7 +99,7 @@ pub trait Env: Send {
     /// [`Error::InvalidAction`]: crate::Error::InvalidAction
     /// [`Error::Closed`]: crate::Error::Closed
     /// [`Error::EpisodeOver`]: crate::Error::EpisodeOver
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome>;
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepInfo>;
     /// The observation space.
     fn observation_space(&self) -> &BoxSpace;
     /// The action space.
@@ -151,37 +132,14 @@ pub trait Env: Send {
     fn reset_with(&mut self, seed: Option<u64>, options: &ResetOptions) -> Result<(Vec<f32>, Info)> {
         let mut obs = vec![0.0; self.observation_space().dim()];
         let used = self.reset_with_into(seed, options, &mut obs)?;
-        let (names, _) = self.reward_terms();
-        let info = Info {
-            seed: used,
-            reward_terms: names.iter().map(|n| (*n, 0.0)).collect(),
-            success: false,
-            clipped: 0,
-            clipped_total: 0,
-            acceleration_limited: false,
-            chatter_stop: false,
-            time_s: 0.0,
-            status: None,
-        };
-        Ok((obs, info))
+        Ok((obs, Info::new(self, used, StepInfo::RESET)))
     }
 
     /// [`Env::step_into`] into a fresh buffer, with the info.
     fn step(&mut self, action: &[f32]) -> Result<Step> {
         let mut obs = vec![0.0; self.observation_space().dim()];
         let out = self.step_into(action, &mut obs)?;
-        let (names, values) = self.reward_terms();
-        let info = Info {
-            seed: None,
-            reward_terms: names.iter().copied().zip(values.iter().copied()).collect(),
-            success: out.success,
-            clipped: out.clipped,
-            clipped_total: self.clipped_total(),
-            acceleration_limited: out.acceleration_limited,
-            chatter_stop: out.chatter_stop,
-            time_s: out.time_s,
-            status: out.status,
-        };
-        Ok(Step { obs, reward: out.reward, terminated: out.terminated, truncated: out.truncated, info })
+        let info = Info::new(self, None, out);
+        Ok(Step { obs, reward: out.reward, terminated: out.terminated(), truncated: out.truncated(), info })
     }
 }

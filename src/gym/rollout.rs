@@ -3,8 +3,7 @@
 //! every env, each env's steps back to back on one thread with the actions of a per-env
 //! policy, so no env waits for another between steps.
 
-use super::StepOutcome;
-use super::vec_slot::IDLE;
+use super::StepInfo;
 
 /// A per-env policy for [`VecEnv::rollout`](super::VecEnv::rollout) and
 /// [`VecEnv::finish_episodes`](super::VecEnv::finish_episodes): `policy(env, t, obs,
@@ -21,7 +20,7 @@ impl<F: Fn(usize, usize, &[f32], &mut [f32]) + Send + Sync + 'static> RolloutPol
 pub(super) struct Trace {
     obs: Vec<f32>,
     actions: Vec<f32>,
-    outcomes: Vec<StepOutcome>,
+    outcomes: Vec<StepInfo>,
     final_obs: Vec<f32>,
     has_final: Vec<bool>,
     /// Per env, the steps it took (T, or fewer where its episode ended first).
@@ -39,14 +38,14 @@ impl Trace {
         self.lengths.resize(envs, 0);
         self.obs.resize(rows * obs_dim, 0.0);
         self.actions.resize(rows * act_dim, 0.0);
-        self.outcomes.resize(rows, IDLE);
+        self.outcomes.resize(rows, StepInfo::RESET);
         self.final_obs.resize(rows * obs_dim, 0.0);
         self.has_final.resize(rows, false);
     }
 
     /// Writes step `row`: the action taken, then the observation, outcome and (where
     /// `final_obs` is given) the final observation of the episode that ended at it.
-    pub fn set(&mut self, row: usize, action: &[f32], obs: &[f32], outcome: StepOutcome, final_obs: Option<&[f32]>) {
+    pub fn set(&mut self, row: usize, action: &[f32], obs: &[f32], outcome: StepInfo, final_obs: Option<&[f32]>) {
         let (o, a) = (row * self.obs_dim, row * self.act_dim);
         self.actions[a..a + self.act_dim].copy_from_slice(action);
         self.obs[o..o + self.obs_dim].copy_from_slice(obs);
@@ -110,7 +109,7 @@ pub struct Rollout<'a> {
     pub actions: &'a [f32],
     /// Reward, flags, success, clipping, time and controller status of each step,
     /// `[N × T]`.
-    pub outcomes: &'a [StepOutcome],
+    pub outcomes: &'a [StepInfo],
     /// `SameStep` only: where `has_final` is set, the last observation of the episode
     /// that ended at that step (`obs` holds the next episode's first); other rows are
     /// stale.

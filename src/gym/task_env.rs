@@ -1,14 +1,14 @@
 //! One task as a gym environment: the engine driven by actions.
 
 use super::action_source::ActionSource;
-use super::{ActionMode, BoxSpace, Env, StepOutcome};
+use super::{ActionMode, BoxSpace, Env, StepInfo};
 use crate::controllers::make_controller;
 use crate::engine::{Engine, Recorder};
 use crate::error::{Error, Result};
 use crate::model::{JointKind, RobotChoice, RobotModel};
 use crate::picture::{self, RgbImage};
 use crate::sim::SimConfig;
-use crate::tasks::{Outcome, ResetOptions, Task, TaskRng, make_task};
+use crate::tasks::{ResetOptions, Task, TaskRng, make_task};
 use rand::{RngExt, SeedableRng};
 use std::path::PathBuf;
 
@@ -256,26 +256,15 @@ impl Env for TaskEnv {
         Ok(used)
     }
 
-    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepOutcome> {
+    fn step_into(&mut self, action: &[f32], obs: &mut [f32]) -> Result<StepInfo> {
         self.check_open(obs)?;
         if !self.engine.is_running() {
             return Err(Error::EpisodeOver);
         }
         self.source.set(action)?;
-        let limited_before = self.engine.sim().acceleration_limited_ticks();
         let step = self.engine.step(&mut self.source, &mut self.recorder)?;
         self.write_obs(obs);
-        Ok(StepOutcome {
-            reward: step.reward,
-            terminated: matches!(step.outcome, Outcome::Terminated { .. }),
-            truncated: step.outcome == Outcome::Truncated,
-            success: step.success,
-            clipped: self.source.clipped_now,
-            acceleration_limited: self.engine.sim().acceleration_limited_ticks() > limited_before,
-            chatter_stop: step.chatter_stop,
-            time_s: step.time_s,
-            status: step.status,
-        })
+        Ok(step)
     }
 
     fn observation_space(&self) -> &BoxSpace {

@@ -3,8 +3,8 @@
 
 use super::lockstep::Lockstep;
 use super::rollout::{Rollout, RolloutPolicy, Trace};
-use super::vec_slot::{IDLE, Job, Policy, Slot};
-use super::{BoxSpace, Env, EnvConfig, StepOutcome, TaskEnv, make};
+use super::vec_slot::{Job, Policy, Slot};
+use super::{BoxSpace, Env, EnvConfig, StepInfo, TaskEnv, make};
 use crate::error::{Error, Result};
 use std::sync::Arc;
 
@@ -30,7 +30,7 @@ pub struct VecStep<'a> {
     /// Observations, `[N × obs_dim]`, row i for env i.
     pub obs: &'a [f32],
     /// Per env: reward, flags, success, clipping, time, controller status.
-    pub outcomes: &'a [StepOutcome],
+    pub outcomes: &'a [StepInfo],
     /// `SameStep` only: the final observation of env i in row i where
     /// `has_final[i]`; other rows are stale.
     pub final_obs: &'a [f32],
@@ -66,7 +66,7 @@ pub struct VecEnv<E: Env + 'static> {
     final_obs: Vec<f32>,
     has_final: Vec<bool>,
     reset_only: Vec<bool>,
-    outcomes: Vec<StepOutcome>,
+    outcomes: Vec<StepInfo>,
     reward_terms: Vec<f64>,
     reward_term_names: Vec<&'static str>,
     clipped_totals: Vec<usize>,
@@ -141,7 +141,7 @@ impl<E: Env + 'static> VecEnv<E> {
             final_obs: vec![0.0; n * obs_dim],
             has_final: vec![false; n],
             reset_only: vec![false; n],
-            outcomes: vec![IDLE; n],
+            outcomes: vec![StepInfo::RESET; n],
             reward_terms: vec![0.0; n * reward_term_names.len()],
             reward_term_names,
             clipped_totals: vec![0; n],

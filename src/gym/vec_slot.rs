@@ -2,22 +2,9 @@
 //! steps it in a round.
 
 use super::rollout::{RolloutPolicy, Trace};
-use super::{Autoreset, Env, StepOutcome};
+use super::{Autoreset, Env, StepInfo};
 use crate::error::Result;
 use std::sync::Arc;
-
-/// The outcome of a step that only reset the env, and of an env not stepped yet.
-pub(super) const IDLE: StepOutcome = StepOutcome {
-    reward: 0.0,
-    terminated: false,
-    truncated: false,
-    success: false,
-    clipped: 0,
-    acceleration_limited: false,
-    chatter_stop: false,
-    time_s: 0.0,
-    status: None,
-};
 
 /// A policy shared by every slot of a rollout.
 pub(super) type Policy = Arc<dyn RolloutPolicy>;
@@ -44,7 +31,7 @@ pub(super) struct Slot<E> {
     pub action: Vec<f32>,
     pub obs: Vec<f32>,
     pub final_obs: Vec<f32>,
-    pub outcome: StepOutcome,
+    pub outcome: StepInfo,
     pub has_final: bool,
     /// Only reset at the last step (`NextStep`).
     pub reset_only: bool,
@@ -76,7 +63,7 @@ impl<E: Env> Slot<E> {
             action: vec![0.0; act_dim],
             obs: vec![0.0; obs_dim],
             final_obs: vec![0.0; obs_dim],
-            outcome: IDLE,
+            outcome: StepInfo::RESET,
             has_final: false,
             reset_only: false,
             pending: false,
@@ -110,7 +97,7 @@ impl<E: Env> Slot<E> {
         self.reset_only = self.pending;
         if self.pending {
             self.pending = false;
-            self.outcome = IDLE;
+            self.outcome = StepInfo::RESET;
             self.terms.fill(0.0);
             self.clipped_total = 0;
             return self.env.reset_into(None, &mut self.obs).map(|_| ());
@@ -118,7 +105,7 @@ impl<E: Env> Slot<E> {
         self.outcome = self.env.step_into(&self.action, &mut self.obs)?;
         self.terms.copy_from_slice(self.env.reward_terms().1);
         self.clipped_total = self.env.clipped_total();
-        if self.outcome.terminated || self.outcome.truncated {
+        if self.outcome.terminated() || self.outcome.truncated() {
             match self.mode {
                 Autoreset::NextStep => self.pending = true,
                 Autoreset::Disabled => {}
@@ -143,7 +130,7 @@ impl<E: Env> Slot<E> {
             let final_obs = self.has_final.then_some(&self.final_obs[..]);
             self.trace.set(t, &self.action, &self.obs, self.outcome, final_obs);
             self.trace.set_length(0, t + 1);
-            if to_episode_end && (self.outcome.terminated || self.outcome.truncated) {
+            if to_episode_end && (self.outcome.terminated() || self.outcome.truncated()) {
                 break;
             }
         }
