@@ -199,17 +199,11 @@ fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
 #[test]
 fn five_arms_reach_avoid_the_pole_and_push_and_their_recordings_replay() {
     let Some((dir, _)) = corpus() else { return };
-    let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
     let seeds: Vec<u64> = (0..20).collect();
     let tmp = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("five_arms");
     let mut pushed = vec![];
     for arm in ["panda", "ur5", "ur10", "xarm7", "so101"] {
-        let profile = format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR"));
-        let choice = reachlab::model::RobotChoice {
-            package_path: vec![share.clone()],
-            ..reachlab::model::RobotChoice::named(&profile)
-        };
-        let model = choice.load().unwrap_or_else(|e| panic!("{arm}: {e}"));
+        let model = load_robot(&dir, &format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR")), None);
         let record = tmp.join(arm);
         let rate = |task: &str, controller: &str, record| success_rate(&model, task, controller, &seeds, record);
         let reach = rate("reach", "dls", Some(&record));
@@ -265,11 +259,7 @@ fn a_mesh_arm_collides_as_capped_hulls_and_lists_them_with_its_collision_pairs()
     let Some((dir, _)) = corpus() else { return };
     let share = dir.parent().and_then(|p| p.parent()).unwrap().to_path_buf();
     let profile = format!("{}/assets/robots/so101.toml", env!("CARGO_MANIFEST_DIR"));
-    let choice = reachlab::model::RobotChoice {
-        package_path: vec![share.clone()],
-        ..reachlab::model::RobotChoice::named(&profile)
-    };
-    let model = choice.load().unwrap();
+    let model = load_robot(&dir, &profile, None);
     let mut most = 0;
     for link in model.links() {
         for (_, geometry) in &link.collisions {
@@ -328,11 +318,7 @@ fn a_mesh_arm_collides_as_capped_hulls_and_lists_them_with_its_collision_pairs()
     let urdf = "package://example-robot-data/robots/so_arm_description/urdf/so101.urdf";
     let body: String = computed.lines().filter(|l| !l.starts_with('#')).map(|l| format!("{l}\n")).collect();
     std::fs::write(&frozen, format!("urdf = {urdf:?}\n{body}")).unwrap();
-    let back = reachlab::model::RobotChoice {
-        package_path: vec![share],
-        ..reachlab::model::RobotChoice::named(frozen.to_str().unwrap())
-    };
-    let back = back.load().unwrap_or_else(|e| panic!("{e}\n{body}"));
+    let back = load_robot(&dir, frozen.to_str().unwrap(), None);
     let sorted = |p: &reachlab::RobotProfile| {
         let mut p = p.clone();
         p.rest.sort_by(|a, b| a.0.cmp(&b.0));

@@ -7,7 +7,7 @@
 //! [`FINE_TRIES`] steps, three sweeps each. A joint keeps its value unless another is
 //! better by more than [`MIN_GAIN`].
 
-use super::JointLimits;
+use super::{JointLimits, RobotModel};
 use crate::error::Result;
 
 /// Values tried per joint in the first pass.
@@ -49,4 +49,11 @@ pub(super) fn ascend(
         }
     }
     Ok(best)
+}
+
+/// The values of `joints` in `q` by joint name, each rounded to 1 mrad (or 1 µm), so a
+/// profile printed with the posture reads well.
+pub(super) fn posture(model: &RobotModel, joints: &[usize], q: &[f64]) -> Vec<(String, f64)> {
+    let names: Vec<&str> = model.joint_names().collect();
+    joints.iter().map(|&j| (names[j].to_string(), (1e3 * q[j]).round() / 1e3)).collect()
 }

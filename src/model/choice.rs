@@ -23,7 +23,7 @@ pub const SHIPPED_ROBOTS: [&str; 3] = ["humanoid", "panda", "ur5"];
 /// positioning_joints = ["panda_joint1", "panda_joint2", "panda_joint4"]  # optional
 /// gaze = { frame = "camera", joints = ["pan", "tilt"] }   # optional
 /// base = { xyz = [0, 0, 0], rpy = [0, 0, 0] }             # optional: the robot's world pose
-/// [rest]                              # the rest by joint (rad or m; others 0; no table: inferred)
+/// [rest]                              # by joint, rad or m; others 0; without [rest]: inferred
 /// panda_joint4 = -2.356
 /// [acceleration_limits]               # rad/s² or m/s² by joint (others DEFAULT_ACCELERATION)
 /// panda_joint2 = 7.5

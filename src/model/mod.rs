@@ -314,6 +314,17 @@ impl RobotModel {
         Ok(())
     }
 
+    /// q = 0 moved into the joint limits (rad or m, model order): the reference
+    /// configuration collision checks and inferences start from.
+    pub fn zero_configuration(&self) -> Vec<f64> {
+        self.limits().map(|l| l.clamp_position(0.0)).collect()
+    }
+
+    /// `link` and the links above it, up to the root.
+    pub fn ancestors(&self, link: LinkId) -> impl Iterator<Item = LinkId> + '_ {
+        std::iter::successors(Some(link), |l| self.links[l.0].parent_joint.map(|j| self.joints[j].parent))
+    }
+
     /// The middle of every joint's range, clamped to 0 for unbounded joints (rad or m).
     pub fn mid_configuration(&self) -> Vec<f64> {
         self.limits()

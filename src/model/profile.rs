@@ -209,7 +209,7 @@ impl RobotProfile {
             .filter(|&l| children(l) == 0)
             .map(|l| (l, chain(model, LinkId(l), None).len()))
             .fold((0, 0), |best, (l, n)| if n > best.1 { (l, n) } else { best });
-        let palm = ancestors(model, LinkId(tip)).skip(1).find(|l| children(l.0) > 1);
+        let palm = model.ancestors(LinkId(tip)).skip(1).find(|l| children(l.0) > 1);
         let hand = palm
             .filter(|&palm| {
                 let above = chain(model, palm, None).len();
@@ -227,14 +227,14 @@ impl RobotProfile {
         let hand = model.link_id(hand)?;
         let base = base_link.map(|b| model.link_id(b)).transpose()?;
         if let Some(b) = base
-            && !ancestors(model, hand).any(|l| l == b)
+            && !model.ancestors(hand).any(|l| l == b)
         {
             return Err(Error::InvalidValue {
                 what: format!("base link '{}'", model.links()[b.0].name),
                 why: format!(
                     "it is not on the chain from the root to the hand '{}'; links on it: [{}]",
                     model.links()[hand.0].name,
-                    join_names(ancestors(model, hand).map(|l| model.links()[l.0].name.as_str()))
+                    join_names(model.ancestors(hand).map(|l| model.links()[l.0].name.as_str()))
                 ),
             });
         }
@@ -271,14 +271,10 @@ impl RobotProfile {
     }
 }
 
-/// `link` and the links above it, up to the root.
-fn ancestors(model: &RobotModel, link: LinkId) -> impl Iterator<Item = LinkId> + '_ {
-    std::iter::successors(Some(link), |l| model.links()[l.0].parent_joint.map(|j| model.joints()[j].parent))
-}
-
 /// The moving joints from `base` (default the root) down to `link`, root side first.
 fn chain(model: &RobotModel, link: LinkId, base: Option<LinkId>) -> Vec<String> {
-    let mut joints: Vec<String> = ancestors(model, link)
+    let mut joints: Vec<String> = model
+        .ancestors(link)
         .take_while(|l| Some(*l) != base)
         .filter_map(|l| model.links()[l.0].parent_joint.map(|j| &model.joints()[j]))
         .filter(|j| j.dof.is_some())
@@ -344,7 +340,7 @@ impl Roles {
             }
             Ok(mask)
         };
-        let zero: Vec<f64> = model.limits().map(|lim| lim.clamp_position(0.0)).collect();
+        let zero = model.zero_configuration();
         let rest = overlay(model, &zero, "rest", &profile.rest)?;
         for (name, values) in &profile.postures {
             overlay(model, &rest, name, values)?;

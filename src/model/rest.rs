@@ -108,22 +108,19 @@ pub(crate) fn infer(model: &RobotModel) -> Result<Vec<(String, f64)>> {
         }
     }
     let best_q = clear.or(any).map_or_else(|| roles.rest.clone(), |(_, q)| q);
-    let names: Vec<&str> = model.joint_names().collect();
-    // Rounded to 1 mrad (or 1 µm), so a profile printed with it reads well.
-    Ok(joints.iter().map(|&j| (names[j].to_string(), (1e3 * best_q[j]).round() / 1e3)).collect())
+    Ok(super::ascent::posture(model, &joints, &best_q))
 }
 
 /// The links an arm joint moves (those below the first arm joint on any chain).
 fn moved_links(model: &RobotModel) -> Vec<LinkId> {
     let arm = &model.roles().arm;
-    (0..model.links().len())
-        .filter(|&l| {
-            std::iter::successors(Some(l), |&l| model.links()[l].parent_joint.map(|j| model.joints()[j].parent.0))
-                .filter_map(|l| model.links()[l].parent_joint)
-                .any(|j| model.joints()[j].dof.is_some_and(|d| arm[d.0]))
-        })
-        .map(LinkId)
-        .collect()
+    let moved_by_arm = |l: &LinkId| {
+        model
+            .ancestors(*l)
+            .filter_map(|l| model.links()[l.0].parent_joint)
+            .any(|j| model.joints()[j].dof.is_some_and(|d| arm[d.0]))
+    };
+    (0..model.links().len()).map(LinkId).filter(moved_by_arm).collect()
 }
 
 /// The collision shapes of the pairs of links that self-collision could bring together:
@@ -148,12 +145,11 @@ impl SelfClearance {
                 }
             }
         }
-        let zero: Vec<f64> = model.limits().map(|l| l.clamp_position(0.0)).collect();
         let mut rng = rand::rngs::ChaCha8Rng::seed_from_u64(1);
         let samples: Vec<LinkPoses> = (0..PAIR_SAMPLES)
             .map(|_| model.link_poses(&model.limits().map(|l| rng.random_range(l.one_turn())).collect::<Vec<_>>()))
             .collect::<Result<_>>()?;
-        let reference = model.link_poses(&zero)?;
+        let reference = model.link_poses(&model.zero_configuration())?;
         let mut pairs = Vec::new();
         for a in 0..shapes.len() {
             for b in a + 1..shapes.len() {
@@ -191,14 +187,12 @@ impl SelfClearance {
 /// The moving joints on the tree path between links `a` and `b`, and how many of them
 /// are arm joints.
 fn joints_between(model: &RobotModel, a: usize, b: usize) -> (usize, usize) {
-    let up = |l: usize| {
-        std::iter::successors(Some(l), |&l| model.links()[l].parent_joint.map(|j| model.joints()[j].parent.0))
-    };
-    let above_a: Vec<usize> = up(a).collect();
-    let common = up(b).find(|l| above_a.contains(l)).unwrap_or(0);
+    let above_a: Vec<LinkId> = model.ancestors(LinkId(a)).collect();
+    let common = model.ancestors(LinkId(b)).find(|l| above_a.contains(l)).unwrap_or(LinkId(0));
+    let below_common = |l: usize| model.ancestors(LinkId(l)).take_while(move |&l| l != common);
     let (mut moving, mut arm) = (0, 0);
-    for l in up(a).take_while(|&l| l != common).chain(up(b).take_while(|&l| l != common)) {
-        if let Some(d) = model.links()[l].parent_joint.and_then(|j| model.joints()[j].dof) {
+    for l in below_common(a).chain(below_common(b)) {
+        if let Some(d) = model.links()[l.0].parent_joint.and_then(|j| model.joints()[j].dof) {
             moving += 1;
             arm += usize::from(model.roles().arm[d.0]);
         }

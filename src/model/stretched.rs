@@ -10,7 +10,7 @@
 //! clear of the table. Deterministic: coordinate ascent from the rest posture
 //! (`ascent.rs`).
 
-use super::{LinkPoses, RobotModel};
+use super::RobotModel;
 use crate::error::Result;
 
 /// Weight of the hand's height over the shoulder against its distance (m per m).
@@ -25,15 +25,13 @@ pub(crate) fn infer(model: &RobotModel) -> Result<Vec<(String, f64)>> {
     };
     let mut q = roles.rest.clone();
     let mut poses = model.new_link_poses();
-    let score = |q: &[f64], poses: &mut LinkPoses| -> Result<f64> {
-        model.forward_kinematics(q, poses)?;
+    let score = |q: &[f64]| -> Result<f64> {
+        model.forward_kinematics(q, &mut poses)?;
         let d = poses.get(roles.hand).translation.vector - poses.get(roles.shoulder).translation.vector;
         Ok(d.norm() + HEIGHT_WEIGHT * d.z)
     };
     let limits: Vec<_> = model.limits().cloned().collect();
-    super::ascent::ascend(&limits, &joints, &mut q, |q| score(q, &mut poses))?;
-    let names: Vec<&str> = model.joint_names().collect();
-    // Rounded to 1 mrad (or 1 µm), so a profile printed with it reads well; the limits
-    // still hold (the posture is clamped into them where it is used).
-    Ok(joints.iter().map(|&j| (names[j].to_string(), (1e3 * q[j]).round() / 1e3)).collect())
+    super::ascent::ascend(&limits, &joints, &mut q, score)?;
+    // The limits still hold: the posture is clamped into them where it is used.
+    Ok(super::ascent::posture(model, &joints, &q))
 }

@@ -20,14 +20,13 @@ pub const MIN_TCP_OFFSET: f64 = 0.005;
 /// The TCP offset in the frame `hand` (m), if the geometry gives one.
 pub(crate) fn infer(model: &RobotModel, hand: LinkId) -> Result<Option<[f64; 3]>> {
     let links = model.links();
-    let zero: Vec<f64> = model.limits().map(|l| l.clamp_position(0.0)).collect();
-    let poses = model.link_poses(&zero)?;
+    let poses = model.link_poses(&model.zero_configuration())?;
     let hand_pose = poses.get(hand);
     // The wrist's direction: from the origin of the last moving joint above the hand.
-    let Some(joint) =
-        std::iter::successors(links[hand.0].parent_joint, |&j| links[model.joints()[j].parent.0].parent_joint)
-            .map(|j| &model.joints()[j])
-            .find(|j| j.dof.is_some())
+    let Some(joint) = model
+        .ancestors(hand)
+        .filter_map(|l| links[l.0].parent_joint.map(|j| &model.joints()[j]))
+        .find(|j| j.dof.is_some())
     else {
         return Ok(None);
     };
@@ -39,10 +38,8 @@ pub(crate) fn infer(model: &RobotModel, hand: LinkId) -> Result<Option<[f64; 3]>
     let mut axis = Vector3::zeros();
     axis[k] = -wrist[k].signum(); // the wrist lies behind the hand
     // The hand and every link below it.
-    let below = |l: usize| {
-        std::iter::successors(Some(l), |&l| links[l].parent_joint.map(|j| model.joints()[j].parent.0))
-            .any(|a| a == hand.0)
-    };
+    let below = |l: usize| model.ancestors(LinkId(l)).any(|a| a == hand);
+    let a = Vec3::new(axis.x as f32, axis.y as f32, axis.z as f32);
     let mut reach = f64::NEG_INFINITY;
     for (l, link) in links.iter().enumerate().filter(|(l, _)| below(*l)) {
         for (pose, geometry) in &link.collisions {
@@ -50,7 +47,6 @@ pub(crate) fn infer(model: &RobotModel, hand: LinkId) -> Result<Option<[f64; 3]>
             let Some(support) = shape.as_support_map() else { continue };
             // The shape's pose in the hand frame; its farthest point along the axis.
             let in_hand = pose32(&(hand_pose.inverse() * poses.get(LinkId(l)) * pose)) * frame;
-            let a = Vec3::new(axis.x as f32, axis.y as f32, axis.z as f32);
             let p = in_hand.transform_point(support.local_support_point(in_hand.inverse_transform_vector(a)));
             reach = reach.max(f64::from(p.dot(a)));
         }

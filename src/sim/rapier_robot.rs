@@ -105,19 +105,25 @@ pub(crate) fn collider_for(
     decompose: bool,
     hull_vertices: u32,
 ) -> Result<(ColliderBuilder, Pose)> {
-    if let Geometry::Mesh { ref filename, mesh: None, .. } = *geometry {
-        return Err(Error::Sim(format!(
-            "{owner} has mesh collision geometry '{filename}', but the model was read without its meshes (UrdfOptions::meshes)"
-        )));
-    }
-    let shape = match *geometry {
-        Geometry::Mesh { mesh: Some(ref mesh), .. } if decompose => mesh.decomposition().map(|s| (s, Pose::IDENTITY)),
-        _ => geometry.shape(hull_vertices as usize),
+    let (shape, frame) = match *geometry {
+        Geometry::Mesh { ref filename, ref mesh, .. } => {
+            let Some(mesh) = mesh else {
+                return Err(Error::Sim(format!(
+                    "{owner} has mesh collision geometry '{filename}', but the model was read without its meshes (UrdfOptions::meshes)"
+                )));
+            };
+            let shape = if decompose {
+                mesh.decomposition().map(|s| (s, Pose::IDENTITY))
+            } else {
+                geometry.shape(hull_vertices as usize)
+            };
+            shape.ok_or_else(|| {
+                Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
+            })?
+        }
+        // A primitive always has a shape.
+        _ => geometry.shape(hull_vertices as usize).ok_or_else(|| Error::Sim(format!("{owner} has no shape")))?,
     };
-    let (shape, frame) = shape.ok_or_else(|| {
-        let filename = if let Geometry::Mesh { ref filename, .. } = *geometry { filename.as_str() } else { "" };
-        Error::Sim(format!("{owner} has mesh '{filename}', whose points are flat: it has no convex hull"))
-    })?;
     Ok((ColliderBuilder::new(shape), frame))
 }
 
@@ -131,7 +137,7 @@ pub(crate) fn build(
     let links = model.links();
     let mut poses = model.new_link_poses();
     // Reference configuration: q = 0 moved into the joint limits.
-    let reference: Vec<f64> = model.limits().map(|l| l.clamp_position(0.0)).collect();
+    let reference = model.zero_configuration();
     model.forward_kinematics(&reference, &mut poses)?;
 
     // Bodies: the root and one per moving joint; fixed children merge into their parent.

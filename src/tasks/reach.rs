@@ -242,6 +242,7 @@ impl Reach {
     ) -> Result<(Vector3<f64>, Option<UnitQuaternion<f64>>)> {
         let c = &self.config;
         let mut q = vec![0.0; model.dof()];
+        let ik_starts = [start_q.to_vec(), model.roles().rest.clone()];
         for _ in 0..common::MAX_DRAWS {
             let (p, r) = if c.orientation_tolerance.is_some() {
                 Start::home(model).draw(rng, model, c.posture_noise, &mut q)?;
@@ -258,8 +259,7 @@ impl Reach {
                 continue;
             }
             if r.is_none() && c.reachable_targets {
-                let starts = [start_q.to_vec(), model.roles().rest.clone()];
-                let (miss, _) = crate::ik::hand_position_ik(model, self.hand, &p, &starts, 200)?;
+                let (miss, _) = crate::ik::hand_position_ik(model, self.hand, &p, &ik_starts, 200)?;
                 if miss > REACHABLE_MISS {
                     continue;
                 }
@@ -267,11 +267,14 @@ impl Reach {
             return Ok((p, r));
         }
         let what = if c.reachable_targets && c.orientation_tolerance.is_none() {
-            "target the hand can reach (position IK within 5 mm from the start or the rest posture)"
+            format!(
+                "target the hand can reach (position IK within {} mm from the start or the rest posture)",
+                1e3 * REACHABLE_MISS
+            )
         } else {
-            "target"
+            "target".into()
         };
-        Err(common::unsatisfiable(c.name, what, c))
+        Err(common::unsatisfiable(c.name, &what, c))
     }
 }
 
