@@ -38,7 +38,7 @@ fn bench(c: &mut Criterion) {
         group.bench_function(*name, |b| b.iter(|| black_box(controller.command(&input, &mut qdot))));
     }
     let mut interior = Qp::new(&model).unwrap();
-    interior.active_set = false;
+    interior.params.active_set = false;
     group.bench_function("qp_clarabel", |b| {
         b.iter(|| {
             let input = ControlInput::kinematic(&model, &q, &qd, &poses, task.goal(), 0.02).with_acceleration(limits);
@@ -55,7 +55,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("obstacle_distances_10_spheres", |b| b.iter(|| black_box(gauge.rows(&input).len())));
     for (label, active_set) in [("qp_active_set_dampers", true), ("qp_clarabel_dampers", false)] {
         let mut qp = Qp::new(&model).unwrap();
-        qp.active_set = active_set;
+        qp.params.active_set = active_set;
         group.bench_function(label, |b| b.iter(|| black_box(qp.command(&input, &mut qdot))));
     }
     group.finish();

@@ -241,7 +241,7 @@ fn every_controller_on_every_task_stays_within_the_acceleration_limits() {
 fn the_qps_defaults_scale_with_the_size_of_the_arm() {
     use reachlab::controllers::{Qp, arm_size};
     let param = |c: &dyn reachlab::controllers::Controller, name: &str| {
-        c.params().into_iter().find(|p| p.name == name).map(|p| p.value).unwrap()
+        c.params().into_iter().find(|p| p.name == name).and_then(|p| p.value.as_f64()).unwrap()
     };
     let humanoid = RobotChoice::named("humanoid").load().unwrap();
     assert_eq!(arm_size(&humanoid).unwrap(), 1.0);

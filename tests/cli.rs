@@ -126,6 +126,39 @@ fn a_toml_config_sets_the_run_and_flags_override_it() {
     assert!(!o.status.success());
 }
 
+/// A controller's parameters are typed: a switch is set as `true` / `false` by `--param`
+/// and by a run file's `[params]`, recorded so, and the recording replays with it; a
+/// wrong type or range is an error naming the parameter.
+#[test]
+fn controller_parameters_are_typed_through_flag_run_file_and_header() {
+    let d = tmp("cli_typed_params");
+    let config = d.join("run.toml");
+    std::fs::write(
+        &config,
+        "task = \"obstacle_pole\"\ncontroller = \"qp\"\nepisodes = 1\n[params]\nactive_set = false\nsafety = 0.02\n",
+    )
+    .unwrap();
+    let out = d.join("logs");
+    let o = reachlab(&["run", "--config", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let file = v["episodes"][0]["file"].as_str().unwrap().to_string();
+    let header = reachlab::record::inspect(Path::new(&file)).unwrap().header().cloned().unwrap();
+    assert_eq!((header["controller.active_set"].as_str(), header["controller.safety"].as_str()), ("false", "0.02"));
+    let o = reachlab(&["replay", &file, "--verify"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for (param, says) in [
+        ("active_set=maybe", "parameter 'active_set' = maybe"),
+        ("gain=true", "parameter 'gain' = true"),
+        ("gain=-1", "parameter gain: -1 is not > 0"),
+        ("gain=nan", "not a finite number"),
+    ] {
+        let o = reachlab(&["run", "--controller", "qp", "--param", param, "--no-record"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{param}: {err}");
+    }
+}
+
 /// The `sim.*` header of the one recording `reachlab ARGS --episodes 1 --json` writes.
 fn recorded_sim(args: &[&str]) -> std::collections::BTreeMap<String, String> {
     let o = reachlab(&[args, &["--episodes", "1", "--json"]].concat());
@@ -489,7 +522,10 @@ fn nonsense_lists_and_sizes_are_refused() {
         (vec!["eval", "--controllers", "dls,", "--tasks", "reach"], "empty name"),
         (vec!["bench", "--steps", "0"], "at least 100 steps"),
         (vec!["bench", "--repeats", "0"], "1 repeat"),
-        (vec!["run", "--controller", "qp", "--param", "active_set=2", "--no-record"], "neither 1"),
+        (
+            vec!["run", "--controller", "qp", "--param", "active_set=2", "--no-record"],
+            "neither true (or 1) nor false (or 0)",
+        ),
         (vec!["run", "--dt", "1e-9", "--no-record"], "[0.0001, 0.1]"),
         (vec!["run", "--controller", "qp", "--param", "safety=0.3", "--no-record"], "not below influence"),
         (vec!["run", "--controller", "detour", "--param", "safety=0.3", "--no-record"], "not below influence"),

@@ -364,7 +364,7 @@ fn the_null_space_controller_posture_term_leaves_the_hand_still() {
     let input = ControlInput::kinematic(&model, &q, &qd, &p, &goal, 10.0);
     for form in [NullSpaceForm::Projected, NullSpaceForm::Todorov] {
         let mut c = NullSpace::new(&model, form).unwrap();
-        c.posture_gain = 0.01; // keep it below the velocity limits: no clamp
+        c.set_param("posture_gain", 0.01).unwrap(); // keep it below the velocity limits: no clamp
         let mut out = vec![0.0; 13];
         let report = c.command(&input, &mut out);
         assert_eq!(report.status, ControlStatus::Ok);
@@ -565,7 +565,7 @@ fn the_active_set_and_interior_point_solvers_agree() {
         let (mut a, mut b) = (vec![0.0; 13], vec![0.0; 13]);
         let mut dense = Qp::new(&model).unwrap();
         let mut interior = Qp::new(&model).unwrap();
-        interior.active_set = false;
+        interior.params.active_set = false;
         let ra = dense.command(&input, &mut a);
         let rb = interior.command(&input, &mut b);
         assert_eq!(ra.status, rb.status);
@@ -600,7 +600,7 @@ fn the_extended_jacobian_makes_the_posture_stationary_and_reports_its_singularit
     };
     let before = null_gradient(&q);
     let mut c = Extended::new(&model).unwrap();
-    c.posture_gain = 3.0; // g decays as e^(−3t): 1e-5 of its start after 4 s
+    c.params.posture_gain = 3.0; // g decays as e^(−3t): 1e-5 of its start after 4 s
     let qd = vec![0.0; 13];
     let mut out = vec![0.0; 13];
     for _ in 0..250 {
@@ -700,4 +700,50 @@ fn the_damped_extended_jacobian_moves_off_a_straight_elbow() {
     let toward =
         Vector3::new(hand_velocity[0], hand_velocity[1], hand_velocity[2]).dot(&(goal.hand_position.unwrap() - hand));
     assert!(toward > 0.0, "the damped law moves the hand away from the target: {hand_velocity}");
+}
+
+/// Every controller's parameters come from one typed struct: listed with their units,
+/// set by name as JSON text, switches read from the `1` / `0` that recordings made
+/// before the switches were typed wrote, and a wrapper's unknown name listed against
+/// its own parameters and the wrapped controller's, changing nothing.
+#[test]
+fn controller_parameters_are_typed_and_set_through_one_path() {
+    use reachlab::controllers::{ParamValue, make_controller};
+    use std::collections::BTreeMap;
+    let model = RobotModel::humanoid().unwrap();
+    let set = |c: &mut dyn Controller, name: &str, value: &str| {
+        c.set_params(&BTreeMap::from([(name.to_string(), value.to_string())]))
+    };
+    let value = |c: &dyn Controller, name: &str| c.params().into_iter().find(|p| p.name == name).unwrap().value;
+    let mut qp = make_controller("qp", &model).unwrap();
+    for (text, on) in [("false", false), ("true", true), ("0", false), ("1", true)] {
+        set(qp.as_mut(), "active_set", text).unwrap();
+        assert_eq!(value(qp.as_ref(), "active_set"), ParamValue::Switch(on), "{text}");
+    }
+    assert_eq!(value(qp.as_ref(), "gain"), ParamValue::Number(5.0));
+    assert!(qp.params().iter().all(|p| !p.unit.is_empty() && !p.doc.is_empty()));
+    for name in reachlab::controllers::CONTROLLERS {
+        let c = make_controller(name, &model).unwrap();
+        assert!(!c.params().is_empty(), "{name} lists no parameters");
+        let mut names: Vec<_> = c.params().iter().map(|p| p.name).collect();
+        names.dedup();
+        assert_eq!(names.len(), c.params().len(), "{name}: a parameter listed twice");
+    }
+    let mut detour = make_controller("detour", &model).unwrap();
+    let before = detour.params();
+    let fields = BTreeMap::from([("margin".to_string(), "0.1".to_string()), ("gian".to_string(), "1".to_string())]);
+    let e = detour.set_params(&fields).unwrap_err().to_string();
+    assert!(e.contains("'gian'") && e.contains("margin") && e.contains("influence"), "{e}");
+    let fields = BTreeMap::from([("margin".to_string(), "0.1".to_string()), ("gain".to_string(), "-1".to_string())]);
+    assert!(detour.set_params(&fields).is_err());
+    assert_eq!(detour.params(), before, "a refused change left a parameter changed");
+    // todorov has no reference to limit, and a robot without a gaze frame no gaze level.
+    assert!(set(make_controller("todorov", &model).unwrap().as_mut(), "task_acceleration", "1").is_err());
+    let arm = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/planar_arm.urdf");
+    let arm = reachlab::model::RobotChoice::named(arm).load().unwrap();
+    let priority = make_controller("priority", &arm).unwrap();
+    let names: Vec<_> = priority.params().iter().map(|p| p.name).collect();
+    assert_eq!(names, ["damping", "hand_gain", "posture_gain"]);
+    let humanoid = make_controller("priority", &model).unwrap();
+    assert_eq!(value(humanoid.as_ref(), "gaze_gain"), ParamValue::Number(20.0));
 }

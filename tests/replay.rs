@@ -3,7 +3,7 @@
 //! another version or a damaged one says so.
 
 use reachlab::RobotModel;
-use reachlab::controllers::{CONTROLLERS, Controller, MinJerk, Qp, make_controller};
+use reachlab::controllers::{CONTROLLERS, Controller, MinJerk, ParamValue, Qp, make_controller};
 use reachlab::engine::replay::{Verdict, recorded_sim_config, verify};
 use reachlab::engine::{Engine, run_episode};
 use reachlab::gym::{ActionMode, Env, EnvConfig};
@@ -112,8 +112,11 @@ fn every_controller_replays_bit_for_bit() {
         let mut c = make_controller(name, &model).unwrap();
         // A non-default value of every parameter, so a parameter the header forgets shows.
         for p in c.params() {
-            let value = if p.name == "active_set" { 0.0 } else { p.value * 1.1 + 1e-3 };
-            c.set_param(p.name, value).unwrap();
+            let value = match p.value {
+                ParamValue::Switch(on) => (!on).to_string(),
+                ParamValue::Number(x) => (x * 1.1 + 1e-3).to_string(),
+            };
+            c.set_params(&BTreeMap::from([(p.name.to_string(), value)])).unwrap();
         }
         let path = out.join(format!("{name}.mcap"));
         let steps = record(SimConfig::default(), "obstacle_pole", c, 2, &path);
@@ -309,8 +312,8 @@ fn the_compat_tables_name_real_settings_and_reach_through_wrappers() {
         reachlab::tasks::make_task_with(task, &model, &params).unwrap_or_else(|e| panic!("{task}.{field}: {e}"));
     }
     let around_detour = MinJerk::new(make_controller("detour", &model).unwrap(), &model).unwrap();
-    assert_eq!(controller_parameter(&around_detour, "max_speed"), Some(0.0));
-    assert_eq!(controller_parameter(&around_detour, "aim_frequency"), Some(0.0));
-    assert_eq!(controller_parameter(&around_detour, "smoothing"), Some(0.0));
+    assert_eq!(controller_parameter(&around_detour, "max_speed"), Some("0"));
+    assert_eq!(controller_parameter(&around_detour, "aim_frequency"), Some("0"));
+    assert_eq!(controller_parameter(&around_detour, "smoothing"), Some("0"));
     assert_eq!(controller_parameter(&around_detour, "gain"), None);
 }

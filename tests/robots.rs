@@ -527,7 +527,7 @@ fn the_small_and_the_slow_arm_clear_the_wall_and_the_falling_ball() {
     let profile = |arm: &str| format!("{}/assets/robots/{arm}.toml", env!("CARGO_MANIFEST_DIR"));
     let param = |model: &RobotModel, name: &str| {
         let qp = reachlab::controllers::make_controller("qp", model).unwrap();
-        qp.params().iter().find(|p| p.name == name).unwrap().value
+        qp.params().iter().find(|p| p.name == name).and_then(|p| p.value.as_f64()).unwrap()
     };
     let humanoid = RobotModel::humanoid().unwrap();
     assert_eq!((param(&humanoid, "safety"), param(&humanoid, "influence")), (0.03, 0.15));
@@ -544,7 +544,7 @@ fn the_small_and_the_slow_arm_clear_the_wall_and_the_falling_ball() {
     // reach) swinging at an unreachable target.
     let ur10 = load_robot(&dir, &profile("ur10"), None);
     let dls = reachlab::controllers::make_controller("dls", &ur10).unwrap();
-    let lambda = dls.params().iter().find(|p| p.name == "lambda").unwrap().value;
+    let lambda = dls.params().iter().find(|p| p.name == "lambda").and_then(|p| p.value.as_f64()).unwrap();
     let reach = reachlab::tasks::Workspace::of(&ur10).unwrap().scale;
     assert!((lambda - 0.05 * reach).abs() < 1e-12 && reach > 1.2, "λ {lambda}, reach ×{reach}");
     let rate = success_rate(&ur10, "unreachable", "dls", &seeds, None);

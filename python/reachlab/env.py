@@ -1,4 +1,6 @@
 """`ReachlabEnv`: one reachlab task as a Gymnasium 1.x environment."""
+import json
+
 import gymnasium
 import numpy as np
 
@@ -8,6 +10,13 @@ from ._native import NativeEnv
 def env_id(task):
     """The Gymnasium id of a task: `obstacle_wall` → `reachlab/ObstacleWall-v0`."""
     return "reachlab/" + "".join(part.capitalize() for part in task.split("_")) + "-v0"
+
+
+def native_params(params):
+    """A controller's parameters for the Rust side: name → the value as JSON text
+    (`{"lambda": 0.08, "active_set": False}` → `{"lambda": "0.08", "active_set":
+    "false"}`), which the controller's typed parameters check."""
+    return None if params is None else {str(k): json.dumps(v) for k, v in dict(params).items()}
 
 
 class ReachlabEnv(gymnasium.Env):
@@ -21,18 +30,24 @@ class ReachlabEnv(gymnasium.Env):
     `clipped`, `clipped_total`, `acceleration_limited`, `chatter_stop` (True at the step
     a chatter stop refused, with `chatter_stop=True`), `time_s`, the executing
     controller's `status`, and at a reset the `seed` used when it reseeded.
+
+    `controller_params` sets parameters of the controller that the `hand_velocity` and
+    `residual` modes run (`{"lambda": 0.08}`; `reachlab list` names them with units),
+    through the same typed parameters as `--param`; a wrong name or value raises
+    `ValueError`.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, task, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1, record_dir=None,
-                 acceleration_limits=True, render_mode=None, chatter_stop=False):
+                 acceleration_limits=True, render_mode=None, chatter_stop=False, controller_params=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
         self._kwargs = dict(task=task, robot=robot, action=action, dt=dt, substeps=substeps,
                             record_dir=None if record_dir is None else str(record_dir),
-                            acceleration_limits=acceleration_limits, chatter_stop=chatter_stop)
-        self._native = NativeEnv(**self._kwargs)
+                            acceleration_limits=acceleration_limits, chatter_stop=chatter_stop,
+                            controller_params=None if controller_params is None else dict(controller_params))
+        self._native = NativeEnv(**dict(self._kwargs, controller_params=native_params(controller_params)))
         self.render_mode = render_mode
         self.task = task
         obs_low, obs_high, act_low, act_high = self._native.spaces()

@@ -7,6 +7,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from ._native import NativeVecEnv
+from .env import native_params
 
 
 class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
@@ -23,7 +24,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
 
     def __init__(self, task, num_envs, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1,
                  record_dir=None, acceleration_limits=True, autoreset_mode=AutoresetMode.NEXT_STEP, threads=None,
-                 render_mode=None, chatter_stop=False):
+                 render_mode=None, chatter_stop=False, controller_params=None):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
         try:
@@ -33,6 +34,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
         self._native = NativeVecEnv(task, num_envs, robot=robot, action=action, dt=dt, substeps=substeps,
                                     record_dir=None if record_dir is None else str(record_dir),
                                     acceleration_limits=acceleration_limits, chatter_stop=chatter_stop,
+                                    controller_params=native_params(controller_params),
                                     autoreset_mode=mode.value,
                                     threads=threads)
         self.num_envs = num_envs

@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use reachlab::gym::{Env, EpisodeStream, Info, StepInfo, TaskEnv};
 use reachlab::tasks::ResetOptions;
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
@@ -32,22 +33,24 @@ type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, Py
 #[pymethods]
 impl NativeEnv {
     /// The env of task `task` on `robot` (as `--robot` takes it), with actions of mode
-    /// `action`, a control period of `dt × substeps` (s), recording every episode to
+    /// `action` (its controller's `controller_params` by name, each value JSON text), a control period of `dt × substeps` (s), recording every episode to
     /// `record_dir` if given.
     #[new]
-    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, chatter_stop = false))]
+    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", controller_params = None, dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, chatter_stop = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         task: &str,
         robot: &str,
         action: &str,
+        controller_params: Option<BTreeMap<String, String>>,
         dt: f64,
         substeps: u32,
         record_dir: Option<PathBuf>,
         acceleration_limits: bool,
         chatter_stop: bool,
     ) -> PyResult<Self> {
-        let config = config(robot, action, dt, substeps, record_dir, acceleration_limits, chatter_stop)?;
+        let config =
+            config(robot, action, controller_params, dt, substeps, record_dir, acceleration_limits, chatter_stop)?;
         let env = reachlab::make(task, config).map_err(python_error)?;
         Ok(Self { env: Mutex::new(env) })
     }

@@ -16,6 +16,7 @@ use reachlab::Error;
 use reachlab::gym::{ActionMode, EnvConfig};
 use reachlab::model::RobotChoice;
 use reachlab::sim::SimConfig;
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// A reachlab error as the Python exception a caller expects: `ValueError` for a bad
@@ -56,19 +57,27 @@ fn sim(dt: f64, substeps: u32, acceleration_limits: bool, chatter_stop: bool) ->
 }
 
 /// An env's settings from the keyword arguments every env class takes: `robot` as
-/// `--robot` takes it, actions of mode `action`, the physics settings of [`sim`], every
-/// episode recorded to `record_dir` if given.
+/// `--robot` takes it, actions of mode `action` whose controller (if it runs one) gets
+/// `controller_params` (name → JSON text, as `--param`), the physics settings of [`sim`],
+/// every episode recorded to `record_dir` if given.
+#[allow(clippy::too_many_arguments)]
 fn config(
     robot: &str,
     action: &str,
+    controller_params: Option<BTreeMap<String, String>>,
     dt: f64,
     substeps: u32,
     record_dir: Option<PathBuf>,
     acceleration_limits: bool,
     chatter_stop: bool,
 ) -> PyResult<EnvConfig> {
-    let sim = sim(dt, substeps, acceleration_limits, chatter_stop);
-    Ok(EnvConfig { sim, action: action_mode(action)?, record: record_dir, robot: RobotChoice::named(robot) })
+    Ok(EnvConfig {
+        sim: sim(dt, substeps, acceleration_limits, chatter_stop),
+        action: action_mode(action)?,
+        record: record_dir,
+        robot: RobotChoice::named(robot),
+        controller_params: controller_params.unwrap_or_default(),
+    })
 }
 
 /// The task names, one env each.

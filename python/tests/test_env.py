@@ -165,3 +165,33 @@ def test_an_mjcf_robot_runs_in_the_env_and_passes_gymnasiums_checker():
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert np.isfinite(reward) and obs.dtype == np.float32
     env.close()
+
+
+def test_controller_params_set_the_modes_controller_and_bad_ones_raise():
+    def rollout(**kwargs):
+        env = reachlab.ReachlabEnv("reach", action="residual", **kwargs)
+        env.reset(seed=3)
+        for _ in range(10):
+            obs, *_ = env.step(np.zeros(13, dtype=np.float32))
+        return env, obs
+
+    default, obs_default = rollout()
+    damped, obs_damped = rollout(controller_params={"lambda": 0.5, "gain": 2})
+    assert not np.array_equal(obs_default, obs_damped), "the residual's dls ignored its parameters"
+    # A pickled env keeps them.
+    clone = pickle.loads(pickle.dumps(damped))
+    assert clone._kwargs["controller_params"] == {"lambda": 0.5, "gain": 2}
+    with pytest.raises(ValueError, match="unknown parameter 'lamda'.*lambda"):
+        reachlab.ReachlabEnv("reach", action="residual", controller_params={"lamda": 0.1})
+    with pytest.raises(ValueError, match="parameter 'gain' = true"):
+        reachlab.ReachlabEnv("reach", action="hand_velocity", controller_params={"gain": True})
+    with pytest.raises(ValueError, match="runs no controller"):
+        reachlab.ReachlabEnv("reach", controller_params={"lambda": 0.1})
+    vec = reachlab.ReachlabVectorEnv("reach", 2, action="residual", controller_params={"lambda": 0.5, "gain": 2},
+                                     threads=0)
+    obs, _ = vec.reset(seed=3)
+    for _ in range(10):
+        obs, *_ = vec.step(np.zeros((2, 13), dtype=np.float32))
+    assert np.array_equal(obs[0], obs_damped)
+    for env in (default, damped, clone, vec):
+        env.close()

@@ -108,9 +108,7 @@ pub fn run(args: RunArgs) -> Result<()> {
         controller = Box::new(wrapped);
     }
     // After wrapping, so that `--param` reaches the reference's own (`max_speed`) too.
-    for (name, value) in &s.params {
-        controller.set_param(name, *value)?;
-    }
+    controller.set_params(&s.params)?;
     let mut engine = Engine::new(&model, make_task_with(&s.task, &model, &s.task_params)?, s.sim)?;
     let live = if args.live { Some(start_live(&args.live_address, s.record)?) } else { None };
     let mut progress = Progress::new(s.episodes, "episodes");

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 pub struct RunSettings {
     pub task: String,
     pub controller: String,
-    pub params: BTreeMap<String, f64>,
+    pub params: BTreeMap<String, String>,
     /// Task settings by name, each a JSON value (`tasks::make_task_with`).
     pub task_params: BTreeMap<String, String>,
     pub episodes: u64,
@@ -77,7 +77,7 @@ pub struct RunFile {
     task: Option<String>,
     controller: Option<String>,
     #[serde(default)]
-    params: BTreeMap<String, f64>,
+    params: BTreeMap<String, toml::Value>,
     #[serde(default)]
     task_params: BTreeMap<String, toml::Value>,
     episodes: Option<u64>,
@@ -134,7 +134,7 @@ impl RunFile {
         if let Some(v) = self.controller {
             settings.controller = v;
         }
-        settings.params.extend(self.params);
+        settings.params.extend(as_json(&self.params));
         settings.task_params.extend(as_json(&self.task_params));
         if let Some(v) = self.episodes {
             settings.episodes = v;
@@ -348,14 +348,11 @@ pub fn load_robot(choice: &RobotChoice) -> Result<RobotModel> {
     Ok(model)
 }
 
-/// Parses `NAME=VALUE` with a numeric value.
-pub fn parse_param(text: &str) -> Result<(String, f64)> {
+/// `--param NAME=VALUE`: a controller parameter, the value as JSON text (a number,
+/// `true`), which the controller checks ([`Controller::set_params`](reachlab::controllers::Controller::set_params)).
+pub fn parse_param(text: &str) -> Result<(String, String)> {
     let (name, value) = split_assignment("--param", text, "gain=10")?;
-    let number: f64 = value.parse().map_err(|_| Error::InvalidValue {
-        what: format!("--param {name}"),
-        why: format!("'{value}' is not a number"),
-    })?;
-    Ok((name, number))
+    Ok((name, value.to_string()))
 }
 
 /// `--sim NAME=VALUE`: a simulator setting by its `SimConfig` field name, the value as

@@ -154,25 +154,6 @@ impl Clik {
     }
 }
 
-/// The `singular_below` parameter shared by the resolved-rate controllers (m³ for the
-/// hand-position task).
-pub(crate) fn singular_below_param(value: f64) -> super::Param {
-    super::Param {
-        name: "singular_below", value, unit: "m³", doc: "√det(J Jᵀ) below which the status is singular"
-    }
-}
-
-/// The `task_acceleration` parameter shared by the laws that limit their hand reference
-/// ([`Clik::limit_reference_change`]; m/s²).
-pub(crate) fn task_acceleration_param(value: f64) -> super::Param {
-    super::Param {
-        name: "task_acceleration",
-        value,
-        unit: "m/s²",
-        doc: "A: under acceleration limits the hand reference changes by at most A·Δt a tick (0 = off)",
-    }
-}
-
 /// √det(J Jᵀ) of a k-row task Jacobian; NaN for tasks of more than 6 rows (posture).
 pub(crate) fn task_manipulability(j: &DMatrix<f64>, k: usize) -> f64 {
     if k <= 6 { manipulability(j, 0..k) } else { f64::NAN }

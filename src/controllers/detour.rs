@@ -2,13 +2,27 @@
 //! the waypoints. Pushing toward the goal stalls behind a wall (the task gradient points
 //! into it); a path does not.
 
-use super::{ControlInput, ControlReport, Controller, Param, positive, set_inner_param};
+use super::params::{self, ParamSet, param_set};
+use super::{ControlInput, ControlReport, Controller, Param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use crate::scene::{Goal, Obstacle, SmoothPoint};
 use nalgebra::Vector3;
 use std::cmp::Reverse;
-use std::collections::BinaryHeap;
+use std::collections::{BTreeMap, BinaryHeap};
+
+param_set! {
+    /// The parameters of [`Detour`]'s planner (the wrapped controller has its own).
+    pub struct DetourParams {
+        /// Clearance of the hand path from obstacles.
+        pub margin: f64, "m", Positive;
+        /// A* grid cell size.
+        pub cell: f64, "m", Positive;
+        /// ω: the inner controller's target follows the waypoints critically damped
+        /// (0 = in steps).
+        pub aim_frequency: f64, "1/s", NonNegative;
+    }
+}
 
 /// Largest grid side (cells); the cell grows if the search box needs more.
 const MAX_SIDE: usize = 40;
@@ -38,13 +52,8 @@ const MAX_WAYPOINTS: usize = 64;
 #[derive(Debug)]
 pub struct Detour<C> {
     inner: C,
-    /// Clearance of the hand point from every obstacle along the path (m).
-    pub margin: f64,
-    /// Grid cell size (m).
-    pub cell: f64,
-    /// ω (1/s) of the smoothed point handed to the inner controller; 0 = the waypoints
-    /// themselves, in steps.
-    pub aim_frequency: f64,
+    /// The planner's parameters.
+    pub params: DetourParams,
     hand: LinkId,
     grid: Grid,
     waypoints: Vec<Vector3<f64>>,
@@ -68,9 +77,7 @@ impl<C: Controller> Detour<C> {
     pub fn new(inner: C, model: &RobotModel) -> Result<Self> {
         Ok(Self {
             inner,
-            margin: 0.08,
-            cell: 0.03,
-            aim_frequency: Self::DEFAULT_AIM_FREQUENCY,
+            params: DetourParams { margin: 0.08, cell: 0.03, aim_frequency: Self::DEFAULT_AIM_FREQUENCY },
             hand: model.roles().hand,
             grid: Grid::new(),
             waypoints: Vec::with_capacity(MAX_WAYPOINTS),
@@ -91,13 +98,13 @@ impl<C: Controller> Detour<C> {
         self.next = 0;
         self.planned_for = Some(target);
         self.failed = false;
-        if clear(&from, &target, obstacles, self.margin, self.cell) {
+        if clear(&from, &target, obstacles, self.params.margin, self.params.cell) {
             self.waypoints.push(target);
             return;
         }
         // Cells as close as the hand or the target already are stay open.
-        let margin = self.margin.min(clearance(&from, obstacles)).min(clearance(&target, obstacles));
-        self.failed = !self.grid.search(from, target, obstacles, margin, self.cell);
+        let margin = self.params.margin.min(clearance(&from, obstacles)).min(clearance(&target, obstacles));
+        self.failed = !self.grid.search(from, target, obstacles, margin, self.params.cell);
         if !self.failed {
             // String pulling: from each kept point, jump to the farthest path point in view.
             let path = &self.grid.path;
@@ -105,7 +112,7 @@ impl<C: Controller> Detour<C> {
             let mut i = 0;
             while i + 1 < path.len() && self.waypoints.len() + 1 < MAX_WAYPOINTS {
                 let mut j = path.len() - 1;
-                while j > i + 1 && !clear(&at, &path[j], obstacles, self.margin, self.cell) {
+                while j > i + 1 && !clear(&at, &path[j], obstacles, self.params.margin, self.params.cell) {
                     j -= 1;
                 }
                 if j == path.len() - 1 {
@@ -251,31 +258,13 @@ impl<C: Controller> Controller for Detour<C> {
     }
 
     fn params(&self) -> Vec<Param> {
-        let mut p = vec![
-            Param { name: "margin", value: self.margin, unit: "m", doc: "clearance of the hand path from obstacles" },
-            Param { name: "cell", value: self.cell, unit: "m", doc: "A* grid cell size" },
-            Param {
-                name: "aim_frequency",
-                value: self.aim_frequency,
-                unit: "1/s",
-                doc: "ω: the inner controller's target follows the waypoints critically damped (0 = in steps)",
-            },
-        ];
+        let mut p = self.params.list();
         p.extend(self.inner.params());
         p
     }
 
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "margin" => self.margin = positive(name, value, false)?,
-            "cell" => self.cell = positive(name, value, false)?,
-            "aim_frequency" => self.aim_frequency = positive(name, value, true)?,
-            _ => {
-                let all = self.params();
-                set_inner_param(&mut self.inner, &all, name, value)?
-            }
-        }
-        Ok(())
+    fn set_params(&mut self, fields: &BTreeMap<String, String>) -> Result<()> {
+        params::set_wrapped(self.name(), &mut self.params, &mut self.inner, fields)
     }
 
     fn validate(&self) -> Result<()> {
@@ -302,21 +291,23 @@ impl<C: Controller> Controller for Detour<C> {
             return self.inner.command(input, qdot);
         };
         let hand = input.poses.get(self.hand).translation.vector;
-        let stale = self.planned_for.is_none_or(|p| (p - target).norm() > self.cell);
-        let blocked = || !self.failed && !clear(&hand, &self.waypoints[self.next], obstacles, self.margin, self.cell);
+        let stale = self.planned_for.is_none_or(|p| (p - target).norm() > self.params.cell);
+        let blocked = || {
+            !self.failed && !clear(&hand, &self.waypoints[self.next], obstacles, self.params.margin, self.params.cell)
+        };
         if stale || self.waypoints.is_empty() || blocked() {
             self.plan(hand, target, obstacles);
         }
         let last = self.waypoints.len() - 1;
         while self.next < last
-            && ((self.waypoints[self.next] - hand).norm() < 1.5 * self.cell
-                || clear(&hand, &self.waypoints[self.next + 1], obstacles, self.margin, self.cell))
+            && ((self.waypoints[self.next] - hand).norm() < 1.5 * self.params.cell
+                || clear(&hand, &self.waypoints[self.next + 1], obstacles, self.params.margin, self.params.cell))
         {
             self.next += 1;
         }
         let waypoint = if self.next == last { target } else { self.waypoints[self.next] };
         let aim = self.aim.get_or_insert(SmoothPoint::at_rest(hand));
-        let waypoint = aim.follow(waypoint, self.aim_frequency, input.dt);
+        let waypoint = aim.follow(waypoint, self.params.aim_frequency, input.dt);
         let velocity = if self.next == last { input.goal.hand_velocity } else { None };
         let goal = Goal { hand_position: Some(waypoint), hand_velocity: velocity, ..input.goal.clone() };
         let mut report = self.inner.command(&ControlInput { goal: &goal, ..*input }, qdot);

@@ -1,10 +1,27 @@
 //! Damped least squares: q̇ = Jᵀ (J Jᵀ + λ² I)⁻¹ (ẋ_d + K e).
 
-use super::clik::{Clik, singular_below_param, task_acceleration_param};
-use super::{ControlInput, ControlReport, Controller, HandPose, HandPosition, Param};
-use super::{positive, unknown_param};
+use super::clik::Clik;
+use super::params::{param_methods, param_set};
+use super::{ControlInput, ControlReport, Controller, HandPose, HandPosition};
 use crate::error::Result;
 use crate::model::{RobotModel, Workspace};
+
+param_set! {
+    /// The parameters of [`Dls`] (`dls` and `dls_pose`).
+    pub struct DlsParams {
+        /// K in q̇ = J*(ẋ_d + K e).
+        pub gain: f64, "1/s", Positive;
+        /// Damping λ (λ_max when adaptive).
+        pub lambda: f64, "m", NonNegative;
+        /// w₀: damp only where √det(J Jᵀ) < w₀, λ² = λ_max²(1 − (w/w₀)²); 0 = constant λ.
+        pub adaptive_below: f64, "m³", NonNegative;
+        /// √det(J Jᵀ) below which the status is singular (m³·rad³ for `dls_pose`).
+        pub singular_below: f64, "m³", NonNegative;
+        /// A: under acceleration limits the hand reference changes by at most A·Δt a tick
+        /// from the hand velocity of the command in force (0 = off).
+        pub task_acceleration: f64, "m/s²", NonNegative;
+    }
+}
 
 /// Damped least squares (Wampler; Nakamura–Hanafusa) on the hand position:
 /// J* = Jᵀ (J Jᵀ + λ² I)⁻¹, q̇ = J* (ẋ_d + K e). The damping bounds ‖q̇‖ by
@@ -15,17 +32,8 @@ use crate::model::{RobotModel, Workspace};
 /// damping is engaged (w < w₀) or w < `singular_below`, `saturated` when clamped.
 #[derive(Debug)]
 pub struct Dls {
-    /// Error gain K (1/s).
-    pub gain: f64,
-    /// Damping λ, or λ_max when adaptive (m).
-    pub lambda: f64,
-    /// Manipulability w₀ below which the damping adapts; 0 = constant damping (m³).
-    pub adaptive_below: f64,
-    /// Manipulability below which the status is `singular` (m³).
-    pub singular_below: f64,
-    /// A (m/s²): under acceleration limits the hand reference changes by at most A·Δt
-    /// a tick from the hand velocity of the command in force (0 = off).
-    pub task_acceleration: f64,
+    /// The law's parameters.
+    pub params: DlsParams,
     name: &'static str,
     clik: Clik,
 }
@@ -47,11 +55,13 @@ impl Dls {
     /// A controller for the `hand` frame of `model` with constant damping.
     pub fn new(model: &RobotModel) -> Result<Self> {
         Ok(Self {
-            gain: Self::DEFAULT_GAIN,
-            lambda: Self::DEFAULT_LAMBDA * Workspace::of(model)?.scale,
-            adaptive_below: 0.0,
-            singular_below: 1e-3,
-            task_acceleration: Self::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
+            params: DlsParams {
+                gain: Self::DEFAULT_GAIN,
+                lambda: Self::DEFAULT_LAMBDA * Workspace::of(model)?.scale,
+                adaptive_below: 0.0,
+                singular_below: 1e-3,
+                task_acceleration: Self::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
+            },
             name: "dls",
             clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
         })
@@ -63,18 +73,17 @@ impl Dls {
     /// (`task_acceleration` 0: one hand acceleration does not bound a reference of m/s and
     /// rad/s).
     pub fn pose(model: &RobotModel) -> Result<Self> {
+        let dls = Self::new(model)?;
         Ok(Self {
-            singular_below: 1e-4,
-            task_acceleration: 0.0,
+            params: DlsParams { singular_below: 1e-4, task_acceleration: 0.0, ..dls.params },
             name: "dls_pose",
             clik: Clik::new(Box::new(HandPose::new(model, model.hand_frame())?), model),
-            ..Self::new(model)?
         })
     }
 
     /// The damping λ for manipulability `w` (m).
     pub fn damping(&self, w: f64) -> f64 {
-        Self::damping_for(self.lambda, self.adaptive_below, w)
+        Self::damping_for(self.params.lambda, self.params.adaptive_below, w)
     }
 
     fn damping_for(lambda: f64, w0: f64, w: f64) -> f64 {
@@ -93,36 +102,11 @@ impl Controller for Dls {
         self.name
     }
 
-    fn params(&self) -> Vec<Param> {
-        vec![
-            Param { name: "gain", value: self.gain, unit: "1/s", doc: "K in q̇ = J*(ẋ_d + K e)" },
-            Param { name: "lambda", value: self.lambda, unit: "m", doc: "damping λ (λ_max when adaptive)" },
-            Param {
-                name: "adaptive_below",
-                value: self.adaptive_below,
-                unit: "m³",
-                doc: "w₀: damp only where √det(J Jᵀ) < w₀, λ² = λ_max²(1 − (w/w₀)²); 0 = constant λ",
-            },
-            singular_below_param(self.singular_below),
-            task_acceleration_param(self.task_acceleration),
-        ]
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            "lambda" => self.lambda = positive(name, value, true)?,
-            "adaptive_below" => self.adaptive_below = positive(name, value, true)?,
-            "singular_below" => self.singular_below = positive(name, value, true)?,
-            "task_acceleration" => self.task_acceleration = positive(name, value, true)?,
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
-        Ok(())
-    }
+    param_methods!();
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        let (lambda, w0) = (self.lambda, self.adaptive_below);
-        let damping = |w: f64| Self::damping_for(lambda, w0, w);
-        self.clik.command(input, self.gain, self.task_acceleration, damping, self.singular_below.max(w0), qdot)
+        let p = self.params;
+        let damping = |w: f64| Self::damping_for(p.lambda, p.adaptive_below, w);
+        self.clik.command(input, p.gain, p.task_acceleration, damping, p.singular_below.max(p.adaptive_below), qdot)
     }
 }

@@ -2,12 +2,24 @@
 //! making the posture cost stationary in the task's null space.
 
 use super::clik::{Clik, norm};
-use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Param};
-use super::{clamp_to_limits, positive, unknown_param};
+use super::params::{param_methods, param_set};
+use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, clamp_to_limits};
 use crate::error::{Error, Result};
 use crate::ik::DampedInverse;
 use crate::model::{LinkId, LinkPoses, RobotModel};
 use nalgebra::{DMatrix, Matrix3, Vector3};
+
+param_set! {
+    /// The parameters of [`Extended`].
+    pub struct ExtendedParams {
+        /// K in the task rows ẋ_d + K e.
+        pub gain: f64, "1/s", Positive;
+        /// k in the condition rows −k g.
+        pub posture_gain: f64, "1/s", NonNegative;
+        /// λ of the extended system (0 = exact; > 0 = singularity-robust).
+        pub damping: f64, "m or rad", NonNegative;
+    }
+}
 
 /// For the 3-row hand task J = [J_a J_b] (J_a: three chosen joints, J_b: the other
 /// n − 3) the columns of Z = [−J_a⁻¹ J_b; I] span the null space of J. The posture cost
@@ -24,12 +36,8 @@ use nalgebra::{DMatrix, Matrix3, Vector3};
 /// kinematic and algorithmic singularities, and J_a⁻ᵀ in g is damped alike,
 /// J_a (J_aᵀ J_a + λ² I)⁻¹, so a straight elbow no longer stops it.
 pub struct Extended {
-    /// Task gain K (1/s).
-    pub gain: f64,
-    /// Gain k on the null-space conditions (1/s).
-    pub posture_gain: f64,
-    /// Damping λ of the extended system (m or rad; 0 = exact, the default).
-    pub damping: f64,
+    /// The law's parameters (λ = 0, exact, by default).
+    pub params: ExtendedParams,
     inverse: DampedInverse,
     solution: Vec<f64>,
     clik: Clik,
@@ -48,7 +56,7 @@ pub struct Extended {
 
 impl std::fmt::Debug for Extended {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Extended").field("gain", &self.gain).field("partition", &self.partition).finish()
+        f.debug_struct("Extended").field("params", &self.params).field("partition", &self.partition).finish()
     }
 }
 
@@ -70,9 +78,7 @@ impl Extended {
             None => widest_partition(model)?,
         };
         Ok(Self {
-            gain: 5.0,
-            posture_gain: 1.0,
-            damping: 0.0,
+            params: ExtendedParams { gain: 5.0, posture_gain: 1.0, damping: 0.0 },
             inverse: DampedInverse::new(n, n),
             solution: vec![0.0; n],
             clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
@@ -100,8 +106,9 @@ impl Extended {
         let ja = Matrix3::from_fn(|r, c| self.full[(r, self.partition[c])]);
         let grad_a = Vector3::from_fn(|i, _| q[self.partition[i]] - self.rest[self.partition[i]]);
         // y = J_a⁻ᵀ ∇H_a (damped: J_a (J_aᵀ J_a + λ² I)⁻¹ ∇H_a), then g_b = ∇H_b − J_bᵀ y.
-        let y = if self.damping > 0.0 {
-            let Some(inv) = (ja.transpose() * ja + Matrix3::identity() * self.damping.powi(2)).try_inverse() else {
+        let y = if self.params.damping > 0.0 {
+            let Some(inv) = (ja.transpose() * ja + Matrix3::identity() * self.params.damping.powi(2)).try_inverse()
+            else {
                 return false;
             };
             ja * inv * grad_a
@@ -193,30 +200,7 @@ impl Controller for Extended {
         "extended"
     }
 
-    fn params(&self) -> Vec<Param> {
-        vec![
-            Param { name: "gain", value: self.gain, unit: "1/s", doc: "K in the task rows ẋ_d + K e" },
-            Param {
-                name: "posture_gain", value: self.posture_gain, unit: "1/s", doc: "k in the condition rows −k g"
-            },
-            Param {
-                name: "damping",
-                value: self.damping,
-                unit: "m or rad",
-                doc: "λ of the extended system (0 = exact; > 0 = singularity-robust)",
-            },
-        ]
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            "posture_gain" => self.posture_gain = positive(name, value, true)?,
-            "damping" => self.damping = positive(name, value, true)?,
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
-        Ok(())
-    }
+    param_methods!();
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
@@ -224,7 +208,7 @@ impl Controller for Extended {
         if qdot.len() != n || input.q.len() != n {
             return ControlReport::infeasible();
         }
-        let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
+        let Some(eval) = self.clik.evaluate(input, self.params.gain) else { return ControlReport::infeasible() };
         let singular =
             ControlReport { status: ControlStatus::Singular, unclamped_norm: f64::INFINITY, ..eval.report() };
         for r in 0..3 {
@@ -260,10 +244,10 @@ impl Controller for Extended {
             return singular;
         }
         for k in 0..n - 3 {
-            self.rhs[3 + k] = -self.posture_gain * self.g[k];
+            self.rhs[3 + k] = -self.params.posture_gain * self.g[k];
         }
-        if self.damping > 0.0 {
-            if !(self.inverse.factor(&self.system, n, self.damping)
+        if self.params.damping > 0.0 {
+            if !(self.inverse.factor(&self.system, n, self.params.damping)
                 && self.inverse.apply(&self.system, &self.rhs, &mut self.solution))
             {
                 return singular;

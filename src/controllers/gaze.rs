@@ -1,10 +1,20 @@
 //! Neck and eyes keep the line of sight on a point.
 
 use super::clik::Clik;
-use super::{ControlInput, ControlReport, Controller, Gaze, Param};
-use super::{positive, unknown_param};
+use super::params::{param_methods, param_set};
+use super::{ControlInput, ControlReport, Controller, Gaze};
 use crate::error::Result;
 use crate::model::RobotModel;
+
+param_set! {
+    /// The parameters of [`GazeController`].
+    pub struct GazeParams {
+        /// K in q̇ = J*(K e), e ≈ azimuth, elevation (rad).
+        pub gain: f64, "1/s", Positive;
+        /// Damping λ of J*.
+        pub lambda: f64, "rad", NonNegative;
+    }
+}
 
 /// Gaze control with the joints of the robot's gaze role only (the humanoid's neck and
 /// eyes): the 2-D
@@ -13,10 +23,8 @@ use crate::model::RobotModel;
 /// [`Gaze`] objective inside `priority` to gaze and reach at once.
 #[derive(Debug)]
 pub struct GazeController {
-    /// Error gain K (1/s).
-    pub gain: f64,
-    /// Damping λ (rad).
-    pub lambda: f64,
+    /// The law's parameters.
+    pub params: GazeParams,
     clik: Clik,
 }
 
@@ -25,8 +33,7 @@ impl GazeController {
     pub fn new(model: &RobotModel) -> Result<Self> {
         let frame = model.gaze_frame("controller 'gaze'")?;
         Ok(Self {
-            gain: 10.0,
-            lambda: 0.01,
+            params: GazeParams { gain: 10.0, lambda: 0.01 },
             clik: Clik::new(Box::new(Gaze::new(model, frame)?), model).with_mask(model.roles().gaze_joints.clone()),
         })
     }
@@ -37,29 +44,10 @@ impl Controller for GazeController {
         "gaze"
     }
 
-    fn params(&self) -> Vec<Param> {
-        vec![
-            Param {
-                name: "gain",
-                value: self.gain,
-                unit: "1/s",
-                doc: "K in q̇ = J*(K e), e ≈ azimuth, elevation (rad)",
-            },
-            Param { name: "lambda", value: self.lambda, unit: "rad", doc: "damping λ of J*" },
-        ]
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            "lambda" => self.lambda = positive(name, value, true)?,
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
-        Ok(())
-    }
+    param_methods!();
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        let lambda = self.lambda;
-        self.clik.command(input, self.gain, 0.0, |_| lambda, 0.0, qdot)
+        let lambda = self.params.lambda;
+        self.clik.command(input, self.params.gain, 0.0, |_| lambda, 0.0, qdot)
     }
 }

@@ -1,10 +1,22 @@
 //! Minimum-jerk reference for the hand target (Flash & Hogan 1985).
 
-use super::{ControlInput, ControlReport, Controller, Param, positive, set_inner_param};
+use super::params::{self, ParamSet, param_set};
+use super::{ControlInput, ControlReport, Controller, Param};
 use crate::error::Result;
 use crate::model::{LinkId, RobotModel};
 use crate::scene::Goal;
 use nalgebra::Vector3;
+use std::collections::BTreeMap;
+
+param_set! {
+    /// The parameters of [`MinJerk`]'s reference (the wrapped controller has its own).
+    pub struct MinJerkParams {
+        /// Shortest movement time T of the reference.
+        pub duration: f64, "s", Positive;
+        /// Peak hand speed: T ≥ 1.875 D / max_speed for a movement of D (0 = no bound).
+        pub max_speed: f64, "m/s", NonNegative;
+    }
+}
 
 /// Position and velocity of the minimum-jerk path from `start` to `end` over `duration`
 /// seconds at time `t`: with s = clamp(t/T, 0, 1),
@@ -34,10 +46,8 @@ const PEAK_SPEED_RATIO: f64 = 1.875;
 #[derive(Debug)]
 pub struct MinJerk<C> {
     inner: C,
-    /// Shortest movement duration T (s).
-    pub duration: f64,
-    /// Peak hand speed a movement may ask for (m/s; 0 = no bound).
-    pub max_speed: f64,
+    /// The reference's parameters.
+    pub params: MinJerkParams,
     hand: LinkId,
     start: Vector3<f64>,
     target: Option<Vector3<f64>>,
@@ -56,8 +66,7 @@ impl<C: Controller> MinJerk<C> {
         let duration = 1.0;
         Ok(Self {
             inner,
-            duration,
-            max_speed: Self::DEFAULT_MAX_SPEED * super::arm_size(model)?.sqrt(),
+            params: MinJerkParams { duration, max_speed: Self::DEFAULT_MAX_SPEED * super::arm_size(model)?.sqrt() },
             hand: model.roles().hand,
             start: Vector3::zeros(),
             target: None,
@@ -71,11 +80,8 @@ impl<C: Controller> MinJerk<C> {
     /// when `max_speed` is 0. A changed `duration` or `max_speed` takes effect at the next
     /// movement.
     pub fn movement_time(&self, distance: f64) -> f64 {
-        if self.max_speed > 0.0 {
-            self.duration.max(PEAK_SPEED_RATIO * distance / self.max_speed)
-        } else {
-            self.duration
-        }
+        let MinJerkParams { duration, max_speed } = self.params;
+        if max_speed > 0.0 { duration.max(PEAK_SPEED_RATIO * distance / max_speed) } else { duration }
     }
 }
 
@@ -85,34 +91,13 @@ impl<C: Controller> Controller for MinJerk<C> {
     }
 
     fn params(&self) -> Vec<Param> {
-        let mut p = vec![
-            Param {
-                name: "duration",
-                value: self.duration,
-                unit: "s",
-                doc: "shortest movement time T of the reference",
-            },
-            Param {
-                name: "max_speed",
-                value: self.max_speed,
-                unit: "m/s",
-                doc: "peak hand speed: T ≥ 1.875 D / max_speed for a movement of D (0 = no bound)",
-            },
-        ];
+        let mut p = self.params.list();
         p.extend(self.inner.params());
         p
     }
 
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "duration" => self.duration = positive(name, value, false)?,
-            "max_speed" => self.max_speed = positive(name, value, true)?,
-            _ => {
-                let all = self.params();
-                set_inner_param(&mut self.inner, &all, name, value)?
-            }
-        }
-        Ok(())
+    fn set_params(&mut self, fields: &BTreeMap<String, String>) -> Result<()> {
+        params::set_wrapped(self.name(), &mut self.params, &mut self.inner, fields)
     }
 
     fn validate(&self) -> Result<()> {

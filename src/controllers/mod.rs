@@ -16,6 +16,7 @@ mod gaze;
 mod minjerk;
 mod nullspace;
 pub mod objectives;
+pub mod params;
 mod pinv;
 mod priority;
 mod qp;
@@ -31,6 +32,7 @@ pub use gaze::GazeController;
 pub use minjerk::{MinJerk, min_jerk};
 pub use nullspace::{NullSpace, NullSpaceForm};
 pub use objectives::{Gaze, HandPose, HandPosition, JointLimits, ObstacleDistance, Posture};
+pub use params::{Param, ParamSet, ParamValue};
 pub use pinv::Pinv;
 pub use priority::Priority;
 pub use qp::Qp;
@@ -40,6 +42,7 @@ use crate::error::{Error, Result, join_names};
 use crate::model::{LinkPoses, RobotModel};
 use crate::scene::Goal;
 use nalgebra::DMatrix;
+use std::collections::BTreeMap;
 
 /// What a controller sees at one control tick.
 #[derive(Debug, Clone, Copy)]
@@ -168,27 +171,22 @@ impl ControlReport {
     }
 }
 
-/// One tunable controller parameter, listed by `reachlab list` and recorded in metadata.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Param {
-    /// Name as used in `--param name=value`.
-    pub name: &'static str,
-    /// Current value.
-    pub value: f64,
-    /// Units.
-    pub unit: &'static str,
-    /// What it does.
-    pub doc: &'static str,
-}
-
 /// A joint-velocity controller.
 pub trait Controller: Send {
     /// Registry name (as in `--controller NAME`).
     fn name(&self) -> &'static str;
-    /// Parameters with their current values.
+    /// Parameters with their current values, units and docs (the controller's
+    /// [`ParamSet`], and a wrapper's inner controller's after its own).
     fn params(&self) -> Vec<Param>;
-    /// Sets a parameter by name; unknown names and invalid values are errors.
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()>;
+    /// Sets parameters by name, each value JSON text (`5`, `0.05`, `true`): the one path
+    /// of `--param`, a run file's `[params]` and a recording's `controller.*` keys. An
+    /// unknown name, a value of the wrong type or out of range is an error that names it
+    /// and lists the valid names.
+    fn set_params(&mut self, fields: &BTreeMap<String, String>) -> Result<()>;
+    /// Sets one numeric parameter: [`set_params`](Self::set_params) with one field.
+    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
+        self.set_params(&BTreeMap::from([(name.to_string(), value.to_string())]))
+    }
     /// Clears internal state at the start of an episode.
     fn reset(&mut self) {}
     /// Checks that the parameters, taken together, make a law that can command (each is
@@ -219,8 +217,8 @@ impl Controller for Box<dyn Controller> {
     fn params(&self) -> Vec<Param> {
         (**self).params()
     }
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        (**self).set_param(name, value)
+    fn set_params(&mut self, fields: &BTreeMap<String, String>) -> Result<()> {
+        (**self).set_params(fields)
     }
     fn reset(&mut self) {
         (**self).reset()
@@ -272,31 +270,5 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
             name: name.to_string(),
             valid: join_names(CONTROLLERS.iter().copied()),
         }),
-    }
-}
-
-/// Sets a parameter a wrapper (minjerk, detour) does not own on the controller it
-/// wraps; an unknown name is reported against `all`, the wrapper's full list.
-pub(crate) fn set_inner_param(inner: &mut dyn Controller, all: &[Param], name: &str, value: f64) -> Result<()> {
-    inner.set_param(name, value).map_err(|e| match e {
-        Error::UnknownName { .. } => unknown_param(all, name),
-        other => other,
-    })
-}
-
-/// The error for an unknown parameter name of a controller.
-pub(crate) fn unknown_param(params: &[Param], name: &str) -> Error {
-    Error::UnknownName { kind: "parameter", name: name.to_string(), valid: join_names(params.iter().map(|p| p.name)) }
-}
-
-/// Checks a parameter value is finite and positive (or zero if allowed).
-pub(crate) fn positive(name: &str, value: f64, allow_zero: bool) -> Result<f64> {
-    if value.is_finite() && (value > 0.0 || (allow_zero && value == 0.0)) {
-        Ok(value)
-    } else {
-        Err(Error::InvalidValue {
-            what: format!("parameter {name}"),
-            why: format!("{value} is not {}", if allow_zero { "≥ 0" } else { "> 0" }),
-        })
     }
 }

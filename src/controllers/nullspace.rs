@@ -1,12 +1,50 @@
 //! Main task plus posture in its null space.
 
-use super::clik::{Clik, norm, task_acceleration_param};
+use super::clamp_to_limits;
+use super::clik::{Clik, norm};
+use super::params::{self, ParamSet, param_set};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param, Posture};
-use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
 use crate::ik::DampedInverse;
 use crate::model::RobotModel;
 use nalgebra::DMatrix;
+use std::collections::BTreeMap;
+
+param_set! {
+    /// The parameters of `nullspace` ([`NullSpaceForm::Projected`]).
+    pub struct NullSpaceParams {
+        /// K in q̇ = J*K e + N k(q_rest − q).
+        pub gain: f64, "1/s", Positive;
+        /// Posture gain k in the null space.
+        pub posture_gain: f64, "1/s", NonNegative;
+        /// Damping λ of J* = Jᵀ(J Jᵀ + λ² I)⁻¹.
+        pub lambda: f64, "m", NonNegative;
+        /// A: under acceleration limits the hand reference changes by at most A·Δt a tick
+        /// from the hand velocity of the command in force (0 = off).
+        pub task_acceleration: f64, "m/s²", NonNegative;
+    }
+}
+
+param_set! {
+    /// The parameters of `todorov` ([`NullSpaceForm::Todorov`]).
+    pub struct TodorovParams {
+        /// k₁ in u = k₁ Jᵀ(y* − y) + k₂ N(q* − q).
+        pub gain: f64, "rad/(m²·s)", Positive;
+        /// Posture gain k₂ in the null space.
+        pub posture_gain: f64, "1/s", NonNegative;
+        /// Damping λ of the projector's J* at a singularity.
+        pub lambda: f64, "m", NonNegative;
+    }
+}
+
+/// The law of a [`NullSpace`] controller, with its parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum NullSpaceLaw {
+    /// `nullspace`.
+    Projected(NullSpaceParams),
+    /// `todorov`.
+    Todorov(TodorovParams),
+}
 
 /// Which null-space law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -28,17 +66,8 @@ pub enum NullSpaceForm {
 /// swings a joint every tick (50 → 3 reversals a second; docs/physics.md, "Chatter").
 #[derive(Debug)]
 pub struct NullSpace {
-    form: NullSpaceForm,
-    /// Main-task gain: K (1/s) for `Projected`, k₁ (rad/(m²·s)) for `Todorov`.
-    pub gain: f64,
-    /// Posture gain k (Projected) or k₂ (Todorov) (1/s).
-    pub posture_gain: f64,
-    /// Damping λ of J* (m).
-    pub lambda: f64,
-    /// A (m/s²), projected form only: under acceleration limits the hand reference
-    /// changes by at most A·Δt a tick from the hand velocity of the command in force
-    /// (0 = off; [`Dls::task_acceleration`](super::Dls::task_acceleration)).
-    pub task_acceleration: f64,
+    /// The law and its parameters.
+    pub law: NullSpaceLaw,
     clik: Clik,
     posture: Posture,
     projector: DMatrix<f64>,
@@ -59,19 +88,16 @@ impl NullSpace {
     pub fn new(model: &RobotModel, form: NullSpaceForm) -> Result<Self> {
         let n = model.dof();
         Ok(Self {
-            form,
-            gain: match form {
-                NullSpaceForm::Projected => 5.0,
-                NullSpaceForm::Todorov => 20.0,
-            },
-            posture_gain: 1.0,
-            lambda: match form {
-                NullSpaceForm::Projected => Self::DEFAULT_LAMBDA,
-                NullSpaceForm::Todorov => 0.02,
-            },
-            task_acceleration: match form {
-                NullSpaceForm::Projected => super::Dls::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
-                NullSpaceForm::Todorov => 0.0,
+            law: match form {
+                NullSpaceForm::Projected => NullSpaceLaw::Projected(NullSpaceParams {
+                    gain: 5.0,
+                    posture_gain: 1.0,
+                    lambda: Self::DEFAULT_LAMBDA,
+                    task_acceleration: super::Dls::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
+                }),
+                NullSpaceForm::Todorov => {
+                    NullSpaceLaw::Todorov(TodorovParams { gain: 20.0, posture_gain: 1.0, lambda: 0.02 })
+                }
             },
             clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
             posture: Posture::new(model.roles().rest.clone()),
@@ -95,57 +121,41 @@ impl NullSpace {
 
 impl Controller for NullSpace {
     fn name(&self) -> &'static str {
-        match self.form {
-            NullSpaceForm::Projected => "nullspace",
-            NullSpaceForm::Todorov => "todorov",
+        match self.law {
+            NullSpaceLaw::Projected(_) => "nullspace",
+            NullSpaceLaw::Todorov(_) => "todorov",
         }
     }
 
     fn params(&self) -> Vec<Param> {
-        let (unit, doc) = match self.form {
-            NullSpaceForm::Projected => ("1/s", "K in q̇ = J*K e + N k(q_rest − q)"),
-            NullSpaceForm::Todorov => ("rad/(m²·s)", "k₁ in u = k₁ Jᵀ(y* − y) + k₂ N(q* − q)"),
-        };
-        let mut params = vec![
-            Param { name: "gain", value: self.gain, unit, doc },
-            Param {
-                name: "posture_gain",
-                value: self.posture_gain,
-                unit: "1/s",
-                doc: "posture gain k (k₂) in the null space",
-            },
-            Param {
-                name: "lambda", value: self.lambda, unit: "m", doc: "damping λ of J* = Jᵀ(J Jᵀ + λ² I)⁻¹"
-            },
-        ];
-        if self.form == NullSpaceForm::Projected {
-            params.push(task_acceleration_param(self.task_acceleration));
+        match &self.law {
+            NullSpaceLaw::Projected(p) => p.list(),
+            NullSpaceLaw::Todorov(p) => p.list(),
         }
-        params
     }
 
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            "posture_gain" => self.posture_gain = positive(name, value, true)?,
-            "lambda" => self.lambda = positive(name, value, true)?,
-            "task_acceleration" if self.form == NullSpaceForm::Projected => {
-                self.task_acceleration = positive(name, value, true)?
-            }
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
+    fn set_params(&mut self, fields: &BTreeMap<String, String>) -> Result<()> {
+        let name = self.name();
+        self.law = match &self.law {
+            NullSpaceLaw::Projected(p) => NullSpaceLaw::Projected(params::with(name, p, fields)?),
+            NullSpaceLaw::Todorov(p) => NullSpaceLaw::Todorov(params::with(name, p, fields)?),
+        };
         Ok(())
     }
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
         let n = self.projector.ncols();
-        let gain = if self.form == NullSpaceForm::Projected { self.gain } else { 0.0 };
+        // (K, k, λ, A) of the projected form; Todorov's k₁ acts below, not through e.
+        let (gain, posture_gain, lambda, task_acceleration) = match self.law {
+            NullSpaceLaw::Projected(p) => (p.gain, p.posture_gain, p.lambda, p.task_acceleration),
+            NullSpaceLaw::Todorov(p) => (0.0, p.posture_gain, p.lambda, 0.0),
+        };
         if qdot.len() != n {
             return ControlReport::infeasible();
         }
         let Some(eval) = self.clik.evaluate(input, gain) else { return ControlReport::infeasible() };
-        self.clik.limit_reference_change(input, self.task_acceleration);
+        self.clik.limit_reference_change(input, task_acceleration);
         if !self.posture.evaluate(input, &mut self.posture_error, &mut self.posture_jacobian) {
             return ControlReport::infeasible();
         }
@@ -153,14 +163,14 @@ impl Controller for NullSpace {
         // N = I − J⁺J exactly (λ = 0), so the posture term cannot move the hand; only at a
         // singularity, where J⁺ does not exist, the damped projector is used (reported).
         let exact = self.inverse.factor(j, 3, 0.0);
-        if !exact && !self.inverse.factor(j, 3, self.lambda.max(1e-6)) {
+        if !exact && !self.inverse.factor(j, 3, lambda.max(1e-6)) {
             return ControlReport { status: ControlStatus::Singular, unclamped_norm: f64::INFINITY, ..eval.report() };
         }
         self.inverse.projector(j, &mut self.projector);
-        match self.form {
-            NullSpaceForm::Projected => {
+        match self.law {
+            NullSpaceLaw::Projected(_) => {
                 // Task term with the damped inverse J* = Jᵀ(J Jᵀ + λ² I)⁻¹.
-                if !(self.clik.solve(self.lambda, qdot)) {
+                if !(self.clik.solve(lambda, qdot)) {
                     return ControlReport {
                         status: ControlStatus::Singular,
                         unclamped_norm: f64::INFINITY,
@@ -168,14 +178,14 @@ impl Controller for NullSpace {
                     };
                 }
             }
-            NullSpaceForm::Todorov => {
+            NullSpaceLaw::Todorov(p) => {
                 for (c, v) in qdot.iter_mut().enumerate() {
-                    *v = self.gain * (0..3).map(|r| j[(r, c)] * self.clik.error[r]).sum::<f64>();
+                    *v = p.gain * (0..3).map(|r| j[(r, c)] * self.clik.error[r]).sum::<f64>();
                 }
             }
         }
         for (a, v) in qdot.iter_mut().enumerate() {
-            *v += self.posture_gain * (0..n).map(|b| self.projector[(a, b)] * self.posture_error[b]).sum::<f64>();
+            *v += posture_gain * (0..n).map(|b| self.projector[(a, b)] * self.posture_error[b]).sum::<f64>();
         }
         let unclamped_norm = norm(qdot);
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);

@@ -1,10 +1,20 @@
 //! Pseudoinverse CLIK: q̇ = J⁺ (ẋ_d + K e).
 
-use super::clik::{Clik, singular_below_param};
-use super::{ControlInput, ControlReport, Controller, HandPosition, Param};
-use super::{positive, unknown_param};
+use super::clik::Clik;
+use super::params::{param_methods, param_set};
+use super::{ControlInput, ControlReport, Controller, HandPosition};
 use crate::error::Result;
 use crate::model::RobotModel;
+
+param_set! {
+    /// The parameters of [`Pinv`].
+    pub struct PinvParams {
+        /// K in q̇ = J⁺(ẋ_d + K e).
+        pub gain: f64, "1/s", Positive;
+        /// √det(J Jᵀ) below which the status is singular.
+        pub singular_below: f64, "m³", NonNegative;
+    }
+}
 
 /// Closed-loop inverse kinematics with the Moore–Penrose pseudoinverse of the hand
 /// position Jacobian, J⁺ = Jᵀ (J Jᵀ)⁻¹ (full row rank), and q̇ = J⁺ (ẋ_d + K e): the
@@ -14,10 +24,8 @@ use crate::model::RobotModel;
 /// (then the command is zero), `saturated` when clamped.
 #[derive(Debug)]
 pub struct Pinv {
-    /// Error gain K (1/s).
-    pub gain: f64,
-    /// Manipulability below which the status is `singular` (m³).
-    pub singular_below: f64,
+    /// The law's parameters.
+    pub params: PinvParams,
     clik: Clik,
 }
 
@@ -34,8 +42,7 @@ impl Pinv {
     /// A controller for the `hand` frame of `model`.
     pub fn new(model: &RobotModel) -> Result<Self> {
         Ok(Self {
-            gain: Self::DEFAULT_GAIN,
-            singular_below: 1e-3,
+            params: PinvParams { gain: Self::DEFAULT_GAIN, singular_below: 1e-3 },
             clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
         })
     }
@@ -46,23 +53,9 @@ impl Controller for Pinv {
         "pinv"
     }
 
-    fn params(&self) -> Vec<Param> {
-        vec![
-            Param { name: "gain", value: self.gain, unit: "1/s", doc: "K in q̇ = J⁺(ẋ_d + K e)" },
-            singular_below_param(self.singular_below),
-        ]
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            "singular_below" => self.singular_below = positive(name, value, true)?,
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
-        Ok(())
-    }
+    param_methods!();
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
-        self.clik.command(input, self.gain, 0.0, |_| 0.0, self.singular_below, qdot)
+        self.clik.command(input, self.params.gain, 0.0, |_| 0.0, self.params.singular_below, qdot)
     }
 }

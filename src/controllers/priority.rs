@@ -1,12 +1,29 @@
 //! Strict hierarchical task priority over any number of levels.
 
+use super::clamp_to_limits;
 use super::clik::{norm, task_manipulability};
+use super::params::{self, ParamSet, param_set};
 use super::{ControlInput, ControlReport, ControlStatus, Controller, Gaze, HandPosition, Objective, Param, Posture};
-use super::{clamp_to_limits, positive, unknown_param};
 use crate::error::Result;
 use crate::ik::DampedInverse;
 use crate::model::RobotModel;
 use nalgebra::DMatrix;
+use std::collections::BTreeMap;
+
+param_set! {
+    /// The parameters of [`Priority`]: its damping and each level's gain Kᵢ.
+    pub struct PriorityParams {
+        /// λ of every level (0 = strict; > 0 = singularity-robust).
+        pub damping: f64, "m or rad", NonNegative;
+        /// Gain Kᵢ of the gaze level (robots with a gaze frame only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub gaze_gain: Option<f64>, "1/s", NonNegative;
+        /// Gain Kᵢ of the hand-position level.
+        pub hand_gain: f64, "1/s", NonNegative;
+        /// Gain Kᵢ of the rest-posture level.
+        pub posture_gain: f64, "1/s", NonNegative;
+    }
+}
 
 /// Damping floor for levels below the first, whose projected Jacobians are rank
 /// deficient by construction (rad or m).
@@ -14,6 +31,7 @@ const LOWER_LEVEL_DAMPING: f64 = 1e-4;
 
 struct Level {
     objective: Box<dyn Objective>,
+    /// Kᵢ (1/s), from [`PriorityParams`].
     gain: f64,
     error: Vec<f64>,
     reference: Vec<f64>,
@@ -39,8 +57,7 @@ struct Level {
 /// of the main (hand-position) level.
 pub struct Priority {
     levels: Vec<Level>,
-    /// Damping λ applied to every level.
-    pub damping: f64,
+    params: PriorityParams,
     main: usize,
     nullspace: DMatrix<f64>,
     augmented: DMatrix<f64>,
@@ -50,31 +67,18 @@ pub struct Priority {
     residual: Vec<f64>,
 }
 
-/// The parameter name of a level's gain, from its objective: `gaze_gain`, `hand_gain`,
-/// `posture_gain`, or `OBJECTIVE_gain`.
-fn gain_name(level: &Level) -> &'static str {
-    match level.objective.name() {
-        "gaze" => "gaze_gain",
-        "hand_position" => "hand_gain",
-        "hand_pose" => "hand_pose_gain",
-        "posture" => "posture_gain",
-        "joint_limits" => "joint_limits_gain",
-        "obstacle_distance" => "obstacle_distance_gain",
-        _ => "gain",
-    }
-}
-
 impl std::fmt::Debug for Priority {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let names: Vec<_> = self.levels.iter().map(|l| l.objective.name()).collect();
-        f.debug_struct("Priority").field("levels", &names).field("damping", &self.damping).finish()
+        f.debug_struct("Priority").field("levels", &names).field("params", &self.params).finish()
     }
 }
 
 impl Priority {
-    /// A stack of (objective, gain Kᵢ in 1/s) from highest to lowest priority; `main` is
-    /// the level whose error the report gives. Fails on an empty stack or `main` outside it.
-    pub fn new(model: &RobotModel, levels: Vec<(Box<dyn Objective>, f64)>, main: usize) -> Result<Self> {
+    /// A stack of objectives from highest to lowest priority, with gains from `params`
+    /// ([`Priority::gains`]); `main` is the level whose error the report gives. Fails on
+    /// an empty stack or `main` outside it.
+    fn new(model: &RobotModel, levels: Vec<Box<dyn Objective>>, main: usize, params: PriorityParams) -> Result<Self> {
         if main >= levels.len() {
             return Err(crate::Error::InvalidValue {
                 what: "priority stack".into(),
@@ -82,15 +86,15 @@ impl Priority {
             });
         }
         let n = model.dof();
-        let max_rows = levels.iter().map(|(o, _)| o.dim()).max().unwrap_or(1);
-        let total_rows: usize = levels.iter().map(|(o, _)| o.dim()).sum::<usize>().max(1);
+        let max_rows = levels.iter().map(|o| o.dim()).max().unwrap_or(1);
+        let total_rows: usize = levels.iter().map(|o| o.dim()).sum::<usize>().max(1);
         let levels = levels
             .into_iter()
-            .map(|(objective, gain)| {
+            .map(|objective| {
                 let k = objective.dim();
                 Level {
                     objective,
-                    gain,
+                    gain: 0.0,
                     error: vec![0.0; k],
                     reference: vec![0.0; k],
                     jacobian: DMatrix::zeros(k, n),
@@ -98,30 +102,47 @@ impl Priority {
                 }
             })
             .collect::<Vec<_>>();
-        Ok(Self {
+        let mut priority = Self {
             main,
             levels,
-            damping: 0.0,
+            params,
             nullspace: DMatrix::identity(n, n),
             augmented: DMatrix::zeros(total_rows, n),
             inverse: DampedInverse::new(max_rows, n),
             augmented_inverse: DampedInverse::new(total_rows, n),
             delta: vec![0.0; n],
             residual: vec![0.0; max_rows],
-        })
+        };
+        priority.gains();
+        Ok(priority)
+    }
+
+    /// Sets each level's Kᵢ from the parameters, by its objective.
+    fn gains(&mut self) {
+        let p = self.params;
+        for level in &mut self.levels {
+            level.gain = match level.objective.name() {
+                "gaze" => p.gaze_gain.unwrap_or(0.0),
+                "hand_position" => p.hand_gain,
+                _ => p.posture_gain,
+            };
+        }
     }
 
     /// Gaze at the target (the profile's gaze frame, if the robot has one), then hand
     /// position (its hand), then the rest posture.
+    /// Gains 20, 5 and 1 (1/s), λ = 0.
     pub fn default_stack(model: &RobotModel) -> Result<Self> {
-        let mut levels: Vec<(Box<dyn Objective>, f64)> = vec![];
+        let mut levels: Vec<Box<dyn Objective>> = vec![];
+        let mut params = PriorityParams { damping: 0.0, gaze_gain: None, hand_gain: 5.0, posture_gain: 1.0 };
         if let Some(gaze) = &model.profile().gaze {
-            levels.push((Box::new(Gaze::new(model, &gaze.frame)?), 20.0));
+            levels.push(Box::new(Gaze::new(model, &gaze.frame)?));
+            params.gaze_gain = Some(20.0);
         }
         let main = levels.len();
-        levels.push((Box::new(HandPosition::new(model, model.hand_frame())?), 5.0));
-        levels.push((Box::new(Posture::new(model.roles().rest.clone())), 1.0));
-        Self::new(model, levels, main)
+        levels.push(Box::new(HandPosition::new(model, model.hand_frame())?));
+        levels.push(Box::new(Posture::new(model.roles().rest.clone())));
+        Self::new(model, levels, main, params)
     }
 
     /// The null-space projector of all levels above the last one at the last tick (n×n).
@@ -160,11 +181,11 @@ impl Priority {
                     level.projected[(r, c)] = (0..n).map(|m| level.jacobian[(r, m)] * self.nullspace[(m, c)]).sum();
                 }
             }
-            let solved = self.inverse.factor(&level.projected, k, self.damping);
+            let solved = self.inverse.factor(&level.projected, k, self.params.damping);
             // The last level may have more rows than freedoms left (a posture): that needs
             // the floor by construction. Any other level needing it is singular.
             singular |= !solved && i < last;
-            if (solved || self.inverse.factor(&level.projected, k, self.damping.max(LOWER_LEVEL_DAMPING)))
+            if (solved || self.inverse.factor(&level.projected, k, self.params.damping.max(LOWER_LEVEL_DAMPING)))
                 && self.inverse.apply(&level.projected, &self.residual, &mut self.delta)
             {
                 // Δ lies in the range of N already; projecting it again removes the
@@ -208,25 +229,12 @@ impl Controller for Priority {
     }
 
     fn params(&self) -> Vec<Param> {
-        let mut p = vec![Param {
-            name: "damping",
-            value: self.damping,
-            unit: "m or rad",
-            doc: "λ of every level (0 = strict; > 0 = singularity-robust)",
-        }];
-        for level in &self.levels {
-            p.push(Param { name: gain_name(level), value: level.gain, unit: "1/s", doc: "gain Kᵢ of this level" });
-        }
-        p
+        self.params.list()
     }
 
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        let level = self.levels.iter().position(|l| gain_name(l) == name);
-        match (name, level) {
-            ("damping", _) => self.damping = positive(name, value, true)?,
-            (_, Some(i)) if i < self.levels.len() => self.levels[i].gain = positive(name, value, true)?,
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
+    fn set_params(&mut self, fields: &BTreeMap<String, String>) -> Result<()> {
+        self.params = params::with(self.name(), &self.params, fields)?;
+        self.gains();
         Ok(())
     }
 

@@ -2,8 +2,8 @@
 
 use super::active_set::{ActiveSet, ActiveSetFailure};
 use super::clik::{Clik, arm_size, norm};
-use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, ObstacleDistance, Param};
-use super::{positive, unknown_param};
+use super::params::{param_methods, param_set};
+use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, ObstacleDistance};
 use crate::error::Result;
 use crate::model::acceleration;
 use crate::model::{RobotModel, Workspace};
@@ -13,6 +13,35 @@ use nalgebra::{DMatrix, DVector};
 
 /// Largest number of link–obstacle dampers per tick (the closest pairs).
 const MAX_DAMPERS: usize = 16;
+
+param_set! {
+    /// The parameters of [`Qp`] (and of [`Detour`](super::Detour)'s inner QP).
+    pub struct QpParams {
+        /// K in v = ẋ_d + K e.
+        pub gain: f64, "1/s", Positive;
+        /// w on ‖J q̇ − v‖².
+        pub task_weight: f64, "1", Positive;
+        /// μ on ‖q̇‖²: damps the null-space motion the task leaves free.
+        pub damping: f64, "1", Positive;
+        /// d_i: dampers act on link–obstacle pairs closer than this.
+        pub influence: f64, "m", Positive;
+        /// d_s: links never come closer than this (below d_i).
+        pub safety: f64, "m", NonNegative;
+        /// ξ in ḋ ≥ −ξ(d − d_s)/(d_i − d_s).
+        pub damper_gain: f64, "m/s", Positive;
+        /// λ on ‖q̇ − q̇ₖ₋₁‖²: a cost on changing the command, against chatter (0 = off).
+        pub smoothing: f64, "1", NonNegative;
+        /// A: under acceleration limits, with a damper in play, the hand reference
+        /// changes by at most A·Δt a tick (0 = off).
+        pub task_acceleration: f64, "m/s²", NonNegative;
+        /// A_clear: the same limit while no damper is in play (0 = off).
+        pub clear_task_acceleration: f64, "m/s²", NonNegative;
+        /// The solver: true = the dense active set, false = Clarabel's interior point
+        /// (1 / 0 in recordings made before switches were typed).
+        #[serde(deserialize_with = "super::params::switch")]
+        pub active_set: bool, "switch", Any;
+    }
+}
 
 /// One tick solves, for the joint velocity q̇ (rad/s),
 ///
@@ -48,29 +77,8 @@ const MAX_DAMPERS: usize = 16;
 /// than it may), it has no start and that QP goes to Clarabel. Status `infeasible`
 /// (zero command) when no solution exists; `saturated` when a bound or damper is active.
 pub struct Qp {
-    /// Task gain K (1/s).
-    pub gain: f64,
-    /// Task weight w.
-    pub task_weight: f64,
-    /// Velocity damping μ (regularises redundant joints).
-    pub damping: f64,
-    /// Influence distance d_i (m). Default 0.15 × the arm's reach relative to the
-    /// humanoid's.
-    pub influence: f64,
-    /// Safety distance d_s (m). Default 0.03 × the same ratio: within the 3 cm (scaled)
-    /// clearance the obstacle tasks start with, so a start posture is never inside it.
-    pub safety: f64,
-    /// Damper gain ξ (m/s).
-    pub damper_gain: f64,
-    /// Solver: the dense active-set method (true, default) or Clarabel's interior point.
-    pub active_set: bool,
-    /// Smoothing λ: weight of ‖q̇ − q̇ₖ₋₁‖² (0 = off).
-    pub smoothing: f64,
-    /// A (m/s²): how fast the hand reference may change under acceleration limits while
-    /// a damper is in play (0 = off).
-    pub task_acceleration: f64,
-    /// A_clear (m/s²): the same while no damper is in play (0 = off).
-    pub clear_task_acceleration: f64,
+    /// The law's parameters.
+    pub params: QpParams,
     /// The last tick's command q̇ₖ₋₁ (rad/s; 0 at the start of an episode).
     previous: DVector<f64>,
     clik: Clik,
@@ -86,11 +94,7 @@ pub struct Qp {
 
 impl std::fmt::Debug for Qp {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Qp")
-            .field("gain", &self.gain)
-            .field("influence", &self.influence)
-            .field("safety", &self.safety)
-            .finish()
+        f.debug_struct("Qp").field("params", &self.params).finish()
     }
 }
 
@@ -132,16 +136,18 @@ impl Qp {
         let influence = 0.15 * reach;
         let size = arm_size(model)?;
         Ok(Self {
-            gain: 5.0,
-            task_weight: 1.0,
-            damping: Self::DEFAULT_DAMPING * size,
-            influence,
-            safety: 0.03 * reach,
-            damper_gain: 0.5,
-            active_set: true,
-            smoothing: Self::DEFAULT_SMOOTHING * size,
-            task_acceleration: Self::DEFAULT_TASK_ACCELERATION * size.sqrt(),
-            clear_task_acceleration: Self::DEFAULT_CLEAR_TASK_ACCELERATION * size.sqrt(),
+            params: QpParams {
+                gain: 5.0,
+                task_weight: 1.0,
+                damping: Self::DEFAULT_DAMPING * size,
+                influence,
+                safety: 0.03 * reach,
+                damper_gain: 0.5,
+                smoothing: Self::DEFAULT_SMOOTHING * size,
+                task_acceleration: Self::DEFAULT_TASK_ACCELERATION * size.sqrt(),
+                clear_task_acceleration: Self::DEFAULT_CLEAR_TASK_ACCELERATION * size.sqrt(),
+                active_set: true,
+            },
             previous: DVector::zeros(model.dof()),
             clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
             distances: ObstacleDistance::new(model, influence, MAX_DAMPERS),
@@ -160,88 +166,20 @@ impl Controller for Qp {
         "qp"
     }
 
-    fn params(&self) -> Vec<Param> {
-        vec![
-            Param { name: "gain", value: self.gain, unit: "1/s", doc: "K in v = ẋ_d + K e" },
-            Param { name: "task_weight", value: self.task_weight, unit: "", doc: "w on ‖J q̇ − v‖²" },
-            Param { name: "damping", value: self.damping, unit: "", doc: "μ on ‖q̇‖²" },
-            Param {
-                name: "influence",
-                value: self.influence,
-                unit: "m",
-                doc: "d_i: dampers act on pairs closer than this",
-            },
-            Param { name: "safety", value: self.safety, unit: "m", doc: "d_s: links never come closer than this" },
-            Param {
-                name: "damper_gain",
-                value: self.damper_gain,
-                unit: "m/s",
-                doc: "ξ in ḋ ≥ −ξ(d − d_s)/(d_i − d_s)",
-            },
-            Param {
-                name: "smoothing",
-                value: self.smoothing,
-                unit: "",
-                doc: "λ on ‖q̇ − q̇ₖ₋₁‖²: a cost on changing the command, against chatter (0 = off)",
-            },
-            Param {
-                name: "task_acceleration",
-                value: self.task_acceleration,
-                unit: "m/s²",
-                doc: "A: under acceleration limits, with a damper in play, the hand reference changes by at most A·Δt a tick (0 = off)",
-            },
-            Param {
-                name: "clear_task_acceleration",
-                value: self.clear_task_acceleration,
-                unit: "m/s²",
-                doc: "A_clear: the same limit while no damper is in play (0 = off)",
-            },
-            Param {
-                name: "active_set",
-                value: f64::from(u8::from(self.active_set)),
-                unit: "",
-                doc: "solver: 1 = dense active set, 0 = Clarabel interior point",
-            },
-        ]
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            "task_weight" => self.task_weight = positive(name, value, false)?,
-            "damping" => self.damping = positive(name, value, false)?,
-            "influence" => {
-                self.influence = positive(name, value, false)?;
-                self.distances.distances.influence = self.influence;
-            }
-            "safety" => self.safety = positive(name, value, true)?,
-            "damper_gain" => self.damper_gain = positive(name, value, false)?,
-            "smoothing" => self.smoothing = positive(name, value, true)?,
-            "task_acceleration" => self.task_acceleration = positive(name, value, true)?,
-            "clear_task_acceleration" => self.clear_task_acceleration = positive(name, value, true)?,
-            "active_set" if value == 0.0 || value == 1.0 => self.active_set = value == 1.0,
-            "active_set" => {
-                return Err(crate::Error::InvalidValue {
-                    what: format!("parameter {name}"),
-                    why: format!("{value} is neither 1 (the dense active-set solver) nor 0 (Clarabel)"),
-                });
-            }
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
-        Ok(())
-    }
+    param_methods!();
 
     fn reset(&mut self) {
         self.previous.fill(0.0);
     }
 
     fn validate(&self) -> Result<()> {
-        if self.safety >= self.influence {
+        let QpParams { safety, influence, .. } = self.params;
+        if safety >= influence {
             return Err(crate::Error::InvalidValue {
                 what: "qp parameters safety and influence".into(),
                 why: format!(
                     "safety {} m is not below influence {} m: the dampers would leave no room to move (give safety < influence)",
-                    self.safety, self.influence
+                    safety, influence
                 ),
             });
         }
@@ -255,13 +193,13 @@ impl Controller for Qp {
         if !sized(qdot)
             || !sized(input.command)
             || !input.acceleration.is_none_or(sized)
-            || self.influence <= self.safety
+            || self.params.influence <= self.params.safety
         {
             return ControlReport::infeasible();
         }
-        let Some(eval) = self.clik.evaluate(input, self.gain) else { return ControlReport::infeasible() };
+        let Some(eval) = self.clik.evaluate(input, self.params.gain) else { return ControlReport::infeasible() };
         let m = self.build(input);
-        let solved = if self.active_set {
+        let solved = if self.params.active_set {
             // The start: the command in force moved into the bounds (a point the
             // acceleration bounds always contain), or rest.
             for i in 0..n {
@@ -307,21 +245,22 @@ impl Qp {
     /// the number of constraint rows.
     fn build(&mut self, input: &ControlInput) -> usize {
         let n = self.p.nrows();
+        let QpParams { task_weight, damping, influence, safety, damper_gain, smoothing, .. } = self.params;
+        self.distances.distances.influence = influence;
         let rows = self.distances.rows(input);
         let previous = match input.acceleration {
             Some(_) => input.command,
             None => self.previous.as_slice(),
         };
-        let most = if rows.is_empty() { self.clear_task_acceleration } else { self.task_acceleration };
+        let most = if rows.is_empty() { self.params.clear_task_acceleration } else { self.params.task_acceleration };
         self.clik.limit_reference_change(input, most);
-        let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, self.task_weight);
+        let (j, v, w) = (&self.clik.jacobian, &self.clik.reference, task_weight);
         for (row, &before) in previous.iter().enumerate() {
             for col in 0..n {
-                self.p[(row, col)] = w * j.column(row).dot(&j.column(col))
-                    + if row == col { self.damping + self.smoothing } else { 0.0 };
+                self.p[(row, col)] =
+                    w * j.column(row).dot(&j.column(col)) + if row == col { damping + smoothing } else { 0.0 };
             }
-            self.c[row] =
-                -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>() - self.smoothing * before;
+            self.c[row] = -w * j.column(row).iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>() - smoothing * before;
         }
         self.a.fill(0.0);
         for (i, (&qi, lim)) in input.q.iter().zip(input.model.limits()).enumerate() {
@@ -342,8 +281,8 @@ impl Qp {
             for col in 0..n {
                 self.a[(row, col)] = -r.gradient[col];
             }
-            let room = r.distance - self.safety;
-            let approach = self.damper_gain * room / (self.influence - self.safety);
+            let room = r.distance - safety;
+            let approach = damper_gain * room / (influence - safety);
             self.b[row] = match input.acceleration {
                 None => approach + r.obstacle_rate,
                 Some(accel) => {

@@ -1,10 +1,18 @@
 //! Jacobian-transpose push-to-goal: q̇ = k Jᵀ (y* − y).
 
-use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, Param};
-use super::{clamp_to_limits, positive, unknown_param};
+use super::params::{param_methods, param_set};
+use super::{ControlInput, ControlReport, ControlStatus, Controller, HandPosition, Objective, clamp_to_limits};
 use crate::error::Result;
 use crate::model::{RobotModel, manipulability};
 use nalgebra::DMatrix;
+
+param_set! {
+    /// The parameters of [`Transpose`].
+    pub struct TransposeParams {
+        /// k in q̇ = k Jᵀ(y* − y): hand speed ≈ k J Jᵀ e.
+        pub gain: f64, "rad/(m²·s)", Positive;
+    }
+}
 
 /// The simplest reaching law (Schaal; Todorov's "push toward the goal"): the hand
 /// position error e = y* − y (m) is pulled back through the Jacobian transpose,
@@ -12,8 +20,8 @@ use nalgebra::DMatrix;
 /// never blows up at singularities, but it slows down where J Jᵀ is small.
 #[derive(Debug, Clone)]
 pub struct Transpose {
-    /// Gain k (rad/(m²·s)): hand speed ≈ k J Jᵀ e.
-    pub gain: f64,
+    /// The law's parameters.
+    pub params: TransposeParams,
     objective: HandPosition,
     error: [f64; 3],
     jacobian: DMatrix<f64>,
@@ -26,7 +34,7 @@ impl Transpose {
     /// A controller for the `hand` frame of `model`.
     pub fn new(model: &RobotModel) -> Result<Self> {
         Ok(Self {
-            gain: Self::DEFAULT_GAIN,
+            params: TransposeParams { gain: Self::DEFAULT_GAIN },
             objective: HandPosition::new(model, model.hand_frame())?,
             error: [0.0; 3],
             jacobian: DMatrix::zeros(3, model.dof()),
@@ -39,17 +47,7 @@ impl Controller for Transpose {
         "transpose"
     }
 
-    fn params(&self) -> Vec<Param> {
-        vec![Param { name: "gain", value: self.gain, unit: "rad/(m²·s)", doc: "k in q̇ = k Jᵀ(y* − y)" }]
-    }
-
-    fn set_param(&mut self, name: &str, value: f64) -> Result<()> {
-        match name {
-            "gain" => self.gain = positive(name, value, false)?,
-            _ => return Err(unknown_param(&self.params(), name)),
-        }
-        Ok(())
-    }
+    param_methods!();
 
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         qdot.fill(0.0);
@@ -60,7 +58,7 @@ impl Controller for Transpose {
         }
         for (i, v) in qdot.iter_mut().enumerate() {
             let column = self.jacobian.column(i);
-            *v = self.gain * (column[0] * self.error[0] + column[1] * self.error[1] + column[2] * self.error[2]);
+            *v = self.params.gain * (column[0] * self.error[0] + column[1] * self.error[1] + column[2] * self.error[2]);
         }
         let unclamped_norm = qdot.iter().map(|v| v * v).sum::<f64>().sqrt();
         let saturated = clamp_to_limits(input.model, input.q, input.dt, qdot);

@@ -58,17 +58,17 @@ pub const TASK_SETTINGS: &[(&str, &str, &str)] = &[
 ];
 
 /// Controller parameters added after recordings were made without them, with the value
-/// those recordings ran with: (controller, parameter, value). A wrapper's recording
+/// those recordings ran with: (controller, parameter, JSON value). A wrapper's recording
 /// (minjerk, detour) also takes the rows of the controller it wraps.
-pub const CONTROLLER_PARAMETERS: &[(&str, &str, f64)] = &[
-    ("dls", "task_acceleration", 0.0),
-    ("dls_pose", "task_acceleration", 0.0),
-    ("nullspace", "task_acceleration", 0.0),
-    ("qp", "smoothing", 0.0),
-    ("qp", "task_acceleration", 0.0),
-    ("qp", "clear_task_acceleration", 0.0),
-    ("minjerk", "max_speed", 0.0),
-    ("detour", "aim_frequency", 0.0),
+pub const CONTROLLER_PARAMETERS: &[(&str, &str, &str)] = &[
+    ("dls", "task_acceleration", "0"),
+    ("dls_pose", "task_acceleration", "0"),
+    ("nullspace", "task_acceleration", "0"),
+    ("qp", "smoothing", "0"),
+    ("qp", "task_acceleration", "0"),
+    ("qp", "clear_task_acceleration", "0"),
+    ("minjerk", "max_speed", "0"),
+    ("detour", "aim_frequency", "0"),
 ];
 
 /// Adds to `params` (a recorded header's `task.*` fields) every setting of `task` the
@@ -85,7 +85,7 @@ pub fn fill_task_settings(task: &str, params: &mut BTreeMap<String, String>) {
 /// ([`CONTROLLER_PARAMETERS`]: the controller's own rows first, then those of the one it
 /// wraps, and so on down, as a minimum-jerk reference around `detour` wraps `qp`);
 /// `None` when today's default is what recordings ran with.
-pub fn controller_parameter(controller: &dyn Controller, name: &str) -> Option<f64> {
+pub fn controller_parameter(controller: &dyn Controller, name: &str) -> Option<&'static str> {
     std::iter::successors(Some(controller), |c| c.wrapped())
         .find_map(|c| CONTROLLER_PARAMETERS.iter().find(|&&(of, p, _)| of == c.name() && p == name).map(|r| r.2))
 }

@@ -2,7 +2,7 @@
 
 use super::{CommandSource, Engine, EpisodeMetrics, Observer, RESET_OPTIONS_KEY, Recorder, ResetEvent, StepEvent};
 use crate::controllers::{ControlInput, ControlReport, Controller, MinJerk, make_controller};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::model::RobotModel;
 use crate::record::{JointSample, attached_model, damaged, inspect, joint_states, read_robot};
 use crate::sim::{Sim, SimConfig};
@@ -152,20 +152,14 @@ fn controller_from(model: &RobotModel, name: &str, params: &BTreeMap<String, Str
         }
         _ => make_controller(name, model)?,
     };
+    let mut recorded: BTreeMap<String, String> =
+        params.iter().filter(|(k, _)| k.as_str() != "inner").map(|(k, v)| (k.clone(), v.clone())).collect();
     for p in c.params() {
-        if !params.contains_key(p.name)
-            && let Some(value) = super::compat::controller_parameter(c.as_ref(), p.name)
-        {
-            c.set_param(p.name, value)?;
+        if let Some(value) = super::compat::controller_parameter(c.as_ref(), p.name) {
+            recorded.entry(p.name.to_string()).or_insert_with(|| value.to_string());
         }
     }
-    for (k, v) in params.iter().filter(|(k, _)| k.as_str() != "inner") {
-        let value: f64 = v.parse().map_err(|_| Error::InvalidValue {
-            what: format!("recorded controller parameter {k}"),
-            why: format!("'{v}' is not a number"),
-        })?;
-        c.set_param(k, value)?;
-    }
+    c.set_params(&recorded)?;
     Ok(c)
 }
 

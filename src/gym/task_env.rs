@@ -10,6 +10,7 @@ use crate::picture::{self, RgbImage};
 use crate::sim::SimConfig;
 use crate::tasks::{ResetOptions, Task, TaskRng, make_task};
 use rand::{RngExt, SeedableRng};
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 /// How far past a joint limit the observation space reaches (rad or m): the hard stops
@@ -42,6 +43,12 @@ pub struct EnvConfig {
     /// The robot [`make`] builds the env on (default the humanoid), as `--robot` takes
     /// it: `RobotChoice::named("panda")`, a URDF or a robot profile.
     pub robot: RobotChoice,
+    /// Parameters of the controller the action mode runs (`hand_velocity`, `residual`),
+    /// by name, each value JSON text as `--param` takes it (`"0.08"`, `"true"`),
+    /// set through [`Controller::set_params`](crate::controllers::Controller::set_params)
+    /// and kept in the recording's header. Given to a mode that runs no controller, an
+    /// error.
+    pub controller_params: BTreeMap<String, String>,
 }
 
 impl Default for EnvConfig {
@@ -51,6 +58,7 @@ impl Default for EnvConfig {
             action: ActionMode::default(),
             record: None,
             robot: RobotChoice::default(),
+            controller_params: BTreeMap::new(),
         }
     }
 }
@@ -107,7 +115,20 @@ impl TaskEnv {
     pub fn new(model: RobotModel, task: Box<dyn Task>, config: EnvConfig) -> Result<Self> {
         let n = model.dof();
         let controller = match config.action.controller() {
-            Some(name) => Some(make_controller(name, &model)?),
+            Some(name) => {
+                let mut c = make_controller(name, &model)?;
+                c.set_params(&config.controller_params)?;
+                Some(c)
+            }
+            None if !config.controller_params.is_empty() => {
+                return Err(Error::InvalidValue {
+                    what: "controller parameters".into(),
+                    why: format!(
+                        "action mode {} runs no controller; give them with hand_velocity or residual",
+                        config.action.name()
+                    ),
+                });
+            }
             None => None,
         };
         match &config.action {
