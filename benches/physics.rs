@@ -74,12 +74,12 @@ fn bench(c: &mut Criterion) {
                         q: &q,
                         qd: &zeros,
                         command: &zeros,
-                        report: &report,
+                        report,
                         reward_names: &names,
                         rewards: &rewards,
                         hand_target: Some(Vector3::new(0.4, -0.2, 1.0)),
                         task_error: 0.1,
-                        contacts: &[],
+                        ..StepFrame::default()
                     };
                     recorder.step(black_box(&frame)).unwrap();
                 }

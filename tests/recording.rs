@@ -330,27 +330,14 @@ fn the_manipulability_ellipsoid_has_the_singular_values_of_the_linear_jacobian_a
 
 #[test]
 fn a_long_episode_keeps_only_the_newest_500_hand_poses_on_the_path() {
-    use reachlab::controllers::{ControlReport, ControlStatus};
     use reachlab::record::{McapWriter, StepFrame};
     let model = RobotModel::humanoid().unwrap();
     let path = dir("long_path").join("long.mcap");
     let mut recorder = McapWriter::create(&path, &model, "none", &std::collections::BTreeMap::new()).unwrap();
     let q = model.mid_configuration();
     let zeros = vec![0.0; model.dof()];
-    let report = ControlReport { status: ControlStatus::Ok, error_norm: 0.0, manipulability: 0.0, unclamped_norm: 0.0 };
     for k in 1..=1500 {
-        let frame = StepFrame {
-            time: 0.02 * k as f64,
-            q: &q,
-            qd: &zeros,
-            command: &zeros,
-            report: &report,
-            reward_names: &[],
-            rewards: &[],
-            hand_target: None,
-            task_error: 0.0,
-            contacts: &[],
-        };
+        let frame = StepFrame { time: 0.02 * k as f64, q: &q, qd: &zeros, command: &zeros, ..StepFrame::default() };
         recorder.step(&frame).unwrap();
     }
     recorder.finish(&std::collections::BTreeMap::new()).unwrap();

@@ -110,10 +110,11 @@ pub trait Objective: Send {
 }
 
 /// How a control tick went. Every controller returns one; none falls back silently.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ControlStatus {
     /// The command is the controller's law, within all limits.
+    #[default]
     Ok,
     /// The law asked for more than the limits allow: joints that would pass a position
     /// limit within the control period were clipped one by one, then the whole command
@@ -150,8 +151,8 @@ impl ControlStatus {
     }
 }
 
-/// What a controller reports besides the command.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What a controller reports besides the command (by default: `ok`, every number 0).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ControlReport {
     /// Outcome of the tick.
     pub status: ControlStatus,

@@ -291,7 +291,7 @@ impl Engine {
                 q: &self.q,
                 qd: &self.qd,
                 command: self.sim.command(),
-                report: &shown,
+                report: shown,
                 reward_names: self.task.reward_terms(),
                 rewards: &self.rewards,
                 hand_target: self.task.goal().hand_position,

@@ -9,13 +9,12 @@
 //! simulated second to finish, so a killed process still loses at most
 //! [`FLUSH_PERIOD_S`](super::FLUSH_PERIOD_S) and the simulation rarely waits at all.
 
+use super::frame::{OwnedFrame, StepFrame};
 use super::live::LiveServer;
-use super::writer::{FLUSH_EVERY_S, McapWriter, StepFrame, create_file};
-use crate::controllers::ControlReport;
+use super::writer::{FLUSH_EVERY_S, McapWriter, create_file};
 use crate::error::{Error, Result};
 use crate::model::RobotModel;
-use crate::scene::{ContactPoint, SceneObject};
-use nalgebra::Vector3;
+use crate::scene::SceneObject;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
@@ -30,61 +29,23 @@ const QUEUE: usize = 16;
 /// step; a live view gets every step at once instead.
 pub const BATCH: usize = 8;
 
-/// One step's numbers, owned (see [`StepFrame`]); without a report, a bare state; with
-/// `scene`, the scene's objects instead.
+/// One recorded entry, owned: a step's frame, a bare state (its frame's time, q, q̇
+/// and command only) or the scene's objects at a time.
 #[derive(Debug, Default)]
 struct Step {
-    time: f64,
-    scene: bool,
+    kind: Kind,
+    frame: OwnedFrame,
     objects: Vec<SceneObject>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    command: Vec<f64>,
-    report: Option<ControlReport>,
-    reward_names: Vec<&'static str>,
-    rewards: Vec<f64>,
-    hand_target: Option<Vector3<f64>>,
-    task_error: f64,
-    contacts: Vec<ContactPoint>,
 }
 
-impl Step {
-    /// This slot holding `frame`'s numbers (its buffers reused). The frame is taken
-    /// apart field by field, so a field added to [`StepFrame`] does not compile here
-    /// until it is copied, nor in [`Step::frame`] until it is handed back.
-    fn copy_from(&mut self, frame: &StepFrame) {
-        let StepFrame { time, q, qd, command, report, reward_names, rewards, hand_target, task_error, contacts } =
-            *frame;
-        self.time = time;
-        self.scene = false;
-        fill(&mut self.q, q);
-        fill(&mut self.qd, qd);
-        fill(&mut self.command, command);
-        self.report = Some(*report);
-        fill(&mut self.reward_names, reward_names);
-        fill(&mut self.rewards, rewards);
-        self.hand_target = hand_target;
-        self.task_error = task_error;
-        fill(&mut self.contacts, contacts);
-    }
-
-    /// The step as a frame again, if it is one (a bare state is not; the caller takes
-    /// scenes apart first).
-    fn frame(&self) -> Option<StepFrame<'_>> {
-        let report = self.report.as_ref()?;
-        Some(StepFrame {
-            time: self.time,
-            q: &self.q,
-            qd: &self.qd,
-            command: &self.command,
-            report,
-            reward_names: &self.reward_names,
-            rewards: &self.rewards,
-            hand_target: self.hand_target,
-            task_error: self.task_error,
-            contacts: &self.contacts,
-        })
-    }
+/// What a [`Step`] holds.
+#[derive(Debug, Default, Clone, Copy)]
+enum Kind {
+    #[default]
+    Frame,
+    State,
+    /// The scene at this time (s).
+    Scene(f64),
 }
 
 /// Steps in order; the first `len` are in use, the rest are kept for reuse.
@@ -186,8 +147,7 @@ impl BackgroundWriter {
     /// batched like the steps.
     pub fn scene(&mut self, t: f64, objects: &[SceneObject]) -> Result<()> {
         let entry = self.batch.push();
-        entry.time = t;
-        entry.scene = true;
+        entry.kind = Kind::Scene(t);
         entry.objects.clear();
         entry.objects.extend_from_slice(objects);
         self.hand_over_if_full()
@@ -201,18 +161,16 @@ impl BackgroundWriter {
     /// See [`McapWriter::state`].
     pub fn state(&mut self, t: f64, q: &[f64], qd: &[f64], command: &[f64]) -> Result<()> {
         let step = self.batch.push();
-        step.time = t;
-        step.scene = false;
-        fill(&mut step.q, q);
-        fill(&mut step.qd, qd);
-        fill(&mut step.command, command);
-        step.report = None;
+        step.kind = Kind::State;
+        step.frame.copy_from(&StepFrame { time: t, q, qd, command, ..StepFrame::default() });
         self.hand_over_if_full()
     }
 
     /// See [`McapWriter::step`].
     pub fn step(&mut self, frame: &StepFrame) -> Result<()> {
-        self.batch.push().copy_from(frame);
+        let step = self.batch.push();
+        step.kind = Kind::Frame;
+        step.frame.copy_from(frame);
         // The recorder flushes after this step. Wait for its previous flush (so
         // everything up to FLUSH_EVERY_S ago is on disk), then let this one run.
         if frame.time - self.last_flush >= FLUSH_EVERY_S - 1e-9 {
@@ -345,11 +303,6 @@ impl Drop for BackgroundWriter {
     }
 }
 
-fn fill<T: Copy>(buffer: &mut Vec<T>, values: &[T]) {
-    buffer.clear();
-    buffer.extend_from_slice(values);
-}
-
 /// The recorder thread: writes messages until the queue closes or `Finish` arrives.
 /// Returns the path after `Finish`, `None` if the queue closed first (the dropped
 /// recorder still closes the file), or the first error.
@@ -363,10 +316,11 @@ fn serve(
         match message {
             Message::Steps(batch) => {
                 for step in &batch.steps[..batch.len] {
-                    match step.frame() {
-                        _ if step.scene => recorder.scene(step.time, &step.objects),
-                        None => recorder.state(step.time, &step.q, &step.qd, &step.command)?,
-                        Some(frame) => recorder.step(&frame)?,
+                    let frame = step.frame.frame();
+                    match step.kind {
+                        Kind::Scene(t) => recorder.scene(t, &step.objects),
+                        Kind::State => recorder.state(frame.time, frame.q, frame.qd, frame.command)?,
+                        Kind::Frame => recorder.step(&frame)?,
                     }
                 }
                 let _ = give_back.try_send(batch);

@@ -23,6 +23,7 @@
 mod background;
 mod convert;
 pub mod format;
+mod frame;
 mod gaze;
 mod hand;
 mod joint_states;
@@ -39,6 +40,7 @@ mod writer;
 
 pub use background::{BackgroundWriter, Closing};
 pub use format::*;
+pub use frame::StepFrame;
 pub use gaze::{GAZE_RAY_LENGTH, gaze_ray};
 pub use hand::{ELLIPSOID_SCALE, ellipsoid};
 pub(crate) use joint_states::damaged;
@@ -50,4 +52,4 @@ pub use recover::{Recovery, recover, recovered_path};
 #[cfg(feature = "rerun")]
 pub use rrd::{RrdOptions, RrdSummary, TIMELINE, export_rrd};
 pub use touch::FORCE_SCALE;
-pub use writer::{FLUSH_PERIOD_S, McapWriter, StepFrame};
+pub use writer::{FLUSH_PERIOD_S, McapWriter};

@@ -2,15 +2,15 @@
 
 use super::convert::{self, nanos, timestamp};
 use super::format::{self, HEADER_METADATA, MESH_ATTACHMENT_PREFIX, SUMMARY_METADATA, URDF_ATTACHMENT};
+use super::frame::StepFrame;
 use super::gaze::GazeChannel;
 use super::hand::HandChannels;
 use super::live::{LateSubscribers, LiveServer};
 use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
 use super::touch::ContactChannel;
-use crate::controllers::ControlReport;
 use crate::error::Error;
 use crate::model::{LinkPoses, RobotModel};
-use crate::scene::{ContactPoint, SceneObject};
+use crate::scene::SceneObject;
 use foxglove::messages::{FrameTransform, FrameTransforms, Log, SceneUpdate, log};
 use foxglove::{
     Channel, Context, McapCompression, McapWriteOptions, McapWriterHandle, PartialMetadata, RawChannel, Schema,
@@ -34,31 +34,6 @@ pub const FLUSH_PERIOD_S: f64 = 1.0;
 
 /// How far apart flushes are in simulated time (s).
 pub(crate) const FLUSH_EVERY_S: f64 = 0.5 * FLUSH_PERIOD_S;
-
-/// One control step, as recorded.
-#[derive(Debug, Clone, Copy)]
-pub struct StepFrame<'a> {
-    /// Simulated time after the step (s).
-    pub time: f64,
-    /// Joint positions read from the simulator (rad).
-    pub q: &'a [f64],
-    /// Joint velocities read from the simulator (rad/s).
-    pub qd: &'a [f64],
-    /// The command applied during the step (rad/s).
-    pub command: &'a [f64],
-    /// The controller's report for the tick.
-    pub report: &'a ControlReport,
-    /// Reward term names and values (same order).
-    pub reward_names: &'a [&'static str],
-    /// Reward values.
-    pub rewards: &'a [f64],
-    /// The task's hand target, if it has one (m, world).
-    pub hand_target: Option<nalgebra::Vector3<f64>>,
-    /// The task's main error after the step (its `error_unit`).
-    pub task_error: f64,
-    /// Where the robot touches after the step (empty when nobody asked the simulator).
-    pub contacts: &'a [ContactPoint],
-}
 
 /// Writes an episode to MCAP (zstd chunks, foxglove protobuf schemas). Log time is sim
 /// time from 0. Dropping it without [`McapWriter::finish`] still finalises the file.
