@@ -34,17 +34,19 @@ class ReachlabEnv(gymnasium.Env):
     `controller_params` sets parameters of the controller that the `hand_velocity` and
     `residual` modes run (`{"lambda": 0.08}`; `reachlab list` names them with units),
     through the same typed parameters as `--param`; a wrong name or value raises
-    `ValueError`.
+    `ValueError`. `record_dir` records every episode there, as Foxglove MCAP files or,
+    with `record_format="ros2"`, as ROS 2 bags.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
     def __init__(self, task, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1, record_dir=None,
-                 acceleration_limits=True, render_mode=None, chatter_stop=False, controller_params=None):
+                 acceleration_limits=True, render_mode=None, chatter_stop=False, controller_params=None,
+                 record_format="foxglove"):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
         self._kwargs = dict(task=task, robot=robot, action=action, dt=dt, substeps=substeps,
-                            record_dir=None if record_dir is None else str(record_dir),
+                            record_dir=None if record_dir is None else str(record_dir), record_format=record_format,
                             acceleration_limits=acceleration_limits, chatter_stop=chatter_stop,
                             controller_params=None if controller_params is None else dict(controller_params))
         self._native = NativeEnv(**dict(self._kwargs, controller_params=native_params(controller_params)))

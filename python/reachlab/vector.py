@@ -24,7 +24,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
 
     def __init__(self, task, num_envs, robot="humanoid", action="joint_velocity", dt=0.02, substeps=1,
                  record_dir=None, acceleration_limits=True, autoreset_mode=AutoresetMode.NEXT_STEP, threads=None,
-                 render_mode=None, chatter_stop=False, controller_params=None):
+                 render_mode=None, chatter_stop=False, controller_params=None, record_format="foxglove"):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode {render_mode!r}: reachlab renders 'rgb_array' (or None)")
         try:
@@ -33,7 +33,7 @@ class ReachlabVectorEnv(gymnasium.vector.VectorEnv):
             raise ValueError(f"autoreset_mode {autoreset_mode!r}; valid: {[m.value for m in AutoresetMode]}") from None
         self._native = NativeVecEnv(task, num_envs, robot=robot, action=action, dt=dt, substeps=substeps,
                                     record_dir=None if record_dir is None else str(record_dir),
-                                    acceleration_limits=acceleration_limits, chatter_stop=chatter_stop,
+                                    record_format=record_format, acceleration_limits=acceleration_limits, chatter_stop=chatter_stop,
                                     controller_params=native_params(controller_params),
                                     autoreset_mode=mode.value,
                                     threads=threads)

@@ -36,7 +36,7 @@ impl NativeEnv {
     /// `action` (its controller's `controller_params` by name, each value JSON text), a control period of `dt × substeps` (s), recording every episode to
     /// `record_dir` if given.
     #[new]
-    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", controller_params = None, dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, chatter_stop = false))]
+    #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", controller_params = None, dt = 0.02, substeps = 1, record_dir = None, record_format = "foxglove", acceleration_limits = true, chatter_stop = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         task: &str,
@@ -46,11 +46,21 @@ impl NativeEnv {
         dt: f64,
         substeps: u32,
         record_dir: Option<PathBuf>,
+        record_format: &str,
         acceleration_limits: bool,
         chatter_stop: bool,
     ) -> PyResult<Self> {
-        let config =
-            config(robot, action, controller_params, dt, substeps, record_dir, acceleration_limits, chatter_stop)?;
+        let config = config(
+            robot,
+            action,
+            controller_params,
+            dt,
+            substeps,
+            record_dir,
+            record_format,
+            acceleration_limits,
+            chatter_stop,
+        )?;
         let env = reachlab::make(task, config).map_err(python_error)?;
         Ok(Self { env: Mutex::new(env) })
     }

@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 use reachlab::Error;
 use reachlab::gym::{ActionMode, EnvConfig};
 use reachlab::model::RobotChoice;
+use reachlab::record::RecordingFormat;
 use reachlab::sim::SimConfig;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -59,7 +60,8 @@ fn sim(dt: f64, substeps: u32, acceleration_limits: bool, chatter_stop: bool) ->
 /// An env's settings from the keyword arguments every env class takes: `robot` as
 /// `--robot` takes it, actions of mode `action` whose controller (if it runs one) gets
 /// `controller_params` (name → JSON text, as `--param`), the physics settings of [`sim`],
-/// every episode recorded to `record_dir` if given.
+/// every episode recorded to `record_dir` if given, in `record_format` (`foxglove` or
+/// `ros2`).
 #[allow(clippy::too_many_arguments)]
 fn config(
     robot: &str,
@@ -68,6 +70,7 @@ fn config(
     dt: f64,
     substeps: u32,
     record_dir: Option<PathBuf>,
+    record_format: &str,
     acceleration_limits: bool,
     chatter_stop: bool,
 ) -> PyResult<EnvConfig> {
@@ -75,6 +78,7 @@ fn config(
         sim: sim(dt, substeps, acceleration_limits, chatter_stop),
         action: action_mode(action)?,
         record: record_dir,
+        record_format: RecordingFormat::named(record_format).map_err(python_error)?,
         robot: RobotChoice::named(robot),
         controller_params: controller_params.unwrap_or_default(),
     })

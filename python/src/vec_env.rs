@@ -70,7 +70,7 @@ impl NativeVecEnv {
     /// records into `record_dir/envI`), finished envs resetting as `autoreset_mode` says,
     /// stepped on `threads` worker threads besides the caller's (default: cores − 1).
     #[new]
-    #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", controller_params = None, dt = 0.02, substeps = 1, record_dir = None, acceleration_limits = true, chatter_stop = false, autoreset_mode = "NextStep", threads = None))]
+    #[pyo3(signature = (task, num_envs, robot = "humanoid", action = "joint_velocity", controller_params = None, dt = 0.02, substeps = 1, record_dir = None, record_format = "foxglove", acceleration_limits = true, chatter_stop = false, autoreset_mode = "NextStep", threads = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -82,6 +82,7 @@ impl NativeVecEnv {
         dt: f64,
         substeps: u32,
         record_dir: Option<PathBuf>,
+        record_format: &str,
         acceleration_limits: bool,
         chatter_stop: bool,
         autoreset_mode: &str,
@@ -90,8 +91,17 @@ impl NativeVecEnv {
         if num_envs == 0 {
             return Err(PyValueError::new_err("num_envs is 0; a vector env needs at least one env"));
         }
-        let config =
-            config(robot, action, controller_params, dt, substeps, record_dir, acceleration_limits, chatter_stop)?;
+        let config = config(
+            robot,
+            action,
+            controller_params,
+            dt,
+            substeps,
+            record_dir,
+            record_format,
+            acceleration_limits,
+            chatter_stop,
+        )?;
         let mode = autoreset(autoreset_mode)?;
         let vec = py.detach(|| match threads {
             None => VecEnv::make(task, num_envs, config, mode),

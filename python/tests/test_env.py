@@ -195,3 +195,25 @@ def test_controller_params_set_the_modes_controller_and_bad_ones_raise():
     assert np.array_equal(obs[0], obs_damped)
     for env in (default, damped, clone, vec):
         env.close()
+
+
+def test_record_format_ros2_writes_a_bag_per_episode(tmp_path):
+    env = reachlab.ReachlabEnv("reach", action="hand_velocity", record_dir=tmp_path, record_format="ros2")
+    env.reset(seed=5)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(np.zeros(3, dtype=np.float32))
+        done = terminated or truncated
+    env.close()
+    bag = tmp_path / "reach_hand_velocity_ep0"
+    assert (bag / "metadata.yaml").is_file() and not (tmp_path / "reach_hand_velocity_ep0.mcap").exists()
+    with pytest.raises(ValueError, match="unknown recording format 'ros1'.*foxglove, ros2"):
+        reachlab.ReachlabEnv("reach", record_dir=tmp_path, record_format="ros1")
+    rosbags = pytest.importorskip("rosbags.highlevel")
+    from rosbags.typesys import Stores, get_typestore
+    with rosbags.AnyReader([bag], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        topics = {c.topic for c in reader.connections}
+        assert {"/joint_states", "/tf", "/tf_static", "/robot_description", "/clock"} <= topics
+        states = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()
+                  if c.topic == "/joint_states"]
+    assert len(states) > 1 and len(states[0].position) == 13

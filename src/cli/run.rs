@@ -5,7 +5,7 @@ use super::settings::{PhysicsArgs, RobotArgs, RunFile, RunSettings, load_robot, 
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::engine::{Engine, EpisodeMetrics, Recorder};
-use reachlab::record::LiveServer;
+use reachlab::record::{LiveServer, RecordingFormat};
 use reachlab::tasks::make_task_with;
 use reachlab::{Error, Result};
 use std::path::PathBuf;
@@ -40,6 +40,10 @@ pub struct RunArgs {
     /// Do not write recordings.
     #[arg(long)]
     no_record: bool,
+    /// How to record each episode: `foxglove` (FILE.mcap, Foxglove's schemas) or `ros2`
+    /// (a rosbag2 directory FILE/ for `ros2 bag play`, RViz and rosbags) [default: foxglove].
+    #[arg(long, value_name = "FORMAT")]
+    format: Option<String>,
     /// Make the controller follow a minimum-jerk reference of at least this duration (s)
     /// to the hand target instead of the target itself (longer for a long movement, so
     /// that its peak hand speed stays within minjerk's `max_speed`).
@@ -88,6 +92,9 @@ impl RunArgs {
         if let Some(v) = &self.out {
             s.out = v.clone();
         }
+        if let Some(v) = &self.format {
+            s.format = RecordingFormat::named(v)?;
+        }
         s.record &= !self.no_record;
         if self.min_jerk.is_some() {
             s.min_jerk = self.min_jerk;
@@ -127,11 +134,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         let seed = s.seed.wrapping_add(i);
         let file = s.record.then(|| s.out.join(format!("{}_{}_seed{seed}.mcap", s.task, s.controller)));
         if let Some(f) = file.as_deref() {
-            Recorder::next_file(&mut recorder, f, live.as_ref());
+            Recorder::next_file(&mut recorder, f, live.as_ref(), s.format);
         }
         match engine.run_episode(controller.as_mut(), seed, &mut recorder) {
             Ok(mut metrics) => {
-                metrics.file = file;
+                metrics.file = file.map(|f| s.format.output(&f));
                 all.push(metrics);
             }
             // Ctrl-C: the table of the episodes done, then the stop.

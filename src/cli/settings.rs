@@ -2,6 +2,7 @@
 
 use clap::Args;
 use reachlab::model::RobotChoice;
+use reachlab::record::RecordingFormat;
 use reachlab::sim::SimConfig;
 use reachlab::{Error, Result, RobotModel};
 use serde::Deserialize;
@@ -20,6 +21,8 @@ pub struct RunSettings {
     pub seed: u64,
     pub out: PathBuf,
     pub record: bool,
+    /// How episodes are recorded: Foxglove's MCAP or a ROS 2 bag.
+    pub format: RecordingFormat,
     /// Wrap the controller in a minimum-jerk reference of this duration (s).
     pub min_jerk: Option<f64>,
     /// Physics settings (`dt`, `substeps`, `solver_iterations`, `split_branches`,
@@ -40,6 +43,7 @@ impl Default for RunSettings {
             seed: 0,
             out: PathBuf::from("logs"),
             record: true,
+            format: RecordingFormat::Foxglove,
             min_jerk: None,
             sim: SimConfig::default(),
             robot: RobotChoice::default(),
@@ -57,6 +61,7 @@ impl Default for RunSettings {
 /// seed = 100
 /// out = "logs/dls"
 /// record = true
+/// format = "ros2"     # optional: ROS 2 bags instead of Foxglove MCAP files
 /// min_jerk = 1.0      # optional: follow a minimum-jerk reference of 1 s
 /// robot = "panda"     # optional: as --robot (with hand, base_link, gaze, package_path, strict)
 /// dt = 0.05              # optional: physics step (s)
@@ -84,6 +89,7 @@ pub struct RunFile {
     seed: Option<u64>,
     out: Option<PathBuf>,
     record: Option<bool>,
+    format: Option<RecordingFormat>,
     min_jerk: Option<f64>,
     robot: Option<String>,
     hand: Option<String>,
@@ -99,7 +105,7 @@ pub struct RunFile {
 }
 
 /// The run file's own keys (the simulator's come from `SimConfig`).
-const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, min_jerk, robot, hand, base_link, gaze, package_path, strict, [params], [task_params]";
+const RUN_KEYS: &str = "task, controller, episodes, seed, out, record, format, min_jerk, robot, hand, base_link, gaze, package_path, strict, [params], [task_params]";
 
 impl RunFile {
     /// Reads and parses a run file; errors name the file and the bad key or value.
@@ -147,6 +153,9 @@ impl RunFile {
         }
         if let Some(v) = self.record {
             settings.record = v;
+        }
+        if let Some(v) = self.format {
+            settings.format = v;
         }
         if self.min_jerk.is_some() {
             settings.min_jerk = self.min_jerk;

@@ -21,8 +21,12 @@ pub struct ExportArgs {
     /// The recording (left untouched).
     file: PathBuf,
     /// The Rerun file to write [default: FILE with the extension .rrd].
-    #[arg(long, value_name = "OUT.rrd")]
+    #[arg(long, value_name = "OUT.rrd", conflicts_with = "ros2")]
     rrd: Option<PathBuf>,
+    /// Instead: write a ROS 2 bag (a rosbag2 directory with Jazzy's message types) to
+    /// this new directory, for `ros2 bag play`, RViz and rosbags.
+    #[arg(long, value_name = "DIR", conflicts_with = "until")]
+    ros2: Option<PathBuf>,
     /// Stop at this simulated time (s): the file ends, and a viewer opens, on the state
     /// then [default: the whole episode].
     #[arg(long, value_name = "SECONDS")]
@@ -48,6 +52,11 @@ pub struct ViewArgs {
 }
 
 pub fn export(args: ExportArgs) -> Result<()> {
+    if let Some(dir) = &args.ros2 {
+        let bag = reachlab::record::export_ros2(&args.file, dir)?;
+        out!("wrote {} ({} messages in {})", bag.dir.display(), bag.messages, bag.file.display());
+        return Ok(());
+    }
     let out = args.rrd.unwrap_or_else(|| args.file.with_extension("rrd"));
     out!("wrote {}", write_rrd(&args.file, &out, args.until, 1.0)?);
     Ok(())

@@ -3,7 +3,7 @@
 
 use super::{EpisodeMetrics, Observer, ResetEvent, StepEvent};
 use crate::error::{Error, Result};
-use crate::record::{BackgroundWriter, Closing, LiveServer, StepFrame};
+use crate::record::{BackgroundWriter, Closing, LiveServer, RecordingFormat, StepFrame};
 use crate::scene::ContactPoint;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -30,6 +30,7 @@ enum Target {
 pub struct Recorder<'a> {
     target: Target,
     live: Option<&'a LiveServer>,
+    format: RecordingFormat,
     current: Option<BackgroundWriter>,
     /// The last episode's file, being closed.
     closing: Option<Closing>,
@@ -54,6 +55,7 @@ impl<'a> Recorder<'a> {
         Self {
             target,
             live,
+            format: RecordingFormat::default(),
             current: None,
             closing: None,
             last_file: None,
@@ -63,7 +65,14 @@ impl<'a> Recorder<'a> {
         }
     }
 
-    /// The file of the episode recorded last (or being recorded).
+    /// This recorder writing `format` (each episode's `FILE.mcap` becomes the bag
+    /// directory `FILE/` for [`RecordingFormat::Ros2`]).
+    pub fn with_format(self, format: RecordingFormat) -> Self {
+        Self { format, ..self }
+    }
+
+    /// The file (or, for a ROS 2 recorder, the bag directory) of the episode recorded
+    /// last, or being recorded.
     pub fn last_file(&self) -> Option<&Path> {
         self.last_file.as_deref()
     }
@@ -76,11 +85,11 @@ impl<'a> Recorder<'a> {
     }
 
     /// A run's recorder aimed at `path` for its next episode: the one in `slot`, or a
-    /// new one there (served live on `live`) on the run's first episode.
-    pub fn next_file(slot: &mut Option<Self>, path: &Path, live: Option<&'a LiveServer>) {
+    /// new one there (served live on `live`, writing `format`) on the run's first episode.
+    pub fn next_file(slot: &mut Option<Self>, path: &Path, live: Option<&'a LiveServer>, format: RecordingFormat) {
         match slot {
             Some(recorder) => recorder.record_next_to(path),
-            None => *slot = Some(Self::to_file(path, live)),
+            None => *slot = Some(Self::to_file(path, live).with_format(format)),
         }
     }
 
@@ -111,8 +120,8 @@ impl Observer for Recorder<'_> {
         // An episode its caller never ended is closed as it stands.
         drop(self.current.take());
         let path = self.next_path();
-        let mut r = BackgroundWriter::create(&path, e.model, e.source, e.header, self.live)?;
-        self.last_file = Some(path);
+        let mut r = BackgroundWriter::create(&path, e.model, e.source, e.header, self.live, self.format)?;
+        self.last_file = Some(self.format.output(&path));
         r.scene(0.0, e.objects)?;
         r.log(0.0, false, &format!("episode start: task {} source {} seed {}", e.task, e.source, e.seed))?;
         r.state(0.0, e.q, e.qd, e.command)?;
@@ -157,7 +166,7 @@ impl Observer for Recorder<'_> {
         };
         r.log(time, !metrics.success, &format!("episode end: {line} after {time:.2} s ({} steps)", metrics.steps))?;
         let mut summary = summary.clone();
-        summary.insert("file".into(), r.path().display().to_string());
+        summary.insert("file".into(), self.format.output(r.path()).display().to_string());
         if self.live.is_some() {
             // A live view runs in real time anyway: close now, so the next episode's
             // channels never meet this one's on the server.

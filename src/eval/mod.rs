@@ -113,7 +113,7 @@ fn run_cell(
         }
         let file = episode_file(record, task, controller, s);
         if let Some(f) = file.as_deref() {
-            Recorder::next_file(&mut recorder, f, None);
+            Recorder::next_file(&mut recorder, f, None, Default::default());
         }
         match engine.run_episode(c.as_mut(), s, &mut recorder) {
             Ok(metrics) => all.push(EpisodeMetrics { file, ..metrics }),

@@ -7,6 +7,7 @@ use crate::engine::{Engine, Recorder};
 use crate::error::{Error, Result};
 use crate::model::{JointKind, RobotChoice, RobotModel};
 use crate::picture::{self, RgbImage};
+use crate::record::RecordingFormat;
 use crate::sim::SimConfig;
 use crate::tasks::{ResetOptions, Task, TaskRng, make_task};
 use rand::{RngExt, SeedableRng};
@@ -40,6 +41,9 @@ pub struct EnvConfig {
     /// Record every episode to `DIR/TASK_MODE_epK.mcap` (the same recorder and channels
     /// as `run`; a [`VecEnv`](super::VecEnv) gives env i the folder `DIR/envI`).
     pub record: Option<PathBuf>,
+    /// The recordings' format: Foxglove's MCAP (default) or a ROS 2 bag per episode
+    /// (`DIR/TASK_MODE_epK/`).
+    pub record_format: RecordingFormat,
     /// The robot [`make`] builds the env on (default the humanoid), as `--robot` takes
     /// it: `RobotChoice::named("panda")`, a URDF or a robot profile.
     pub robot: RobotChoice,
@@ -57,6 +61,7 @@ impl Default for EnvConfig {
             sim: SimConfig { chatter_stop: false, ..SimConfig::default() },
             action: ActionMode::default(),
             record: None,
+            record_format: RecordingFormat::default(),
             robot: RobotChoice::default(),
             controller_params: BTreeMap::new(),
         }
@@ -167,10 +172,10 @@ impl TaskEnv {
         for i in 2 * n + 3..2 * n + 7 {
             (low[i], high[i]) = (-1.0, 1.0);
         }
-        let recorder = config
-            .record
-            .as_ref()
-            .map(|dir| Recorder::to_folder(dir, &format!("{}_{}", task.name(), config.action.name())));
+        let recorder = config.record.as_ref().map(|dir| {
+            Recorder::to_folder(dir, &format!("{}_{}", task.name(), config.action.name()))
+                .with_format(config.record_format)
+        });
         let act_dim = config.action.dim(n);
         Ok(Self {
             observation_space: BoxSpace::new(low, high)?,

@@ -9,6 +9,7 @@
 //! simulated second to finish, so a killed process still loses at most
 //! [`FLUSH_PERIOD_S`](super::FLUSH_PERIOD_S) and the simulation rarely waits at all.
 
+use super::format::RecordingFormat;
 use super::frame::{OwnedFrame, StepFrame};
 use super::live::LiveServer;
 use super::writer::{FLUSH_EVERY_S, McapWriter, create_file};
@@ -99,12 +100,15 @@ impl BackgroundWriter {
     /// fails here, then the recording in it on the recorder thread: as
     /// [`McapWriter::create`], or [`McapWriter::create_live`] with `live`. An error while
     /// writing the header is returned by the next call. Fails if the OS refuses the thread.
+    /// In `format` [`RecordingFormat::Ros2`] the closed file becomes a ROS 2 bag, still on
+    /// the recorder thread, and closing returns the bag's directory.
     pub fn create(
         path: &Path,
         model: &RobotModel,
         controller: &str,
         header: &BTreeMap<String, String>,
         live: Option<&LiveServer>,
+        format: RecordingFormat,
     ) -> Result<Self> {
         let file = create_file(path)?;
         let (model, controller, header) = (model.clone(), controller.to_string(), header.clone());
@@ -120,7 +124,10 @@ impl BackgroundWriter {
         let (report_flush, flushed) = sync_channel::<Result<()>>(1);
         let worker = std::thread::Builder::new()
             .name("reachlab-recorder".into())
-            .spawn(move || serve(create()?, &inbox, &give_back, &report_flush))
+            .spawn(move || match serve(create()?, &inbox, &give_back, &report_flush)? {
+                Some(path) if format == RecordingFormat::Ros2 => super::ros2::convert_in_place(&path).map(Some),
+                closed => Ok(closed),
+            })
             .map_err(|e| Error::Recording {
                 path: path.to_path_buf(),
                 why: format!("cannot start the recorder thread: {e}"),

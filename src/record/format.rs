@@ -31,6 +31,15 @@ pub const GAZE_TOPIC: &str = "/gaze";
 /// URDF's `package://` paths.
 pub const ROBOT_TOPIC: &str = "/robot";
 
+/// A ROS 2 bag's simulated time (`rosgraph_msgs/msg/Clock`, [`ros2`](super::ros2)).
+pub const CLOCK_TOPIC: &str = "/clock";
+/// A ROS 2 bag's commands in force (`sensor_msgs/msg/JointState`, velocity only).
+pub const JOINT_COMMANDS_TOPIC: &str = "/joint_commands";
+/// A ROS 2 bag's fixed transforms, latched (`tf2_msgs/msg/TFMessage`).
+pub const TF_STATIC_TOPIC: &str = "/tf_static";
+/// A ROS 2 bag's total contact wrench on the robot (`geometry_msgs/msg/WrenchStamped`).
+pub const CONTACT_WRENCH_TOPIC: &str = "/contact_wrench";
+
 /// Topics every recording has, with their schemas.
 pub const TOPICS: &[(&str, &str)] = &[
     (ROBOT_DESCRIPTION_TOPIC, "std_msgs/msg/String"),
@@ -69,3 +78,44 @@ pub const URDF_ATTACHMENT: &str = "robot.urdf";
 /// (MCAP compresses messages, not attachments). With them a recording replays, and
 /// shows its robot, on a machine without the mesh files.
 pub const MESH_ATTACHMENT_PREFIX: &str = "mesh/";
+
+/// How episodes are recorded: `foxglove` (the default), an MCAP file of Foxglove's
+/// protobuf schemas (`FILE.mcap`), or `ros2`, a rosbag2 directory of ROS 2 Jazzy's
+/// message types (`FILE/`, [`ros2`](super::ros2)), written from the MCAP when the
+/// episode's file closes, on the recorder thread.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecordingFormat {
+    /// `FILE.mcap`, Foxglove's schemas.
+    #[default]
+    Foxglove,
+    /// `FILE/`, a ROS 2 bag.
+    Ros2,
+}
+
+impl RecordingFormat {
+    /// Every format's name.
+    pub const NAMES: &[&str] = &["foxglove", "ros2"];
+
+    /// The format named `name` (`foxglove` or `ros2`).
+    pub fn named(name: &str) -> crate::Result<Self> {
+        match name {
+            "foxglove" => Ok(Self::Foxglove),
+            "ros2" => Ok(Self::Ros2),
+            _ => Err(crate::Error::UnknownName {
+                kind: "recording format",
+                name: name.to_string(),
+                valid: Self::NAMES.join(", "),
+            }),
+        }
+    }
+
+    /// Where an episode recorded to `mcap` ends up: `mcap` itself, or for `ros2` the
+    /// bag directory beside it without the extension.
+    pub fn output(self, mcap: &std::path::Path) -> std::path::PathBuf {
+        match self {
+            Self::Foxglove => mcap.to_path_buf(),
+            Self::Ros2 => mcap.with_extension(""),
+        }
+    }
+}

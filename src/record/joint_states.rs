@@ -1,6 +1,7 @@
 //! Reading a recording's `/joint_states` and its robot back.
 
-use super::format::{JOINT_STATES_TOPIC, PROFILE_KEY, URDF_ATTACHMENT};
+use super::cdr::CdrReader;
+use super::format::{JOINT_COMMANDS_TOPIC, JOINT_STATES_TOPIC, PROFILE_KEY, URDF_ATTACHMENT};
 use super::protobuf::for_each_field;
 use super::reader::read_topics;
 use crate::error::{Error, Result};
@@ -50,10 +51,12 @@ pub fn attached_model(path: &Path, robot: RobotAttachments, header: &BTreeMap<St
     model.with_profile(profile)
 }
 
-/// The `/joint_states` messages of a recording, decoded.
+/// The `/joint_states` messages of a recording, decoded; of a ROS 2 bag's file (which
+/// has `/joint_commands`), its `sensor_msgs/msg/JointState`s with their commands.
 pub fn joint_states(path: &Path) -> Result<Vec<JointSample>> {
-    let mut data = read_topics(path, &[JOINT_STATES_TOPIC])?;
-    decode_joint_samples(path, std::mem::take(&mut data.messages[0]))
+    let mut data = read_topics(path, &[JOINT_STATES_TOPIC, JOINT_COMMANDS_TOPIC])?;
+    let (states, commands) = (std::mem::take(&mut data.messages[0]), std::mem::take(&mut data.messages[1]));
+    if commands.is_empty() { decode_joint_samples(path, states) } else { ros2_joint_samples(path, states, commands) }
 }
 
 /// `/joint_states` messages (log time, payload) decoded; `path` names the file in the error.
@@ -70,6 +73,42 @@ pub(crate) fn decode_joint_samples(path: &Path, messages: Vec<(u64, Vec<u8>)>) -
         })
         .collect::<Option<Vec<_>>>()
         .ok_or_else(|| damaged(path, "a /joint_states message does not decode".into()))
+}
+
+/// A ROS 2 bag's joint samples: position and velocity from `/joint_states`, the command
+/// in force from `/joint_commands`'s velocity, paired in order (`path` names the file in
+/// the error).
+fn ros2_joint_samples(
+    path: &Path,
+    states: Vec<(u64, Vec<u8>)>,
+    commands: Vec<(u64, Vec<u8>)>,
+) -> Result<Vec<JointSample>> {
+    if states.len() != commands.len() {
+        return Err(damaged(path, format!("{} joint states but {} commands", states.len(), commands.len())));
+    }
+    states
+        .into_iter()
+        .zip(commands)
+        .map(|((time_ns, state), (command_ns, command))| {
+            let (position, velocity) = ros2_joint_state(&state)?;
+            let (_, command) = ros2_joint_state(&command)?;
+            (command_ns == time_ns).then_some(JointSample { time_ns, position, velocity, command })
+        })
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| damaged(path, "a /joint_states or /joint_commands message does not decode".into()))
+}
+
+/// The position and velocity of a `sensor_msgs/msg/JointState` in CDR (its stamp, names
+/// and effort skipped), `None` if it does not decode.
+fn ros2_joint_state(data: &[u8]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut r = CdrReader::new(data)?;
+    r.u32()?;
+    r.u32()?;
+    r.skip_string()?;
+    for _ in 0..r.u32()? {
+        r.skip_string()?;
+    }
+    Some((r.f64s()?, r.f64s()?))
 }
 
 /// Fields 3, 4, 5 (position, velocity, command) of a `JointStates` protobuf message.

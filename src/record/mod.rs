@@ -21,6 +21,7 @@
 //! checks it bit for bit.
 
 mod background;
+mod cdr;
 mod convert;
 pub mod format;
 mod frame;
@@ -33,6 +34,7 @@ mod protobuf;
 mod reader;
 mod recorded;
 mod recover;
+pub mod ros2;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 mod touch;
@@ -49,6 +51,7 @@ pub use live::LiveServer;
 pub use reader::{ChannelInfo, RecordingInfo, inspect};
 pub use recorded::{LogLine, RecordedEpisode, RewardSample, Shape};
 pub use recover::{Recovery, recover, recovered_path};
+pub use ros2::{Ros2Bag, export_ros2};
 #[cfg(feature = "rerun")]
 pub use rrd::{RrdOptions, RrdSummary, TIMELINE, export_rrd};
 pub use touch::FORCE_SCALE;

@@ -140,6 +140,8 @@ pub(super) fn summary_channels(summary: &mcap::Summary) -> Vec<&mcap::Channel<'s
 
 /// The bytes of an MCAP file; an error for a missing file or one without the MCAP magic.
 pub(super) fn read_mcap(path: &Path) -> Result<Vec<u8>> {
+    let file = bag_file(path);
+    let path = file.as_deref().unwrap_or(path);
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         action: "cannot read recording",
         path: path.to_path_buf(),
@@ -152,6 +154,16 @@ pub(super) fn read_mcap(path: &Path) -> Result<Vec<u8>> {
         });
     }
     Ok(bytes)
+}
+
+/// The MCAP file of the rosbag2 directory `dir` (the first file `metadata.yaml` lists
+/// under `relative_file_paths`), or `None` if `dir` is not a bag directory: so every
+/// reader (`inspect`, `replay`, `plot`) takes a bag as it takes a recording.
+pub(crate) fn bag_file(dir: &Path) -> Option<PathBuf> {
+    let yaml = std::fs::read_to_string(dir.join("metadata.yaml")).ok()?;
+    let mut lines = yaml.lines().skip_while(|l| l.trim() != "relative_file_paths:");
+    let first = lines.nth(1)?.trim().strip_prefix("- ")?;
+    Some(dir.join(first.trim()))
 }
 
 /// What [`read_topics`] finds.

@@ -1,0 +1,195 @@
+//! Recordings for ROS 2 tools: [`export_ros2`] writes a recording as a rosbag2
+//! directory that `ros2 bag info`, `ros2 bag play`, RViz, rosbags and
+//! `mcap-ros2-support` read, with ROS 2 Jazzy's own message types.
+//!
+//! Topics (all stamped in simulated time from 0, which `/clock` publishes):
+//! - `/clock` (`rosgraph_msgs/msg/Clock`) and `/joint_states` (`sensor_msgs/msg/JointState`:
+//!   position and velocity of every joint) at every recorded state;
+//! - `/joint_commands` (`sensor_msgs/msg/JointState`, velocity only): the command in force;
+//! - `/tf` (`tf2_msgs/msg/TFMessage`): every moving joint's parent→child transform at
+//!   every state, and `/tf_static`, latched, world→root and every fixed joint, so the
+//!   bag stands alone without robot_state_publisher;
+//! - `/robot_description` (`std_msgs/msg/String`, latched): the URDF;
+//! - `/scene` (`visualization_msgs/msg/MarkerArray`): table, target, tolerance and
+//!   obstacles, complete at each publication (a `DELETEALL` first), and `/ee/path`: the
+//!   hand's path as a line strip, with the cadence of the recording's own;
+//! - `/contact_wrench` (`geometry_msgs/msg/WrenchStamped`, `world`): the total wrench the
+//!   scene applies to the robot, about the world origin, at every contact publication.
+//!
+//! The MCAP also keeps the recording's metadata records (header, summary) and its robot
+//! attachments, so `reachlab inspect` reads the bag's file like a recording.
+
+mod bag;
+mod messages;
+mod schemas;
+
+pub use bag::{BagWriter, Durability, Topic};
+pub use schemas::{definition, schema_name, type_hash};
+
+use super::convert::nanos;
+use super::format::{
+    CLOCK_TOPIC, CONTACT_WRENCH_TOPIC, HAND_PATH_TOPIC, JOINT_COMMANDS_TOPIC, JOINT_STATES_TOPIC,
+    MESH_ATTACHMENT_PREFIX, ROBOT_DESCRIPTION_TOPIC, SCENE_TOPIC, TF_STATIC_TOPIC, TF_TOPIC, URDF_ATTACHMENT,
+};
+use super::hand::PathCadence;
+use super::reader::bag_file;
+use super::recorded::RecordedEpisode;
+use super::{inspect, read_robot};
+use crate::error::Result;
+use crate::model::Geometry;
+use messages::{Marker, MarkerKind, Transform};
+use nalgebra::{Isometry3, Vector3};
+use std::path::{Path, PathBuf};
+
+/// Every topic a bag has, with its type and durability.
+pub const ROS2_TOPICS: &[Topic] = &[
+    Topic { name: CLOCK_TOPIC, ty: "rosgraph_msgs/Clock", durability: Durability::Volatile },
+    Topic { name: JOINT_STATES_TOPIC, ty: "sensor_msgs/JointState", durability: Durability::Volatile },
+    Topic { name: JOINT_COMMANDS_TOPIC, ty: "sensor_msgs/JointState", durability: Durability::Volatile },
+    Topic { name: TF_TOPIC, ty: "tf2_msgs/TFMessage", durability: Durability::Volatile },
+    Topic { name: TF_STATIC_TOPIC, ty: "tf2_msgs/TFMessage", durability: Durability::TransientLocal },
+    Topic { name: ROBOT_DESCRIPTION_TOPIC, ty: "std_msgs/String", durability: Durability::TransientLocal },
+    Topic { name: SCENE_TOPIC, ty: "visualization_msgs/MarkerArray", durability: Durability::Volatile },
+    Topic { name: HAND_PATH_TOPIC, ty: "visualization_msgs/MarkerArray", durability: Durability::Volatile },
+    Topic { name: CONTACT_WRENCH_TOPIC, ty: "geometry_msgs/WrenchStamped", durability: Durability::Volatile },
+];
+
+/// What [`export_ros2`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ros2Bag {
+    /// The bag's directory.
+    pub dir: PathBuf,
+    /// Its MCAP file.
+    pub file: PathBuf,
+    /// Messages written, over every topic.
+    pub messages: u64,
+}
+
+/// Writes the recording `source` as the rosbag2 directory `dir` (which must not exist).
+pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
+    let episode = RecordedEpisode::load(source)?;
+    let info = inspect(source)?;
+    let robot = read_robot(source)?;
+    let model = &episode.model;
+    let mut bag = BagWriter::create(dir, ROS2_TOPICS)?;
+    let names: Vec<String> = model.joint_names().map(String::from).collect();
+    let link = |i: usize| model.links()[i].name.as_str();
+
+    if let Some(urdf) = &robot.urdf {
+        bag.write(ROBOT_DESCRIPTION_TOPIC, 0, &messages::string(&String::from_utf8_lossy(urdf)))?;
+        bag.attach(URDF_ATTACHMENT, "application/xml", urdf)?;
+    }
+    for (key, bytes) in &robot.meshes {
+        bag.attach(&format!("{MESH_ATTACHMENT_PREFIX}{key}"), "application/octet-stream", bytes)?;
+    }
+    let mut fixed = vec![Transform { parent: "world", child: link(0), pose: model.roles().base }];
+    fixed.extend(model.joints().iter().filter(|j| j.dof.is_none()).map(|j| Transform {
+        parent: link(j.parent.0),
+        child: link(j.child.0),
+        pose: j.origin,
+    }));
+    bag.write(TF_STATIC_TOPIC, 0, &messages::tf(0, &fixed))?;
+
+    let (mut scene, mut contacts) = (episode.scene.iter().peekable(), episode.contacts.iter().peekable());
+    // The scene and contacts published up to `until` (ns), in time order with the states.
+    let mut publish_until = |bag: &mut BagWriter, until: u64| -> Result<()> {
+        while let Some((t, shapes)) = scene.next_if(|(t, _)| nanos(*t) <= until) {
+            bag.write(SCENE_TOPIC, nanos(*t), &scene_markers(nanos(*t), shapes))?;
+        }
+        while let Some((t, points)) = contacts.next_if(|(t, _)| nanos(*t) <= until) {
+            let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
+            for p in points.iter().filter(|p| !p.self_contact) {
+                force += p.force;
+                torque += p.point.cross(&p.force);
+            }
+            bag.write(CONTACT_WRENCH_TOPIC, nanos(*t), &messages::wrench(nanos(*t), "world", &force, &torque))?;
+        }
+        Ok(())
+    };
+    let (mut poses, mut cadence, mut path) = (model.new_link_poses(), PathCadence::default(), Vec::new());
+    for sample in &episode.joints {
+        let ns = sample.time_ns;
+        publish_until(&mut bag, ns)?;
+        bag.write(CLOCK_TOPIC, ns, &messages::clock(ns))?;
+        bag.write(JOINT_STATES_TOPIC, ns, &messages::joint_state(ns, &names, &sample.position, &sample.velocity, &[]))?;
+        bag.write(JOINT_COMMANDS_TOPIC, ns, &messages::joint_state(ns, &names, &[], &sample.command, &[]))?;
+        let moving: Vec<Transform> = model
+            .joints()
+            .iter()
+            .filter(|j| j.dof.is_some())
+            .map(|j| Transform {
+                parent: link(j.parent.0),
+                child: link(j.child.0),
+                pose: j.transform(&sample.position),
+            })
+            .collect();
+        bag.write(TF_TOPIC, ns, &messages::tf(ns, &moving))?;
+        if model.forward_kinematics(&sample.position, &mut poses).is_ok() {
+            let hand = poses.get(model.roles().hand).translation.vector;
+            if cadence.step(&mut path, || hand) {
+                let strip = Marker {
+                    ns: "path",
+                    id: 0,
+                    kind: MarkerKind::LineStrip,
+                    pose: Isometry3::identity(),
+                    scale: Vector3::new(0.005, 0.0, 0.0),
+                    rgba: [0.2, 0.6, 1.0, 1.0],
+                    points: &path,
+                };
+                bag.write(HAND_PATH_TOPIC, ns, &messages::marker_array(ns, None, &[strip]))?;
+            }
+        }
+    }
+    publish_until(&mut bag, u64::MAX)?;
+    for (name, values) in info.metadata {
+        bag.metadata(&name, values)?;
+    }
+    let (dir, file, messages) = bag.finish()?;
+    Ok(Ros2Bag { dir, file, messages })
+}
+
+/// The scene's solids as markers in `world` (meshes, which the foxglove profile draws
+/// from the recording, are left out).
+fn scene_markers(ns: u64, shapes: &[super::recorded::Shape]) -> Vec<u8> {
+    let markers: Vec<Marker> = shapes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            let (kind, scale) = match &s.geometry {
+                Geometry::Box { half_extents } => (MarkerKind::Cube, 2.0 * half_extents),
+                Geometry::Sphere { radius } => (MarkerKind::Sphere, Vector3::repeat(2.0 * radius)),
+                Geometry::Cylinder { radius, length } => {
+                    (MarkerKind::Cylinder, Vector3::new(2.0 * radius, 2.0 * radius, *length))
+                }
+                Geometry::Capsule { radius, length } => {
+                    (MarkerKind::Cylinder, Vector3::new(2.0 * radius, 2.0 * radius, length + 2.0 * radius))
+                }
+                _ => return None,
+            };
+            Some(Marker { ns: "scene", id: i as i32, kind, pose: s.pose, scale, rgba: s.rgba, points: &[] })
+        })
+        .collect();
+    messages::marker_array(ns, Some("scene"), &markers)
+}
+
+/// Turns the closed recording `mcap` into the bag directory beside it
+/// ([`RecordingFormat::output`](super::RecordingFormat::output)) and removes the MCAP;
+/// an earlier bag of the same name (a directory with a `metadata.yaml`) is replaced,
+/// as a run replaces its earlier files. Returns the bag's directory.
+pub fn convert_in_place(mcap: &Path) -> Result<PathBuf> {
+    let dir = super::RecordingFormat::Ros2.output(mcap);
+    if bag_file(&dir).is_some() {
+        std::fs::remove_dir_all(&dir).map_err(|source| crate::Error::Io {
+            action: "cannot replace the earlier ROS 2 bag",
+            path: dir.clone(),
+            source,
+        })?;
+    }
+    let bag = export_ros2(mcap, &dir)?;
+    std::fs::remove_file(mcap).map_err(|source| crate::Error::Io {
+        action: "cannot remove the intermediate recording",
+        path: mcap.to_path_buf(),
+        source,
+    })?;
+    Ok(bag.dir)
+}
