@@ -94,6 +94,13 @@ impl Cdr {
     }
 }
 
+/// A `std_msgs/msg/String` message holding `text`.
+pub fn string_message(text: &str) -> Vec<u8> {
+    let mut c = Cdr::new();
+    c.string(text);
+    c.finish()
+}
+
 /// A CDR message being decoded (the layout [`Cdr`] writes); each read is `None` past
 /// the end or on a bad header.
 #[derive(Debug, Clone)]

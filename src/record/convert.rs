@@ -116,14 +116,3 @@ pub fn robot_update(model: &crate::RobotModel) -> SceneUpdate {
         .collect();
     SceneUpdate { deletions: vec![], entities }
 }
-
-/// ROS 2 `std_msgs/msg/String` in little-endian CDR: encapsulation header
-/// `00 01 00 00`, u32 length including the NUL, the bytes, NUL.
-pub fn cdr_string(s: &str) -> Vec<u8> {
-    let mut v = Vec::with_capacity(9 + s.len());
-    v.extend_from_slice(&[0x00, 0x01, 0x00, 0x00]);
-    v.extend_from_slice(&(s.len() as u32 + 1).to_le_bytes());
-    v.extend_from_slice(s.as_bytes());
-    v.push(0);
-    v
-}

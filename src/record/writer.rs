@@ -167,7 +167,7 @@ impl McapWriter {
             .schema(Schema::new("std_msgs/msg/String", "ros2msg", b"string data".to_vec()))
             .build_raw()
             .map_err(|e| recording_error(path, e))?;
-        let payload = convert::cdr_string(model.urdf());
+        let payload = super::cdr::string_message(model.urdf());
         description.log_with_meta(&payload, PartialMetadata::with_log_time(0u64));
         let robot: Channel<SceneUpdate> = context.channel_builder(format::ROBOT_TOPIC).build();
         let robot_msg = convert::robot_update(model);

@@ -13,7 +13,9 @@ bag:
   positions and velocities within 1e-12, the commands too, and times exactly);
 - world poses composed from `/tf_static` and `/tf` equal `reachlab kin`'s forward
   kinematics of the hand at the same joint positions, within 1e-9;
-- `/robot_description` and `/tf_static` are offered transient-local (latched).
+- `/robot_description`, `/robot` and `/tf_static` are offered transient-local (latched);
+- `/robot`'s triangle-list markers hold the recording's meshes: one per mesh of its
+  Foxglove `/robot` topic, with the same triangles as that mesh's STL.
 """
 import json
 import pathlib
@@ -45,6 +47,16 @@ def source_states(recording):
         for _, _, message, decoded in reader.iter_decoded_messages(topics=["/joint_states"]):
             out.append((message.log_time, list(decoded.position), list(decoded.velocity), list(decoded.command)))
     return out
+
+
+def source_mesh_triangles(recording):
+    """The triangle count of every mesh the recording's /robot topic carries (binary STL:
+    a little-endian u32 at byte 80)."""
+    with open(recording, "rb") as f:
+        reader = make_reader(f, decoder_factories=[ProtobufDecoders()])
+        for _, _, _, update in reader.iter_decoded_messages(topics=["/robot"]):
+            return sorted(int.from_bytes(m.data[80:84], "little") for e in update.entities for m in e.models)
+    return None
 
 
 def isometry(translation, rotation):
@@ -81,7 +93,7 @@ def check(reachlab, recording, bag):
                 fail(f"{bag}: {connection.topic}'s definition differs from Jazzy's {connection.msgtype}")
         latched = {c.topic for c in reader.connections
                    if any(q.durability.name == "TRANSIENT_LOCAL" for q in c.ext.offered_qos_profiles)}
-        if latched != {"/robot_description", "/tf_static"}:
+        if latched != {"/robot_description", "/tf_static", "/robot"}:
             fail(f"{bag}: latched topics {sorted(latched)}")
         for connection, timestamp, raw in reader.messages():
             message = reader.deserialize(raw, connection.msgtype)
@@ -97,6 +109,14 @@ def check(reachlab, recording, bag):
             decoded += 1
     if decoded != sum(counts.values()):
         fail(f"{bag}: mcap-ros2-support decoded {decoded} of {sum(counts.values())} messages")
+
+    meshes = source_mesh_triangles(recording)
+    if meshes is not None:
+        lists = [m for m in messages["/robot"][0][1].markers if m.type == 11]
+        if sorted(len(m.points) // 3 for m in lists) != meshes or any(len(m.points) % 3 for m in lists):
+            fail(f"{bag}: /robot's triangle lists do not hold the recording's {len(meshes)} meshes")
+        if any(not m.frame_locked for m in messages["/robot"][0][1].markers[1:]):
+            fail(f"{bag}: a /robot marker is not locked to its link")
 
     joints, commands = messages["/joint_states"], messages["/joint_commands"]
     if len(joints) != len(states) or len(commands) != len(states):
@@ -143,7 +163,7 @@ def check(reachlab, recording, bag):
         if np.max(np.abs(in_root[:3, 3] - want)) > 1e-9:
             fail(f"{bag}: the hand from /tf at state {i} is {in_root[:3, 3]}, FK says {want}")
     print(f"ok {bag}: {sum(counts.values())} messages on {len(counts)} topics, "
-          f"{len(joints)} joint states, {len(picks)} poses against FK")
+          f"{len(joints)} joint states, {len(picks)} poses against FK, {len(meshes or [])} meshes")
 
 
 def main():

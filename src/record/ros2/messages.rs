@@ -34,13 +34,6 @@ pub fn clock(ns: u64) -> Vec<u8> {
     c.finish()
 }
 
-/// `std_msgs/msg/String`.
-pub fn string(text: &str) -> Vec<u8> {
-    let mut c = Cdr::new();
-    c.string(text);
-    c.finish()
-}
-
 /// `sensor_msgs/msg/JointState`: the named joints' positions (rad or m), velocities
 /// (rad/s or m/s) and efforts (N·m or N); an empty slice for a field not given.
 pub fn joint_state(ns: u64, names: &[String], position: &[f64], velocity: &[f64], effort: &[f64]) -> Vec<u8> {
@@ -96,11 +89,17 @@ pub enum MarkerKind {
     Cylinder = 3,
     /// `LINE_STRIP` through `points` (scale.x: the line width).
     LineStrip = 4,
+    /// `TRIANGLE_LIST`: every three `points` a triangle (scale: 1, 1, 1).
+    TriangleList = 11,
 }
 
-/// One marker to add (action `ADD`) in the `world` frame.
+/// One marker to add (action `ADD`).
 pub struct Marker<'a> {
-    /// The namespace (`scene`, `path`).
+    /// The frame its pose is in (`world`, or a link's name).
+    pub frame: &'a str,
+    /// Whether it moves with its frame (a link's) rather than staying where it was drawn.
+    pub frame_locked: bool,
+    /// The namespace (`scene`, `path`, `robot`).
     pub ns: &'a str,
     /// Its id within the namespace.
     pub id: i32,
@@ -112,8 +111,15 @@ pub struct Marker<'a> {
     pub scale: Vector3<f64>,
     /// Colour, 0–1 each.
     pub rgba: [f32; 4],
-    /// The points of a line strip (m; empty otherwise).
+    /// The points of a line strip or a triangle list (m; empty otherwise).
     pub points: &'a [Vector3<f64>],
+}
+
+impl<'a> Marker<'a> {
+    /// A marker in `world` that stays where it is drawn.
+    pub fn in_world(ns: &'a str, id: i32, kind: MarkerKind, pose: Isometry3<f64>, scale: Vector3<f64>) -> Self {
+        Self { frame: "world", frame_locked: false, ns, id, kind, pose, scale, rgba: [1.0; 4], points: &[] }
+    }
 }
 
 /// `visualization_msgs/msg/MarkerArray`: with `clear`, a `DELETEALL` marker first (a
@@ -122,39 +128,38 @@ pub fn marker_array(ns: u64, clear: Option<&str>, markers: &[Marker]) -> Vec<u8>
     let mut c = Cdr::new();
     c.count(markers.len() + usize::from(clear.is_some()));
     if let Some(namespace) = clear {
-        marker(&mut c, ns, namespace, 0, 0, 3, &Isometry3::identity(), &Vector3::zeros(), [0.0; 4], &[]);
+        let all = Marker {
+            rgba: [0.0; 4],
+            ..Marker::in_world(namespace, 0, MarkerKind::Cube, Isometry3::identity(), Vector3::zeros())
+        };
+        marker(&mut c, ns, &all, DELETEALL);
     }
     for m in markers {
-        marker(&mut c, ns, m.ns, m.id, m.kind as i32, 0, &m.pose, &m.scale, m.rgba, m.points);
+        marker(&mut c, ns, m, ADD);
     }
     c.finish()
 }
 
-/// One `visualization_msgs/Marker` in `world`: no lifetime, no texture, no mesh.
-#[allow(clippy::too_many_arguments)]
-fn marker(
-    c: &mut Cdr,
-    ns: u64,
-    namespace: &str,
-    id: i32,
-    kind: i32,
-    action: i32,
-    pose: &Isometry3<f64>,
-    scale: &Vector3<f64>,
-    rgba: [f32; 4],
-    points: &[Vector3<f64>],
-) {
-    header(c, ns, "world");
-    c.string(namespace).i32(id).i32(kind).i32(action);
-    transform(c, pose);
-    vector(c, scale);
-    for x in rgba {
+/// A marker's `action`: add (or modify) it.
+const ADD: i32 = 0;
+/// A marker's `action`: delete every marker of its namespace.
+const DELETEALL: i32 = 3;
+
+/// One `visualization_msgs/Marker` (type 0 with `DELETEALL`): no lifetime, no texture,
+/// no mesh resource.
+fn marker(c: &mut Cdr, ns: u64, m: &Marker, action: i32) {
+    header(c, ns, m.frame);
+    let kind = if action == DELETEALL { 0 } else { m.kind as i32 };
+    c.string(m.ns).i32(m.id).i32(kind).i32(action);
+    transform(c, &m.pose);
+    vector(c, &m.scale);
+    for x in m.rgba {
         c.f32(x);
     }
     time(c, 0); // lifetime: forever
-    c.u8(0); // frame_locked
-    c.count(points.len());
-    for p in points {
+    c.u8(u8::from(m.frame_locked));
+    c.count(m.points.len());
+    for p in m.points {
         vector(c, p);
     }
     c.count(0); // colors
@@ -188,22 +193,25 @@ mod tests {
         let points = [Vector3::new(0.1, 0.2, 0.3), Vector3::new(0.4, 0.5, 0.6)];
         let markers = [
             Marker {
-                ns: "scene",
-                id: 1,
-                kind: MarkerKind::Cube,
-                pose: Isometry3::translation(1.0, 2.0, 3.0),
-                scale: Vector3::repeat(1.0),
                 rgba: [1.0, 0.0, 0.0, 1.0],
-                points: &[],
+                ..Marker::in_world(
+                    "scene",
+                    1,
+                    MarkerKind::Cube,
+                    Isometry3::translation(1.0, 2.0, 3.0),
+                    Vector3::repeat(1.0),
+                )
             },
             Marker {
-                ns: "path",
-                id: 0,
-                kind: MarkerKind::LineStrip,
-                pose: Isometry3::identity(),
-                scale: Vector3::new(0.005, 0.0, 0.0),
                 rgba: [0.2, 0.6, 1.0, 1.0],
                 points: &points,
+                ..Marker::in_world(
+                    "path",
+                    0,
+                    MarkerKind::LineStrip,
+                    Isometry3::identity(),
+                    Vector3::new(0.005, 0.0, 0.0),
+                )
             },
         ];
         // A DELETEALL, a cube and a line strip of two points.

@@ -9,7 +9,10 @@
 //! - `/tf` (`tf2_msgs/msg/TFMessage`): every moving joint's parent→child transform at
 //!   every state, and `/tf_static`, latched, world→root and every fixed joint, so the
 //!   bag stands alone without robot_state_publisher;
-//! - `/robot_description` (`std_msgs/msg/String`, latched): the URDF;
+//! - `/robot_description` (`std_msgs/msg/String`, latched): the URDF, and `/robot`
+//!   (`visualization_msgs/msg/MarkerArray`, latched): the robot's visuals, each locked
+//!   to its link's frame, meshes as triangle lists from the recording's own meshes, so
+//!   RViz draws the robot without the URDF's `package://` files;
 //! - `/scene` (`visualization_msgs/msg/MarkerArray`): table, target, tolerance and
 //!   obstacles, complete at each publication (a `DELETEALL` first), and `/ee/path`: the
 //!   hand's path as a line strip, with the cadence of the recording's own;
@@ -26,17 +29,19 @@ mod schemas;
 pub use bag::{BagWriter, Durability, Topic};
 pub use schemas::{definition, schema_name, type_hash};
 
+use super::cdr::string_message;
 use super::convert::nanos;
 use super::format::{
     CLOCK_TOPIC, CONTACT_WRENCH_TOPIC, HAND_PATH_TOPIC, JOINT_COMMANDS_TOPIC, JOINT_STATES_TOPIC,
-    MESH_ATTACHMENT_PREFIX, ROBOT_DESCRIPTION_TOPIC, SCENE_TOPIC, TF_STATIC_TOPIC, TF_TOPIC, URDF_ATTACHMENT,
+    MESH_ATTACHMENT_PREFIX, ROBOT_DESCRIPTION_TOPIC, ROBOT_TOPIC, SCENE_TOPIC, TF_STATIC_TOPIC, TF_TOPIC,
+    URDF_ATTACHMENT,
 };
 use super::hand::PathCadence;
 use super::reader::bag_file;
 use super::recorded::RecordedEpisode;
 use super::{inspect, read_robot};
 use crate::error::Result;
-use crate::model::Geometry;
+use crate::model::{Geometry, Visual};
 use messages::{Marker, MarkerKind, Transform};
 use nalgebra::{Isometry3, Vector3};
 use std::path::{Path, PathBuf};
@@ -49,6 +54,7 @@ pub const ROS2_TOPICS: &[Topic] = &[
     Topic { name: TF_TOPIC, ty: "tf2_msgs/TFMessage", durability: Durability::Volatile },
     Topic { name: TF_STATIC_TOPIC, ty: "tf2_msgs/TFMessage", durability: Durability::TransientLocal },
     Topic { name: ROBOT_DESCRIPTION_TOPIC, ty: "std_msgs/String", durability: Durability::TransientLocal },
+    Topic { name: ROBOT_TOPIC, ty: "visualization_msgs/MarkerArray", durability: Durability::TransientLocal },
     Topic { name: SCENE_TOPIC, ty: "visualization_msgs/MarkerArray", durability: Durability::Volatile },
     Topic { name: HAND_PATH_TOPIC, ty: "visualization_msgs/MarkerArray", durability: Durability::Volatile },
     Topic { name: CONTACT_WRENCH_TOPIC, ty: "geometry_msgs/WrenchStamped", durability: Durability::Volatile },
@@ -76,7 +82,7 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
     let link = |i: usize| model.links()[i].name.as_str();
 
     if let Some(urdf) = &robot.urdf {
-        bag.write(ROBOT_DESCRIPTION_TOPIC, 0, &messages::string(&String::from_utf8_lossy(urdf)))?;
+        bag.write(ROBOT_DESCRIPTION_TOPIC, 0, &string_message(&String::from_utf8_lossy(urdf)))?;
         bag.attach(URDF_ATTACHMENT, "application/xml", urdf)?;
     }
     for (key, bytes) in &robot.meshes {
@@ -89,6 +95,7 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
         pose: j.origin,
     }));
     bag.write(TF_STATIC_TOPIC, 0, &messages::tf(0, &fixed))?;
+    bag.write(ROBOT_TOPIC, 0, &robot_markers(model))?;
 
     let (mut scene, mut contacts) = (episode.scene.iter().peekable(), episode.contacts.iter().peekable());
     // The scene and contacts published up to `until` (ns), in time order with the states.
@@ -128,13 +135,15 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
             let hand = poses.get(model.roles().hand).translation.vector;
             if cadence.step(&mut path, || hand) {
                 let strip = Marker {
-                    ns: "path",
-                    id: 0,
-                    kind: MarkerKind::LineStrip,
-                    pose: Isometry3::identity(),
-                    scale: Vector3::new(0.005, 0.0, 0.0),
                     rgba: [0.2, 0.6, 1.0, 1.0],
                     points: &path,
+                    ..Marker::in_world(
+                        "path",
+                        0,
+                        MarkerKind::LineStrip,
+                        Isometry3::identity(),
+                        Vector3::new(0.005, 0.0, 0.0),
+                    )
                 };
                 bag.write(HAND_PATH_TOPIC, ns, &messages::marker_array(ns, None, &[strip]))?;
             }
@@ -166,7 +175,7 @@ fn scene_markers(ns: u64, shapes: &[super::recorded::Shape]) -> Vec<u8> {
                 }
                 _ => return None,
             };
-            Some(Marker { ns: "scene", id: i as i32, kind, pose: s.pose, scale, rgba: s.rgba, points: &[] })
+            Some(Marker { rgba: s.rgba, ..Marker::in_world("scene", i as i32, kind, s.pose, scale) })
         })
         .collect();
     messages::marker_array(ns, Some("scene"), &markers)
@@ -192,4 +201,57 @@ pub fn convert_in_place(mcap: &Path) -> Result<PathBuf> {
         source,
     })?;
     Ok(bag.dir)
+}
+
+/// The robot's visuals at t = 0: one marker per visual in its link's frame, locked to it
+/// (so `/tf` moves it): boxes, spheres and cylinders as themselves, a capsule as a
+/// cylinder and two spheres, a mesh as a triangle list of its (scaled) triangles.
+fn robot_markers(model: &crate::RobotModel) -> Vec<u8> {
+    let visuals: Vec<(&str, &Visual)> =
+        model.links().iter().flat_map(|l| l.visuals.iter().map(move |v| (l.name.as_str(), v))).collect();
+    // Each mesh's triangles as their corners, which the markers borrow.
+    let corners: Vec<Vec<Vector3<f64>>> = visuals
+        .iter()
+        .map(|(_, v)| match &v.geometry {
+            Geometry::Mesh { mesh: Some(mesh), .. } => mesh
+                .triangles
+                .iter()
+                .flat_map(|t| t.map(|i| Vector3::from(mesh.vertices[i as usize].map(f64::from))))
+                .collect(),
+            _ => Vec::new(),
+        })
+        .collect();
+    let mut markers = Vec::new();
+    for ((link, v), points) in visuals.iter().zip(&corners) {
+        let solid = |kind, pose, scale| Marker {
+            frame: link,
+            frame_locked: true,
+            rgba: v.rgba,
+            ..Marker::in_world("robot", 0, kind, pose, scale)
+        };
+        match &v.geometry {
+            Geometry::Box { half_extents } => markers.push(solid(MarkerKind::Cube, v.origin, 2.0 * half_extents)),
+            Geometry::Sphere { radius } => {
+                markers.push(solid(MarkerKind::Sphere, v.origin, Vector3::repeat(2.0 * radius)))
+            }
+            Geometry::Cylinder { radius, length } => {
+                markers.push(solid(MarkerKind::Cylinder, v.origin, Vector3::new(2.0 * radius, 2.0 * radius, *length)))
+            }
+            Geometry::Capsule { radius, length } => {
+                markers.push(solid(MarkerKind::Cylinder, v.origin, Vector3::new(2.0 * radius, 2.0 * radius, *length)));
+                for end in [-0.5, 0.5] {
+                    let cap = v.origin * nalgebra::Translation3::new(0.0, 0.0, end * length);
+                    markers.push(solid(MarkerKind::Sphere, cap, Vector3::repeat(2.0 * radius)));
+                }
+            }
+            Geometry::Mesh { mesh: Some(_), .. } => {
+                markers.push(Marker { points, ..solid(MarkerKind::TriangleList, v.origin, Vector3::repeat(1.0)) })
+            }
+            Geometry::Mesh { mesh: None, .. } => {}
+        }
+    }
+    for (id, m) in markers.iter_mut().enumerate() {
+        m.id = id as i32;
+    }
+    messages::marker_array(0, Some("robot"), &markers)
 }
