@@ -11,8 +11,8 @@ bag:
 - mcap-ros2-support's decoder reads every message;
 - `/joint_states` and `/joint_commands` equal the recording's own `/joint_states` (the
   positions and velocities within 1e-12, the commands too, and times exactly);
-- world poses composed from `/tf_static` and `/tf` equal `reachlab kin`'s forward
-  kinematics of the hand at the same joint positions, within 1e-9;
+- the hand's pose (position and orientation) composed from `/tf_static` and `/tf` equals
+  `reachlab kin`'s forward kinematics at the same joint positions, within 1e-9;
 - `/robot_description`, `/robot` and `/tf_static` are offered transient-local (latched);
 - `/robot`'s triangle-list markers hold the recording's meshes: one per mesh of its
   Foxglove `/robot` topic, with the same triangles as that mesh's STL.
@@ -160,7 +160,9 @@ def check(reachlab, recording, bag):
         root = next(child for child, (parent, _) in parents.items() if parent == "world")
         in_root = np.linalg.inv(world_pose(root, moving)) @ pose
         want = np.asarray(kin["results"][k]["position"])
-        if np.max(np.abs(in_root[:3, 3] - want)) > 1e-9:
+        x, y, z, w = kin["results"][k]["quat_xyzw"]
+        rotation = isometry(type("T", (), dict(x=0, y=0, z=0)), type("Q", (), dict(x=x, y=y, z=z, w=w)))[:3, :3]
+        if np.max(np.abs(in_root[:3, 3] - want)) > 1e-9 or np.max(np.abs(in_root[:3, :3] - rotation)) > 1e-9:
             fail(f"{bag}: the hand from /tf at state {i} is {in_root[:3, 3]}, FK says {want}")
     print(f"ok {bag}: {sum(counts.values())} messages on {len(counts)} topics, "
           f"{len(joints)} joint states, {len(picks)} poses against FK, {len(meshes or [])} meshes")
