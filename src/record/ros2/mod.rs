@@ -13,8 +13,9 @@
 //!   (`visualization_msgs/msg/MarkerArray`, latched): the robot's visuals, each locked
 //!   to its link's frame, meshes as triangle lists from the recording's own meshes, so
 //!   RViz draws the robot without the URDF's `package://` files;
-//! - `/scene` (`visualization_msgs/msg/MarkerArray`): table, target, tolerance and
-//!   obstacles, complete at each publication (a `DELETEALL` first), and `/ee/path`: the
+//! - `/scene` (`visualization_msgs/msg/MarkerArray`): table, target, obstacles and the
+//!   task's tolerance around its target or goal (a translucent sphere), complete at
+//!   each publication (a `DELETEALL` first), and `/ee/path`: the
 //!   hand's path as a line strip, with the cadence of the recording's own;
 //! - `/contact_wrench` (`geometry_msgs/msg/WrenchStamped`, `world`): the total wrench the
 //!   scene applies to the robot, about the world origin, at every contact publication.
@@ -98,10 +99,12 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
     bag.write(ROBOT_TOPIC, 0, &robot_markers(model))?;
 
     let (mut scene, mut contacts) = (episode.scene.iter().peekable(), episode.contacts.iter().peekable());
+    // The task's tolerance (m) around its target or goal, if it has one.
+    let tolerance = episode.header.get("task.tolerance").and_then(|t| t.parse::<f64>().ok()).filter(|t| *t > 0.0);
     // The scene and contacts published up to `until` (ns), in time order with the states.
     let mut publish_until = |bag: &mut BagWriter, until: u64| -> Result<()> {
         while let Some((t, shapes)) = scene.next_if(|(t, _)| nanos(*t) <= until) {
-            bag.write(SCENE_TOPIC, nanos(*t), &scene_markers(nanos(*t), shapes))?;
+            bag.write(SCENE_TOPIC, nanos(*t), &scene_markers(nanos(*t), shapes, tolerance))?;
         }
         while let Some((t, points)) = contacts.next_if(|(t, _)| nanos(*t) <= until) {
             let (mut force, mut torque) = (Vector3::zeros(), Vector3::zeros());
@@ -158,9 +161,10 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
 }
 
 /// The scene's solids as markers in `world` (meshes, which the foxglove profile draws
-/// from the recording, are left out).
-fn scene_markers(ns: u64, shapes: &[super::recorded::Shape]) -> Vec<u8> {
-    let markers: Vec<Marker> = shapes
+/// from the recording, are left out), and with a `tolerance` (m) a translucent sphere of
+/// that radius around the `target` or `goal` (namespace `tolerance`).
+fn scene_markers(ns: u64, shapes: &[super::recorded::Shape], tolerance: Option<f64>) -> Vec<u8> {
+    let mut markers: Vec<Marker> = shapes
         .iter()
         .enumerate()
         .filter_map(|(i, s)| {
@@ -178,6 +182,13 @@ fn scene_markers(ns: u64, shapes: &[super::recorded::Shape]) -> Vec<u8> {
             Some(Marker { rgba: s.rgba, ..Marker::in_world("scene", i as i32, kind, s.pose, scale) })
         })
         .collect();
+    let aim = shapes.iter().find(|s| s.id == "target" || s.id == "goal");
+    if let (Some(aim), Some(radius)) = (aim, tolerance) {
+        let diameter = Vector3::repeat(2.0 * radius);
+        let sphere =
+            Marker::in_world("tolerance", 0, MarkerKind::Sphere, Isometry3::from(aim.pose.translation), diameter);
+        markers.push(Marker { rgba: [0.2, 0.8, 0.2, 0.25], ..sphere });
+    }
     messages::marker_array(ns, Some("scene"), &markers)
 }
 
