@@ -164,3 +164,17 @@ fn a_gym_env_records_ros2_bags() {
         assert!(matches!(verdict, Verdict::Identical { .. }), "{}: {verdict:?}", bag.display());
     }
 }
+
+/// Readers of the Foxglove profile's topics (plot, snapshot, export) say that a bag is
+/// a bag rather than failing on its messages.
+#[test]
+fn a_bag_given_to_a_foxglove_reader_is_named_as_one() {
+    let file = &fixtures()[0];
+    let dir = out("ros2_as_input");
+    export_ros2(file, &dir).unwrap();
+    let e = export_ros2(&dir, &out("ros2_from_bag")).unwrap_err().to_string();
+    assert!(e.contains("it is a ROS 2 bag"), "{e}");
+    let Err(e) = reachlab::record::RecordedEpisode::load(&dir) else { panic!("a bag loaded as a recording") };
+    let e = e.to_string();
+    assert!(e.contains("ROS 2 bag") && e.contains("replay --verify"), "{e}");
+}

@@ -33,8 +33,9 @@ type StepTuple<'py> = (Bound<'py, PyArray1<f32>>, f64, bool, bool, Bound<'py, Py
 #[pymethods]
 impl NativeEnv {
     /// The env of task `task` on `robot` (as `--robot` takes it), with actions of mode
-    /// `action` (its controller's `controller_params` by name, each value JSON text), a control period of `dt × substeps` (s), recording every episode to
-    /// `record_dir` if given.
+    /// `action` (its controller's `controller_params` by name, each value JSON text), a
+    /// control period of `dt × substeps` (s), recording every episode to `record_dir` if
+    /// given, in `record_format` (`foxglove` or `ros2`).
     #[new]
     #[pyo3(signature = (task, robot = "humanoid", action = "joint_velocity", controller_params = None, dt = 0.02, substeps = 1, record_dir = None, record_format = "foxglove", acceleration_limits = true, chatter_stop = false))]
     #[allow(clippy::too_many_arguments)]

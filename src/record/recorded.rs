@@ -1,7 +1,7 @@
 //! An episode read back from its recording: the robot, the header, and per step the
 //! joint state, rewards, task error and scene. Behind `reachlab plot` and `snapshot`.
 
-use super::format::{CONTACTS_TOPIC, JOINT_STATES_TOPIC, LOG_TOPIC, REWARD_TOPIC, SCENE_TOPIC};
+use super::format::{CONTACTS_TOPIC, JOINT_COMMANDS_TOPIC, JOINT_STATES_TOPIC, LOG_TOPIC, REWARD_TOPIC, SCENE_TOPIC};
 use super::joint_states::{JointSample, attached_model, decode_joint_samples};
 use super::protobuf::Value;
 use super::protobuf::for_each_field;
@@ -76,10 +76,21 @@ pub struct LogLine {
 
 impl RecordedEpisode {
     /// Reads a recording. A damaged file is an error that says what was damaged (use
-    /// `reachlab recover` first); so is one without the robot attachment.
+    /// `reachlab recover` first); so is one without the robot attachment, and a ROS 2 bag
+    /// (whose messages are ROS 2's, not the Foxglove profile's this reads).
     pub fn load(path: &Path) -> Result<Self> {
         let damaged = |why: String| super::damaged(path, why);
-        let header = inspect(path)?.header().cloned().unwrap_or_default();
+        let info = inspect(path)?;
+        if info.count(JOINT_COMMANDS_TOPIC) > 0 {
+            return Err(damaged(
+                concat!(
+                    "it is a ROS 2 bag: plots, snapshots and exports read the Foxglove recording it was made ",
+                    "from (`reachlab run` without `--format ros2`); `inspect` and `replay --verify` read bags too"
+                )
+                .into(),
+            ));
+        }
+        let header = info.header().cloned().unwrap_or_default();
         let data = read_topics(path, &[JOINT_STATES_TOPIC, REWARD_TOPIC, SCENE_TOPIC, CONTACTS_TOPIC, LOG_TOPIC])?;
         let [joint_messages, reward_messages, scene_messages, contact_messages, log_messages]: [Vec<_>; 5] =
             data.messages.try_into().unwrap_or_default();
