@@ -51,6 +51,8 @@ fn every_tasks_recording_exports_as_a_ros2_bag_with_its_states_header_and_counts
         let dir = root.join(file.file_stem().unwrap());
         let bag = export_ros2(file, &dir).unwrap();
         assert_eq!(std::fs::read(file).unwrap(), before, "{}: the input changed", file.display());
+        let partial = dir.with_file_name(format!("{}.partial", dir.file_name().unwrap().to_string_lossy()));
+        assert!(!partial.exists(), "the bag was written as {} and not renamed", partial.display());
         let source = inspect(file).unwrap();
         let written = inspect(&bag.file).unwrap();
         assert!(written.complete && written.damage.is_none(), "{}", bag.file.display());

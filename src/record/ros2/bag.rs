@@ -47,10 +47,15 @@ fn qos_profile(durability: Durability, indent: &str) -> String {
     )
 }
 
-/// A bag being written: its MCAP file and, per topic, its channel and message count.
+/// A bag being written, in `DIR.partial/` until [`BagWriter::finish`] renames it to
+/// `DIR/` (dropped unfinished, the partial directory is removed): its MCAP file and, per
+/// topic, its channel and message count.
 pub struct BagWriter {
     dir: PathBuf,
+    partial: PathBuf,
+    file_name: String,
     file: PathBuf,
+    finished: bool,
     writer: mcap::Writer<BufWriter<std::fs::File>>,
     topics: Vec<(Topic, u16, u64)>,
     first_ns: Option<u64>,
@@ -69,10 +74,14 @@ impl BagWriter {
             });
         }
         let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "bag".into());
-        let file = dir.join(format!("{name}_0.mcap"));
-        std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+        let partial = dir.with_file_name(format!("{name}.partial"));
+        let file_name = format!("{name}_0.mcap");
+        let file = partial.join(&file_name);
+        // A partial bag of the same name was left by a run that did not finish it.
+        let _ = std::fs::remove_dir_all(&partial);
+        std::fs::create_dir_all(&partial).map_err(|source| Error::Io {
             action: "cannot create the ROS 2 bag directory",
-            path: dir.to_path_buf(),
+            path: partial.clone(),
             source,
         })?;
         let handle = crate::record::writer::create_file(&file)?;
@@ -95,7 +104,18 @@ impl BagWriter {
                 writer.add_channel(schema, topic.name, "cdr", &metadata).map_err(|e| recording_error(&file, e))?;
             channels.push((topic, channel, 0));
         }
-        Ok(Self { dir: dir.to_path_buf(), file, writer, topics: channels, first_ns: None, last_ns: 0, sequence: 0 })
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            partial,
+            file_name,
+            file,
+            finished: false,
+            writer,
+            topics: channels,
+            first_ns: None,
+            last_ns: 0,
+            sequence: 0,
+        })
     }
 
     /// Writes one CDR message on `topic` at `ns` (simulated nanoseconds).
@@ -147,10 +167,16 @@ impl BagWriter {
             yaml.lines().skip(1).map(|l| l.strip_prefix("  ").unwrap_or(l)).collect::<Vec<_>>().join("\n");
         self.metadata("rosbag2", BTreeMap::from([("serialized_metadata".to_string(), inner)]))?;
         self.writer.finish().map_err(|e| recording_error(&self.file, e))?;
-        let path = self.dir.join("metadata.yaml");
+        let path = self.partial.join("metadata.yaml");
         std::fs::write(&path, yaml).map_err(|source| Error::Io { action: "cannot write", path, source })?;
+        std::fs::rename(&self.partial, &self.dir).map_err(|source| Error::Io {
+            action: "cannot rename the finished bag to",
+            path: self.dir.clone(),
+            source,
+        })?;
+        self.finished = true;
         let count = self.topics.iter().map(|t| t.2).sum();
-        Ok((self.dir, self.file, count))
+        Ok((self.dir.clone(), self.dir.join(&self.file_name), count))
     }
 
     /// `metadata.yaml`: version 9, storage `mcap`, the time span, and each topic with
@@ -159,7 +185,7 @@ impl BagWriter {
         let start = self.first_ns.unwrap_or(0);
         let duration = self.last_ns.saturating_sub(start);
         let count: u64 = self.topics.iter().map(|t| t.2).sum();
-        let file = self.file.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let file = &self.file_name;
         let mut y = String::from("rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n");
         let _ = write!(
             y,
@@ -180,5 +206,14 @@ impl BagWriter {
             "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - {file}\n  files:\n    - path: {file}\n      starting_time:\n        nanoseconds_since_epoch: {start}\n      duration:\n        nanoseconds: {duration}\n      message_count: {count}\n  custom_data: ~\n  ros_distro: jazzy\n"
         );
         y
+    }
+}
+
+impl Drop for BagWriter {
+    /// An unfinished bag leaves nothing behind under either name.
+    fn drop(&mut self) {
+        if !self.finished {
+            let _ = std::fs::remove_dir_all(&self.partial);
+        }
     }
 }
