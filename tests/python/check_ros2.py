@@ -6,7 +6,8 @@ Each recording is exported with `REACHLAB export RECORDING --ros2 DIR`. Then, fo
 bag:
 - rosbags' AnyReader, with its ROS 2 Jazzy typestore, opens the bag directory and
   deserialises every message of every topic;
-- each schema equals the message definition that typestore generates for the type;
+- each schema equals the message definition that typestore generates for the type, and
+  each type hash in `metadata.yaml` the RIHS01 hash it computes;
 - `metadata.yaml` matches the file's own counts;
 - mcap-ros2-support's decoder reads every message;
 - `/joint_states` and `/joint_commands` equal the recording's own `/joint_states` (the
@@ -91,6 +92,8 @@ def check(reachlab, recording, bag):
             expected, _ = TYPESTORE.generate_msgdef(connection.msgtype, ros_version=2)
             if connection.msgdef.data != expected:
                 fail(f"{bag}: {connection.topic}'s definition differs from Jazzy's {connection.msgtype}")
+            if connection.digest != TYPESTORE.hash_rihs01(connection.msgtype):
+                fail(f"{bag}: {connection.topic}'s type hash {connection.digest} is not Jazzy's")
         latched = {c.topic for c in reader.connections
                    if any(q.durability.name == "TRANSIENT_LOCAL" for q in c.ext.offered_qos_profiles)}
         if latched != {"/robot_description", "/tf_static", "/robot"}:
