@@ -262,3 +262,25 @@ fn pushers_arm_keeps_its_files_gravity_reaches_and_replays() {
     assert!(metrics.success, "Pusher's arm reaches: {metrics:?}");
     assert_eq!(verify(&path).unwrap(), Verdict::Identical { steps: metrics.steps });
 }
+
+/// The shipped robosuite xArm7 profile closes its gripper: with robosuite's open jaws the
+/// cube slipped between them and `push` failed on these seeds (pinv, no contact in 400
+/// steps); closed, the jaws push it home.
+#[test]
+fn the_robosuite_xarm7_pushes_with_its_gripper_closed() {
+    let Some(corpus) = common::mjcf_data() else { return };
+    let root = corpus.join("../../..").canonicalize().unwrap();
+    let shipped = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/robots/robosuite_xarm7.toml"))
+        .unwrap()
+        .replace("package://robosuite/", &format!("{}/robosuite/", root.display()));
+    let profile = dir("mjcf_xarm7").join("robosuite_xarm7.toml");
+    std::fs::write(&profile, shipped).unwrap();
+    let model = reachlab::model::RobotChoice::named(profile.to_str().unwrap()).load().unwrap();
+    let driver = model.joint_names().position(|n| n == "gripper0_left_driver_joint").unwrap();
+    assert_eq!(model.roles().rest[driver], 0.8, "the rest closes the gripper");
+    let names = |name: &str| vec![name.to_string()];
+    let sim = reachlab::sim::SimConfig::default();
+    let cells =
+        reachlab::eval::evaluate(&model, &names("push"), &names("pinv"), &sim, &[100, 101, 102], None, 2).unwrap();
+    assert_eq!(cells[0].success_rate, 1.0, "{:?}", cells[0]);
+}
