@@ -17,7 +17,8 @@ enum Target {
     Folder { dir: PathBuf, stem: String, next: u64 },
 }
 
-/// Records each episode it watches to MCAP ([`BackgroundWriter`]: the header, the
+/// Records each episode it watches to MCAP, or with [`Recorder::with_format`] to a ROS 2
+/// bag made from that file as it closes ([`BackgroundWriter`]: the header, the
 /// scene whenever it changes, `/log` lines for the start, every limit hit and the end,
 /// every step, and the summary). With a live server the channels also go to its clients
 /// and the episode runs in real time (one simulated second per wall second).
