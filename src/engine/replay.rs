@@ -81,7 +81,7 @@ pub fn rebuild(path: &Path) -> Result<Rebuilt> {
             ),
         ));
     }
-    let model = attached_model(path, read_robot(path)?, header)?;
+    let model = attached_model(path, &read_robot(path)?, header)?;
     if get("robot")? != model.name() {
         return Err(damaged(
             path,

@@ -31,17 +31,17 @@ pub(crate) fn damaged(path: &Path, why: String) -> Error {
 /// returns) with the roles its header records (`robot.profile`, JSON). Meshes come
 /// from the file only, never from disk. A recording made before profiles were
 /// recorded is the humanoid's, whose roles are [`RobotProfile::humanoid`].
-pub fn attached_model(path: &Path, robot: RobotAttachments, header: &BTreeMap<String, String>) -> Result<RobotModel> {
-    let urdf = robot.urdf.ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
+pub fn attached_model(path: &Path, robot: &RobotAttachments, header: &BTreeMap<String, String>) -> Result<RobotModel> {
+    let urdf = robot.urdf.as_ref().ok_or_else(|| damaged(path, format!("it has no `{URDF_ATTACHMENT}` attachment")))?;
     let mut options = UrdfOptions::kinematics();
-    for (key, bytes) in robot.meshes {
-        let mesh = zstd::bulk::decompress(&bytes, TriangleMesh::MAX_BYTES)
+    for (key, bytes) in &robot.meshes {
+        let mesh = zstd::bulk::decompress(bytes, TriangleMesh::MAX_BYTES)
             .map_err(|e| e.to_string())
             .and_then(|raw| TriangleMesh::from_bytes(&raw))
             .map_err(|why| damaged(path, format!("its mesh attachment '{key}' does not decode: {why}")))?;
-        options.embedded.insert(key, std::sync::Arc::new(mesh));
+        options.embedded.insert(key.clone(), std::sync::Arc::new(mesh));
     }
-    let model = RobotModel::from_urdf_str_with(&String::from_utf8_lossy(&urdf), &options)?;
+    let model = RobotModel::from_urdf_str_with(&String::from_utf8_lossy(urdf), &options)?;
     let profile = match header.get(PROFILE_KEY) {
         Some(json) => serde_json::from_str(json)
             .map_err(|e| damaged(path, format!("its header's `{PROFILE_KEY}` does not parse: {e}")))?,

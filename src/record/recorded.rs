@@ -46,8 +46,12 @@ pub struct Shape {
 pub struct RecordedEpisode {
     /// The robot, from the attached URDF.
     pub model: RobotModel,
+    /// The attachments it was built from: the URDF and the meshes.
+    pub robot: super::RobotAttachments,
     /// The `reachlab` header metadata (empty if the file has none).
     pub header: BTreeMap<String, String>,
+    /// Every metadata record by name (the header, `episode_summary`, …).
+    pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// Every `/joint_states` message (the first is the state after reset).
     pub joints: Vec<JointSample>,
     /// Reward term names, in recorded order.
@@ -91,12 +95,13 @@ impl RecordedEpisode {
             ));
         }
         let header = info.header().cloned().unwrap_or_default();
+        let metadata = info.metadata;
         let data = read_topics(path, &[JOINT_STATES_TOPIC, REWARD_TOPIC, SCENE_TOPIC, CONTACTS_TOPIC, LOG_TOPIC])?;
         let [joint_messages, reward_messages, scene_messages, contact_messages, log_messages]: [Vec<_>; 5] =
             data.messages.try_into().unwrap_or_default();
         let joints = decode_joint_samples(path, joint_messages)?;
         let robot = super::RobotAttachments { urdf: data.urdf, meshes: data.meshes };
-        let model = attached_model(path, robot, &header)?;
+        let model = attached_model(path, &robot, &header)?;
         let mut reward_names = Vec::new();
         let mut rewards = Vec::new();
         for (ns, data) in reward_messages {
@@ -123,7 +128,7 @@ impl RecordedEpisode {
             let warning = line.level >= foxglove::messages::log::Level::Warning as i32;
             log.push(LogLine { time_s: ns as f64 * 1e-9, warning, message: line.message });
         }
-        Ok(Self { model, header, joints, reward_names, rewards, scene, contacts, log })
+        Ok(Self { model, robot, header, metadata, joints, reward_names, rewards, scene, contacts, log })
     }
 
     /// The recorded joint state in force at time `t` (s): the last one at or before it.

@@ -40,7 +40,6 @@ use super::format::{
 use super::hand::PathCadence;
 use super::reader::bag_file;
 use super::recorded::RecordedEpisode;
-use super::{inspect, read_robot};
 use crate::error::Result;
 use crate::model::{Geometry, Visual};
 use messages::{Marker, MarkerKind, Transform};
@@ -75,9 +74,7 @@ pub struct Ros2Bag {
 /// Writes the recording `source` as the rosbag2 directory `dir` (which must not exist).
 pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
     let episode = RecordedEpisode::load(source)?;
-    let info = inspect(source)?;
-    let robot = read_robot(source)?;
-    let model = &episode.model;
+    let (model, robot) = (&episode.model, &episode.robot);
     let mut bag = BagWriter::create(dir, ROS2_TOPICS)?;
     let names: Vec<String> = model.joint_names().map(String::from).collect();
     let link = |i: usize| model.links()[i].name.as_str();
@@ -153,8 +150,8 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
         }
     }
     publish_until(&mut bag, u64::MAX)?;
-    for (name, values) in info.metadata {
-        bag.metadata(&name, values)?;
+    for (name, values) in &episode.metadata {
+        bag.metadata(name, values.clone())?;
     }
     let (dir, file, messages) = bag.finish()?;
     Ok(Ros2Bag { dir, file, messages })
