@@ -51,45 +51,69 @@ pub fn entity(object: &SceneObject, t: f64) -> SceneEntity {
     e
 }
 
-/// Adds `geometry` at `at` (in the entity's frame) to `e`: a box, sphere or cylinder
-/// primitive (a capsule as its cylinder and two spheres), a mesh as a `ModelPrimitive`
-/// carrying its binary STL (nothing for a mesh whose triangles were not read).
-pub fn add_shape(e: &mut SceneEntity, at: &Isometry3<f64>, geometry: &Geometry, rgba: [f32; 4]) {
-    let (p, c) = (Some(pose(at)), Some(color(rgba)));
-    let sphere = |centre: &Isometry3<f64>, radius: f64| {
-        let d = 2.0 * radius;
-        SpherePrimitive { pose: Some(pose(centre)), size: Some(Vector3 { x: d, y: d, z: d }), color: c }
-    };
-    match geometry {
-        Geometry::Box { half_extents: h } => {
-            e.cubes.push(CubePrimitive { pose: p, size: Some(vector(&(h * 2.0))), color: c })
+/// One solid of a drawn shape, how both recording profiles draw it ([`solids`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Solid<'a> {
+    /// A box: its pose and full sides (m).
+    Cube(Isometry3<f64>, nalgebra::Vector3<f64>),
+    /// A sphere: its pose and diameter (m).
+    Sphere(Isometry3<f64>, f64),
+    /// A cylinder along its z: its pose, diameter and length (m).
+    Cylinder(Isometry3<f64>, f64, f64),
+    /// A mesh: its pose and its (scaled) triangles.
+    Mesh(Isometry3<f64>, &'a crate::model::TriangleMesh),
+}
+
+/// The solids that draw `geometry` at `at`: boxes, spheres, cylinders and meshes as
+/// themselves, a capsule as its cylinder and two end spheres, nothing for a mesh whose
+/// triangles were not read.
+pub(crate) fn solids<'a>(at: &Isometry3<f64>, geometry: &'a Geometry) -> impl Iterator<Item = Solid<'a>> + use<'a> {
+    let [a, b, c] = match geometry {
+        Geometry::Box { half_extents } => [Some(Solid::Cube(*at, half_extents * 2.0)), None, None],
+        Geometry::Sphere { radius } => [Some(Solid::Sphere(*at, 2.0 * radius)), None, None],
+        Geometry::Cylinder { radius, length } => [Some(Solid::Cylinder(*at, 2.0 * radius, *length)), None, None],
+        Geometry::Capsule { radius, length } => {
+            let end =
+                |side: f64| Solid::Sphere(at * nalgebra::Translation3::new(0.0, 0.0, side * length), 2.0 * radius);
+            [Some(Solid::Cylinder(*at, 2.0 * radius, *length)), Some(end(-0.5)), Some(end(0.5))]
         }
-        Geometry::Sphere { radius } => e.spheres.push(sphere(at, *radius)),
-        Geometry::Cylinder { radius, length } | Geometry::Capsule { radius, length } => {
-            let d = 2.0 * radius;
-            e.cylinders.push(CylinderPrimitive {
-                pose: p,
-                size: Some(Vector3 { x: d, y: d, z: *length }),
+        Geometry::Mesh { mesh: Some(mesh), .. } => [Some(Solid::Mesh(*at, mesh)), None, None],
+        Geometry::Mesh { mesh: None, .. } => [None, None, None],
+    };
+    [a, b, c].into_iter().flatten()
+}
+
+/// Adds `geometry` at `at` (in the entity's frame) to `e`, its [`solids`] as primitives:
+/// a mesh as a `ModelPrimitive` carrying its binary STL.
+pub fn add_shape(e: &mut SceneEntity, at: &Isometry3<f64>, geometry: &Geometry, rgba: [f32; 4]) {
+    let c = Some(color(rgba));
+    for solid in solids(at, geometry) {
+        match solid {
+            Solid::Cube(at, size) => {
+                e.cubes.push(CubePrimitive { pose: Some(pose(&at)), size: Some(vector(&size)), color: c })
+            }
+            Solid::Sphere(at, d) => e.spheres.push(SpherePrimitive {
+                pose: Some(pose(&at)),
+                size: Some(Vector3 { x: d, y: d, z: d }),
+                color: c,
+            }),
+            Solid::Cylinder(at, d, length) => e.cylinders.push(CylinderPrimitive {
+                pose: Some(pose(&at)),
+                size: Some(Vector3 { x: d, y: d, z: length }),
                 bottom_scale: 1.0,
                 top_scale: 1.0,
                 color: c,
-            });
-            if let Geometry::Capsule { .. } = geometry {
-                for end in [-0.5, 0.5] {
-                    e.spheres.push(sphere(&(at * nalgebra::Translation3::new(0.0, 0.0, end * length)), *radius));
-                }
-            }
+            }),
+            Solid::Mesh(at, mesh) => e.models.push(ModelPrimitive {
+                pose: Some(pose(&at)),
+                scale: Some(Vector3 { x: 1.0, y: 1.0, z: 1.0 }),
+                color: c,
+                override_color: true,
+                url: String::new(),
+                media_type: "model/stl".into(),
+                data: mesh.stl(),
+            }),
         }
-        Geometry::Mesh { mesh: Some(mesh), .. } => e.models.push(ModelPrimitive {
-            pose: p,
-            scale: Some(Vector3 { x: 1.0, y: 1.0, z: 1.0 }),
-            color: c,
-            override_color: true,
-            url: String::new(),
-            media_type: "model/stl".into(),
-            data: mesh.stl(),
-        }),
-        Geometry::Mesh { mesh: None, .. } => {}
     }
 }
 

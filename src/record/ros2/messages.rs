@@ -112,13 +112,13 @@ pub struct Marker<'a> {
     /// Colour, 0–1 each.
     pub rgba: [f32; 4],
     /// The points of a line strip or a triangle list (m; empty otherwise).
-    pub points: &'a [Vector3<f64>],
+    pub points: Vec<Vector3<f64>>,
 }
 
 impl<'a> Marker<'a> {
     /// A marker in `world` that stays where it is drawn.
     pub fn in_world(ns: &'a str, id: i32, kind: MarkerKind, pose: Isometry3<f64>, scale: Vector3<f64>) -> Self {
-        Self { frame: "world", frame_locked: false, ns, id, kind, pose, scale, rgba: [1.0; 4], points: &[] }
+        Self { frame: "world", frame_locked: false, ns, id, kind, pose, scale, rgba: [1.0; 4], points: Vec::new() }
     }
 }
 
@@ -159,7 +159,7 @@ fn marker(c: &mut Cdr, ns: u64, m: &Marker, action: i32) {
     time(c, 0); // lifetime: forever
     c.u8(u8::from(m.frame_locked));
     c.count(m.points.len());
-    for p in m.points {
+    for p in &m.points {
         vector(c, p);
     }
     c.count(0); // colors
@@ -204,7 +204,7 @@ mod tests {
             },
             Marker {
                 rgba: [0.2, 0.6, 1.0, 1.0],
-                points: &points,
+                points: points.to_vec(),
                 ..Marker::in_world(
                     "path",
                     0,

@@ -31,7 +31,7 @@ pub use bag::{BagWriter, Durability, Topic};
 pub use schemas::{definition, schema_name, type_hash};
 
 use super::cdr::string_message;
-use super::convert::nanos;
+use super::convert::{Solid, nanos, solids};
 use super::format::{
     CLOCK_TOPIC, CONTACT_WRENCH_TOPIC, HAND_PATH_TOPIC, JOINT_COMMANDS_TOPIC, JOINT_STATES_TOPIC,
     MESH_ATTACHMENT_PREFIX, ROBOT_DESCRIPTION_TOPIC, ROBOT_TOPIC, SCENE_TOPIC, TF_STATIC_TOPIC, TF_TOPIC,
@@ -41,7 +41,6 @@ use super::hand::PathCadence;
 use super::reader::bag_file;
 use super::recorded::RecordedEpisode;
 use crate::error::Result;
-use crate::model::{Geometry, Visual};
 use messages::{Marker, MarkerKind, Transform};
 use nalgebra::{Isometry3, Vector3};
 use std::path::{Path, PathBuf};
@@ -136,7 +135,7 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
             if cadence.step(&mut path, || hand) {
                 let strip = Marker {
                     rgba: [0.2, 0.6, 1.0, 1.0],
-                    points: &path,
+                    points: path.clone(),
                     ..Marker::in_world(
                         "path",
                         0,
@@ -157,36 +156,38 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
     Ok(Ros2Bag { dir, file, messages })
 }
 
-/// The scene's solids as markers in `world` (meshes, which the foxglove profile draws
-/// from the recording, are left out), and with a `tolerance` (m) a translucent sphere of
-/// that radius around the `target` or `goal` (namespace `tolerance`).
+/// The scene's solids ([`solids`]) as markers in `world`, and with a `tolerance` (m) a
+/// translucent sphere of that radius around the `target` or `goal` (namespace
+/// `tolerance`).
 fn scene_markers(ns: u64, shapes: &[super::recorded::Shape], tolerance: Option<f64>) -> Vec<u8> {
-    let mut markers: Vec<Marker> = shapes
-        .iter()
-        .enumerate()
-        .filter_map(|(i, s)| {
-            let (kind, scale) = match &s.geometry {
-                Geometry::Box { half_extents } => (MarkerKind::Cube, 2.0 * half_extents),
-                Geometry::Sphere { radius } => (MarkerKind::Sphere, Vector3::repeat(2.0 * radius)),
-                Geometry::Cylinder { radius, length } => {
-                    (MarkerKind::Cylinder, Vector3::new(2.0 * radius, 2.0 * radius, *length))
-                }
-                Geometry::Capsule { radius, length } => {
-                    (MarkerKind::Cylinder, Vector3::new(2.0 * radius, 2.0 * radius, length + 2.0 * radius))
-                }
-                _ => return None,
-            };
-            Some(Marker { rgba: s.rgba, ..Marker::in_world("scene", i as i32, kind, s.pose, scale) })
-        })
-        .collect();
+    let mut markers = Vec::new();
+    for s in shapes {
+        for solid in solids(&s.pose, &s.geometry) {
+            markers.push(solid_marker("world", false, "scene", markers.len() as i32, &solid, s.rgba));
+        }
+    }
     let aim = shapes.iter().find(|s| s.id == "target" || s.id == "goal");
     if let (Some(aim), Some(radius)) = (aim, tolerance) {
-        let diameter = Vector3::repeat(2.0 * radius);
-        let sphere =
-            Marker::in_world("tolerance", 0, MarkerKind::Sphere, Isometry3::from(aim.pose.translation), diameter);
-        markers.push(Marker { rgba: [0.2, 0.8, 0.2, 0.25], ..sphere });
+        let sphere = Solid::Sphere(Isometry3::from(aim.pose.translation), 2.0 * radius);
+        markers.push(solid_marker("world", false, "tolerance", 0, &sphere, [0.2, 0.8, 0.2, 0.25]));
     }
     messages::marker_array(ns, Some("scene"), &markers)
+}
+
+/// The marker that draws `solid` in `frame` (locked to it or not): a mesh as a triangle
+/// list of its triangles' corners.
+fn solid_marker<'a>(frame: &'a str, locked: bool, ns: &'a str, id: i32, solid: &Solid, rgba: [f32; 4]) -> Marker<'a> {
+    let (kind, pose, scale, points) = match *solid {
+        Solid::Cube(pose, size) => (MarkerKind::Cube, pose, size, Vec::new()),
+        Solid::Sphere(pose, d) => (MarkerKind::Sphere, pose, Vector3::repeat(d), Vec::new()),
+        Solid::Cylinder(pose, d, length) => (MarkerKind::Cylinder, pose, Vector3::new(d, d, length), Vec::new()),
+        Solid::Mesh(pose, mesh) => {
+            let corners =
+                mesh.triangles.iter().flat_map(|t| t.map(|i| Vector3::from(mesh.vertices[i as usize].map(f64::from))));
+            (MarkerKind::TriangleList, pose, Vector3::repeat(1.0), corners.collect())
+        }
+    };
+    Marker { frame, frame_locked: locked, ns, id, kind, pose, scale, rgba, points }
 }
 
 /// Turns the closed recording `mcap` into the bag directory beside it
@@ -211,55 +212,16 @@ pub fn convert_in_place(mcap: &Path) -> Result<PathBuf> {
     Ok(bag.dir)
 }
 
-/// The robot's visuals at t = 0: one marker per visual in its link's frame, locked to it
-/// (so `/tf` moves it): boxes, spheres and cylinders as themselves, a capsule as a
-/// cylinder and two spheres, a mesh as a triangle list of its (scaled) triangles.
+/// The robot's visuals at t = 0: a marker per solid of each visual ([`solids`]) in its
+/// link's frame and locked to it, so `/tf` moves it.
 fn robot_markers(model: &crate::RobotModel) -> Vec<u8> {
-    let visuals: Vec<(&str, &Visual)> =
-        model.links().iter().flat_map(|l| l.visuals.iter().map(move |v| (l.name.as_str(), v))).collect();
-    // Each mesh's triangles as their corners, which the markers borrow.
-    let corners: Vec<Vec<Vector3<f64>>> = visuals
-        .iter()
-        .map(|(_, v)| match &v.geometry {
-            Geometry::Mesh { mesh: Some(mesh), .. } => mesh
-                .triangles
-                .iter()
-                .flat_map(|t| t.map(|i| Vector3::from(mesh.vertices[i as usize].map(f64::from))))
-                .collect(),
-            _ => Vec::new(),
-        })
-        .collect();
     let mut markers = Vec::new();
-    for ((link, v), points) in visuals.iter().zip(&corners) {
-        let solid = |kind, pose, scale| Marker {
-            frame: link,
-            frame_locked: true,
-            rgba: v.rgba,
-            ..Marker::in_world("robot", 0, kind, pose, scale)
-        };
-        match &v.geometry {
-            Geometry::Box { half_extents } => markers.push(solid(MarkerKind::Cube, v.origin, 2.0 * half_extents)),
-            Geometry::Sphere { radius } => {
-                markers.push(solid(MarkerKind::Sphere, v.origin, Vector3::repeat(2.0 * radius)))
+    for link in model.links() {
+        for v in &link.visuals {
+            for solid in solids(&v.origin, &v.geometry) {
+                markers.push(solid_marker(&link.name, true, "robot", markers.len() as i32, &solid, v.rgba));
             }
-            Geometry::Cylinder { radius, length } => {
-                markers.push(solid(MarkerKind::Cylinder, v.origin, Vector3::new(2.0 * radius, 2.0 * radius, *length)))
-            }
-            Geometry::Capsule { radius, length } => {
-                markers.push(solid(MarkerKind::Cylinder, v.origin, Vector3::new(2.0 * radius, 2.0 * radius, *length)));
-                for end in [-0.5, 0.5] {
-                    let cap = v.origin * nalgebra::Translation3::new(0.0, 0.0, end * length);
-                    markers.push(solid(MarkerKind::Sphere, cap, Vector3::repeat(2.0 * radius)));
-                }
-            }
-            Geometry::Mesh { mesh: Some(_), .. } => {
-                markers.push(Marker { points, ..solid(MarkerKind::TriangleList, v.origin, Vector3::repeat(1.0)) })
-            }
-            Geometry::Mesh { mesh: None, .. } => {}
         }
-    }
-    for (id, m) in markers.iter_mut().enumerate() {
-        m.id = id as i32;
     }
     messages::marker_array(0, Some("robot"), &markers)
 }
