@@ -53,9 +53,9 @@ fn plot_and_snapshot_write_pngs_of_the_stated_size_with_the_scene_in_them() {
     let episode = RecordedEpisode::load(&file).unwrap();
     assert_eq!(episode.rewards.len() + 1, episode.joints.len(), "one /reward per step after reset");
     assert_eq!(episode.reward_names, ["distance", "collision", "control_effort", "success"]);
-    assert_eq!(episode.header["task_error_unit"], "m");
+    assert_eq!(episode.header()["task_error_unit"], "m");
     // The recorded error is the task's: it ends below the tolerance on a success.
-    let tolerance: f64 = episode.header["task.tolerance"].parse().unwrap();
+    let tolerance: f64 = episode.header()["task.tolerance"].parse().unwrap();
     assert!(episode.rewards.last().unwrap().error < tolerance);
     assert!(episode.rewards[0].error > tolerance);
 

@@ -40,7 +40,7 @@ fn canvas<'a>(out: &'a Path, size: (u32, u32), title: &str) -> Result<DrawingAre
 
 /// "task · controller · seed N" from a recording's header.
 fn episode_title(episode: &RecordedEpisode) -> String {
-    let get = |key: &str| episode.header.get(key).map_or("?", String::as_str);
+    let get = |key: &str| episode.header().get(key).map_or("?", String::as_str);
     format!("{} · {} · seed {}", get("task"), get("controller"), get("seed"))
 }
 

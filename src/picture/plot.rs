@@ -52,8 +52,8 @@ fn seconds(ns: u64) -> f64 {
 }
 
 fn error_panel(area: &Area, e: &RecordedEpisode, t_end: f64) -> std::result::Result<(), Box<dyn std::error::Error>> {
-    let unit = e.header.get("task_error_unit").map_or("", String::as_str);
-    let tolerance: Option<f64> = e.header.get("task.tolerance").and_then(|t| t.parse().ok());
+    let unit = e.header().get("task_error_unit").map_or("", String::as_str);
+    let tolerance: Option<f64> = e.header().get("task.tolerance").and_then(|t| t.parse().ok());
     let y = span(e.rewards.iter().map(|r| r.error).chain(tolerance).chain([0.0]));
     let mut chart = ChartBuilder::on(area)
         .caption(format!("task error ({unit}) and success tolerance"), ("sans-serif", 20))

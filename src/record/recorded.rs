@@ -48,9 +48,8 @@ pub struct RecordedEpisode {
     pub model: RobotModel,
     /// The attachments it was built from: the URDF and the meshes.
     pub robot: super::RobotAttachments,
-    /// The `reachlab` header metadata (empty if the file has none).
-    pub header: BTreeMap<String, String>,
-    /// Every metadata record by name (the header, `episode_summary`, …).
+    /// Every metadata record by name: the header ([`RecordedEpisode::header`]),
+    /// `episode_summary`, ….
     pub metadata: BTreeMap<String, BTreeMap<String, String>>,
     /// Every `/joint_states` message (the first is the state after reset).
     pub joints: Vec<JointSample>,
@@ -94,14 +93,12 @@ impl RecordedEpisode {
                 .into(),
             ));
         }
-        let header = info.header().cloned().unwrap_or_default();
-        let metadata = info.metadata;
         let data = read_topics(path, &[JOINT_STATES_TOPIC, REWARD_TOPIC, SCENE_TOPIC, CONTACTS_TOPIC, LOG_TOPIC])?;
         let [joint_messages, reward_messages, scene_messages, contact_messages, log_messages]: [Vec<_>; 5] =
             data.messages.try_into().unwrap_or_default();
         let joints = decode_joint_samples(path, joint_messages)?;
         let robot = super::RobotAttachments { urdf: data.urdf, meshes: data.meshes };
-        let model = attached_model(path, &robot, &header)?;
+        let model = attached_model(path, &robot, info.header().unwrap_or(&BTreeMap::new()))?;
         let mut reward_names = Vec::new();
         let mut rewards = Vec::new();
         for (ns, data) in reward_messages {
@@ -128,7 +125,13 @@ impl RecordedEpisode {
             let warning = line.level >= foxglove::messages::log::Level::Warning as i32;
             log.push(LogLine { time_s: ns as f64 * 1e-9, warning, message: line.message });
         }
-        Ok(Self { model, robot, header, metadata, joints, reward_names, rewards, scene, contacts, log })
+        Ok(Self { model, robot, metadata: info.metadata, joints, reward_names, rewards, scene, contacts, log })
+    }
+
+    /// The `reachlab` header metadata (empty if the file has none).
+    pub fn header(&self) -> &BTreeMap<String, String> {
+        static NONE: BTreeMap<String, String> = BTreeMap::new();
+        self.metadata.get(super::format::HEADER_METADATA).unwrap_or(&NONE)
     }
 
     /// The recorded joint state in force at time `t` (s): the last one at or before it.

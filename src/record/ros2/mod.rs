@@ -96,7 +96,7 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
 
     let (mut scene, mut contacts) = (episode.scene.iter().peekable(), episode.contacts.iter().peekable());
     // The task's tolerance (m) around its target or goal, if it has one.
-    let tolerance = episode.header.get("task.tolerance").and_then(|t| t.parse::<f64>().ok()).filter(|t| *t > 0.0);
+    let tolerance = episode.header().get("task.tolerance").and_then(|t| t.parse::<f64>().ok()).filter(|t| *t > 0.0);
     // The scene and contacts published up to `until` (ns), in time order with the states.
     let mut publish_until = |bag: &mut BagWriter, until: u64| -> Result<()> {
         while let Some((t, shapes)) = scene.next_if(|(t, _)| nanos(*t) <= until) {

@@ -83,7 +83,7 @@ pub fn export_rrd(recording: &Path, out: &Path, options: &RrdOptions) -> Result<
     crate::files::create_parent(out)?;
     let partial = partial_path(out);
     let failed = |why: String| Error::Recording { path: out.to_path_buf(), why };
-    let task = episode.header.get("task").map_or("episode", String::as_str);
+    let task = episode.header().get("task").map_or("episode", String::as_str);
     let application = ::rerun::ApplicationId::new_or_unknown(format!("reachlab_{task}"));
     let rec = ::rerun::RecordingStreamBuilder::new(application)
         .with_blueprint(blueprint::layout(options.playback_speed))

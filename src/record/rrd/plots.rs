@@ -37,7 +37,7 @@ impl Plots {
             position.push(p);
             velocity.push(v);
         }
-        let unit = episode.header.get("task_error_unit").map_or("", String::as_str);
+        let unit = episode.header().get("task_error_unit").map_or("", String::as_str);
         let error_name = if unit.is_empty() { "task error".to_string() } else { format!("task error ({unit})") };
         rec.log_static("plots/task/error", &SeriesLines::new().with_names([error_name]))?;
         for name in &episode.reward_names {
