@@ -49,8 +49,7 @@ pub struct BenchArgs {
 impl BenchArgs {
     /// `config` with the `--sim` settings applied.
     fn overlay(&self, config: SimConfig) -> Result<SimConfig> {
-        let given = self.sim.iter().map(|s| super::settings::parse_sim_setting(s)).collect::<Result<_>>()?;
-        config.with_settings(&given)
+        config.with_settings(&super::settings::assignments("--sim", "hull_vertices=0", &self.sim)?)
     }
 }
 

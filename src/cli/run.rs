@@ -1,7 +1,7 @@
 //! `reachlab run`: seeded episodes, a table, a summary, one MCAP file per episode.
 
 use super::progress::Progress;
-use super::settings::{PhysicsArgs, RobotArgs, RunFile, RunSettings, load_robot, parse_param, parse_task_param};
+use super::settings::{PhysicsArgs, RobotArgs, RunFile, RunSettings, assignments, load_robot};
 use clap::Args;
 use reachlab::controllers::{Controller, MinJerk, make_controller};
 use reachlab::engine::{Engine, EpisodeMetrics, Recorder};
@@ -79,14 +79,8 @@ impl RunArgs {
         if let Some(v) = &self.controller {
             s.controller = v.clone();
         }
-        for p in &self.params {
-            let (name, value) = parse_param(p)?;
-            s.params.insert(name, value);
-        }
-        for p in &self.task_params {
-            let (name, value) = parse_task_param(p)?;
-            s.task_params.insert(name, value);
-        }
+        s.params.extend(assignments("--param", "gain=10", &self.params)?);
+        s.task_params.extend(assignments("--task-param", "time_limit=8", &self.task_params)?);
         s.episodes = super::settings::checked_episodes(self.episodes.unwrap_or(s.episodes))?;
         s.seed = self.seed.unwrap_or(s.seed);
         if let Some(v) = &self.out {

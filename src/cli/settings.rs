@@ -357,34 +357,21 @@ pub fn load_robot(choice: &RobotChoice) -> Result<RobotModel> {
     Ok(model)
 }
 
-/// `--param NAME=VALUE`: a controller parameter, the value as JSON text (a number,
-/// `true`), which the controller checks ([`Controller::set_params`](reachlab::controllers::Controller::set_params)).
-pub fn parse_param(text: &str) -> Result<(String, String)> {
-    let (name, value) = split_assignment("--param", text, "gain=10")?;
-    Ok((name, value.to_string()))
-}
-
-/// `--sim NAME=VALUE`: a simulator setting by its `SimConfig` field name, the value as
-/// text, which `SimConfig::with_settings` checks.
-pub fn parse_sim_setting(text: &str) -> Result<(String, String)> {
-    let (name, value) = split_assignment("--sim", text, "hull_vertices=0")?;
-    Ok((name, value.to_string()))
-}
-
-/// `--task-param NAME=VALUE`: the name and the value as JSON text (a number, `true`, a
-/// list `[0.4,0.1,0.3]`; a bare word is a string), which the task checks when it is built.
-pub fn parse_task_param(text: &str) -> Result<(String, String)> {
-    let (name, value) = split_assignment("--task-param", text, "time_limit=8")?;
-    Ok((name, value.to_string()))
-}
-
-/// `NAME=VALUE` given to `flag`, trimmed; `example` shows the form in the error.
-fn split_assignment<'a>(flag: &str, text: &'a str, example: &str) -> Result<(String, &'a str)> {
-    let (name, value) = text.split_once('=').ok_or_else(|| Error::InvalidValue {
-        what: format!("{flag} '{text}'"),
-        why: format!("expected NAME=VALUE, for example {example}"),
-    })?;
-    Ok((name.trim().to_string(), value.trim()))
+/// The `NAME=VALUE` arguments given to `flag` (`--param`, `--task-param`, `--sim`), by
+/// name, each value as text (JSON for parameters and settings: `10`, `true`,
+/// `[0.4,0.1,0.3]`), which the controller, task or `SimConfig` checks; `example` shows
+/// the form in the error for an argument without `=`.
+pub fn assignments(flag: &str, example: &str, given: &[String]) -> Result<BTreeMap<String, String>> {
+    given
+        .iter()
+        .map(|text| {
+            let (name, value) = text.split_once('=').ok_or_else(|| Error::InvalidValue {
+                what: format!("{flag} '{text}'"),
+                why: format!("expected NAME=VALUE, for example {example}"),
+            })?;
+            Ok((name.trim().to_string(), value.trim().to_string()))
+        })
+        .collect()
 }
 
 /// TOML values by name as JSON text, as the settings parsers take them.
