@@ -726,6 +726,7 @@ fn controller_parameters_are_typed_and_set_through_one_path() {
         let c = make_controller(name, &model).unwrap();
         assert!(!c.params().is_empty(), "{name} lists no parameters");
         let mut names: Vec<_> = c.params().iter().map(|p| p.name).collect();
+        names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), c.params().len(), "{name}: a parameter listed twice");
     }
