@@ -19,6 +19,25 @@ use rapier3d::glamx::Vec3;
 pub const MIN_TCP_OFFSET: f64 = 0.005;
 
 impl RobotModel {
+    /// How far the hand's collision geometry reaches below the hand frame at `q` (m,
+    /// world −z, ≥ 0 when any of it hangs lower than the frame's origin): the body the
+    /// hand frame is fixed to, and every link below that body (fingers included), each
+    /// shape's lowest point taken from its support map. `None` when none of them has
+    /// collision geometry.
+    pub fn hand_depth(&self, q: &[f64]) -> Result<Option<f64>> {
+        let hand = self.roles().hand;
+        let poses = self.link_poses(q)?;
+        let links = self.links();
+        // The hand's body: from the hand frame up to the child of the first moving joint.
+        let body = self
+            .ancestors(hand)
+            .find(|l| links[l.0].parent_joint.is_none_or(|j| self.joints()[j].dof.is_some()))
+            .unwrap_or(hand);
+        let lowest = -extent(self, &poses, body, &-Vector3::z());
+        let depth = poses.get(hand).translation.z - lowest;
+        Ok(depth.is_finite().then_some(depth))
+    }
+
     /// The approach axis of `frame` (a unit ±x, ±y or ±z of that frame): the frame's axis
     /// nearest the direction from the last moving joint above it to its origin, the way
     /// the wrist points. `None` when the frame's origin sits on that joint or no joint
@@ -43,6 +62,25 @@ impl RobotModel {
         axis[k] = -wrist[k].signum(); // the wrist lies behind the frame
         Ok(Some(axis))
     }
+}
+
+/// The farthest any collision shape of `root` or of a link below it reaches along the
+/// world direction `along` (a unit vector) at `poses`: max over shapes of p · `along`,
+/// p the shape's support point (m); −∞ when none of them has a support map.
+fn extent(model: &RobotModel, poses: &LinkPoses, root: LinkId, along: &Vector3<f64>) -> f64 {
+    let a = Vec3::new(along.x as f32, along.y as f32, along.z as f32);
+    let mut reach = f64::NEG_INFINITY;
+    let below = |l: usize| model.ancestors(LinkId(l)).any(|a| a == root);
+    for (l, link) in model.links().iter().enumerate().filter(|(l, _)| below(*l)) {
+        for (pose, geometry) in &link.collisions {
+            let Some((shape, frame)) = geometry.shape(super::DEFAULT_HULL_VERTICES) else { continue };
+            let Some(support) = shape.as_support_map() else { continue };
+            let world = pose32(&(poses.get(LinkId(l)) * pose)) * frame;
+            let p = world.transform_point(support.local_support_point(world.inverse_transform_vector(a)));
+            reach = reach.max(f64::from(p.dot(a)));
+        }
+    }
+    reach
 }
 
 /// MJCF sites that mark a tool centre point, by the end of their name (robosuite's
@@ -81,22 +119,9 @@ pub(crate) fn infer(model: &RobotModel, hand: LinkId) -> Result<Option<[f64; 3]>
         return Ok(Some(offset));
     }
     let Some(axis) = model.approach_axis(hand)? else { return Ok(None) };
-    let links = model.links();
     let hand_pose = poses.get(hand);
-    // The hand and every link below it.
-    let below = |l: usize| model.ancestors(LinkId(l)).any(|a| a == hand);
-    let a = Vec3::new(axis.x as f32, axis.y as f32, axis.z as f32);
-    let mut reach = f64::NEG_INFINITY;
-    for (l, link) in links.iter().enumerate().filter(|(l, _)| below(*l)) {
-        for (pose, geometry) in &link.collisions {
-            let Some((shape, frame)) = geometry.shape(super::DEFAULT_HULL_VERTICES) else { continue };
-            let Some(support) = shape.as_support_map() else { continue };
-            // The shape's pose in the hand frame; its farthest point along the axis.
-            let in_hand = pose32(&(hand_pose.inverse() * poses.get(LinkId(l)) * pose)) * frame;
-            let p = in_hand.transform_point(support.local_support_point(in_hand.inverse_transform_vector(a)));
-            reach = reach.max(f64::from(p.dot(a)));
-        }
-    }
+    let along = hand_pose.rotation * axis;
+    let reach = extent(model, &poses, hand, &along) - hand_pose.translation.vector.dot(&along);
     if reach < MIN_TCP_OFFSET {
         return Ok(None);
     }
