@@ -550,3 +550,35 @@ fn the_small_and_the_slow_arm_clear_the_wall_and_the_falling_ball() {
     let rate = success_rate(&ur10, "unreachable", "dls", &seeds, None);
     assert!(rate >= 0.9, "ur10: unreachable with dls {rate}");
 }
+
+/// The Kinova's push: its open fingers hang 10 cm below its hand frame at rest, so at the
+/// humanoid's 4.5 cm pushing height a finger tip scraped the table (317 of 400 steps, up
+/// to 127 N), and its 0.63 rad/s joints move the hand at a third of the humanoid's speed
+/// over a reach 1.26 times as long. The hand frame now pushes high enough that the
+/// fingers clear the table by 1 cm (`hand_clearance`), and its deadlines stretch by its
+/// pace (3, the cap): push 0 → 100 % with pinv on seeds 0–19 and 100–119. Recordings made
+/// before either replay with the humanoid's height and seconds.
+#[test]
+fn the_kinova_pushes_with_its_fingers_clear_of_the_table_in_its_own_time() {
+    let Some((dir, _)) = corpus() else { return };
+    let kinova = load_robot(&dir, &format!("{}/assets/robots/kinova.toml", env!("CARGO_MANIFEST_DIR")), None);
+    let humanoid = RobotModel::humanoid().unwrap();
+    let depth = |m: &RobotModel| m.hand_depth(&m.roles().rest).unwrap().unwrap();
+    assert!((0.09..0.12).contains(&depth(&kinova)), "the Kinova's fingers hang {} m below", depth(&kinova));
+    assert!(depth(&humanoid) < 0.05, "the humanoid's hand hangs {} m below", depth(&humanoid));
+    let pace = |m: &RobotModel| reachlab::tasks::Workspace::of(m).unwrap().pace;
+    assert_eq!((pace(&humanoid), pace(&kinova)), (1.0, reachlab::model::MAX_PACE));
+    let limit = |m: &RobotModel, params: &[(&str, &str)]| {
+        let params = params.iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+        reachlab::tasks::make_task_with("push", m, &params).unwrap().time_limit()
+    };
+    assert_eq!((limit(&humanoid, &[]), limit(&kinova, &[]), limit(&kinova, &[("paced", "false")])), (8.0, 24.0, 8.0));
+    let seeds: Vec<u64> = (100..106).collect();
+    let rate = success_rate(&kinova, "push", "pinv", &seeds, None);
+    assert!(rate >= 0.9, "the Kinova pushes {rate} with pinv");
+    for (task, field, old) in
+        [("push", "hand_clearance", "null"), ("push", "paced", "false"), ("reach", "paced", "false")]
+    {
+        assert_eq!(recorded_default(task, field).as_deref(), Some(old), "{task}.{field}");
+    }
+}

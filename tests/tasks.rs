@@ -200,11 +200,15 @@ fn the_ball_falls_and_the_cube_moves_in_the_simulation() {
 
 /// The farthest a link was from the scene (m, from parry) after a step that reported a
 /// robot–scene contact, over seeds 0–9 of `task` under `dls` (without its reference
-/// limit, and `push` with its reference jumping from point to point: the drivers the
-/// figures below were measured with; this checks the contacts, not the law or the task).
+/// limit, and `push` with its reference jumping from point to point at the hand frame's
+/// fixed height: the drivers the figures below were measured with; this checks the
+/// contacts, not the law or the task).
 fn farthest_reported_touch(task: &str, config: SimConfig) -> f64 {
     let model = RobotModel::humanoid().unwrap();
-    let unsmoothed = std::collections::BTreeMap::from([("aim_frequency".to_string(), "0".to_string())]);
+    let unsmoothed = std::collections::BTreeMap::from([
+        ("aim_frequency".to_string(), "0".to_string()),
+        ("hand_clearance".to_string(), "null".to_string()),
+    ]);
     let params = if task == "push" { unsmoothed } else { Default::default() };
     let mut engine = Engine::new(&model, make_task_with(task, &model, &params).unwrap(), config).unwrap();
     let mut c = make_controller("dls", &model).unwrap();

@@ -5,7 +5,7 @@
 use super::settings::{PhysicsArgs, RobotArgs};
 use reachlab::controllers::{CONTROLLERS, make_controller};
 use reachlab::gym::{ActionMode, ENVS, Env, EnvConfig};
-use reachlab::model::Geometry;
+use reachlab::model::{Geometry, Workspace};
 use reachlab::sim::{PairClass, Sim, SimConfig};
 use reachlab::tasks::{TASKS, make_task};
 use reachlab::{Result, RobotModel};
@@ -80,6 +80,13 @@ fn list_robot(args: &ListArgs) -> Result<()> {
     for line in model.profile().to_toml().lines() {
         out!("{line}");
     }
+    let ws = Workspace::of(&model)?;
+    out!("");
+    out!(
+        "# tasks on it: lengths × {:.3} (its reach over the humanoid's), deadlines × {:.2} (its pace)",
+        ws.scale,
+        ws.pace
+    );
     let cap = config.hull_vertices as usize;
     out!("");
     out!(

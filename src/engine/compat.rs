@@ -38,6 +38,7 @@ pub fn sim_config() -> SimConfig {
 /// recordings ran with: (task, field, JSON value).
 pub const TASK_SETTINGS: &[(&str, &str, &str)] = &[
     ("push", "aim_frequency", "0.0"),
+    ("push", "hand_clearance", "null"),
     ("reach", "reachable_targets", "false"),
     ("reach_pose", "reachable_targets", "false"),
     ("reach_gaze", "reachable_targets", "false"),
@@ -55,6 +56,18 @@ pub const TASK_SETTINGS: &[(&str, &str, &str)] = &[
     ("slide", "control_filter", "0.1"),
     ("slide", "hold_orientation", "false"),
     ("track", "table_clearance", "null"),
+    ("reach", "paced", "false"),
+    ("reach_pose", "paced", "false"),
+    ("reach_gaze", "paced", "false"),
+    ("singular_start", "paced", "false"),
+    ("obstacle_wall", "paced", "false"),
+    ("obstacle_pole", "paced", "false"),
+    ("obstacle_window", "paced", "false"),
+    ("obstacle_moving", "paced", "false"),
+    ("press", "paced", "false"),
+    ("slide", "paced", "false"),
+    ("push", "paced", "false"),
+    ("unreachable", "paced", "false"),
 ];
 
 /// Controller parameters added after recordings were made without them, with the value

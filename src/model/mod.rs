@@ -33,7 +33,7 @@ pub use package::{PACKAGE_PATH_VARS, resolve as resolve_mesh_path};
 pub use profile::{Base, DEFAULT_ACCELERATION, GazeRole, RobotProfile, Roles, TCP_FRAME};
 pub use repair::{DEFAULT_EFFORT, DEFAULT_VELOCITY, MIN_GYRATION, MIN_MASS, Repair};
 pub use urdf::{UrdfOptions, mesh_key};
-pub use workspace::{TABLE_TOP, Workspace};
+pub use workspace::{MAX_PACE, TABLE_TOP, Workspace};
 
 use crate::error::{Error, Result, join_names};
 use nalgebra::{Isometry3, Unit, Vector3};

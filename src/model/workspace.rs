@@ -39,7 +39,16 @@ pub struct Workspace {
     /// Where the humanoid's hand rests, mapped onto this robot (m, world): the middle of
     /// its tasks' workspace, where an inferred rest posture puts the hand.
     pub rest_hand: Vector3<f64>,
+    /// How much longer this robot takes to move its hand across its tasks than the
+    /// humanoid across its own (dimensionless, ≥ 1): `scale` × the humanoid's hand speed
+    /// at rest over this robot's (each the median over directions of the fastest hand
+    /// motion within the joints' velocity limits), at least 1, at most [`MAX_PACE`].
+    /// Deadlines are stretched by it ([`Workspace::deadline`]); 1 for the humanoid.
+    pub pace: f64,
 }
+
+/// The longest a robot's deadlines are stretched ([`Workspace::pace`]).
+pub const MAX_PACE: f64 = 3.0;
 
 impl Workspace {
     /// The map for `model` (see [`Workspace`]).
@@ -47,7 +56,7 @@ impl Workspace {
         let humanoid = humanoid_measure()?;
         let from = Vector3::new(humanoid.shoulder.x, humanoid.shoulder.y, TABLE_TOP);
         if model.urdf() == HUMANOID_URDF && *model.profile() == RobotProfile::humanoid() {
-            return Ok(Self { identity: true, scale: 1.0, from, to: from, rest_hand: humanoid.hand });
+            return Ok(Self { identity: true, scale: 1.0, from, to: from, rest_hand: humanoid.hand, pace: 1.0 });
         }
         let robot = Measure::of(model)?;
         let scale = if robot.reach > 1e-3 { robot.reach / humanoid.reach } else { 1.0 };
@@ -56,7 +65,9 @@ impl Workspace {
             table = table.max(model.roles().base.translation.z);
         }
         let to = Vector3::new(robot.shoulder.x, robot.shoulder.y, table);
-        Ok(Self { identity: false, scale, from, to, rest_hand: to + scale * (humanoid.hand - from) })
+        let pace =
+            if robot.speed > 0.0 { (scale * humanoid.speed / robot.speed).clamp(1.0, MAX_PACE) } else { MAX_PACE };
+        Ok(Self { identity: false, scale, from, to, rest_hand: to + scale * (humanoid.hand - from), pace })
     }
 
     /// A point of the humanoid's tasks on this robot (m, world).
@@ -67,6 +78,11 @@ impl Workspace {
     /// A height of the humanoid's tasks on this robot (m, world z).
     pub fn height(&self, z: f64) -> f64 {
         if self.identity { z } else { self.to.z + self.scale * (z - self.from.z) }
+    }
+
+    /// A deadline (s) of the humanoid's tasks on this robot: `t` × [`Workspace::pace`].
+    pub fn deadline(&self, t: f64) -> f64 {
+        t * self.pace
     }
 
     /// A length (m) of the humanoid's tasks on this robot.
@@ -102,12 +118,17 @@ fn stands_on_its_base(model: &RobotModel) -> Result<bool> {
     Ok(axis.z.abs() > 25f64.to_radians().cos())
 }
 
-/// A robot's shoulder and hand at rest (m, world) and its reach (m).
+/// Hand directions [`Measure::speed`] is taken over.
+const SPEED_DIRECTIONS: usize = 64;
+
+/// A robot's shoulder and hand at rest (m, world), its reach (m) and its hand speed at
+/// rest (m/s).
 #[derive(Debug, Clone, Copy)]
 struct Measure {
     shoulder: Vector3<f64>,
     hand: Vector3<f64>,
     reach: f64,
+    speed: f64,
 }
 
 impl Measure {
@@ -132,8 +153,40 @@ impl Measure {
             model.forward_kinematics(&q, &mut poses)?;
             reach = reach.max((poses.get(roles.hand).translation.vector - shoulder).norm());
         }
-        Ok(Self { shoulder, hand, reach })
+        Ok(Self { shoulder, hand, reach, speed: hand_speed(model)? })
     }
+}
+
+/// How fast the arm moves its hand from rest (m/s): over [`SPEED_DIRECTIONS`] unit
+/// directions d spread evenly on the sphere (a Fibonacci lattice), the median of the
+/// largest speed s along d with every arm joint within its velocity limit, the joint
+/// velocities being the least-norm ones, q̇ = J⁺ d s (J the hand's 3×n position
+/// Jacobian over the arm joints): s(d) = minᵢ vᵢ / |(J⁺ d)ᵢ|. Infinite when no arm
+/// joint limits its speed; 0 when the hand cannot move at rest (J rank-deficient).
+fn hand_speed(model: &RobotModel) -> Result<f64> {
+    let roles = model.roles();
+    let full = model.jacobian(&roles.rest, roles.hand, &Vector3::zeros())?;
+    let arm: Vec<usize> = (0..model.dof()).filter(|&i| roles.arm[i]).collect();
+    let j = nalgebra::DMatrix::from_fn(3, arm.len(), |r, c| full[(r, arm[c])]);
+    let Some(inverse) = (&j * j.transpose()).try_inverse() else { return Ok(0.0) };
+    let pinv = j.transpose() * inverse;
+    let limits: Vec<f64> = model.limits().map(|l| l.velocity).collect();
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let mut speeds: Vec<f64> = (0..SPEED_DIRECTIONS)
+        .map(|k| {
+            let z = 1.0 - (2 * k + 1) as f64 / SPEED_DIRECTIONS as f64;
+            let r = (1.0 - z * z).sqrt();
+            let d = Vector3::new(r * (golden * k as f64).cos(), r * (golden * k as f64).sin(), z);
+            let qd = &pinv * d;
+            arm.iter()
+                .enumerate()
+                .filter(|&(_, &i)| limits[i] > 0.0 && limits[i].is_finite())
+                .map(|(c, &i)| limits[i] / qd[c].abs())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    Ok(speeds[SPEED_DIRECTIONS / 2])
 }
 
 /// The humanoid's [`Measure`], computed once.

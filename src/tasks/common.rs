@@ -171,6 +171,12 @@ impl Rms {
     }
 }
 
+/// A task's time limit on the robot of `workspace` (s): `time_limit`, stretched by the
+/// robot's pace when `paced` ([`Workspace::deadline`]).
+pub fn deadline(workspace: &Workspace, paced: bool, time_limit: f64) -> f64 {
+    if paced { workspace.deadline(time_limit) } else { time_limit }
+}
+
 /// `Terminated { success: true }` on success, `Truncated` at the time limit, else running.
 pub fn reach_outcome(success: bool, time: f64, time_limit: f64) -> Outcome {
     if success {

@@ -46,6 +46,9 @@ pub struct ObstacleConfig {
     pub hold_time: f64,
     /// Episode time limit (s). Default 6.
     pub time_limit: f64,
+    /// Whether `time_limit` is in the humanoid's seconds, stretched on a slower robot by
+    /// its pace ([`Workspace::pace`](crate::model::Workspace::pace)). Default true.
+    pub paced: bool,
     /// Uniform jitter of the start, target and obstacle positions (m). Default 0.04.
     pub jitter: f64,
     /// Weight of the control-effort term (s²/rad²). Default 0.001.
@@ -94,6 +97,7 @@ impl ObstacleConfig {
             tolerance: 0.02,
             hold_time: 0.25,
             time_limit: 6.0,
+            paced: true,
             jitter: 0.04,
             effort_weight: 0.001,
             start_searches: 8,
@@ -344,7 +348,7 @@ impl Task for ObstacleReach {
     }
 
     fn time_limit(&self) -> f64 {
-        self.config.time_limit
+        common::deadline(&self.workspace, self.config.paced, self.config.time_limit)
     }
 
     fn reward_terms(&self) -> &'static [&'static str] {
@@ -462,7 +466,7 @@ impl Task for ObstacleReach {
         if touching {
             Outcome::Terminated { success: false }
         } else {
-            common::reach_outcome(success, view.time, c.time_limit)
+            common::reach_outcome(success, view.time, self.time_limit())
         }
     }
 

@@ -81,6 +81,9 @@ pub struct PressConfig {
     pub hold_orientation: bool,
     /// Episode time limit (s). Default 6 (press), 7 (slide).
     pub time_limit: f64,
+    /// Whether `time_limit` is in the humanoid's seconds, stretched on a slower robot by
+    /// its pace ([`Workspace::pace`](crate::model::Workspace::pace)). Default true.
+    pub paced: bool,
 }
 
 impl PressConfig {
@@ -102,6 +105,7 @@ impl PressConfig {
             control_filter: 0.0,
             hold_orientation: true,
             time_limit: 6.0,
+            paced: true,
         }
     }
 
@@ -112,6 +116,7 @@ impl PressConfig {
             kind: Contact::Slide,
             force: [4.0, 8.0],
             time_limit: 7.0,
+            paced: true,
             force_gain: 0.00005,
             ..Self::press()
         }
@@ -249,7 +254,7 @@ impl Task for Press {
     }
 
     fn time_limit(&self) -> f64 {
-        self.config.time_limit
+        common::deadline(&self.workspace, self.config.paced, self.config.time_limit)
     }
 
     fn reward_terms(&self) -> &'static [&'static str] {
@@ -379,7 +384,7 @@ impl Task for Press {
             rewards,
             &[-(self.force - self.target_force).abs() / self.target_force, -horizontal, f64::from(u8::from(success))],
         );
-        common::reach_outcome(success, view.time, c.time_limit)
+        common::reach_outcome(success, view.time, self.time_limit())
     }
 
     fn error(&self) -> f64 {

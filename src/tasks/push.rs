@@ -26,12 +26,20 @@ pub struct PushConfig {
     pub hold_time: f64,
     /// Episode time limit (s). Default 8.
     pub time_limit: f64,
+    /// Whether `time_limit` is in the humanoid's seconds, stretched on a slower robot by
+    /// its pace ([`Workspace::pace`](crate::model::Workspace::pace)). Default true.
+    pub paced: bool,
     /// ω (1/s): the hand reference follows the point its phase aims at as a critically
     /// damped second-order system, r̈ = ω²(p − r) − 2ω ṙ, so a phase change or a re-aim
     /// at the moving cube is a smooth move, not a step that every law turns into a jump
     /// of its command. Default 8 (95 % of a step in 0.6 s); 0 = the reference jumps to
     /// the point.
     pub aim_frequency: f64,
+    /// How far above the table the hand's lowest point stays while it pushes (m), the
+    /// hand and fingers as posed at the start ([`RobotModel::hand_depth`]): the hand
+    /// frame pushes at 4.5 cm above the table, or higher by what this needs. Default
+    /// 0.01; `None` = always at 4.5 cm, whatever hangs below the hand frame.
+    pub hand_clearance: Option<f64>,
 }
 
 impl Default for PushConfig {
@@ -43,7 +51,9 @@ impl Default for PushConfig {
             tolerance: 0.03,
             hold_time: 0.25,
             time_limit: 8.0,
+            paced: true,
             aim_frequency: 8.0,
+            hand_clearance: Some(0.01),
         }
     }
 }
@@ -54,7 +64,7 @@ const STANDOFF: f64 = 0.07;
 const LEAD: f64 = 0.04;
 /// Lateral misalignment of the hand from the push line that restarts the approach (m).
 const REALIGN: f64 = 0.025;
-/// Height of the hand frame above the table top while pushing (m).
+/// Height of the hand frame above the table top while pushing (m), at least.
 const PUSH_HEIGHT: f64 = 0.045;
 /// Height of the approach above the pushing height (m).
 const CLEARANCE: f64 = 0.1;
@@ -80,7 +90,8 @@ enum Phase {
 /// the cube to the goal, the hand goes above the line-up point c − u (h + 7 cm), down to
 /// it, then pushes with the target c − u h + 4 cm u, re-aimed at every tick from the
 /// cube's current position; if the cube slides off the push line by more than 2.5 cm the
-/// hand lifts and lines up again. The reference moves to each of these points smoothly
+/// hand lifts and lines up again. All of it at the pushing height: the hand frame 4.5 cm
+/// above the table, or higher by what [`PushConfig::hand_clearance`] needs. The reference moves to each of these points smoothly
 /// (critically damped at `aim_frequency` ω = 8 /s), not in steps. Rewards:
 /// `cube_to_goal` = −horizontal distance (m), `hand_to_cube` = −distance (m), `success`.
 /// Goal: hand position = the reference, gaze point = the cube. Observation: cube position
@@ -94,6 +105,8 @@ pub struct Push {
     cube: Vector3<f64>,
     hand_at: Vector3<f64>,
     cube_index: usize,
+    /// The hand frame's height while pushing (m, world z).
+    push_height: f64,
     phase: Phase,
     hold: Hold,
     goal: Goal,
@@ -116,6 +129,7 @@ impl Push {
                 ("hold_time", non_negative(config.hold_time), "a time ≥ 0 s"),
                 ("time_limit", positive(config.time_limit), "a time > 0 s"),
                 ("aim_frequency", non_negative(config.aim_frequency), "a frequency ≥ 0 1/s (0 = no smoothing)"),
+                ("hand_clearance", config.hand_clearance.is_none_or(non_negative), "a height ≥ 0 m, or null"),
             ],
             &config,
         )?;
@@ -127,6 +141,7 @@ impl Push {
             cube: Vector3::zeros(),
             hand_at: Vector3::zeros(),
             cube_index: 0,
+            push_height: 0.0,
             phase: Phase::Above,
             hold: Hold::default(),
             goal: Goal::default(),
@@ -146,7 +161,7 @@ impl Push {
         let u = self.direction();
         let ws = &self.workspace;
         let h = ws.length(self.config.half_size);
-        let height = Vector3::new(0.0, 0.0, ws.height(TABLE_TOP + PUSH_HEIGHT));
+        let height = Vector3::new(0.0, 0.0, self.push_height);
         let flat = |p: Vector3<f64>| Vector3::new(p.x, p.y, 0.0);
         let line_up = flat(self.cube - u * (h + ws.length(STANDOFF))) + height;
         let above = line_up + Vector3::new(0.0, 0.0, ws.length(CLEARANCE));
@@ -187,7 +202,7 @@ impl Task for Push {
     }
 
     fn time_limit(&self) -> f64 {
-        self.config.time_limit
+        common::deadline(&self.workspace, self.config.paced, self.config.time_limit)
     }
 
     fn reward_terms(&self) -> &'static [&'static str] {
@@ -223,6 +238,10 @@ impl Task for Push {
         let distance = ws.length(common::uniform(rng, self.config.distance));
         self.goal_centre = self.cube + distance * Vector3::new(heading.cos(), heading.sin(), 0.0);
         self.hand_at = model.frame_pose(q0, self.hand)?.translation.vector;
+        self.push_height = ws.height(TABLE_TOP + PUSH_HEIGHT);
+        if let (Some(clearance), Some(depth)) = (self.config.hand_clearance, model.hand_depth(q0)?) {
+            self.push_height = self.push_height.max(ws.height(TABLE_TOP) + depth + ws.length(clearance));
+        }
         self.phase = Phase::Above;
         self.hold = Hold::default();
         let reference = self.reference();
@@ -263,7 +282,7 @@ impl Task for Push {
         let error = self.cube_error();
         let success = self.hold.update(view.time, error <= self.config.tolerance, self.config.hold_time);
         common::write(rewards, &[-error, -(self.hand_at - self.cube).norm(), f64::from(u8::from(success))]);
-        common::reach_outcome(success, view.time, self.config.time_limit)
+        common::reach_outcome(success, view.time, self.time_limit())
     }
 
     fn error(&self) -> f64 {

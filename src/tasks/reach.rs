@@ -24,6 +24,9 @@ pub struct ReachConfig {
     pub hold_time: f64,
     /// Episode time limit (s). Default 5.
     pub time_limit: f64,
+    /// Whether `time_limit` is in the humanoid's seconds, stretched on a slower robot by
+    /// its pace ([`Workspace::pace`](crate::model::Workspace::pace)). Default true.
+    pub paced: bool,
     /// Target distance from the shoulder, [min, max] (m). Default [0.30, 0.58]
     /// (the arm reaches 0.65 m from shoulder to palm centre).
     pub radius: [f64; 2],
@@ -80,6 +83,7 @@ impl ReachConfig {
             tolerance: 0.02,
             hold_time: 0.25,
             time_limit: 5.0,
+            paced: true,
             radius: [0.30, 0.58],
             azimuth: [-1.2, 0.35],
             elevation: [-0.7, 0.35],
@@ -299,7 +303,7 @@ impl Task for Reach {
     }
 
     fn time_limit(&self) -> f64 {
-        self.config.time_limit
+        common::deadline(&self.workspace, self.config.paced, self.config.time_limit)
     }
 
     fn reward_terms(&self) -> &'static [&'static str] {
@@ -379,7 +383,7 @@ impl Task for Reach {
         for (r, t) in rewards.iter_mut().zip(terms.into_iter().flatten()) {
             *r = t;
         }
-        common::reach_outcome(success, view.time, c.time_limit)
+        common::reach_outcome(success, view.time, self.time_limit())
     }
 
     fn error(&self) -> f64 {

@@ -26,6 +26,9 @@ pub struct UnreachableConfig {
     pub max_limit_violation: f64,
     /// Episode time limit (s). Default 5.
     pub time_limit: f64,
+    /// Whether `time_limit` is in the humanoid's seconds, stretched on a slower robot by
+    /// its pace ([`Workspace::pace`](crate::model::Workspace::pace)). Default true.
+    pub paced: bool,
     /// Target distance from the shoulder, [min, max] (m). Default [1.0, 1.2].
     pub radius: [f64; 2],
     /// Target azimuth, [min, max] (rad). Default [−1.0, 0.2].
@@ -46,6 +49,7 @@ impl Default for UnreachableConfig {
             settle_speed: 0.05,
             max_limit_violation: 2e-3,
             time_limit: 5.0,
+            paced: true,
             radius: [1.0, 1.2],
             azimuth: [-1.0, 0.2],
             elevation: [-0.2, 0.4],
@@ -137,7 +141,7 @@ impl Task for Unreachable {
     }
 
     fn time_limit(&self) -> f64 {
-        self.config.time_limit
+        common::deadline(&self.workspace, self.config.paced, self.config.time_limit)
     }
 
     fn reward_terms(&self) -> &'static [&'static str] {
@@ -198,7 +202,7 @@ impl Task for Unreachable {
             rewards,
             &[-self.offset.norm(), common::effort(0.001, view.command), f64::from(u8::from(success))],
         );
-        common::reach_outcome(success, view.time, c.time_limit)
+        common::reach_outcome(success, view.time, self.time_limit())
     }
 
     fn error(&self) -> f64 {
