@@ -2,7 +2,8 @@
 //! arm on a torso, its shoulder 0.62 m above a table); a [`Workspace`] carries its
 //! points, lengths and shapes onto another robot by one similarity, so a 0.3 m desktop
 //! arm and a 1.3 m industrial arm get the same episodes in proportion (and an inferred
-//! rest posture puts the hand where the humanoid's rests, in proportion: `rest.rs`).
+//! rest posture puts the hand where the humanoid's rests, in proportion: `rest.rs`);
+//! its [`pace`](Workspace::pace) stretches their deadlines on a slower arm.
 
 use super::{Geometry, HUMANOID_URDF, RobotModel, RobotProfile};
 use crate::error::Result;

@@ -34,16 +34,17 @@ pub fn clock(ns: u64) -> Vec<u8> {
     c.finish()
 }
 
-/// `sensor_msgs/msg/JointState`: the named joints' positions (rad or m), velocities
-/// (rad/s or m/s) and efforts (N·m or N); an empty slice for a field not given.
-pub fn joint_state(ns: u64, names: &[String], position: &[f64], velocity: &[f64], effort: &[f64]) -> Vec<u8> {
+/// `sensor_msgs/msg/JointState`: the named joints' positions (rad or m) and velocities
+/// (rad/s or m/s), an empty slice for a field not given; no efforts (the simulator's
+/// joint torques are not recorded).
+pub fn joint_state(ns: u64, names: &[String], position: &[f64], velocity: &[f64]) -> Vec<u8> {
     let mut c = Cdr::new();
     header(&mut c, ns, "");
     c.count(names.len());
     for name in names {
         c.string(name);
     }
-    c.f64s(position).f64s(velocity).f64s(effort);
+    c.f64s(position).f64s(velocity).f64s(&[]);
     c.finish()
 }
 
@@ -187,7 +188,7 @@ mod tests {
         let ns = 1_500_000_000;
         let names = ["a".to_string(), "bc".to_string()];
         assert_eq!(
-            hex(&joint_state(ns, &names, &[1.0, 2.0], &[], &[])),
+            hex(&joint_state(ns, &names, &[1.0, 2.0], &[])),
             "00010000010000000065cd1d0100000000000000020000000200000061000000030000006263000002000000000000000000f03f00000000000000400000000000000000"
         );
         let points = [Vector3::new(0.1, 0.2, 0.3), Vector3::new(0.4, 0.5, 0.6)];

@@ -113,22 +113,19 @@ pub fn export_ros2(source: &Path, dir: &Path) -> Result<Ros2Bag> {
         Ok(())
     };
     let (mut poses, mut cadence, mut path) = (model.new_link_poses(), PathCadence::default(), Vec::new());
+    let mut moving = Vec::new();
     for sample in &episode.joints {
         let ns = sample.time_ns;
         publish_until(&mut bag, ns)?;
         bag.write(CLOCK_TOPIC, ns, &messages::clock(ns))?;
-        bag.write(JOINT_STATES_TOPIC, ns, &messages::joint_state(ns, &names, &sample.position, &sample.velocity, &[]))?;
-        bag.write(JOINT_COMMANDS_TOPIC, ns, &messages::joint_state(ns, &names, &[], &sample.command, &[]))?;
-        let moving: Vec<Transform> = model
-            .joints()
-            .iter()
-            .filter(|j| j.dof.is_some())
-            .map(|j| Transform {
-                parent: link(j.parent.0),
-                child: link(j.child.0),
-                pose: j.transform(&sample.position),
-            })
-            .collect();
+        bag.write(JOINT_STATES_TOPIC, ns, &messages::joint_state(ns, &names, &sample.position, &sample.velocity))?;
+        bag.write(JOINT_COMMANDS_TOPIC, ns, &messages::joint_state(ns, &names, &[], &sample.command))?;
+        moving.clear();
+        moving.extend(model.joints().iter().filter(|j| j.dof.is_some()).map(|j| Transform {
+            parent: link(j.parent.0),
+            child: link(j.child.0),
+            pose: j.transform(&sample.position),
+        }));
         bag.write(TF_TOPIC, ns, &messages::tf(ns, &moving))?;
         if model.forward_kinematics(&sample.position, &mut poses).is_ok() {
             let hand = poses.get(model.roles().hand).translation.vector;
