@@ -132,6 +132,41 @@ proptest! {
     }
 
     #[test]
+    fn the_sharp_filter_divides_each_singular_direction_by_its_cubic_gain(
+        unit in proptest::collection::vec(0.05f64..0.95, 13),
+        lambda in 0.005f64..0.2,
+    ) {
+        let model = humanoid();
+        let q = config(&model, &unit);
+        let j = hand_jacobian(&model, &q);
+        let v = [0.3, -0.2, 0.1];
+        let mut inverse = DampedInverse::new(3, 13);
+        prop_assert!(inverse.factor_sharp(&j, 3, lambda));
+        let mut out = vec![0.0; 13];
+        prop_assert!(inverse.apply(&j, &v, &mut out));
+        // Σ σ³/(σ⁴ + λ⁴) (uᵢ·v) vᵢ from the SVD J = U Σ Vᵀ.
+        let svd = j.clone().svd(true, true);
+        let (u, vt) = (svd.u.unwrap(), svd.v_t.unwrap());
+        let mut expected = nalgebra::DVector::zeros(13);
+        for (i, &sigma) in svd.singular_values.iter().enumerate() {
+            let along: f64 = (0..3).map(|r| u[(r, i)] * v[r]).sum();
+            expected += vt.row(i).transpose() * (sigma.powi(3) / (sigma.powi(4) + lambda.powi(4)) * along);
+        }
+        let gap = out.iter().zip(expected.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        prop_assert!(gap < 1e-9 * (1.0 + expected.norm()), "sharp J* v off the SVD's by {gap:e}");
+        // Its projector annihilates J up to the filter: J N = J − J J* J.
+        let mut n = DMatrix::zeros(13, 13);
+        prop_assert!(inverse.projector(&j, &mut n));
+        let jn = &j * &n;
+        let mut direct = j.clone();
+        for (i, &sigma) in svd.singular_values.iter().enumerate() {
+            let keep = sigma.powi(4) / (sigma.powi(4) + lambda.powi(4));
+            direct -= u.column(i) * vt.row(i) * (sigma * keep);
+        }
+        prop_assert!((&jn - &direct).abs().max() < 1e-9, "J N is not J − J J* J");
+    }
+
+    #[test]
     fn a_null_space_posture_step_lowers_the_cost_and_leaves_the_hand_still(unit in proptest::collection::vec(0.05f64..0.95, 13)) {
         let model = humanoid();
         let q = config(&model, &unit);

@@ -269,13 +269,7 @@ fn pushers_arm_keeps_its_files_gravity_reaches_and_replays() {
 #[test]
 fn the_robosuite_xarm7_pushes_with_its_gripper_closed() {
     let Some(corpus) = common::mjcf_data() else { return };
-    let root = corpus.join("../../..").canonicalize().unwrap();
-    let shipped = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/robots/robosuite_xarm7.toml"))
-        .unwrap()
-        .replace("package://robosuite/", &format!("{}/robosuite/", root.display()));
-    let profile = dir("mjcf_xarm7").join("robosuite_xarm7.toml");
-    std::fs::write(&profile, shipped).unwrap();
-    let model = reachlab::model::RobotChoice::named(profile.to_str().unwrap()).load().unwrap();
+    let model = shipped_profile(&corpus, "robosuite_xarm7");
     let driver = model.joint_names().position(|n| n == "gripper0_left_driver_joint").unwrap();
     assert_eq!(model.roles().rest[driver], 0.8, "the rest closes the gripper");
     let names = |name: &str| vec![name.to_string()];
@@ -283,4 +277,49 @@ fn the_robosuite_xarm7_pushes_with_its_gripper_closed() {
     let cells =
         reachlab::eval::evaluate(&model, &names("push"), &names("pinv"), &sim, &[100, 101, 102], None, 2).unwrap();
     assert_eq!(cells[0].success_rate, 1.0, "{:?}", cells[0]);
+}
+
+/// The shipped profile `assets/robots/NAME.toml`, its `package://robosuite/` in `corpus`.
+fn shipped_profile(corpus: &Path, name: &str) -> RobotModel {
+    let root = corpus.join("../../..").canonicalize().unwrap();
+    let shipped = std::fs::read_to_string(format!("{}/assets/robots/{name}.toml", env!("CARGO_MANIFEST_DIR")))
+        .unwrap()
+        .replace("package://robosuite/", &format!("{}/robosuite/", root.display()));
+    let profile = dir(&format!("mjcf_{name}")).join(format!("{name}.toml"));
+    std::fs::write(&profile, shipped).unwrap();
+    reachlab::model::RobotChoice::named(profile.to_str().unwrap()).load().unwrap()
+}
+
+/// At an unreachable target the Sawyer's stretched arm can roll right_j2 against
+/// right_j4 for millimetres of hand motion per radian: damped least squares kept it
+/// rolling (never settled: 0 % on 40 seeds), the sharp filter its profile gives `dls`
+/// leaves that direction still. The profile's parameters are what every front end's
+/// `dls` starts from, a recording replays with them, and `--param` goes over them.
+#[test]
+fn the_sawyer_settles_at_an_unreachable_target_with_its_profiles_dls() {
+    use reachlab::engine::replay::{Verdict, verify};
+    let Some(corpus) = common::mjcf_data() else { return };
+    let model = shipped_profile(&corpus, "robosuite_sawyer");
+    let run = |sharp: bool, seed: u64, record: Option<&Path>| {
+        let task = reachlab::tasks::make_task("unreachable", &model).unwrap();
+        let mut engine = reachlab::engine::Engine::new(&model, task, reachlab::sim::SimConfig::default()).unwrap();
+        let mut c = reachlab::controllers::make_controller("dls", &model).unwrap();
+        let own = c.params().into_iter().find(|p| p.name == "sharp_filter").unwrap();
+        assert_eq!(own.value.to_string(), "true", "the profile's dls");
+        if !sharp {
+            // Damped least squares as on any other robot: its default λ, scaled by reach.
+            let lambda =
+                reachlab::controllers::Dls::DEFAULT_LAMBDA * reachlab::model::Workspace::of(&model).unwrap().scale;
+            let plain = [("sharp_filter", "false".to_string()), ("lambda", lambda.to_string())];
+            c.set_params(&plain.into_iter().map(|(k, v)| (k.to_string(), v)).collect()).unwrap();
+        }
+        reachlab::engine::run_episode(&mut engine, c.as_mut(), seed, record).unwrap()
+    };
+    let path = dir("mjcf_sawyer_unreachable").join("unreachable.mcap");
+    for seed in 0..3 {
+        let m = run(true, seed, (seed == 0).then_some(path.as_path()));
+        assert!(m.success, "seed {seed}, the sharp filter: {m:?}");
+        assert!(!run(false, seed, None).success, "seed {seed}: damped least squares settled after all");
+    }
+    assert!(matches!(verify(&path).unwrap(), Verdict::Identical { .. }));
 }

@@ -202,3 +202,32 @@ fn a_profile_tcp_is_the_hand_every_task_and_controller_uses() {
     let e = write("tcp = [0, nan, 0.1]\n").unwrap_err().to_string();
     assert!(e.contains("tcp") && e.contains("not finite"), "{e}");
 }
+
+/// A profile's `[controllers.NAME]` tables are the robot's own controller parameters:
+/// the controller of that name starts from them (others do not), `list` prints them,
+/// and a wrong controller, parameter or value is refused at load, naming the table.
+#[test]
+fn a_profile_sets_its_robots_own_controller_parameters() {
+    let dir = tmp("controllers");
+    let urdf = assets().join("panda.urdf");
+    let write = |body: &str| {
+        let path = dir.join("arm.toml");
+        std::fs::write(&path, format!("urdf = {:?}\nhand = \"panda_link8\"\n{body}", urdf.to_str().unwrap())).unwrap();
+        RobotChoice::named(path.to_str().unwrap()).load()
+    };
+    let robot = write("[controllers.dls]\nsharp_filter = true\nlambda = 0.03\n").unwrap();
+    let params = |name: &str| {
+        let c = reachlab::controllers::make_controller(name, &robot).unwrap();
+        c.params().into_iter().map(|p| (p.name, p.value.to_string())).collect::<std::collections::BTreeMap<_, _>>()
+    };
+    assert_eq!(params("dls")["sharp_filter"], "true");
+    assert_eq!(params("dls")["lambda"], "0.03");
+    assert_eq!(params("dls_pose")["sharp_filter"], "false", "only the controller the table names");
+    assert!(robot.profile().to_toml().contains("\n[controllers.dls]\nlambda = 0.03\nsharp_filter = true\n"));
+    let e = write("[controllers.dlss]\nlambda = 0.03\n").unwrap_err().to_string();
+    assert!(e.contains("[controllers.dlss]") && e.contains("dls_pose"), "{e}");
+    let e = write("[controllers.dls]\nlamda = 0.03\n").unwrap_err().to_string();
+    assert!(e.contains("[controllers.dls]") && e.contains("lamda") && e.contains("lambda"), "{e}");
+    let e = write("[controllers.dls]\nlambda = -1\n").unwrap_err().to_string();
+    assert!(e.contains("[controllers.dls]") && e.contains("lambda"), "{e}");
+}

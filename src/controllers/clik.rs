@@ -20,6 +20,8 @@ pub(crate) struct Clik {
     mask: Option<Vec<bool>>,
     /// J q̇ of the command in force (k entries; [`Clik::limit_reference_change`]).
     followed: Vec<f64>,
+    /// Whether [`Clik::solve`] uses the sharp filter ([`DampedInverse::factor_sharp`]).
+    pub sharp: bool,
 }
 
 /// What evaluating the objective gave.
@@ -52,6 +54,7 @@ impl Clik {
             solver: DampedInverse::new(k, n),
             mask: None,
             followed: vec![0.0; k],
+            sharp: false,
         }
     }
 
@@ -114,11 +117,17 @@ impl Clik {
         }
     }
 
-    /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference. False if the system is singular (λ = 0) or
-    /// `out` does not have n entries; `out` is then zero.
+    /// out = Jᵀ (J Jᵀ + λ² I)⁻¹ reference, or with [`Clik::sharp`] Jᵀ A (A² + λ⁴ I)⁻¹
+    /// reference, A = J Jᵀ ([`DampedInverse::factor_sharp`]). False if the system is
+    /// singular (λ = 0) or `out` does not have n entries; `out` is then zero.
     pub fn solve(&mut self, lambda: f64, out: &mut [f64]) -> bool {
         let k = self.error.len();
-        if !(self.solver.factor(&self.jacobian, k, lambda) && self.solver.apply(&self.jacobian, &self.reference, out)) {
+        let factored = if self.sharp {
+            self.solver.factor_sharp(&self.jacobian, k, lambda)
+        } else {
+            self.solver.factor(&self.jacobian, k, lambda)
+        };
+        if !(factored && self.solver.apply(&self.jacobian, &self.reference, out)) {
             out.fill(0.0);
             return false;
         }
@@ -128,8 +137,9 @@ impl Clik {
     /// The whole resolved-rate tick: evaluate; under acceleration limits, let the
     /// reference ask at most `task_acceleration` × Δt more than the command in force gives
     /// ([`Clik::limit_reference_change`]; 0 = off); q̇ = J*(ẋ_d + K e) with the damping
-    /// `damping(w)` for manipulability w; clamp. Status `singular` when J Jᵀ cannot be inverted or w < `singular_below`,
-    /// `saturated` when clamped, `infeasible` when the objective has no target or a
+    /// `damping(w)` for manipulability w (through the sharp filter with [`Clik::sharp`]);
+    /// clamp. Status `singular` when J Jᵀ cannot be inverted or w <
+    /// `singular_below`, `saturated` when clamped, `infeasible` when the objective has no target or a
     /// buffer has the wrong size.
     pub fn command(
         &mut self,

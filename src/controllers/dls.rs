@@ -20,6 +20,13 @@ param_set! {
         /// A: under acceleration limits the hand reference changes by at most A·Δt a tick
         /// from the hand velocity of the command in force (0 = off).
         pub task_acceleration: f64, "m/s²", NonNegative;
+        /// The filter along each singular direction of J (σ, m/rad): false = damped least
+        /// squares' σ/(σ² + λ²); true = the sharp filter σ³/(σ⁴ + λ⁴), q̇ = Jᵀ A (A² +
+        /// λ⁴ I)⁻¹ (ẋ_d + K e) with A = J Jᵀ, which leaves directions that move the hand
+        /// little per radian almost still (a stretched arm's slow roll toward an
+        /// unreachable target; the Sawyer's profile sets it).
+        #[serde(deserialize_with = "super::params::switch")]
+        pub sharp_filter: bool, "switch", Any;
     }
 }
 
@@ -61,6 +68,7 @@ impl Dls {
                 adaptive_below: 0.0,
                 singular_below: 1e-3,
                 task_acceleration: Self::DEFAULT_TASK_ACCELERATION * super::arm_size(model)?.sqrt(),
+                sharp_filter: false,
             },
             name: "dls",
             clik: Clik::new(Box::new(HandPosition::new(model, model.hand_frame())?), model),
@@ -107,6 +115,7 @@ impl Controller for Dls {
     fn command(&mut self, input: &ControlInput, qdot: &mut [f64]) -> ControlReport {
         let p = self.params;
         let damping = |w: f64| Self::damping_for(p.lambda, p.adaptive_below, w);
+        self.clik.sharp = p.sharp_filter;
         self.clik.command(input, p.gain, p.task_acceleration, damping, p.singular_below.max(p.adaptive_below), qdot)
     }
 }

@@ -251,8 +251,19 @@ pub const CONTROLLERS: &[&str] = &[
     "extended",
 ];
 
-/// Builds a controller by registry name for `model`, with default parameters.
+/// Builds a controller by registry name for `model`, with default parameters and over
+/// them the robot's own ([`RobotProfile::controllers`](crate::model::RobotProfile::controllers)).
 pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
+    let mut controller = make_default_controller(name, model)?;
+    let own = model.profile().controller_params(name);
+    if !own.is_empty() {
+        controller.set_params(&own)?;
+    }
+    Ok(controller)
+}
+
+/// [`make_controller`] without the robot's own parameters.
+fn make_default_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Controller>> {
     match name {
         "transpose" => Ok(Box::new(Transpose::new(model)?)),
         "pinv" => Ok(Box::new(Pinv::new(model)?)),

@@ -4,6 +4,13 @@
 //! - J* = Jᵀ (J Jᵀ + λ² I)⁻¹ (the pseudoinverse J⁺ when λ = 0 and J has full row rank),
 //! - N = I − J* J, the (damped) null-space projector.
 //!
+//! or, with the sharp filter ([`DampedInverse::factor_sharp`]), with A = J Jᵀ:
+//! - J* = Jᵀ A (A² + λ⁴ I)⁻¹. Along a singular direction of J (σ, m/rad) J* divides by
+//!   σ³/(σ⁴ + λ⁴) where damped least squares divides by σ/(σ² + λ²): the same as the
+//!   pseudoinverse for σ ≫ λ, the same 1/(2λ) at σ = λ, but cubic instead of linear in σ
+//!   for σ ≪ λ, so directions in which the joints move the hand little are left almost
+//!   alone. The gain peaks at 3^¾/(4λ) ≈ 0.57/λ (at σ = 3^¼ λ), so ‖J* v‖ ≤ 0.57 ‖v‖/λ.
+//!
 //! The k×k system is solved by the crate's one dense Cholesky factorisation
 //! ([`dense`](super::dense)), which fails here when a pivot of J Jᵀ + λ² I falls below
 //! 1e-12 of its largest diagonal entry: at (or within rounding of) a singularity with λ = 0. Every method checks sizes and does nothing
@@ -18,13 +25,18 @@ const PIVOT_TOLERANCE: f64 = 1e-12;
 /// Scratch space for damped inverses of Jacobians with up to `k` rows and `n` columns.
 #[derive(Debug, Clone)]
 pub struct DampedInverse {
-    /// Cholesky factor L of J Jᵀ + λ² I (lower triangle), k×k row-major in the first k²
-    /// entries of a buffer for the largest k.
+    /// Cholesky factor L of J Jᵀ + λ² I, or of A² + λ⁴ I with the sharp filter (lower
+    /// triangle), k×k row-major in the first k² entries of a buffer for the largest k.
     factor: Vec<f64>,
+    /// A = J Jᵀ (k×k row-major, as `factor`), with the sharp filter.
+    gram: Vec<f64>,
+    /// Whether the factor is the sharp filter's.
+    sharp: bool,
     /// Right-hand sides, k×n (columns of J for the projector).
     rhs: DMatrix<f64>,
-    /// A k-vector.
+    /// Two k-vectors.
     y: DVector<f64>,
+    scratch: DVector<f64>,
     rows: usize,
     factored: bool,
 }
@@ -34,8 +46,11 @@ impl DampedInverse {
     pub fn new(max_rows: usize, n: usize) -> Self {
         Self {
             factor: vec![0.0; max_rows * max_rows],
+            gram: vec![0.0; max_rows * max_rows],
+            sharp: false,
             rhs: DMatrix::zeros(max_rows, n),
             y: DVector::zeros(max_rows),
+            scratch: DVector::zeros(max_rows),
             rows: 0,
             factored: false,
         }
@@ -44,20 +59,48 @@ impl DampedInverse {
     /// Factors J Jᵀ + λ² I for the first `k` rows of `j` (k ≤ max_rows). Returns false if
     /// it is not positive definite (J rank deficient and λ = 0).
     pub fn factor(&mut self, j: &DMatrix<f64>, k: usize, lambda: f64) -> bool {
+        self.factor_with(j, k, lambda, false)
+    }
+
+    /// Factors A² + λ⁴ I, A = J Jᵀ, for the first `k` rows of `j`: the sharp filter (see
+    /// the module). Returns false if it is not positive definite (J rank deficient and
+    /// λ = 0).
+    pub fn factor_sharp(&mut self, j: &DMatrix<f64>, k: usize, lambda: f64) -> bool {
+        self.factor_with(j, k, lambda, true)
+    }
+
+    fn factor_with(&mut self, j: &DMatrix<f64>, k: usize, lambda: f64, sharp: bool) -> bool {
         self.factored = false;
         let max_rows = self.y.len();
         if k == 0 || k > max_rows || k > j.nrows() || j.ncols() != self.rhs.ncols() || !lambda.is_finite() {
             return false;
         }
         self.rows = k;
+        self.sharp = sharp;
         let l = &mut self.factor[..k * k];
-        for a in 0..k {
-            for b in 0..=a {
-                let mut s = j.row(a).dot(&j.row(b));
-                if a == b {
-                    s += lambda * lambda;
+        if sharp {
+            let a = &mut self.gram[..k * k];
+            for r in 0..k {
+                for c in 0..=r {
+                    let s = j.row(r).dot(&j.row(c));
+                    (a[r * k + c], a[c * k + r]) = (s, s);
                 }
-                l[a * k + b] = s;
+            }
+            for r in 0..k {
+                for c in 0..=r {
+                    l[r * k + c] = (0..k).map(|m| a[r * k + m] * a[m * k + c]).sum::<f64>()
+                        + if r == c { lambda.powi(4) } else { 0.0 };
+                }
+            }
+        } else {
+            for a in 0..k {
+                for b in 0..=a {
+                    let mut s = j.row(a).dot(&j.row(b));
+                    if a == b {
+                        s += lambda * lambda;
+                    }
+                    l[a * k + b] = s;
+                }
             }
         }
         let scale = (0..k).map(|a| l[a * k + a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
@@ -73,7 +116,7 @@ impl DampedInverse {
             return false;
         }
         self.y.as_mut_slice()[..k].copy_from_slice(&v[..k]);
-        cholesky_substitute(&self.factor[..k * k], k, &mut self.y.as_mut_slice()[..k]);
+        self.solve_in_place();
         for (c, o) in out.iter_mut().enumerate() {
             *o = (0..k).map(|r| j[(r, c)] * self.y[r]).sum();
         }
@@ -86,12 +129,12 @@ impl DampedInverse {
         if !self.factored || n != self.rhs.ncols() || projector.shape() != (n, n) {
             return false;
         }
-        // X = (J Jᵀ + λ² I)⁻¹ J, column by column, into `rhs`.
+        // X = (J Jᵀ + λ² I)⁻¹ J (A (A² + λ⁴ I)⁻¹ J sharp), column by column, into `rhs`.
         for c in 0..n {
             for r in 0..k {
                 self.y[r] = j[(r, c)];
             }
-            cholesky_substitute(&self.factor[..k * k], k, &mut self.y.as_mut_slice()[..k]);
+            self.solve_in_place();
             for r in 0..k {
                 self.rhs[(r, c)] = self.y[r];
             }
@@ -104,5 +147,20 @@ impl DampedInverse {
             }
         }
         true
+    }
+
+    /// y ← (J Jᵀ + λ² I)⁻¹ y, or A (A² + λ⁴ I)⁻¹ y with the sharp filter, in the first k
+    /// entries of `y`, after a successful factor.
+    fn solve_in_place(&mut self) {
+        let k = self.rows;
+        let y = &mut self.y.as_mut_slice()[..k];
+        cholesky_substitute(&self.factor[..k * k], k, y);
+        if self.sharp {
+            let scratch = &mut self.scratch.as_mut_slice()[..k];
+            scratch.copy_from_slice(y);
+            for (r, out) in y.iter_mut().enumerate() {
+                *out = (0..k).map(|c| self.gram[r * k + c] * scratch[c]).sum();
+            }
+        }
     }
 }

@@ -27,6 +27,8 @@ pub const SHIPPED_ROBOTS: [&str; 3] = ["humanoid", "panda", "ur5"];
 /// panda_joint4 = -2.356
 /// [acceleration_limits]               # rad/s² or m/s² by joint (others DEFAULT_ACCELERATION)
 /// panda_joint2 = 7.5
+/// [controllers.dls]                   # the robot's own controller parameters (--param over them)
+/// lambda = 0.06
 /// ```
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -78,6 +80,9 @@ struct ProfileFile {
     #[serde(default)]
     acceleration_limits: BTreeMap<String, f64>,
     tcp: Option<[f64; 3]>,
+    /// `[controllers.NAME]`: the robot's own parameters of controller NAME.
+    #[serde(default)]
+    controllers: BTreeMap<String, BTreeMap<String, toml::Value>>,
     #[serde(default)]
     package_path: Vec<PathBuf>,
     #[serde(default)]
@@ -237,12 +242,22 @@ fn load_profile(path: &Path, package_path: &[PathBuf], strict: bool) -> Result<R
     profile.base = file.base;
     profile.acceleration_limits = file.acceleration_limits.into_iter().collect();
     profile.gravity_z = file.gravity_z;
+    profile.controllers = file
+        .controllers
+        .into_iter()
+        .map(|(name, params)| (name, params.into_iter().map(|(p, v)| (p, v.to_string())).collect()))
+        .collect();
     // A profile's TCP, else an MJCF grip or pinch site fixed below its hand.
     profile.tcp = match file.tcp {
         Some(tcp) => Some(tcp),
         None => super::tcp::site(&model, model.link_id(&profile.hand)?)?,
     };
-    model.with_profile_and_inferred_rest(profile)
+    let model = model.with_profile_and_inferred_rest(profile)?;
+    // Every controller parameter the profile sets is checked now, by building the controller.
+    for (name, _) in &model.profile().controllers {
+        crate::controllers::make_controller(name, &model).map_err(|e| invalid(format!("[controllers.{name}]: {e}")))?;
+    }
+    Ok(model)
 }
 
 /// A shipped arm: its URDF and its roles.

@@ -55,6 +55,13 @@ pub struct RobotProfile {
     /// `None`: the simulator's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gravity_z: Option<f64>,
+    /// The robot's own controller parameters, by controller name, each a list of
+    /// (parameter, value) over that controller's defaults, as `--param` gives them: a
+    /// profile's `[controllers.NAME]` tables (MoveIt's per-robot `kinematics.yaml`).
+    /// Every front end's controller of that name starts from them; `--param` and a
+    /// recording's own parameters go over them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub controllers: Vec<(String, Vec<(String, String)>)>,
 }
 
 /// Most moving joints a finger has: a longer chain below a branching link is an arm.
@@ -140,7 +147,19 @@ impl RobotProfile {
             table(&mut out, &format!("postures.{name}"), posture);
         }
         table(&mut out, "acceleration_limits", &self.acceleration_limits);
+        for (name, params) in &self.controllers {
+            out.push_str(&format!("\n[controllers.{name}]\n"));
+            for (param, value) in params {
+                out.push_str(&format!("{param} = {value}\n"));
+            }
+        }
         out
+    }
+
+    /// This robot's own parameters of controller `name` (empty if it has none).
+    pub fn controller_params(&self, name: &str) -> std::collections::BTreeMap<String, String> {
+        let own = self.controllers.iter().find(|(c, _)| c == name);
+        own.map(|(_, params)| params.iter().cloned().collect()).unwrap_or_default()
     }
 
     /// The built-in humanoid's roles: hand `hand`; arm = the torso and right-arm joints;
@@ -200,6 +219,7 @@ impl RobotProfile {
             ]),
             tcp: None,
             gravity_z: None,
+            controllers: vec![],
         }
     }
 
@@ -266,6 +286,7 @@ impl RobotProfile {
             acceleration_limits: vec![],
             tcp: None,
             gravity_z: None,
+            controllers: vec![],
         }
     }
 

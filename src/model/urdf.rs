@@ -307,6 +307,7 @@ pub(super) fn parse(text: &str, urdf_dir: Option<&Path>, options: &UrdfOptions) 
         acceleration_limits: vec![],
         tcp: None,
         gravity_z: None,
+        controllers: vec![],
     };
     let model = RobotModel {
         name: robot.name,
