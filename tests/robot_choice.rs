@@ -205,7 +205,8 @@ fn a_profile_tcp_is_the_hand_every_task_and_controller_uses() {
 
 /// A profile's `[controllers.NAME]` tables are the robot's own controller parameters:
 /// the controller of that name starts from them (others do not), `list` prints them,
-/// and a wrong controller, parameter or value is refused at load, naming the table.
+/// and a wrong controller, parameter or value is refused before anything runs (the
+/// engine checks them), naming the table.
 #[test]
 fn a_profile_sets_its_robots_own_controller_parameters() {
     let dir = tmp("controllers");
@@ -224,10 +225,16 @@ fn a_profile_sets_its_robots_own_controller_parameters() {
     assert_eq!(params("dls")["lambda"], "0.03");
     assert_eq!(params("dls_pose")["sharp_filter"], "false", "only the controller the table names");
     assert!(robot.profile().to_toml().contains("\n[controllers.dls]\nlambda = 0.03\nsharp_filter = true\n"));
-    let e = write("[controllers.dlss]\nlambda = 0.03\n").unwrap_err().to_string();
+    let refused = |body: &str| {
+        let robot = write(body).unwrap();
+        let task = make_task("reach", &robot).unwrap();
+        let sim = reachlab::sim::SimConfig::default();
+        reachlab::engine::Engine::new(&robot, task, sim).err().expect("the engine refuses it").to_string()
+    };
+    let e = refused("[controllers.dlss]\nlambda = 0.03\n");
     assert!(e.contains("[controllers.dlss]") && e.contains("dls_pose"), "{e}");
-    let e = write("[controllers.dls]\nlamda = 0.03\n").unwrap_err().to_string();
+    let e = refused("[controllers.dls]\nlamda = 0.03\n");
     assert!(e.contains("[controllers.dls]") && e.contains("lamda") && e.contains("lambda"), "{e}");
-    let e = write("[controllers.dls]\nlambda = -1\n").unwrap_err().to_string();
+    let e = refused("[controllers.dls]\nlambda = -1\n");
     assert!(e.contains("[controllers.dls]") && e.contains("lambda"), "{e}");
 }

@@ -257,9 +257,24 @@ pub fn make_controller(name: &str, model: &RobotModel) -> Result<Box<dyn Control
     let mut controller = make_default_controller(name, model)?;
     let own = model.profile().controller_params(name);
     if !own.is_empty() {
-        controller.set_params(&own)?;
+        controller.set_params(&own).map_err(|e| in_profile(name, e))?;
     }
     Ok(controller)
+}
+
+/// Checks every `[controllers.NAME]` table of `model`'s profile by building that
+/// controller: an unknown controller, parameter or value is an error naming the table.
+pub fn check_robot_params(model: &RobotModel) -> Result<()> {
+    for (name, _) in &model.profile().controllers {
+        make_controller(name, model)
+            .map_err(|e| if let Error::InvalidValue { .. } = e { e } else { in_profile(name, e) })?;
+    }
+    Ok(())
+}
+
+/// `e`, said of the robot profile's `[controllers.NAME]` table.
+fn in_profile(name: &str, e: Error) -> Error {
+    Error::InvalidValue { what: format!("the robot profile's [controllers.{name}]"), why: e.to_string() }
 }
 
 /// [`make_controller`] without the robot's own parameters.

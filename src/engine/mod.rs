@@ -126,8 +126,10 @@ pub struct Engine {
 }
 
 impl Engine {
-    /// An engine for `task` on `model`, simulated with `config` (checked here).
+    /// An engine for `task` on `model`, simulated with `config` (checked here, and the
+    /// robot profile's own controller parameters with it).
     pub fn new(model: &RobotModel, task: Box<dyn Task>, config: SimConfig) -> Result<Self> {
+        crate::controllers::check_robot_params(model)?;
         let sim = Sim::new(model, config)?;
         let n = model.dof();
         let dt = sim.config().control_dt();

@@ -252,12 +252,7 @@ fn load_profile(path: &Path, package_path: &[PathBuf], strict: bool) -> Result<R
         Some(tcp) => Some(tcp),
         None => super::tcp::site(&model, model.link_id(&profile.hand)?)?,
     };
-    let model = model.with_profile_and_inferred_rest(profile)?;
-    // Every controller parameter the profile sets is checked now, by building the controller.
-    for (name, _) in &model.profile().controllers {
-        crate::controllers::make_controller(name, &model).map_err(|e| invalid(format!("[controllers.{name}]: {e}")))?;
-    }
-    Ok(model)
+    model.with_profile_and_inferred_rest(profile)
 }
 
 /// A shipped arm: its URDF and its roles.

@@ -27,6 +27,12 @@ use std::sync::Arc;
 /// measured no better there.
 const COMPRESSION_THREADS: u32 = 0;
 
+/// zstd's level for the chunks: 1, where the `mcap` crate's default is 3. The files are
+/// 2 % larger (a step's messages repeat from one to the next, which either level finds),
+/// and the recorder thread takes 8–16 % less CPU: level 3's 768 kB of match tables are
+/// reset at every chunk, every 0.5 s flush (docs/bench.md, "Recording").
+const COMPRESSION_LEVEL: u32 = 1;
+
 /// The most simulated time a killed process loses (s). Writers flush twice as often
 /// (every 0.5 s) so that a [`BackgroundWriter`](super::BackgroundWriter) can
 /// let one flush run while the simulation goes on and still keep this promise.
@@ -132,6 +138,7 @@ impl McapWriter {
     ) -> Result<Self, Error> {
         let options = McapWriteOptions::new()
             .compression(Some(McapCompression::Zstd))
+            .compression_level(COMPRESSION_LEVEL)
             .chunk_size(Some(512 * 1024))
             .compression_threads(COMPRESSION_THREADS);
         let handle = context
