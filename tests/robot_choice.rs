@@ -9,6 +9,14 @@ fn assets() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets")
 }
 
+/// Loads a profile of the shipped Panda URDF, hand `panda_link8`, with `body` after
+/// those two keys, written in `tmp(dir)`.
+fn panda_profile(dir: &str, body: &str) -> reachlab::Result<reachlab::RobotModel> {
+    let (path, urdf) = (tmp(dir).join("arm.toml"), assets().join("panda.urdf"));
+    std::fs::write(&path, format!("urdf = {:?}\nhand = \"panda_link8\"\n{body}", urdf.to_str().unwrap())).unwrap();
+    RobotChoice::named(path.to_str().unwrap()).load()
+}
+
 fn tmp(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("robot_choice").join(name);
     std::fs::create_dir_all(&dir).unwrap();
@@ -173,13 +181,7 @@ fn an_arm_without_a_stretched_posture_gets_its_straightest_one() {
 /// profile moves it instead of adding another, and a bad offset is refused.
 #[test]
 fn a_profile_tcp_is_the_hand_every_task_and_controller_uses() {
-    let dir = tmp("tcp");
-    let urdf = assets().join("panda.urdf");
-    let write = |body: &str| {
-        let path = dir.join("arm.toml");
-        std::fs::write(&path, format!("urdf = {:?}\nhand = \"panda_link8\"\n{body}", urdf.to_str().unwrap())).unwrap();
-        RobotChoice::named(path.to_str().unwrap()).load()
-    };
+    let write = |body: &str| panda_profile("tcp", body);
     let robot = write("tcp = [0, 0, 0.1]\n").unwrap();
     let tcp = robot.link_id(reachlab::model::TCP_FRAME).unwrap();
     assert_eq!(robot.roles().hand, tcp);
@@ -209,13 +211,7 @@ fn a_profile_tcp_is_the_hand_every_task_and_controller_uses() {
 /// engine checks them), naming the table.
 #[test]
 fn a_profile_sets_its_robots_own_controller_parameters() {
-    let dir = tmp("controllers");
-    let urdf = assets().join("panda.urdf");
-    let write = |body: &str| {
-        let path = dir.join("arm.toml");
-        std::fs::write(&path, format!("urdf = {:?}\nhand = \"panda_link8\"\n{body}", urdf.to_str().unwrap())).unwrap();
-        RobotChoice::named(path.to_str().unwrap()).load()
-    };
+    let write = |body: &str| panda_profile("controllers", body);
     let robot = write("[controllers.dls]\nsharp_filter = true\nlambda = 0.03\n").unwrap();
     let params = |name: &str| {
         let c = reachlab::controllers::make_controller(name, &robot).unwrap();

@@ -138,9 +138,9 @@ impl Clik {
     /// reference ask at most `task_acceleration` × Δt more than the command in force gives
     /// ([`Clik::limit_reference_change`]; 0 = off); q̇ = J*(ẋ_d + K e) with the damping
     /// `damping(w)` for manipulability w (through the sharp filter with [`Clik::sharp`]);
-    /// clamp. Status `singular` when J Jᵀ cannot be inverted or w <
-    /// `singular_below`, `saturated` when clamped, `infeasible` when the objective has no target or a
-    /// buffer has the wrong size.
+    /// clamp. Status `singular` when J Jᵀ cannot be inverted or w < `singular_below`,
+    /// `saturated` when clamped, `infeasible` when the objective has no target or a buffer
+    /// has the wrong size.
     pub fn command(
         &mut self,
         input: &ControlInput,

@@ -34,7 +34,7 @@ pub struct DampedInverse {
     sharp: bool,
     /// Right-hand sides, k×n (columns of J for the projector).
     rhs: DMatrix<f64>,
-    /// Two k-vectors.
+    /// A k-vector, and room for a copy of it.
     y: DVector<f64>,
     scratch: DVector<f64>,
     rows: usize,
