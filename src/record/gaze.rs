@@ -1,9 +1,10 @@
 //! `/gaze`: the robot's line of sight.
 
 use super::convert::{self, nanos, timestamp};
+use super::topic::Topic;
 use crate::model::{LinkId, LinkPoses, RobotModel};
+use foxglove::Context;
 use foxglove::messages::{LinePrimitive, Point3, SceneEntity, SceneUpdate, line_primitive};
-use foxglove::{Channel, Context};
 use nalgebra::Vector3;
 
 /// How far the drawn line of sight reaches (m).
@@ -22,7 +23,7 @@ pub fn gaze_ray(gaze: LinkId, poses: &LinkPoses) -> (Vector3<f64>, Vector3<f64>)
 /// frame along its line of sight, [`GAZE_RAY_LENGTH`] long, every step; for robots with
 /// a gaze frame only.
 pub(crate) struct GazeChannel {
-    channel: Channel<SceneUpdate>,
+    channel: Topic<SceneUpdate>,
     gaze: LinkId,
     message: SceneUpdate,
 }
@@ -41,7 +42,7 @@ impl GazeChannel {
         let entity =
             SceneEntity { frame_id: "world".into(), id: "gaze".into(), lines: vec![line], ..Default::default() };
         Some(Self {
-            channel: context.channel_builder(super::format::GAZE_TOPIC).build(),
+            channel: Topic::new(context, super::format::GAZE_TOPIC),
             gaze,
             message: SceneUpdate { deletions: vec![], entities: vec![entity] },
         })
@@ -57,6 +58,6 @@ impl GazeChannel {
             line.points[0] = Point3 { x: origin.x, y: origin.y, z: origin.z };
             line.points[1] = Point3 { x: end.x, y: end.y, z: end.z };
         }
-        self.channel.log_with_time(&self.message, nanos(t));
+        self.channel.log(&self.message, nanos(t));
     }
 }

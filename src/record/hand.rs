@@ -1,9 +1,10 @@
 //! The hand's own channels: its path, its target, and its manipulability ellipsoid.
 
 use super::convert::{self, nanos, timestamp};
+use super::topic::Topic;
 use crate::model::{LinkId, LinkPoses, RobotModel};
+use foxglove::Context;
 use foxglove::messages::{Color, PoseInFrame, PosesInFrame, SceneEntity, SceneUpdate, SpherePrimitive};
-use foxglove::{Channel, Context};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
 /// A hand pose joins the path every this many steps (0.04 s at the default 50 Hz).
@@ -47,9 +48,9 @@ pub const ELLIPSOID_SCALE: f64 = 0.2;
 /// SVD J_v = U Σ Vᵀ of the hand's linear Jacobian, so it flattens as the arm nears a
 /// singularity).
 pub(crate) struct HandChannels {
-    path: Channel<PosesInFrame>,
-    target: Channel<PoseInFrame>,
-    mobility: Channel<SceneUpdate>,
+    path: Topic<PosesInFrame>,
+    target: Topic<PoseInFrame>,
+    mobility: Topic<SceneUpdate>,
     hand: LinkId,
     jacobian: DMatrix<f64>,
     path_msg: PosesInFrame,
@@ -72,9 +73,9 @@ impl HandChannels {
             ..Default::default()
         };
         Some(Self {
-            path: context.channel_builder(super::format::HAND_PATH_TOPIC).build(),
-            target: context.channel_builder(super::format::HAND_TARGET_TOPIC).build(),
-            mobility: context.channel_builder(super::format::MANIPULABILITY_TOPIC).build(),
+            path: Topic::new(context, super::format::HAND_PATH_TOPIC),
+            target: Topic::new(context, super::format::HAND_TARGET_TOPIC),
+            mobility: Topic::new(context, super::format::MANIPULABILITY_TOPIC),
             hand,
             jacobian: model.new_jacobian(),
             path_msg: PosesInFrame { frame_id: "world".into(), ..Default::default() },
@@ -93,12 +94,12 @@ impl HandChannels {
         let hand = *poses.get(self.hand);
         if self.cadence.step(&mut self.path_msg.poses, || convert::pose(&hand)) {
             self.path_msg.timestamp = Some(stamp);
-            self.path.log_with_time(&self.path_msg, ns);
+            self.path.log(&self.path_msg, ns);
         }
         if let Some(p) = target {
             self.target_msg.timestamp = Some(stamp);
             self.target_msg.pose = Some(convert::pose(&Isometry3::translation(p.x, p.y, p.z)));
-            self.target.log_with_time(&self.target_msg, ns);
+            self.target.log(&self.target_msg, ns);
         }
         let (axes, rotation) = ellipsoid(&self.jacobian);
         let e = &mut self.mobility_msg.entities[0];
@@ -108,7 +109,7 @@ impl HandChannels {
             s.pose = Some(convert::pose(&pose));
             s.size = Some(convert::vector(&(axes * 2.0 * ELLIPSOID_SCALE)));
         }
-        self.mobility.log_with_time(&self.mobility_msg, ns);
+        self.mobility.log(&self.mobility_msg, ns);
     }
 }
 

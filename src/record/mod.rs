@@ -37,6 +37,7 @@ mod recover;
 pub mod ros2;
 #[cfg(feature = "rerun")]
 pub mod rrd;
+mod topic;
 mod touch;
 mod writer;
 

@@ -1,9 +1,10 @@
 //! `/contacts`: where the robot touches, and the force it receives there.
 
 use super::convert::{self, nanos, timestamp};
+use super::topic::Topic;
 use crate::scene::ContactPoint;
+use foxglove::Context;
 use foxglove::messages::{ArrowPrimitive, SceneEntity, SceneUpdate, SpherePrimitive};
-use foxglove::{Channel, Context};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 
 /// Display scale of a contact force (m per N): 10 N is drawn 5 cm long.
@@ -19,7 +20,7 @@ pub(crate) const SELF_CONTACT_RGBA: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
 /// [`FORCE_SCALE`] long. Published at every step with a contact, and once, empty, when
 /// the last contact ends, so that a viewer seeking to any time shows the contacts then.
 pub(crate) struct ContactChannel {
-    channel: Channel<SceneUpdate>,
+    channel: Topic<SceneUpdate>,
     message: SceneUpdate,
     touching: bool,
 }
@@ -28,7 +29,7 @@ impl ContactChannel {
     pub fn new(context: &std::sync::Arc<Context>) -> Self {
         let entity = SceneEntity { frame_id: "world".into(), id: "contacts".into(), ..Default::default() };
         Self {
-            channel: context.channel_builder(super::format::CONTACTS_TOPIC).build(),
+            channel: Topic::new(context, super::format::CONTACTS_TOPIC),
             message: SceneUpdate { deletions: vec![], entities: vec![entity] },
             touching: false,
         }
@@ -67,7 +68,7 @@ impl ContactChannel {
                 color,
             });
         }
-        self.channel.log_with_time(&self.message, nanos(t));
+        self.channel.log(&self.message, nanos(t));
     }
 }
 

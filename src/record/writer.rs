@@ -7,6 +7,7 @@ use super::gaze::GazeChannel;
 use super::hand::HandChannels;
 use super::live::{LateSubscribers, LiveServer};
 use super::messages::{ControllerState, JointStates, RewardTerm, RewardTerms};
+use super::topic::Topic;
 use super::touch::ContactChannel;
 use crate::error::Error;
 use crate::model::{LinkPoses, RobotModel};
@@ -48,12 +49,12 @@ pub struct McapWriter {
     // Channels hold only a weak reference to their context: keep it alive.
     _context: Arc<Context>,
     handle: Option<McapWriterHandle<BufWriter<File>>>,
-    tf: Channel<FrameTransforms>,
-    scene: Channel<SceneUpdate>,
-    joints: Channel<JointStates>,
-    controller: Channel<ControllerState>,
-    reward: Channel<RewardTerms>,
-    log: Channel<Log>,
+    tf: Topic<FrameTransforms>,
+    scene: Topic<SceneUpdate>,
+    joints: Topic<JointStates>,
+    controller: Topic<ControllerState>,
+    reward: Topic<RewardTerms>,
+    log: Topic<Log>,
     hand: Option<HandChannels>,
     gaze: Option<GazeChannel>,
     contacts: ContactChannel,
@@ -201,12 +202,12 @@ impl McapWriter {
         }));
         Ok(Self {
             path: path.to_path_buf(),
-            tf: context.channel_builder(format::TF_TOPIC).build(),
-            scene: context.channel_builder(format::SCENE_TOPIC).build(),
-            joints: context.channel_builder(format::JOINT_STATES_TOPIC).build(),
-            controller: context.channel_builder(format::CONTROLLER_TOPIC).build(),
-            reward: context.channel_builder(format::REWARD_TOPIC).build(),
-            log: context.channel_builder(format::LOG_TOPIC).build(),
+            tf: Topic::new(&context, format::TF_TOPIC),
+            scene: Topic::new(&context, format::SCENE_TOPIC),
+            joints: Topic::new(&context, format::JOINT_STATES_TOPIC),
+            controller: Topic::new(&context, format::CONTROLLER_TOPIC),
+            reward: Topic::new(&context, format::REWARD_TOPIC),
+            log: Topic::new(&context, format::LOG_TOPIC),
             hand: HandChannels::new(&context, model),
             gaze: GazeChannel::new(&context, model),
             contacts: ContactChannel::new(&context),
@@ -230,10 +231,10 @@ impl McapWriter {
 
     /// Publishes the complete scene on `/scene` (every object, stable ids) at time `t` (s).
     /// Call it at the start and whenever an object moves.
-    pub fn scene(&self, t: f64, objects: &[SceneObject]) {
+    pub fn scene(&mut self, t: f64, objects: &[SceneObject]) {
         let update =
             SceneUpdate { deletions: vec![], entities: objects.iter().map(|o| convert::entity(o, t)).collect() };
-        self.scene.log_with_time(&update, nanos(t));
+        self.scene.log(&update, nanos(t));
     }
 
     /// Records the robot state on `/tf` and `/joint_states` at time `t` (s): positions
@@ -255,7 +256,7 @@ impl McapWriter {
             tf.translation = Some(convert::vector(&x.translation.vector));
             tf.rotation = Some(convert::quaternion(&x.rotation));
         }
-        self.tf.log_with_time(&self.tf_msg, ns);
+        self.tf.log(&self.tf_msg, ns);
         let j = &mut self.joint_msg;
         j.timestamp = stamp;
         copy(&mut j.position, q);
@@ -266,7 +267,7 @@ impl McapWriter {
             let range = l.upper - l.lower;
             if range.is_finite() && range > 0.0 { (q - l.lower) / range } else { f64::NAN }
         }));
-        self.joints.log_with_time(j, ns);
+        self.joints.log(j, ns);
         Ok(())
     }
 
@@ -294,7 +295,7 @@ impl McapWriter {
         c.error_norm = frame.report.error_norm;
         c.manipulability = frame.report.manipulability;
         copy(&mut c.command, frame.command);
-        self.controller.log_with_time(c, ns);
+        self.controller.log(c, ns);
 
         let r = &mut self.reward_msg;
         r.timestamp = stamp;
@@ -307,7 +308,7 @@ impl McapWriter {
         }
         r.total = frame.rewards.iter().sum();
         r.error = frame.task_error;
-        self.reward.log_with_time(r, ns);
+        self.reward.log(r, ns);
 
         if frame.time - self.last_flush >= FLUSH_EVERY_S - 1e-9 {
             self.last_flush = frame.time;
@@ -340,7 +341,7 @@ impl McapWriter {
     }
 
     /// A line on `/log` (foxglove.Log) at time `t` (s).
-    pub fn log(&self, t: f64, warning: bool, message: &str) {
+    pub fn log(&mut self, t: f64, warning: bool, message: &str) {
         let level = if warning { log::Level::Warning } else { log::Level::Info };
         let msg = Log {
             timestamp: Some(timestamp(t)),
@@ -350,7 +351,7 @@ impl McapWriter {
             file: String::new(),
             line: 0,
         };
-        self.log.log_with_time(&msg, nanos(t));
+        self.log.log(&msg, nanos(t));
     }
 
     /// Writes the `episode_summary` metadata record and closes the file (summary and
