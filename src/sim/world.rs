@@ -36,6 +36,8 @@ pub(crate) struct World {
     pub robot: RapierRobot,
     /// Per degree of freedom: its index in its multibody's generalized coordinates.
     dof_index: Vec<usize>,
+    /// Per degree of freedom: whether its joint has limits in Rapier (a continuous one has none).
+    limited: Vec<bool>,
 }
 
 pub(crate) fn lost() -> Error {
@@ -72,6 +74,7 @@ impl World {
             ccd: CCDSolver::new(),
             robot,
             dof_index: Vec::new(),
+            limited: Vec::new(),
         };
         // A zero-length step applies mass properties and collapses the fixed roots' six
         // free coordinates, after which the generalized-coordinate indices are final.
@@ -83,6 +86,12 @@ impl World {
             .map(|&h| {
                 let (mb, link) = world.multibody_joints.get(h).ok_or_else(lost)?;
                 Ok(mb.link(link).ok_or_else(lost)?.assembly_id())
+            })
+            .collect::<Result<_>>()?;
+        world.limited = (0..world.robot.dof_joint.len())
+            .map(|d| {
+                let link = world.dof_link(d).ok_or_else(lost)?;
+                Ok(link.joint().data.limit_axes.contains(JointAxesMask::from(world.robot.dof_axis[d])))
             })
             .collect::<Result<_>>()?;
         for &h in &world.robot.multibodies {
@@ -312,6 +321,9 @@ impl World {
     /// the body it grows from; fails if Rapier quarantined a body.
     pub fn step(&mut self) -> Result<()> {
         let params = self.params;
+        if params.num_solver_iterations == 1 {
+            self.gate_limit_rows();
+        }
         self.physics_step(&params);
         for i in 1..self.robot.multibodies.len() {
             self.refresh_poses(i)?;
@@ -323,6 +335,32 @@ impl World {
             )));
         }
         Ok(())
+    }
+
+    /// Keeps a joint's Rapier limit in the coming step only where it can act. Rapier
+    /// builds a constraint row for every limited joint at every step, each with a
+    /// solve of the multibody's mass matrix, although the row's impulse bounds are
+    /// [0, 0] unless the joint is already past its limit; and the limit clamps the
+    /// motor's target velocity to what reaches the limit within the step. So a limit
+    /// stays on for a step only if the joint is past it (q < lo or q > hi) or the
+    /// motor's target velocity v leaves the range in one step (v < (lo − q)/Δt or
+    /// v > (hi − q)/Δt, Rapier's own f32 test); otherwise its row could not change a
+    /// single bit of the step, which is then cheaper by that row. With more than one
+    /// solver iteration Rapier substeps, q moves between substeps, and every limit
+    /// stays on. Joints without limits (continuous ones) are left alone.
+    fn gate_limit_rows(&mut self) {
+        let inv_dt = self.params.inv_dt();
+        let dofs = self.robot.dof_joint.iter().zip(&self.robot.dof_axis).zip(&self.limited);
+        for ((&h, &axis), _) in dofs.filter(|(_, limited)| **limited) {
+            let Some((mb, link)) = self.multibody_joints.get_mut_internal(h) else { continue };
+            let Some(l) = mb.link_mut(link) else { continue };
+            let i = axis as usize;
+            let (q, data) = (l.joint.coords()[i], &mut l.joint.data);
+            let (lo, hi, v) = (data.limits[i].min, data.limits[i].max, data.motors[i].target_vel);
+            let inside = !(q < lo || hi < q);
+            let motor_free = !(v < (lo - q) * inv_dt || v > (hi - q) * inv_dt);
+            data.limit_axes.set(JointAxesMask::from(axis), !(inside && motor_free));
+        }
     }
 
     /// A zero-length step: applies pending changes and refreshes contacts.
