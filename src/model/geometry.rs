@@ -122,7 +122,7 @@ impl Default for Inertial {
 }
 
 /// The f32 pose Rapier and parry take for an f64 isometry (m, unit quaternion).
-pub(crate) fn pose32(iso: &Isometry3<f64>) -> rapier3d::math::Pose {
+pub fn pose32(iso: &Isometry3<f64>) -> rapier3d::math::Pose {
     use rapier3d::glamx::{Quat, Vec3};
     let t = iso.translation.vector.cast::<f32>();
     let q = iso.rotation.coords.cast::<f32>();

@@ -23,8 +23,7 @@ mod urdf;
 mod workspace;
 
 pub use choice::{PANDA_ACCELERATION, PANDA_URDF, RobotChoice, SHIPPED_ROBOTS, UR_ACCELERATION, UR5_URDF};
-pub(crate) use geometry::pose32;
-pub use geometry::{Geometry, Inertial, Visual};
+pub use geometry::{Geometry, Inertial, Visual, pose32};
 pub use hull::{DEFAULT_HULL_VERTICES, HULL_TOLERANCE, Hull};
 pub use kinematics::{LinkPoses, manipulability};
 pub use mesh::{MAX_MESH_TRIANGLES, TriangleMesh};
