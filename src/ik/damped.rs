@@ -28,7 +28,7 @@ pub struct DampedInverse {
     /// Cholesky factor L of J Jᵀ + λ² I, or of A² + λ⁴ I with the sharp filter (lower
     /// triangle), k×k row-major in the first k² entries of a buffer for the largest k.
     factor: Vec<f64>,
-    /// A = J Jᵀ (k×k row-major, as `factor`), with the sharp filter.
+    /// A = J Jᵀ (k×k row-major, as `factor`).
     gram: Vec<f64>,
     /// Whether the factor is the sharp filter's.
     sharp: bool,
@@ -77,30 +77,24 @@ impl DampedInverse {
         }
         self.rows = k;
         self.sharp = sharp;
+        // A = J Jᵀ, then J Jᵀ + λ² I or A² + λ⁴ I (lower triangle) into the factor.
+        let a = &mut self.gram[..k * k];
+        for r in 0..k {
+            for c in 0..=r {
+                let s = j.row(r).dot(&j.row(c));
+                (a[r * k + c], a[c * k + r]) = (s, s);
+            }
+        }
         let l = &mut self.factor[..k * k];
-        if sharp {
-            let a = &mut self.gram[..k * k];
-            for r in 0..k {
-                for c in 0..=r {
-                    let s = j.row(r).dot(&j.row(c));
-                    (a[r * k + c], a[c * k + r]) = (s, s);
-                }
-            }
-            for r in 0..k {
-                for c in 0..=r {
-                    l[r * k + c] = (0..k).map(|m| a[r * k + m] * a[m * k + c]).sum::<f64>()
-                        + if r == c { lambda.powi(4) } else { 0.0 };
-                }
-            }
-        } else {
-            for a in 0..k {
-                for b in 0..=a {
-                    let mut s = j.row(a).dot(&j.row(b));
-                    if a == b {
-                        s += lambda * lambda;
-                    }
-                    l[a * k + b] = s;
-                }
+        for r in 0..k {
+            for c in 0..=r {
+                l[r * k + c] = if sharp {
+                    (0..k).map(|m| a[r * k + m] * a[m * k + c]).sum::<f64>() + if r == c { lambda.powi(4) } else { 0.0 }
+                } else if r == c {
+                    a[r * k + c] + lambda * lambda
+                } else {
+                    a[r * k + c]
+                };
             }
         }
         let scale = (0..k).map(|a| l[a * k + a]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
